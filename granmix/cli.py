@@ -1,0 +1,155 @@
+"""The ``granmix`` command line: a thin layer over the package.
+
+Each subcommand lives in a small function; errors in the user's input print
+one line ``granmix: error: ...`` and exit with status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+import numpy as np
+
+__all__ = ["main"]
+
+
+class UserError(Exception):
+    """An error in the user's input; printed as one line, exit status 2."""
+
+
+def _print_table(rows, columns, out=sys.stdout):
+    if not rows:
+        print("(no rows)", file=out)
+        return
+
+    def fmt(v):
+        if isinstance(v, float):
+            return f"{v:.4g}"
+        return str(v)
+
+    cells = [[fmt(r.get(c, "")) for c in columns] for r in rows]
+    widths = [max(len(c), *(len(row[i]) for row in cells)) for i, c in enumerate(columns)]
+    print("  ".join(c.ljust(w) for c, w in zip(columns, widths)), file=out)
+    print("  ".join("-" * w for w in widths), file=out)
+    for row in cells:
+        print("  ".join(v.ljust(w) for v, w in zip(row, widths)), file=out)
+
+
+def _emit(rows, columns, args):
+    if getattr(args, "json", False):
+        json.dump(rows, sys.stdout, indent=1, default=_json_default)
+        print()
+    elif getattr(args, "csv", False):
+        import csv
+
+        w = csv.DictWriter(sys.stdout, fieldnames=columns, extrasaction="ignore")
+        w.writeheader()
+        w.writerows(rows)
+    else:
+        _print_table(rows, columns)
+
+
+def _json_default(o):
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    return str(o)
+
+
+# -- presets / eval ---------------------------------------------------------------
+def cmd_presets(args):
+    from .model import presets
+
+    rows = []
+    for name in presets.names():
+        p = presets.describe(name)
+        m = p.material
+        rows.append({
+            "name": name, "units": p.units, "e_n": m.e_n, "mu": m.mu, "nu_c": m.nu_c,
+            "tan_phi_ss": m.tan_phi_ss, "a0": m.a0, "C_eta": m.C_eta, "eta0_star": m.eta0_star,
+            "assumed": ",".join(p.assumed) or "-", "citation": p.citation,
+        })
+    cols = ["name", "units", "e_n", "mu", "nu_c", "tan_phi_ss", "a0", "C_eta", "eta0_star", "assumed"]
+    _emit(rows, cols + (["citation"] if (args.json or args.csv) else []), args)
+    if not (args.json or args.csv):
+        print()
+        for r in rows:
+            print(f"{r['name']}: {r['citation']}")
+
+
+EVAL_COLUMNS = ["nu", "shear_rate_star", "shear_rate", "tau_star", "tau_qs_star", "tau_col_star", "tau_l_star",
+                "sigma_g_star", "T_scaled", "regime"]
+
+
+def cmd_eval(args):
+    from .model import presets, steady_shear, steady_shear_star
+
+    m = presets.get(args.preset)
+    nu = np.asarray(args.nu, dtype=float)[:, None]
+    if args.shear_rate is not None:
+        res = steady_shear(m, nu, np.asarray(args.shear_rate, dtype=float)[None, :])
+    else:
+        res = steady_shear_star(m, nu, np.asarray(args.shear_rate_star, dtype=float)[None, :])
+    df = res.to_frame()
+    rows = [{c: (r[c] if c == "regime" else float(r[c])) for c in EVAL_COLUMNS} for _, r in df.iterrows()]
+    _emit(rows, EVAL_COLUMNS, args)
+
+
+def _add_output_flags(p):
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--json", action="store_true", help="print JSON records")
+    g.add_argument("--csv", action="store_true", help="print CSV")
+
+
+def build_parser():
+    ap = argparse.ArgumentParser(prog="granmix", description=__doc__.splitlines()[0])
+    sub = ap.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("presets", help="list the named parameter sets with their citations")
+    _add_output_flags(p)
+    p.set_defaults(func=cmd_presets)
+
+    p = sub.add_parser("eval", help="evaluate the model on a grid of nu x shear rate")
+    p.add_argument("--preset", required=True, help="preset name (granmix presets)")
+    p.add_argument("--nu", type=float, nargs="+", required=True, help="concentrations in (0, 1)")
+    g = p.add_mutually_exclusive_group(required=True)
+    g.add_argument("--shear-rate-star", type=float, nargs="+", help="dimensionless shear rates")
+    g.add_argument("--shear-rate", type=float, nargs="+", help="shear rates in 1/s")
+    _add_output_flags(p)
+    p.set_defaults(func=cmd_eval)
+
+    for register in _extra_commands():
+        register(sub)
+    return ap
+
+
+def _extra_commands():
+    """Subcommands of the other parts, registered lazily so a missing optional part never breaks ``eval``."""
+    regs = []
+    for modname in ("granmix.data.cli", "granmix.data.dem.cli", "granmix.fitting.cli", "granmix.reports.cli"):
+        try:
+            mod = __import__(modname, fromlist=["register"])
+        except ImportError:
+            continue
+        regs.append(mod.register)
+    return regs
+
+
+def main(argv=None):
+    ap = build_parser()
+    args = ap.parse_args(argv)
+    try:
+        return args.func(args) or 0
+    except (ValueError, UserError, FileNotFoundError, KeyError) as exc:
+        msg = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
+        print(f"granmix: error: {msg}", file=sys.stderr)
+        return 2
+    except BrokenPipeError:  # pragma: no cover
+        return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

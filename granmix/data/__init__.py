@@ -1,0 +1,1 @@
+"""granmix.data (see README)."""

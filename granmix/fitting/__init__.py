@@ -1,0 +1,1 @@
+"""granmix.fitting (see README)."""

@@ -1,0 +1,14 @@
+"""The physics core: the two-phase model of Vescovi, Marveggio & di Prisco in steady simple shear.
+
+Pure, vectorised functions; this part imports nothing from the other parts of
+granmix.  Equation numbers refer to the seed paper.
+"""
+
+from .material import Material, effective_restitution, nu_c_from_friction
+from .stresses import REGIMES, StressBasis, SteadyShearResult, steady_shear, steady_shear_star
+from . import presets
+
+__all__ = [
+    "Material", "effective_restitution", "nu_c_from_friction", "steady_shear", "steady_shear_star",
+    "SteadyShearResult", "StressBasis", "REGIMES", "presets",
+]

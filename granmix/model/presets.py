@@ -1,0 +1,122 @@
+"""Named, cited parameter sets (paper Table 1, and the Fall et al. 2010 material).
+
+Each preset says which values the seed paper gives, which were derived from
+given ones, and which were assumed (a citation is not a complete parameter
+set).  ``get(name)`` returns the :class:`~granmix.model.material.Material`;
+``describe(name)`` the full :class:`Preset` record.
+"""
+
+from __future__ import annotations
+
+import difflib
+from dataclasses import dataclass, field
+
+from .material import E_P_DIMENSIONLESS, Material
+
+__all__ = ["Preset", "get", "describe", "names", "SEED_PAPER"]
+
+SEED_PAPER = (
+    "Vescovi D., Marveggio P., di Prisco C. Saturated granular flows: constitutive modelling "
+    "under steady simple shear conditions. Geotechnique."
+)
+
+
+@dataclass(frozen=True)
+class Preset:
+    name: str
+    material: Material
+    citation: str
+    description: str
+    given: tuple  #: parameters whose values the seed paper states
+    derived: dict = field(default_factory=dict)  #: parameter -> how it was derived
+    assumed: dict = field(default_factory=dict)  #: parameter -> why this value was assumed
+    units: str = "SI"
+
+    def provenance(self, param: str) -> str:
+        if param in self.given:
+            return "given"
+        if param in self.derived:
+            return "derived"
+        if param in self.assumed:
+            return "assumed"
+        return "unknown"
+
+
+_DIMLESS = "dimensionless units d = rho_p = k_n = 1 (E_p = 4/pi), as in the DEM papers"
+
+_PRESETS = {
+    p.name: p
+    for p in [
+        Preset(
+            name="chialvo-2012-dry",
+            material=Material.dimensionless(e_n=0.7, mu=0.5, nu_c=0.587, tan_phi_ss=0.386, a0=0.20,
+                                            eta0_star=0.0, C_eta=247.0, name="chialvo-2012-dry"),
+            citation=SEED_PAPER + " Table 1, row 'Dry simulations' (after Chialvo, Sun & Sundaresan 2012, "
+            "Phys. Rev. E 85, 021305).",
+            description="Dry DEM of Chialvo et al. (2012): frictional spheres, mu = 0.5",
+            given=("e_n", "mu", "nu_c", "tan_phi_ss", "a0"),
+            derived={"d": _DIMLESS, "rho_p": _DIMLESS, "E_p": _DIMLESS, "eta0": "dry material: eta0 = 0"},
+            assumed={"C_eta": "unused for a dry material (tau_l = 0); set to the paper's 247"},
+            units="dimensionless",
+        ),
+        Preset(
+            name="ness-sun-2015",
+            material=Material.dimensionless(e_n=0.7, mu=1.0, nu_c=0.582, tan_phi_ss=0.393, a0=0.25,
+                                            eta0_star=2.15e-4, C_eta=247.0, name="ness-sun-2015"),
+            citation=SEED_PAPER + " Table 1, row 'Pseudo-saturated simulations' (after Ness & Sun 2015, "
+            "Phys. Rev. E 91, 012201).",
+            description="Lubricated ('pseudo-saturated') DEM of Ness & Sun (2015), mu = 1",
+            given=("e_n", "mu", "nu_c", "tan_phi_ss", "a0", "eta0", "C_eta"),
+            derived={"d": _DIMLESS, "rho_p": _DIMLESS, "E_p": _DIMLESS,
+                     "eta0": "eta0 = eta0* = 2.15e-4 in dimensionless units"},
+            units="dimensionless",
+        ),
+        Preset(
+            name="saturated-soil",
+            material=Material(d=1e-3, rho_p=2500.0, E_p=400e6, e_n=0.7, mu=0.5, eta0=1e-3, nu_c=0.587,
+                              tan_phi_ss=0.386, a0=0.20, C_eta=247.0, name="saturated-soil"),
+            citation=SEED_PAPER + " Table 1, row 'Saturated soil', and section 'Critical discussion'.",
+            description="The paper's ideal water-saturated soil: d = 1 mm, rho_p = 2500 kg/m3, E_p = 400 MPa, water",
+            given=("d", "rho_p", "E_p", "e_n", "mu", "eta0", "nu_c", "tan_phi_ss", "a0", "C_eta"),
+            derived={"eta0_star": "eta0 / sqrt(rho_p d k_n) = 1.13e-6; Table 1 rounds it to 1e-6"},
+        ),
+        Preset(
+            name="fall-2010",
+            material=Material(d=40e-6, rho_p=1050.0, E_p=3000e6, e_n=0.7, mu=0.5, eta0=1e-3, nu_c=0.605,
+                              tan_phi_ss=0.386, a0=0.20, C_eta=247.0, name="fall-2010"),
+            citation=SEED_PAPER + " section 'Dry and saturated granular, steady flows' (after Fall et al. 2010).",
+            description="Polyethylene spheres in water, wide-gap Couette experiments of Fall et al. (2010)",
+            given=("d", "rho_p", "E_p", "eta0", "nu_c"),
+            assumed={
+                "e_n": "not given; 0.7 as for the DEM materials of Table 1",
+                "mu": "not given; 0.5 as for the Chialvo material",
+                "tan_phi_ss": "not given; 0.386 (Table 1 value for mu = 0.5)",
+                "a0": "not given; 0.20 (Table 1 value for mu = 0.5)",
+                "C_eta": "not given; 247 (calibrated by the paper on Ness & Sun data)",
+            },
+        ),
+    ]
+}
+
+
+def names():
+    """Names of the presets, in a stable order."""
+    return list(_PRESETS)
+
+
+def describe(name: str) -> Preset:
+    """The full :class:`Preset` record for ``name``."""
+    try:
+        return _PRESETS[name]
+    except KeyError:
+        close = difflib.get_close_matches(str(name), _PRESETS, n=1)
+        hint = f"; did you mean {close[0]!r}?" if close else ""
+        raise ValueError(f"unknown preset {name!r}{hint} Known presets: {', '.join(_PRESETS)}") from None
+
+
+def get(name: str) -> Material:
+    """Material of the preset ``name`` (``ValueError`` for an unknown name)."""
+    return describe(name).material
+
+
+assert abs(E_P_DIMENSIONLESS * 3.141592653589793 / 4.0 - 1.0) < 1e-15

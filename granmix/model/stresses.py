@@ -1,0 +1,287 @@
+"""Stresses of the two-phase model in steady simple shear (eqs 17-35).
+
+``tau = tau_qs + tau_col + tau_l`` (eq 33), with
+
+* ``sigma_qs = F_0 k_n / d`` (eq 17), ``F_0 = a0 (nu - nu_c)^(2/3)`` above
+  ``nu_c``, else 0 (eq 19); ``tau_qs = sigma_qs tan_phi_ss`` (eq 18);
+* ``sigma_col = F_1 T`` (eq 20), ``tau_col = F_2 T^1/2 gammadot`` (eq 21),
+  ``Gamma_col = F_3 T^2 / (L gammadot)`` (eq 22), ``F_j`` from eq (23);
+* ``Lambda = 54 nu eta0 T / d^2`` (eq 26), ``T`` from eq (27);
+* ``tau_l = eta0 F_eta(nu) gammadot`` (eqs 28-30, 35).
+
+The liquid normal stress is not modelled beyond eq (11): the result reports
+the granular normal stress ``sigma_g = sigma_qs + sigma_col`` (eq 15).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .kinetic_theory import CollisionalCoefficients, harmonic_F, viscosity_function
+from .material import Material
+from .temperature import solve_sqrt_temperature
+
+__all__ = [
+    "steady_shear",
+    "steady_shear_star",
+    "SteadyShearResult",
+    "StressBasis",
+    "check_concentration",
+    "check_shear_rate",
+    "REGIMES",
+]
+
+#: Names of the dominant stress contribution, in the order of ``tau_qs, tau_col, tau_l``.
+REGIMES = ("quasi-static", "collisional", "viscous")
+
+
+def check_concentration(nu, name="nu"):
+    """Return ``nu`` as a float array; ``ValueError`` naming the first value outside (0, 1)."""
+    arr = np.asarray(nu, dtype=float)
+    bad = ~(np.isfinite(arr) & (arr > 0.0) & (arr < 1.0))
+    if bad.any():
+        idx = np.flatnonzero(bad.ravel())[0]
+        raise ValueError(
+            f"concentration {name} must lie strictly between 0 and 1 and be finite; "
+            f"got {float(arr.ravel()[idx])!r} at index {idx}"
+        )
+    return arr
+
+
+def check_shear_rate(shear_rate, name="shear rate"):
+    """Return the rate as a float array; ``ValueError`` naming the first non-positive or non-finite value."""
+    arr = np.asarray(shear_rate, dtype=float)
+    bad = ~(np.isfinite(arr) & (arr > 0.0))
+    if bad.any():
+        idx = np.flatnonzero(bad.ravel())[0]
+        raise ValueError(f"{name} must be positive and finite; got {float(arr.ravel()[idx])!r} at index {idx}")
+    return arr
+
+
+def _check_material(material):
+    if not isinstance(material, Material):
+        raise TypeError(f"expected a granmix Material, got {type(material).__name__}; use granmix.presets.get(name)")
+
+
+@dataclass(frozen=True)
+class SteadyShearResult:
+    """Model state and stresses at each (``nu``, ``shear_rate``) point, SI units.
+
+    Arrays share the broadcast shape of the inputs.  Dimensionless views
+    (``tau_star``, ``shear_rate_star``, ``T_scaled``, ...) are properties.
+    """
+
+    material: Material
+    nu: np.ndarray
+    shear_rate: np.ndarray  #: 1/s
+    T: np.ndarray  #: granular temperature, m^2/s^2 (eq 27)
+    tau_qs: np.ndarray  #: Pa (eq 18)
+    tau_col: np.ndarray  #: Pa (eq 21)
+    tau_l: np.ndarray  #: Pa (eq 28)
+    sigma_qs: np.ndarray  #: Pa (eq 17)
+    sigma_col: np.ndarray  #: Pa (eq 20)
+    F_eta: np.ndarray  #: liquid viscosity function (eq 30)
+
+    @property
+    def Lambda(self):
+        """Energy passed from grains to liquid, ``54 nu eta0 T / d^2`` (W/m^3), eq (26)."""
+        return 54.0 * self.nu * self.material.eta0 * self.T / self.material.d**2
+
+    @property
+    def Gamma_col(self):
+        """Collisional dissipation ``F_3 T^2 / (L gammadot)`` (W/m^3), eq (22)."""
+        c = CollisionalCoefficients(self.nu, self.material)
+        F3 = harmonic_F(c.f3, c.g3, np.sqrt(self.T))
+        return F3 * self.T * self.T / (c.L * self.shear_rate)
+
+    # -- sums -------------------------------------------------------------------
+    @property
+    def tau(self):
+        """Total shear stress (Pa), eq (33)."""
+        return self.tau_qs + self.tau_col + self.tau_l
+
+    @property
+    def tau_g(self):
+        """Granular shear stress ``tau_qs + tau_col`` (Pa), eq (14)."""
+        return self.tau_qs + self.tau_col
+
+    @property
+    def sigma_g(self):
+        """Granular normal stress ``sigma_qs + sigma_col`` (Pa), eq (15)."""
+        return self.sigma_qs + self.sigma_col
+
+    # -- dimensionless ----------------------------------------------------------
+    def _s(self, stress):
+        return stress / self.material.stress_scale
+
+    tau_star = property(lambda self: self._s(self.tau), doc="``tau d / k_n``")
+    tau_qs_star = property(lambda self: self._s(self.tau_qs))
+    tau_col_star = property(lambda self: self._s(self.tau_col))
+    tau_l_star = property(lambda self: self._s(self.tau_l))
+    sigma_g_star = property(lambda self: self._s(self.sigma_g))
+
+    @property
+    def shear_rate_star(self):
+        """``gammadot d sqrt(rho_p d / k_n)``."""
+        return self.shear_rate / self.material.rate_scale
+
+    @property
+    def T_scaled(self):
+        """``T / (d gammadot)^2`` (Fig 9)."""
+        return self.T / (self.material.d * self.shear_rate) ** 2
+
+    @property
+    def apparent_viscosity(self):
+        """``tau* / gammadot*`` (Figs 2, 7b, 8b)."""
+        return self.tau_star / self.shear_rate_star
+
+    @property
+    def stokes_number(self):
+        """``St = rho_p gammadot d^2 / eta0`` (inf for a dry material)."""
+        m = self.material
+        with np.errstate(divide="ignore"):
+            return m.rho_p * self.shear_rate * m.d**2 / m.eta0 if m.eta0 > 0 else np.full_like(self.shear_rate, np.inf)
+
+    @property
+    def relative_viscosity(self):
+        """``(tau / gammadot) / eta0`` (Fig 4); NaN-free only for a saturated material."""
+        if self.material.eta0 == 0:
+            raise ValueError("relative viscosity needs eta0 > 0; the material is dry")
+        return self.tau / self.shear_rate / self.material.eta0
+
+    @property
+    def stress_ratio(self):
+        """``tau_g / sigma_g`` (granular stress ratio)."""
+        return self.tau_g / self.sigma_g
+
+    @property
+    def regime(self):
+        """Dominant contribution to ``tau``: ``quasi-static``, ``collisional`` or ``viscous``."""
+        idx = np.argmax(np.stack([self.tau_qs, self.tau_col, self.tau_l]), axis=0)
+        return np.asarray(REGIMES, dtype=object)[idx]
+
+    def to_frame(self):
+        """A pandas DataFrame, one row per point, SI and dimensionless columns."""
+        import pandas as pd
+
+        cols = {
+            "nu": self.nu, "shear_rate": self.shear_rate, "shear_rate_star": self.shear_rate_star,
+            "T": self.T, "T_scaled": self.T_scaled,
+            "tau": self.tau, "tau_qs": self.tau_qs, "tau_col": self.tau_col, "tau_l": self.tau_l,
+            "sigma_qs": self.sigma_qs, "sigma_col": self.sigma_col, "sigma_g": self.sigma_g,
+            "tau_star": self.tau_star, "tau_qs_star": self.tau_qs_star, "tau_col_star": self.tau_col_star,
+            "tau_l_star": self.tau_l_star, "sigma_g_star": self.sigma_g_star,
+            "apparent_viscosity": self.apparent_viscosity, "Lambda": self.Lambda,
+            "Gamma_col": self.Gamma_col, "F_eta": self.F_eta, "regime": self.regime,
+        }
+        return pd.DataFrame({k: np.ravel(np.broadcast_to(v, self.T.shape)) for k, v in cols.items()})
+
+
+def steady_shear(material: Material, nu, shear_rate) -> SteadyShearResult:
+    """Solve the model at concentrations ``nu`` and shear rates (1/s), broadcast together.
+
+    Parameters
+    ----------
+    material : Material
+        e.g. ``granmix.presets.get("saturated-soil")``.
+    nu : array_like
+        Solid concentration, strictly in (0, 1).
+    shear_rate : array_like
+        Shear rate in 1/s, positive and finite.
+
+    Returns
+    -------
+    SteadyShearResult
+
+    Raises
+    ------
+    ValueError
+        On a concentration outside (0, 1), a non-positive or non-finite rate, or NaN.
+    """
+    _check_material(material)
+    nu = check_concentration(nu)
+    rate = check_shear_rate(shear_rate)
+    nu_b, rate_b = np.broadcast_arrays(nu, rate)
+    if nu_b.size <= _CHUNK:
+        coef = CollisionalCoefficients(nu, material)
+        x = solve_sqrt_temperature(coef, material, rate)
+        return _assemble(material, coef, nu_b, rate_b, x)
+    # Large inputs: work through cache-sized chunks of the flattened points
+    # (a loop over blocks of points, not over points).
+    nu_f = np.ascontiguousarray(nu_b).ravel()
+    rate_f = np.ascontiguousarray(rate_b).ravel()
+    parts = []
+    for start in range(0, nu_f.size, _CHUNK):
+        sl = slice(start, start + _CHUNK)
+        coef = CollisionalCoefficients(nu_f[sl], material)
+        x = solve_sqrt_temperature(coef, material, rate_f[sl])
+        parts.append(_assemble(material, coef, nu_f[sl], rate_f[sl], x))
+    return _concatenate(parts, nu_b.shape)
+
+
+_CHUNK = 1 << 15
+
+
+def _concatenate(parts, shape):
+    m = parts[0].material
+    arrays = {}
+    for name in ("nu", "shear_rate", "T", "tau_qs", "tau_col", "tau_l", "sigma_qs", "sigma_col", "F_eta"):
+        arrays[name] = np.concatenate([getattr(p, name) for p in parts]).reshape(shape)
+    return SteadyShearResult(material=m, **arrays)
+
+
+def _assemble(m, coef, nu, rate, x):
+    T = x * x
+    F1 = harmonic_F(coef.f1, coef.g1, x)
+    F2 = coef.g2 / (x + coef.contact_speed)  # eq (23), see kinetic_theory
+    jam = nu > m.nu_c
+    dnu = np.where(jam, nu - m.nu_c, 0.0)
+    sigma_qs = (m.a0 * m.k_n / m.d) * np.cbrt(dnu * dnu)  # eqs (17), (19)
+    F_eta = np.broadcast_to(viscosity_function(coef.nu, m.nu_c, m.C_eta), T.shape)
+    return SteadyShearResult(
+        material=m,
+        nu=np.array(nu),
+        shear_rate=np.array(rate),
+        T=T,
+        tau_qs=sigma_qs * m.tan_phi_ss,
+        tau_col=F2 * x * rate,
+        tau_l=m.eta0 * F_eta * rate,
+        sigma_qs=sigma_qs,
+        sigma_col=F1 * T,
+        F_eta=np.array(F_eta),
+    )
+
+
+def steady_shear_star(material: Material, nu, shear_rate_star) -> SteadyShearResult:
+    """As :func:`steady_shear`, with the dimensionless rate ``gammadot* = gammadot d sqrt(rho_p d / k_n)``."""
+    _check_material(material)
+    rate_star = check_shear_rate(shear_rate_star, name="dimensionless shear rate")
+    return steady_shear(material, nu, rate_star * material.rate_scale)
+
+
+class StressBasis:
+    """``tau*`` at fixed points as a cheap function of ``a0`` and ``C_eta``.
+
+    The temperature (eq 27) and ``tau_col`` do not depend on ``a0`` or
+    ``C_eta``; ``tau_qs*`` is linear in ``a0`` and ``tau_l*`` depends on
+    ``C_eta`` only through ``F_eta`` (eq 30).  Built once per set of points,
+    it makes a likelihood evaluation a few array operations.  Rebuild it if
+    any other parameter (``nu_c``, ``tan_phi_ss``, ``eta0``, ...) changes.
+    """
+
+    def __init__(self, material: Material, nu, shear_rate_star):
+        res = steady_shear_star(material, nu, shear_rate_star)
+        m = material
+        self.material = m
+        self.nu = res.nu
+        self.shear_rate_star = res.shear_rate_star
+        self.tau_col_star = res.tau_col_star
+        self._qs_per_a0 = np.where(res.nu > m.nu_c, np.abs(res.nu - m.nu_c) ** (2.0 / 3.0), 0.0) * m.tan_phi_ss
+        self._eta_rate = m.eta0_star * res.shear_rate_star
+
+    def tau_star(self, a0, C_eta):
+        """``tau*`` at the stored points for the given ``a0`` and ``C_eta``."""
+        F_eta = viscosity_function(self.nu, self.material.nu_c, C_eta)
+        return a0 * self._qs_per_a0 + self.tau_col_star + self._eta_rate * F_eta

@@ -1,0 +1,1 @@
+"""granmix.reports (see README)."""

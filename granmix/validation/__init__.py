@@ -1,0 +1,1 @@
+"""granmix.validation (see README)."""
