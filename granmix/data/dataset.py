@@ -1,0 +1,357 @@
+"""The dataset format: a CSV table plus a JSON metadata sidecar, in one folder.
+
+::
+
+    <id>/
+        metadata.json   # what the data are, where they come from, units, uncertainty
+        data.csv        # one row per point; header row = column names
+        source/         # optional: digitiser project file, DEM inputs (provenance)
+
+JSON rather than YAML for the sidecar: PyYAML (YAML 1.1) reads ``1e-3`` as a
+string and ``no`` as ``False``; JSON keeps numbers numbers and is written and
+read identically by every tool.  The format is documented with a full example
+in ``docs/datasets.md``.
+
+Required metadata keys: ``id``, ``title``, ``kind`` (one of :data:`KINDS`),
+``citation`` (``authors``, ``year``, ``title``/``journal``, ``doi`` where
+known), ``source``, ``material`` (a preset name or a dict of parameters),
+``columns`` (name -> ``{"unit", "description"}``), ``dimensionless``
+(definitions used), ``uncertainty`` (quantity -> ``{"column" or "relative",
+"kind", "source"}``), ``licence``, ``provenance`` (how the data were made).
+A dataset slot has ``"empty": true`` and a table with a header and no rows.
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import io
+import json
+import math
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+__all__ = [
+    "KINDS", "KNOWN_COLUMNS", "Dataset", "DatasetError", "read_dataset", "validate_dataset_folder",
+    "write_dataset", "EmptyDatasetError",
+]
+
+KINDS = ("digitised", "simulated", "published-law", "experiment")
+
+#: Known quantities: unit expected, whether it must be positive (log axis), physical bounds.
+KNOWN_COLUMNS = {
+    "nu": ("-", "concentration", (0.0, 1.0)),
+    "shear_rate_star": ("-", "dimensionless shear rate gammadot d sqrt(rho_p d / k_n)", (0.0, math.inf)),
+    "shear_rate": ("1/s", "shear rate", (0.0, math.inf)),
+    "tau_star": ("-", "dimensionless shear stress tau d / k_n", (0.0, math.inf)),
+    "tau": ("Pa", "shear stress", (0.0, math.inf)),
+    "p_star": ("-", "dimensionless pressure p d / k_n", (0.0, math.inf)),
+    "stress_ratio": ("-", "tau / p", (0.0, math.inf)),
+    "T_star": ("-", "granular temperature T / (k_n / (rho_p d)) (lj units of the DEM)", (0.0, math.inf)),
+    "T_scaled": ("-", "T / (d gammadot)^2", (0.0, math.inf)),
+    "relative_viscosity": ("-", "(tau / gammadot) / eta0", (0.0, math.inf)),
+    "apparent_viscosity": ("-", "tau* / gammadot*", (0.0, math.inf)),
+    "stokes_number": ("-", "St = rho_p gammadot d^2 / eta0", (0.0, math.inf)),
+    "viscous_number": ("-", "Iv = eta_f gammadot / P_p", (0.0, math.inf)),
+    "friction_coefficient": ("-", "mu(Iv) = tau / P_p", (0.0, math.inf)),
+    "normal_viscosity": ("-", "P_p / (eta_f gammadot)", (0.0, math.inf)),
+}
+
+REQUIRED_KEYS = ("id", "title", "kind", "citation", "source", "material", "columns", "dimensionless",
+                 "uncertainty", "licence", "provenance")
+
+
+class DatasetError(ValueError):
+    """A dataset file is malformed; the message names the file (and line where it applies)."""
+
+
+class EmptyDatasetError(DatasetError):
+    """The dataset is an empty slot: it holds no points yet."""
+
+
+@dataclass
+class Dataset:
+    """A loaded dataset: metadata, the table (pandas DataFrame) and the folder it came from."""
+
+    id: str
+    metadata: dict
+    table: "object"  # pandas.DataFrame
+    path: Path
+
+    @property
+    def kind(self) -> str:
+        return self.metadata["kind"]
+
+    @property
+    def is_empty(self) -> bool:
+        return len(self.table) == 0
+
+    @property
+    def n_points(self) -> int:
+        return len(self.table)
+
+    @property
+    def citation_text(self) -> str:
+        c = self.metadata.get("citation", {})
+        if isinstance(c, str):
+            return c
+        parts = [c.get("authors", ""), f"({c.get('year', '')})", c.get("title", ""), c.get("journal", "")]
+        s = " ".join(p for p in parts if p and p != "()")
+        return s + (f" doi:{c['doi']}" if c.get("doi") else "")
+
+    @property
+    def material(self):
+        """The dataset's material (``granmix.model.Material``) or ``None`` if it states none."""
+        from granmix.model import Material, presets
+
+        spec = self.metadata.get("material")
+        if spec is None:
+            return None
+        if isinstance(spec, str):
+            return presets.get(spec)
+        if isinstance(spec, dict) and "preset" in spec:
+            m = presets.get(spec["preset"])
+            over = {k: v for k, v in spec.items() if k not in ("preset", "note")}
+            return m.with_params(**over) if over else m
+        return Material(**{k: v for k, v in spec.items() if k != "note"})
+
+    def require_points(self):
+        if self.is_empty:
+            raise EmptyDatasetError(
+                f"dataset {self.id!r} is an empty slot: {self.metadata.get('how_to_fill', 'no points yet')}"
+            )
+        return self
+
+    def uncertainty(self, quantity: str):
+        """Standard uncertainty of ``quantity`` per point (array), from its declared source."""
+        spec = self.metadata.get("uncertainty", {}).get(quantity)
+        if spec is None:
+            raise DatasetError(f"dataset {self.id!r} declares no uncertainty for {quantity!r}")
+        if "column" in spec:
+            return self.table[spec["column"]].to_numpy(dtype=float)
+        return spec["relative"] * self.table[quantity].to_numpy(dtype=float)
+
+    def with_dimensionless(self):
+        """The table with ``tau_star``/``shear_rate_star`` added from SI columns (or SI from dimensionless)."""
+        df = self.table.copy()
+        m = self.material
+        if m is None:
+            return df
+        if "shear_rate" in df and "shear_rate_star" not in df:
+            df["shear_rate_star"] = df["shear_rate"] / m.rate_scale
+        if "shear_rate_star" in df and "shear_rate" not in df:
+            df["shear_rate"] = df["shear_rate_star"] * m.rate_scale
+        if "tau" in df and "tau_star" not in df:
+            df["tau_star"] = df["tau"] / m.stress_scale
+        if "tau_star" in df and "tau" not in df:
+            df["tau"] = df["tau_star"] * m.stress_scale
+        if "stokes_number" in df and "shear_rate" not in df and m.eta0 > 0:
+            df["shear_rate"] = df["stokes_number"] * m.eta0 / (m.rho_p * m.d**2)
+            df["shear_rate_star"] = df["shear_rate"] / m.rate_scale
+        if "relative_viscosity" in df and "tau" not in df and "shear_rate" in df and m.eta0 > 0:
+            df["tau"] = df["relative_viscosity"] * m.eta0 * df["shear_rate"]
+            df["tau_star"] = df["tau"] / m.stress_scale
+        return df
+
+    def content_hash(self) -> str:
+        h = hashlib.sha256()
+        for name in ("metadata.json", "data.csv"):
+            h.update((self.path / name).read_bytes())
+        return h.hexdigest()[:16]
+
+    def summary(self) -> dict:
+        return {"id": self.id, "kind": self.kind, "title": self.metadata.get("title", ""),
+                "citation": self.citation_text, "n_points": self.n_points, "empty": self.is_empty,
+                "path": str(self.path)}
+
+
+def _read_metadata(folder: Path) -> dict:
+    path = folder / "metadata.json"
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise DatasetError(f"{path}: missing metadata file") from None
+    try:
+        meta = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise DatasetError(f"{path}:{exc.lineno}: invalid JSON ({exc.msg})") from None
+    return meta
+
+
+def _check_metadata(meta: dict, path: Path) -> list:
+    problems = []
+    mp = path / "metadata.json"
+    for key in REQUIRED_KEYS:
+        if key not in meta:
+            problems.append(f"{mp}: missing required key {key!r}")
+    if meta.get("kind") not in KINDS:
+        problems.append(f"{mp}: kind {meta.get('kind')!r} is not one of {', '.join(KINDS)}")
+    if "id" in meta and meta["id"] != path.name:
+        problems.append(f"{mp}: id {meta['id']!r} differs from the folder name {path.name!r}")
+    for name, spec in (meta.get("columns") or {}).items():
+        if not isinstance(spec, dict) or "unit" not in spec:
+            problems.append(f"{mp}: column {name!r} has no unit")
+            continue
+        base = name[:-4] if name.endswith(("_sem", "_err")) else name
+        if base in KNOWN_COLUMNS and spec["unit"] != KNOWN_COLUMNS[base][0]:
+            problems.append(f"{mp}: column {name!r} has unit {spec['unit']!r}; expected {KNOWN_COLUMNS[base][0]!r}")
+    if "material" in meta and meta["material"] is not None:
+        try:
+            Dataset(meta.get("id", path.name), meta, None, path).material
+        except (ValueError, TypeError) as exc:
+            problems.append(f"{mp}: material: {exc}")
+    for q, spec in (meta.get("uncertainty") or {}).items():
+        if not isinstance(spec, dict) or not ({"column", "relative"} & set(spec)):
+            problems.append(f"{mp}: uncertainty of {q!r} needs a 'column' or a 'relative' value")
+        elif "source" not in spec:
+            problems.append(f"{mp}: uncertainty of {q!r} does not say where it comes from ('source')")
+    return problems
+
+
+def _read_table(folder: Path, meta: dict):
+    """Read ``data.csv`` strictly; returns ``(DataFrame, problems)``."""
+    import pandas as pd
+
+    path = folder / "data.csv"
+    problems = []
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        return None, [f"{path}: missing table file"]
+    rows = list(csv.reader(io.StringIO(text)))
+    if not rows:
+        return None, [f"{path}:1: empty file (a slot still needs its header row)"]
+    header = [h.strip() for h in rows[0]]
+    declared = list((meta.get("columns") or {}).keys())
+    missing = [c for c in declared if c not in header]
+    extra = [c for c in header if c not in declared]
+    if missing:
+        problems.append(f"{path}:1: missing column(s) {missing} declared in metadata.json")
+    if extra:
+        problems.append(f"{path}:1: column(s) {extra} not declared in metadata.json")
+    string_cols = {c for c, s in (meta.get("columns") or {}).items() if s.get("unit") == "text"}
+    data = {h: [] for h in header}
+    seen = {}
+    key_cols = [c for c in ("series", "nu", "shear_rate_star", "shear_rate", "stokes_number", "seed") if c in header]
+    for lineno, row in enumerate(rows[1:], start=2):
+        if not any(cell.strip() for cell in row):
+            continue
+        if len(row) != len(header):
+            problems.append(f"{path}:{lineno}: {len(row)} fields, header has {len(header)}")
+            continue
+        for h, cell in zip(header, row):
+            cell = cell.strip()
+            if h in string_cols:
+                data[h].append(cell)
+                continue
+            try:
+                v = float(cell)
+            except ValueError:
+                problems.append(f"{path}:{lineno}: column {h!r}: {cell!r} is not a number")
+                v = math.nan
+            else:
+                if math.isnan(v):
+                    problems.append(f"{path}:{lineno}: column {h!r} is NaN")
+                base = h[:-4] if h.endswith(("_sem", "_err")) else h
+                if base in KNOWN_COLUMNS and not math.isnan(v):
+                    lo, hi = KNOWN_COLUMNS[base][2]
+                    if h != base:
+                        if v < 0:
+                            problems.append(f"{path}:{lineno}: uncertainty {h!r} = {cell} is negative")
+                    elif not (lo < v < hi):
+                        problems.append(f"{path}:{lineno}: {h} = {cell} is outside ({lo:g}, {hi:g})"
+                                        + (" (log axes need positive values)" if lo == 0 else ""))
+            data[h].append(v)
+        if key_cols:
+            k = tuple(row[header.index(c)].strip() for c in key_cols)
+            if k in seen:
+                problems.append(f"{path}:{lineno}: duplicate point {dict(zip(key_cols, k))} (also line {seen[k]})")
+            else:
+                seen[k] = lineno
+    df = pd.DataFrame({h: (pd.Series(v, dtype=object if h in string_cols else float)) for h, v in data.items()})
+    return df, problems
+
+
+def validate_dataset_folder(folder) -> list:
+    """All problems found in a dataset folder, each naming its file (and line); empty if valid."""
+    folder = Path(folder)
+    if not folder.is_dir():
+        return [f"{folder}: not a dataset folder"]
+    try:
+        meta = _read_metadata(folder)
+    except DatasetError as exc:
+        return [str(exc)]
+    problems = _check_metadata(meta, folder)
+    _, tprob = _read_table(folder, meta)
+    problems += tprob
+    return problems
+
+
+def read_dataset(folder) -> Dataset:
+    """Load and validate one dataset folder; ``DatasetError`` listing every problem."""
+    folder = Path(folder)
+    meta = _read_metadata(folder)
+    problems = _check_metadata(meta, folder)
+    df, tprob = _read_table(folder, meta)
+    problems += tprob
+    if problems:
+        raise DatasetError("; ".join(problems))
+    if meta.get("empty") and len(df):
+        raise DatasetError(f"{folder / 'metadata.json'}: marked empty but data.csv has {len(df)} rows")
+    return Dataset(meta["id"], meta, df, folder)
+
+
+def write_dataset(folder, metadata: dict, table, extra_files: dict | None = None) -> Path:
+    """Write a dataset folder atomically (a temporary sibling folder, then a rename)."""
+    folder = Path(folder)
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(dir=folder.parent, prefix=f".{folder.name}."))
+    try:
+        (tmp / "metadata.json").write_text(json.dumps(metadata, indent=1, default=_json_num) + "\n")
+        cols = list(metadata["columns"])
+        table[cols].to_csv(tmp / "data.csv", index=False, float_format="%.10g")
+        for rel, content in (extra_files or {}).items():
+            p = tmp / rel
+            p.parent.mkdir(parents=True, exist_ok=True)
+            p.write_bytes(content if isinstance(content, bytes) else content.encode())
+        problems = validate_dataset_folder_named(tmp, folder.name)
+        if problems:
+            raise DatasetError("; ".join(problems))
+        if folder.exists():
+            old = folder.with_name(f".{folder.name}.old")
+            if old.exists():
+                import shutil
+
+                shutil.rmtree(old)
+            os.replace(folder, old)
+            os.replace(tmp, folder)
+            import shutil
+
+            shutil.rmtree(old)
+        else:
+            os.replace(tmp, folder)
+    except BaseException:
+        import shutil
+
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return folder
+
+
+def validate_dataset_folder_named(folder: Path, name: str) -> list:
+    """Validate a (temporary) folder as if it were called ``name``."""
+    meta = _read_metadata(folder)
+    fake = folder.with_name(name)
+    probs = _check_metadata(meta, fake)
+    _, tp = _read_table(folder, meta)
+    return [p.replace(str(fake), str(folder)) for p in probs] + tp
+
+
+def _json_num(o):
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    raise TypeError(f"not JSON serialisable: {type(o).__name__}")

@@ -1,0 +1,289 @@
+"""DEM campaigns: a grid of state points run with LAMMPS, resumable, one job per core.
+
+A campaign folder holds ``campaign.json`` (the plan: the list of state
+points), ``points/<key>.json`` (one finished result per point, written to a
+temporary file and renamed, so a stop at any moment loses nothing that was
+finished) and ``work/<key>/`` (inputs and raw logs, never committed).  A point
+whose result file exists is skipped; a failed point gets a result file with
+``status: failed`` and the reason, and the campaign goes on.
+
+Executors: ``local`` (a process pool, one LAMMPS process per worker) and
+``dask`` (the same job list on a ``dask.distributed`` cluster).  One job can use
+MPI ranks with ``mpi_ranks > 1`` (``mpirun -np K lmp``).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import shutil
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from dataclasses import asdict
+from pathlib import Path
+
+from .protocols import PROTOCOLS, StatePoint, input_hash, write_input
+from .reduce import read_series, reduce_series
+
+__all__ = [
+    "LammpsNotFound", "lammps_binary", "lammps_version", "plan_campaign", "load_plan", "run_point",
+    "run_campaign", "campaign_status", "DEFAULT_GRIDS", "write_json_atomic",
+]
+
+INSTALL_HINT = "install LAMMPS with: apt-get update && apt-get install -y lammps (Debian; binary 'lmp')"
+
+
+class LammpsNotFound(RuntimeError):
+    pass
+
+
+def lammps_binary(explicit: str | None = None) -> str:
+    exe = explicit or os.environ.get("GRANMIX_LMP") or shutil.which("lmp") or shutil.which("lmp_serial")
+    if not exe or not shutil.which(exe):
+        raise LammpsNotFound(f"LAMMPS binary not found ({explicit or 'lmp'}); {INSTALL_HINT}")
+    return exe
+
+
+def lammps_version(exe: str) -> str:
+    out = subprocess.run([exe, "-h"], capture_output=True, text=True, timeout=60).stdout
+    for line in out.splitlines():
+        if "Large-scale Atomic/Molecular" in line:
+            return "LAMMPS " + line.split(" - ", 1)[1].strip()
+    return "unknown"
+
+
+def write_json_atomic(path: Path, obj) -> None:
+    """Write JSON to ``path`` via a temporary file in the same folder and a rename."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w") as fh:
+            json.dump(obj, fh, indent=1, sort_keys=True)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+#: The grids of issue 4 (measure strain grows at high rate, where strain is cheap).
+DEFAULT_GRIDS = {
+    "dry": {
+        "nu": [0.50, 0.54, 0.56, 0.57, 0.58, 0.59, 0.60, 0.61, 0.62, 0.64],
+        "shear_rate_star": [1e-4, 1e-3, 1e-2, 1e-1, 1.0],
+    },
+    "lubricated": {
+        "nu": [0.50, 0.55, 0.57, 0.58, 0.59, 0.60, 0.62],
+        "shear_rate_star": [1e-4, 1e-3, 1e-2, 1e-1],
+        "extra": [(0.50, 1e-5), (0.55, 1e-5), (0.58, 1e-5)],
+    },
+}
+
+
+def _measure_strain(rate):
+    # 1e-4: 6 strain units after the transient (a first pass, for machine time;
+    # extend with more seeds); cheaper rates get more strain
+    return 6.0 if rate <= 1e-4 else (20.0 if rate <= 1e-3 else 50.0)
+
+
+def default_points(protocol: str, n_particles=1000, seeds=(1,)):
+    g = DEFAULT_GRIDS[protocol]
+    pairs = [(nu, r) for nu in g["nu"] for r in g["shear_rate_star"]] + list(g.get("extra", []))
+    pts = []
+    for seed in seeds:
+        for nu, r in pairs:
+            meas = _measure_strain(r)
+            if r <= 1e-5:
+                meas = 3.0  # 1e-5 costs ten times 1e-4 per unit strain
+            pts.append(StatePoint(protocol, nu, r, seed=seed, n_particles=n_particles,
+                                  transient_strain=2.0 if r < 1e-2 else 5.0, measure_strain=meas))
+    return pts
+
+
+def _cost(point: StatePoint) -> float:
+    """Relative cost estimate (atom-steps), to order jobs cheap-first."""
+    steps = (point.transient_strain + point.measure_strain) / point.shear_rate_star / 0.03
+    return point.n_particles * steps * (2.2 if point.protocol == "lubricated" else 1.0)
+
+
+def plan_campaign(folder, points, *, name=None, time_limit_s=3600.0) -> Path:
+    """Write (or extend) ``campaign.json`` in ``folder`` with ``points``; returns its path."""
+    folder = Path(folder)
+    plan_path = folder / "campaign.json"
+    existing = load_plan(folder) if plan_path.exists() else {"name": name or folder.name, "points": []}
+    keys = {StatePoint(**p).key for p in existing["points"]}
+    for pt in points:
+        if pt.key not in keys:
+            existing["points"].append(pt.as_dict())
+            keys.add(pt.key)
+    existing["time_limit_s"] = float(time_limit_s)
+    write_json_atomic(plan_path, existing)
+    return plan_path
+
+
+def load_plan(folder) -> dict:
+    path = Path(folder) / "campaign.json"
+    try:
+        with open(path) as fh:
+            plan = json.load(fh)
+    except FileNotFoundError:
+        raise FileNotFoundError(f"{path}: no campaign plan here; create one with 'granmix dem plan'") from None
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{path}:{exc.lineno}: corrupted campaign plan ({exc.msg})") from None
+    for i, p in enumerate(plan.get("points", [])):
+        StatePoint(**p)  # validates
+    return plan
+
+
+def result_path(folder, point: StatePoint) -> Path:
+    return Path(folder) / "points" / f"{point.key}.json"
+
+
+def read_result(path: Path):
+    """Read one point's result; a corrupted file is reported and treated as missing."""
+    try:
+        with open(path) as fh:
+            return json.load(fh)
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        sys.stderr.write(f"granmix dem: {path} is corrupted ({exc}); the point will be re-run\n")
+        return None
+
+
+def run_point(point_dict: dict, folder: str, exe: str, time_limit_s: float, mpi_ranks: int = 1) -> dict:
+    """Run one state point with LAMMPS and write its result atomically; returns the result."""
+    point = StatePoint(**point_dict)
+    folder = Path(folder)
+    work = folder / "work" / point.key
+    work.mkdir(parents=True, exist_ok=True)
+    text = write_input(point, "series.txt")
+    (work / "in.lmp").write_text(text)
+    for stale in ("series.txt", "log.lammps"):
+        if (work / stale).exists():
+            (work / stale).unlink()
+    cmd = [exe, "-in", "in.lmp", "-log", "log.lammps", "-screen", "none", "-nocite"]
+    if mpi_ranks > 1:
+        cmd = ["mpirun", "--allow-run-as-root", "-np", str(mpi_ranks)] + cmd
+    result = {
+        "point": point.as_dict(), "key": point.key, "protocol": PROTOCOLS[point.protocol].as_dict(),
+        "input_sha256_16": input_hash(text), "lammps_version": lammps_version(exe), "host": socket.gethostname(),
+        "platform": platform.platform(), "mpi_ranks": mpi_ranks, "started_unix": time.time(),
+    }
+    t0 = time.perf_counter()
+    try:
+        proc = subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=time_limit_s)
+        result["wall_time_s"] = time.perf_counter() - t0
+        log = (work / "log.lammps").read_text() if (work / "log.lammps").exists() else proc.stdout
+        if proc.returncode != 0 or "GRANMIX_DONE" not in log:
+            err = [ln for ln in (log + proc.stderr).splitlines() if "ERROR" in ln]
+            raise RuntimeError(err[-1] if err else f"LAMMPS exited with status {proc.returncode}")
+        done = [ln for ln in log.splitlines() if ln.startswith("GRANMIX_DONE")][-1]
+        meta = dict(kv.split("=") for kv in done.split()[1:])
+        cols, arr = read_series(work / "series.txt")
+        rows_per_strain = 1.0 / (int(meta["block"]) * float(meta["dt"]) * point.shear_rate_star)
+        red = reduce_series(cols, arr, rows_per_strain)
+        result.update(red)
+        result.update(status="done", steps_measured=int(meta["steps"]), dt=float(meta["dt"]), box_length=float(meta["L"]),
+                      strain_window=[point.transient_strain, point.transient_strain + point.measure_strain])
+    except subprocess.TimeoutExpired:
+        result.update(status="failed", reason=f"time limit of {time_limit_s:.0f} s reached",
+                      wall_time_s=time.perf_counter() - t0)
+    except Exception as exc:  # a failed or diverged run: mark it, keep the campaign going
+        result.update(status="failed", reason=str(exc), wall_time_s=time.perf_counter() - t0)
+    write_json_atomic(result_path(folder, point), result)
+    return result
+
+
+def campaign_status(folder) -> dict:
+    plan = load_plan(folder)
+    pts = [StatePoint(**p) for p in plan["points"]]
+    done, failed, pending = [], [], []
+    for pt in pts:
+        rp = result_path(folder, pt)
+        res = read_result(rp) if rp.exists() else None
+        if res is None:
+            pending.append(pt)
+        elif res.get("status") == "done":
+            done.append(res)
+        else:
+            failed.append(res)
+    return {"plan": plan, "points": pts, "done": done, "failed": failed, "pending": pending}
+
+
+def run_campaign(folder, *, jobs=None, executor="local", scheduler=None, lmp=None, retry_failed=False,
+                 mpi_ranks=1, progress=True, max_points=None) -> dict:
+    """Run every pending point of the campaign in ``folder``; returns the final status."""
+    exe = lammps_binary(lmp)
+    st = campaign_status(folder)
+    todo = list(st["pending"])
+    if retry_failed:
+        todo += [StatePoint(**r["point"]) for r in st["failed"]]
+    todo.sort(key=_cost)
+    if max_points is not None:
+        todo = todo[:max_points]
+    limit = float(st["plan"].get("time_limit_s", 3600.0))
+    n_total, n_done0 = len(st["points"]), len(st["done"])
+    jobs = jobs or max(1, (os.cpu_count() or 1) // max(1, mpi_ranks))
+    t0 = time.time()
+
+    def report(res, k):
+        if progress:
+            msg = res.get("reason", "") if res["status"] != "done" else f"tau*={res['tau_star']:.3e}±{res['tau_star_sem']:.1e}"
+            sys.stderr.write(f"[{n_done0 + k}/{n_total}] {res['key']}: {res['status']} "
+                             f"({res.get('wall_time_s', 0):.0f} s) {msg}  elapsed {time.time() - t0:.0f} s\n")
+            sys.stderr.flush()
+
+    args = [(p.as_dict(), str(folder), exe, limit, mpi_ranks) for p in todo]
+    if executor == "dask":
+        from dask.distributed import Client, as_completed
+
+        client = Client(scheduler) if scheduler else Client(n_workers=jobs, threads_per_worker=1, processes=True)
+        try:
+            futs = [client.submit(run_point, *a, pure=False) for a in args]
+            for k, fut in enumerate(as_completed(futs), start=1):
+                report(fut.result(), k)
+        finally:
+            client.close()
+    elif executor == "local":
+        if jobs == 1:
+            for k, a in enumerate(args, start=1):
+                report(run_point(*a), k)
+        else:
+            with ProcessPoolExecutor(max_workers=jobs) as pool:
+                pending = {pool.submit(run_point, *a) for a in args}
+                k = 0
+                while pending:
+                    finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+                    for f in finished:
+                        k += 1
+                        report(f.result(), k)
+    else:
+        raise ValueError(f"unknown executor {executor!r}; use 'local' or 'dask'")
+    return campaign_status(folder)
+
+
+def point_to_record(res: dict) -> dict:
+    """Flatten a result into one row of the simulated dataset."""
+    p = res["point"]
+    row = {"nu": p["nu"], "shear_rate_star": p["shear_rate_star"], "seed": p["seed"], "n_particles": p["n_particles"]}
+    for q in ("tau_star", "p_star", "stress_ratio", "T_star"):
+        row[q] = res[q]
+        row[f"{q}_sem"] = res[f"{q}_sem"]
+    row["tau_star_tau_int_strain"] = res["tau_star_tau_int_strain"]
+    row["tau_star_n_blocks"] = res["tau_star_n_blocks"]
+    row["strain_transient"] = res["strain_window"][0]
+    row["strain_end"] = res["strain_window"][1]
+    row["wall_time_s"] = res["wall_time_s"]
+    row["input_sha256_16"] = res["input_sha256_16"]
+    return row
+
+
+def summarise_results(results):
+    return [asdict(StatePoint(**r["point"])) for r in results]

@@ -1,0 +1,228 @@
+"""LAMMPS inputs for the two reference protocols (after Chialvo et al. 2012 and Ness & Sun 2015).
+
+Units ``lj`` with ``d = rho_p = k_n = 1`` (small-particle diameter ``d``), so
+``tau* = -P_xy`` and ``gammadot* = erate`` directly (data-plan.md).
+
+Each run:
+
+1. inserts ``N`` spheres at random in a cubic periodic box at concentration 0.15,
+   relaxes overlaps with frictionless, damped contacts;
+2. compresses the box isotropically to the target ``nu`` (frictionless,
+   viscous damping on), relaxes;
+3. switches to the protocol's contacts (and lubrication), shears at constant
+   volume with ``fix deform xy erate R remap v`` (Lees-Edwards-like periodic
+   simple shear) through a transient strain, then measures over a strain window.
+
+Measured, every ``sample_every`` steps, averaged over ``block_steps`` steps by
+``fix ave/time``: ``P_xy``, ``P_xx``, ``P_yy``, ``P_zz`` (``compute pressure``
+with ``temp/deform``, kinetic part with the velocity relative to the streaming
+flow included), and the granular temperature ``T = <|v - u(y)|^2> / 3`` with
+``u(y) = R (y - ylo) e_x``, the paper's eq (12) definition (unweighted by mass).
+
+Provenance choices that are ours, not the authors' (stated in every dataset):
+
+* ``dry``: diameters uniform in ``[1 - p, 1 + p]`` with ``p = 0.05`` by default
+  (Chialvo et al. were mono-disperse; the spread prevents crystallisation in
+  N = 1000 boxes); linear spring-dashpot ``k_n = 1``, ``k_t = 2/7 k_n``,
+  ``gamma_t = gamma_n / 2``, ``mu = 0.5``, ``e_n = 0.7`` for the mean pair.
+* ``lubricated``: bidisperse, diameters 1 and 1.4, equal numbers, two atom
+  types; ``mu = 1``; squeeze-mode lubrication only (``pair lubricate`` with
+  ``flaglog = flagfld = 0``: ``F = (3/2) pi eta a^2 / h v_n``),
+  ``eta0* = 2.15e-4``; minimum gap ``h_min = 0.001 d_ij`` and outer cutoff
+  ``h_c = 0.05 d_ij`` per type pair (``d_ij`` the mean diameter of the pair).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from dataclasses import asdict, dataclass, field
+
+__all__ = ["StatePoint", "Protocol", "PROTOCOLS", "write_input", "input_hash"]
+
+
+@dataclass(frozen=True)
+class Protocol:
+    name: str
+    mu: float
+    e_n: float
+    eta0_star: float  #: 0 for dry
+    diameters: tuple  #: per atom type (bidisperse) or (mean,) with polydispersity
+    polydispersity: float  #: half-width of the uniform diameter spread (dry), 0 for discrete types
+    h_min: float = 0.001  #: lubrication minimum gap / d_ij
+    h_cut: float = 0.05  #: lubrication outer cutoff gap / d_ij
+    reference: str = ""
+
+    def as_dict(self):
+        return asdict(self)
+
+
+PROTOCOLS = {
+    "dry": Protocol(
+        name="dry", mu=0.5, e_n=0.7, eta0_star=0.0, diameters=(1.0,), polydispersity=0.05,
+        reference="after Chialvo, Sun & Sundaresan 2012, Phys. Rev. E 85, 021305",
+    ),
+    "lubricated": Protocol(
+        name="lubricated", mu=1.0, e_n=0.7, eta0_star=2.15e-4, diameters=(1.0, 1.4), polydispersity=0.0,
+        reference="after Ness & Sun 2015, Phys. Rev. E 91, 012201",
+    ),
+}
+
+
+@dataclass(frozen=True)
+class StatePoint:
+    """One DEM job: protocol, concentration, dimensionless shear rate, seed, size and strains."""
+
+    protocol: str
+    nu: float
+    shear_rate_star: float
+    seed: int = 1
+    n_particles: int = 1000
+    transient_strain: float = 2.0
+    measure_strain: float = 10.0
+    samples_per_strain: int = 50  #: block-averaged output rows per unit strain
+    dt_fraction: float = 0.02  #: time step as a fraction of the contact time t_c (1/50)
+    extra: dict = field(default_factory=dict, compare=False)
+
+    def __post_init__(self):
+        if self.protocol not in PROTOCOLS:
+            raise ValueError(f"unknown DEM protocol {self.protocol!r}; known: {', '.join(PROTOCOLS)}")
+        if not (0.05 <= self.nu <= 0.70):
+            raise ValueError(f"DEM state point nu = {self.nu} is outside the range 0.05..0.70 this protocol supports")
+        if not (0 < self.shear_rate_star <= 10 and math.isfinite(self.shear_rate_star)):
+            raise ValueError(f"DEM shear rate gammadot* = {self.shear_rate_star} must be in (0, 10]")
+        if self.n_particles < 50:
+            raise ValueError(f"n_particles = {self.n_particles}: at least 50 are needed")
+        if self.transient_strain < 0 or self.measure_strain <= 0:
+            raise ValueError("strains must be positive")
+
+    @property
+    def key(self) -> str:
+        """Stable file-name key of the point."""
+        return (f"{self.protocol}_nu{self.nu:.3f}_g{self.shear_rate_star:.0e}_s{self.seed}_N{self.n_particles}"
+                f"_e{self.measure_strain:g}").replace("+", "")
+
+    def as_dict(self):
+        d = asdict(self)
+        d.pop("extra")
+        return d
+
+
+def _contact_constants(p: Protocol, dt_fraction: float):
+    """``gamma_n`` (1/time, LAMMPS gran/hooke convention ``F = k delta - m_eff gamma_n v``), ``dt``."""
+    d_small = min(p.diameters) * (1.0 - p.polydispersity)
+    d_mean = sum(p.diameters) / len(p.diameters)
+    m_mean = math.pi / 6.0 * d_mean**3
+    m_eff = m_mean / 2.0
+    ln_e = math.log(p.e_n)
+    gamma_n = -2.0 * ln_e * math.sqrt(1.0 / m_eff) / math.sqrt(math.pi**2 + ln_e**2)
+    # contact time of the lightest pair sets the time step
+    m_eff_small = math.pi / 6.0 * d_small**3 / 2.0
+    omega2 = 1.0 / m_eff_small - gamma_n**2 / 4.0
+    t_c = math.pi / math.sqrt(omega2)
+    return gamma_n, dt_fraction * t_c, t_c
+
+
+def write_input(point: StatePoint, series_file: str = "series.txt") -> str:
+    """Return the LAMMPS input text for ``point``."""
+    p = PROTOCOLS[point.protocol]
+    gamma_n, dt, t_c = _contact_constants(p, point.dt_fraction)
+    N = point.n_particles
+    ntypes = len(p.diameters)
+    counts = [N // ntypes + (1 if i < N % ntypes else 0) for i in range(ntypes)]
+    vol_p = sum(c * math.pi / 6.0 * d**3 for c, d in zip(counts, p.diameters))
+    if p.polydispersity:  # E[d^3] for d uniform in [1-w, 1+w] times d^3
+        w = p.polydispersity
+        vol_p *= ((1 + w) ** 4 - (1 - w) ** 4) / (8 * w)
+    L_target = (vol_p / point.nu) ** (1.0 / 3.0)
+    L_start = (vol_p / 0.15) ** (1.0 / 3.0)
+    rate = point.shear_rate_star
+    steps_per_strain = 1.0 / (rate * dt)
+    n_transient = max(1, int(round(point.transient_strain * steps_per_strain)))
+    n_measure = max(1, int(round(point.measure_strain * steps_per_strain)))
+    block = max(1, int(round(steps_per_strain / point.samples_per_strain)))
+    n_measure = max(block, (n_measure // block) * block)
+    sample_every = max(1, block // 20)
+    block = (block // sample_every) * sample_every
+    n_measure = (n_measure // block) * block
+    kt = 2.0 / 7.0
+    d_max = max(p.diameters) * (1 + p.polydispersity)
+    lines = [
+        f"# granmix DEM protocol '{p.name}' ({p.reference})",
+        f"# nu = {point.nu}, gammadot* = {rate}, seed = {point.seed}, N = {N}",
+        f"# t_c = {t_c:.6g}, dt = {dt:.6g}, gamma_n = {gamma_n:.6g}",
+        "units lj",
+        "atom_style sphere",
+        "dimension 3",
+        "boundary p p p",
+        "newton off",
+        "comm_modify vel yes",
+        f"neighbor {0.3 * d_max:.4g} bin",
+        "neigh_modify delay 0 every 1 check yes",
+        f"region box prism 0 {L_start:.10g} 0 {L_start:.10g} 0 {L_start:.10g} 0 0 0 units box",
+        f"create_box {ntypes} box",
+    ]
+    for t, (c, d) in enumerate(zip(counts, p.diameters), start=1):
+        lines.append(f"create_atoms {t} random {c} {point.seed * 7919 + t} NULL")
+        lines.append(f"set type {t} diameter {d}")
+    if p.polydispersity:
+        w = p.polydispersity
+        lines.append(f"variable dpoly atom {1 - w}+{2 * w}*random(0,1,{point.seed * 104729 + 11})")
+        lines.append("set group all diameter v_dpoly")
+    lines += [
+        "set group all density 1.0",
+        f"timestep {dt:.10g}",
+        # 1. relax random insertion: frictionless, strongly damped, displacement-limited
+        f"pair_style gran/hooke/history 1.0 {kt:.10g} {gamma_n:.10g} {gamma_n / 2:.10g} 0.0 1",
+        "pair_coeff * *",
+        "fix relax all nve/limit 0.01",
+        "fix damp all viscous 0.5",
+        "run 2000",
+        "unfix relax",
+        "fix integ all nve/sphere",
+        # 2. isotropic compression to the target concentration
+        f"fix squeeze all deform 1 x final 0 {L_target:.12g} y final 0 {L_target:.12g} z final 0 {L_target:.12g} remap x",
+        "run 20000",
+        "unfix squeeze",
+        "run 5000",
+        "unfix damp",
+        "velocity all set 0 0 0",
+    ]
+    # 3. the protocol's contacts, then shear
+    if p.eta0_star > 0:
+        lines.append(
+            f"pair_style hybrid/overlay gran/hooke/history 1.0 {kt:.10g} {gamma_n:.10g} {gamma_n / 2:.10g} {p.mu} 1 "
+            f"lubricate/poly {p.eta0_star:.10g} 0 0 {p.h_min:.6g} {p.h_cut:.6g} 1 0"
+        )
+        lines.append("pair_coeff * * gran/hooke/history")
+        for i in range(1, ntypes + 1):
+            for j in range(i, ntypes + 1):
+                dij = 0.5 * (p.diameters[i - 1] + p.diameters[j - 1])
+                lines.append(f"pair_coeff {i} {j} lubricate/poly {dij * (1 + p.h_min):.10g} {dij * (1 + p.h_cut):.10g}")
+    else:
+        lines.append(f"pair_style gran/hooke/history 1.0 {kt:.10g} {gamma_n:.10g} {gamma_n / 2:.10g} {p.mu} 1")
+        lines.append("pair_coeff * *")
+    lines += [
+        f"velocity all ramp vx 0 {rate * L_target:.12g} y 0 {L_target:.12g} sum no units box",
+        f"fix shear all deform 1 xy erate {rate:.12g} remap v",
+        "compute tdef all temp/deform",
+        "compute_modify tdef extra/dof 0",
+        "compute ptens all pressure tdef",
+        f"variable vpx atom vx-{rate:.12g}*(y-ylo)",
+        "variable v2 atom (v_vpx*v_vpx+vy*vy+vz*vz)/3.0",
+        "compute Tgran all reduce ave v_v2",
+        "thermo_style custom step c_ptens[4] c_ptens[1] c_Tgran",
+        f"thermo {max(1000, n_transient // 20)}",
+        "thermo_modify flush yes",
+        f"run {n_transient}",
+        "reset_timestep 0",
+        f"fix series all ave/time {sample_every} {block // sample_every} {block} "
+        f"c_ptens[4] c_ptens[1] c_ptens[2] c_ptens[3] c_Tgran file {series_file}",
+        f"run {n_measure}",
+        f'print "GRANMIX_DONE steps={n_measure} block={block} dt={dt:.10g} L={L_target:.12g}"',
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def input_hash(text: str) -> str:
+    return hashlib.sha256(text.encode()).hexdigest()[:16]

@@ -1,0 +1,104 @@
+"""Reduce a LAMMPS time series to means with standard errors from block averages.
+
+The series rows are already short-time averages (``fix ave/time``).  For each
+quantity we estimate the integrated autocorrelation time ``tau_int`` (in rows)
+with Sokal's automatic window (window ``M`` grows until ``M >= 5 tau_int``),
+then group the rows into blocks of at least ``2 tau_int`` rows (and at least
+one row), and report the mean, the standard error of the block means,
+``tau_int`` and the number of blocks.  Fewer than 8 blocks is flagged in
+``warnings``: the error bar is then unreliable.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+__all__ = ["read_series", "integrated_autocorrelation_time", "block_statistics", "reduce_series"]
+
+
+def read_series(path):
+    """Read a ``fix ave/time`` file: returns ``(columns, array)``; ``ValueError`` naming the line if malformed."""
+    header = None
+    rows = []
+    with open(path) as fh:
+        for lineno, line in enumerate(fh, start=1):
+            s = line.strip()
+            if not s:
+                continue
+            if s.startswith("#"):
+                header = s.lstrip("# ").split()
+                continue
+            parts = s.split()
+            try:
+                vals = [float(v) for v in parts]
+            except ValueError:
+                raise ValueError(f"{path}:{lineno}: not a number in {s!r}") from None
+            if header is not None and len(vals) != len(header):
+                raise ValueError(f"{path}:{lineno}: {len(vals)} values, header has {len(header)}")
+            rows.append(vals)
+    if header is None or not rows:
+        raise ValueError(f"{path}: no header or no data rows (the run did not reach the measurement)")
+    arr = np.array(rows)
+    if not np.all(np.isfinite(arr)):
+        bad = int(np.argmax(~np.all(np.isfinite(arr), axis=1)))
+        raise ValueError(f"{path}: non-finite value in data row {bad + 1} (the run diverged)")
+    return header, arr
+
+
+def integrated_autocorrelation_time(x, c=5.0):
+    """Integrated autocorrelation time of the series ``x`` in samples (>= 0.5), Sokal window."""
+    x = np.asarray(x, dtype=float)
+    n = x.size
+    if n < 4 or np.ptp(x) == 0:
+        return 0.5
+    y = x - x.mean()
+    f = np.fft.rfft(y, n=2 * n)
+    acf = np.fft.irfft(f * np.conj(f))[:n]
+    acf /= acf[0]
+    taus = 2.0 * np.cumsum(acf) - 1.0  # tau(M) = 1 + 2 sum_{t=1..M} rho(t)
+    m = np.arange(n) < c * taus
+    window = int(np.argmin(m)) if not m.all() else n - 1
+    return max(0.5, float(taus[window]) / 2.0)
+
+
+def block_statistics(x, tau_int):
+    """Mean, standard error, block length and number of blocks for series ``x``."""
+    x = np.asarray(x, dtype=float)
+    blen = max(1, int(math.ceil(2.0 * tau_int)))
+    nb = x.size // blen
+    if nb < 2:
+        return float(x.mean()), float("nan"), blen, nb
+    means = x[: nb * blen].reshape(nb, blen).mean(axis=1)
+    return float(x.mean()), float(means.std(ddof=1) / math.sqrt(nb)), blen, nb
+
+
+def reduce_series(columns, arr, rows_per_strain: float):
+    """Reduce the measurement series to the quantities of a simulated dataset row.
+
+    Returns a dict with ``tau_star``, ``p_star``, ``stress_ratio``, ``T_star``
+    (``T / (d^2 k_n / m)`` in lj units, i.e. ``T`` with ``d = rho_p = k_n = 1``)
+    and for each ``<q>_sem``, ``<q>_tau_int_strain``, ``<q>_n_blocks``, plus
+    ``warnings``.
+    """
+    col = {c: i for i, c in enumerate(columns)}
+    pxy = arr[:, col["c_ptens[4]"]]
+    pxx, pyy, pzz = (arr[:, col[f"c_ptens[{k}]"]] for k in (1, 2, 3))
+    series = {
+        "tau_star": -pxy,
+        "p_star": (pxx + pyy + pzz) / 3.0,
+        "T_star": arr[:, col["c_Tgran"]],
+    }
+    series["stress_ratio"] = series["tau_star"] / series["p_star"]
+    out = {"n_rows": int(arr.shape[0]), "warnings": []}
+    for name, x in series.items():
+        tau = integrated_autocorrelation_time(x)
+        mean, sem, blen, nb = block_statistics(x, tau)
+        out[name] = mean
+        out[f"{name}_sem"] = sem
+        out[f"{name}_tau_int_strain"] = tau / rows_per_strain
+        out[f"{name}_n_blocks"] = nb
+        if nb < 8:
+            out["warnings"].append(f"{name}: only {nb} blocks longer than 2 tau_int; its error bar is unreliable")
+    return out

@@ -1,0 +1,70 @@
+"""Registry of datasets: the shipped ones plus any user folders.
+
+Search path, in order: folders added with :func:`add_path`, the folders in the
+environment variable ``GRANMIX_DATA_PATH`` (separated by ``os.pathsep``), and
+the datasets shipped inside the package.  A folder on the path holds dataset
+folders (``<id>/metadata.json`` + ``<id>/data.csv``); a user's dataset behaves
+exactly like a shipped one.  The first folder that has an id wins.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from .dataset import Dataset, DatasetError, read_dataset
+
+__all__ = ["SHIPPED", "add_path", "search_path", "list_datasets", "load", "find"]
+
+SHIPPED = Path(__file__).parent / "datasets"
+_extra_paths: list[Path] = []
+
+
+def add_path(path) -> None:
+    """Add a folder of datasets (searched before the shipped ones)."""
+    p = Path(path)
+    if not p.is_dir():
+        raise FileNotFoundError(f"{p}: not a folder of datasets")
+    if p not in _extra_paths:
+        _extra_paths.insert(0, p)
+
+
+def search_path() -> list[Path]:
+    env = [Path(p) for p in os.environ.get("GRANMIX_DATA_PATH", "").split(os.pathsep) if p]
+    return [*_extra_paths, *env, SHIPPED]
+
+
+def _candidates():
+    seen = set()
+    for root in search_path():
+        if not root.is_dir():
+            continue
+        for d in sorted(root.iterdir()):
+            if d.is_dir() and not d.name.startswith(".") and (d / "metadata.json").exists() and d.name not in seen:
+                seen.add(d.name)
+                yield d
+
+
+def find(dataset_id: str) -> Path:
+    for d in _candidates():
+        if d.name == dataset_id:
+            return d
+    known = [d.name for d in _candidates()]
+    raise KeyError(f"unknown dataset {dataset_id!r}; known: {', '.join(known)}")
+
+
+def load(dataset_id: str) -> Dataset:
+    """Load the dataset ``dataset_id`` (``KeyError`` if unknown, ``DatasetError`` if malformed)."""
+    return read_dataset(find(dataset_id))
+
+
+def list_datasets() -> list[dict]:
+    """One summary record per dataset on the search path (``id``, ``kind``, ``citation``, ``n_points``, ...)."""
+    out = []
+    for d in _candidates():
+        try:
+            out.append(read_dataset(d).summary())
+        except DatasetError as exc:
+            out.append({"id": d.name, "kind": "invalid", "citation": "", "n_points": 0, "empty": True,
+                        "error": str(exc), "path": str(d)})
+    return out
