@@ -225,7 +225,8 @@ def run_campaign(folder, *, jobs=None, executor="local", scheduler=None, lmp=Non
     todo = list(st["pending"])
     if retry_failed:
         todo += [StatePoint(**r["point"]) for r in st["failed"]]
-    todo.sort(key=_cost)
+    # cheap first; among equal cost, dense first (the calibration needs nu > nu_c soonest)
+    todo.sort(key=lambda p: (round(_cost(p), -3), -p.nu))
     if max_points is not None:
         todo = todo[:max_points]
     limit = float(st["plan"].get("time_limit_s", 3600.0))

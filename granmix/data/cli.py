@@ -1,0 +1,108 @@
+"""``granmix data list|show|validate|import-wpd``."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+
+def register(sub):
+    p = sub.add_parser("data", help="datasets: list, show, validate, import digitised curves")
+    dsub = p.add_subparsers(dest="data_command", required=True)
+    q = dsub.add_parser("list", help="list datasets (shipped and on GRANMIX_DATA_PATH)")
+    q.add_argument("--json", action="store_true")
+    q.set_defaults(func=cmd_list)
+    q = dsub.add_parser("show", help="show one dataset's metadata and table")
+    q.add_argument("id")
+    q.add_argument("--csv", action="store_true", help="print the table as CSV")
+    q.set_defaults(func=cmd_show)
+    q = dsub.add_parser("validate", help="check a dataset folder and report every problem")
+    q.add_argument("path")
+    q.set_defaults(func=cmd_validate)
+    q = dsub.add_parser("import-wpd", help="import a WebPlotDigitizer project (.json) or export-all CSV")
+    q.add_argument("file")
+    q.add_argument("--id", required=True, help="dataset id (folder name)")
+    q.add_argument("--x", required=True, help="column of the x axis, e.g. shear_rate_star")
+    q.add_argument("--y", required=True, help="column of the y axis, e.g. tau_star")
+    q.add_argument("--series-param", default="nu", help="what the series labels give (default nu)")
+    q.add_argument("--material", default=None, help="preset name of the material")
+    q.add_argument("--out", required=True, help="folder of datasets to write into")
+    q.add_argument("--rel-error", type=float, default=None, help="relative uncertainty (needed for CSV input)")
+    q.add_argument("--linear-x", action="store_true", help="CSV input: x axis is linear (default log)")
+    q.add_argument("--linear-y", action="store_true", help="CSV input: y axis is linear (default log)")
+    q.set_defaults(func=cmd_import)
+
+
+def cmd_list(args):
+    from . import list_datasets
+
+    rows = list_datasets()
+    if args.json:
+        json.dump(rows, sys.stdout, indent=1)
+        print()
+        return 0
+    from granmix.cli import _print_table
+
+    for r in rows:
+        r["status"] = "EMPTY SLOT" if r.get("empty") else f"{r['n_points']} points"
+    _print_table(rows, ["id", "kind", "status", "citation"])
+    return 0
+
+
+def cmd_show(args):
+    from . import load
+
+    d = load(args.id)
+    if args.csv:
+        d.table.to_csv(sys.stdout, index=False)
+        return 0
+    m = d.metadata
+    print(f"{d.id}: {m['title']}")
+    print(f"kind: {d.kind}{'  (EMPTY SLOT: no points)' if d.is_empty else ''}")
+    print(f"citation: {d.citation_text}")
+    print(f"source: {m['source']}")
+    print(f"material: {m.get('material')}")
+    print(f"licence: {m['licence']}")
+    print("uncertainty: " + "; ".join(f"{k}: {v.get('kind', '')} from {v.get('source', '?')}" for k, v in m["uncertainty"].items()))
+    print("provenance: " + json.dumps(m["provenance"], default=str)[:2000])
+    if d.is_empty:
+        print(f"how to fill: {m.get('how_to_fill', '')}")
+    else:
+        print(d.table.to_string(max_rows=60))
+    return 0
+
+
+def cmd_validate(args):
+    from .dataset import validate_dataset_folder
+
+    path = Path(args.path)
+    folders = [path] if (path / "metadata.json").exists() or not path.is_dir() else [
+        d for d in sorted(path.iterdir()) if (d / "metadata.json").exists()]
+    problems = []
+    for f in folders:
+        problems += validate_dataset_folder(f)
+    for p in problems:
+        print(p)
+    print(f"{len(folders)} dataset(s) checked, {len(problems)} problem(s)")
+    return 1 if problems else 0
+
+
+def cmd_import(args):
+    from .dataset import write_dataset
+    from .wpd import WPDError, read_wpd_csv, read_wpd_project, to_dataset
+
+    f = Path(args.file)
+    if not f.exists():
+        raise FileNotFoundError(f"{f}: no such file")
+    if f.suffix.lower() == ".csv":
+        if args.rel_error is None:
+            raise WPDError(f"{f}: a CSV export has no axis calibration; give its uncertainty with --rel-error")
+        series = read_wpd_csv(f, rel_error=args.rel_error, log_x=not args.linear_x, log_y=not args.linear_y)
+    else:
+        series = read_wpd_project(f)
+    meta, df, extra = to_dataset(series, source_file=f, dataset_id=args.id, x_column=args.x, y_column=args.y,
+                                 series_param=args.series_param, material=args.material)
+    out = write_dataset(Path(args.out) / args.id, meta, df, extra)
+    print(f"wrote {out} ({len(df)} points in {len(series)} series)")
+    return 0

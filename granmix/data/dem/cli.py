@@ -1,0 +1,90 @@
+"""``granmix dem plan|run|status|collect``."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+
+def register(sub):
+    p = sub.add_parser("dem", help="reference DEM campaigns with LAMMPS")
+    dsub = p.add_subparsers(dest="dem_command", required=True)
+    q = dsub.add_parser("plan", help="write a campaign plan (the issue's grid by default)")
+    q.add_argument("folder")
+    q.add_argument("--protocol", choices=["dry", "lubricated"], required=True)
+    q.add_argument("--nu", type=float, nargs="*", help="override the grid's concentrations")
+    q.add_argument("--shear-rate-star", type=float, nargs="*", help="override the grid's rates")
+    q.add_argument("--seeds", type=int, nargs="*", default=[1])
+    q.add_argument("--n-particles", type=int, default=1000)
+    q.add_argument("--transient-strain", type=float, default=None)
+    q.add_argument("--measure-strain", type=float, default=None)
+    q.add_argument("--time-limit", type=float, default=7200.0, help="per-job limit in seconds")
+    q.set_defaults(func=cmd_plan)
+    q = dsub.add_parser("run", help="run the pending points (resumable)")
+    q.add_argument("folder")
+    q.add_argument("--jobs", type=int, default=None, help="parallel jobs (default: one per core)")
+    q.add_argument("--executor", choices=["local", "dask"], default="local")
+    q.add_argument("--scheduler", default=None, help="dask scheduler address (default: a local cluster)")
+    q.add_argument("--mpi-ranks", type=int, default=1)
+    q.add_argument("--retry-failed", action="store_true")
+    q.add_argument("--lmp", default=None, help="LAMMPS binary (default: lmp on PATH or $GRANMIX_LMP)")
+    q.set_defaults(func=cmd_run)
+    q = dsub.add_parser("status", help="progress of a campaign")
+    q.add_argument("folder")
+    q.set_defaults(func=cmd_status)
+    q = dsub.add_parser("collect", help="write the finished points as a dataset of kind 'simulated'")
+    q.add_argument("folder")
+    q.add_argument("--id", required=True)
+    q.add_argument("--out", required=True, help="folder of datasets to write into")
+    q.set_defaults(func=cmd_collect)
+
+
+def cmd_plan(args):
+    from .campaign import default_points, plan_campaign
+    from .protocols import StatePoint
+
+    pts = default_points(args.protocol, n_particles=args.n_particles, seeds=tuple(args.seeds))
+    if args.nu or args.shear_rate_star:
+        nus = args.nu or sorted({p.nu for p in pts})
+        rates = args.shear_rate_star or sorted({p.shear_rate_star for p in pts})
+        pts = [StatePoint(args.protocol, nu, r, seed=s, n_particles=args.n_particles) for s in args.seeds
+               for nu in nus for r in rates]
+    if args.transient_strain is not None or args.measure_strain is not None:
+        from dataclasses import replace
+
+        pts = [replace(p, **{k: v for k, v in (("transient_strain", args.transient_strain),
+                                                 ("measure_strain", args.measure_strain)) if v is not None})
+               for p in pts]
+    path = plan_campaign(args.folder, pts, time_limit_s=args.time_limit)
+    print(f"{path}: {len(pts)} points planned")
+    return 0
+
+
+def cmd_run(args):
+    from .campaign import run_campaign
+
+    st = run_campaign(args.folder, jobs=args.jobs, executor=args.executor, scheduler=args.scheduler,
+                      lmp=args.lmp, retry_failed=args.retry_failed, mpi_ranks=args.mpi_ranks)
+    print(f"{len(st['done'])} done, {len(st['failed'])} failed, {len(st['pending'])} pending")
+    return 0 if not st["failed"] else 1
+
+
+def cmd_status(args):
+    from .campaign import campaign_status
+
+    st = campaign_status(args.folder)
+    print(f"{args.folder}: {len(st['done'])} done, {len(st['failed'])} failed, {len(st['pending'])} pending "
+          f"of {len(st['points'])}")
+    for r in st["failed"]:
+        print(f"  failed {r['key']}: {r.get('reason')}")
+    hours = sum(r.get("wall_time_s", 0) for r in st["done"] + st["failed"]) / 3600
+    print(f"machine time so far: {hours:.2f} core-hours")
+    return 0
+
+
+def cmd_collect(args):
+    from .collect import collect_dataset
+
+    out = collect_dataset(args.folder, dataset_id=args.id, out_root=Path(args.out))
+    print(f"wrote {out}")
+    return 0

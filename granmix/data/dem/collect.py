@@ -1,0 +1,89 @@
+"""Turn a campaign's finished points into a dataset of kind ``simulated``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+
+from ..dataset import write_dataset
+from .campaign import campaign_status, point_to_record
+from .protocols import PROTOCOLS
+
+__all__ = ["collect_dataset"]
+
+_MATERIAL = {"dry": "chialvo-2012-dry", "lubricated": "ness-sun-2015"}
+
+_COLUMNS = {
+    "nu": ("-", "concentration (solid volume fraction) of the periodic box"),
+    "shear_rate_star": ("-", "imposed shear rate, erate of fix deform, d = rho_p = k_n = 1"),
+    "seed": ("-", "random seed of the packing"),
+    "n_particles": ("-", "number of spheres"),
+    "tau_star": ("-", "-P_xy (compute pressure with temp/deform), time average"),
+    "tau_star_sem": ("-", "standard error from block averages (blocks >= 2 tau_int)"),
+    "p_star": ("-", "(P_xx + P_yy + P_zz) / 3"),
+    "p_star_sem": ("-", "standard error"),
+    "stress_ratio": ("-", "tau* / p*"),
+    "stress_ratio_sem": ("-", "standard error"),
+    "T_star": ("-", "granular temperature <|v - u(y)|^2> / 3, eq (12), lj units"),
+    "T_star_sem": ("-", "standard error"),
+    "T_scaled": ("-", "T / (d gammadot)^2"),
+    "T_scaled_sem": ("-", "standard error"),
+    "tau_star_tau_int_strain": ("-", "integrated autocorrelation time of tau*, in strain units"),
+    "tau_star_n_blocks": ("-", "number of blocks in the error estimate"),
+    "strain_transient": ("-", "strain discarded as transient"),
+    "strain_end": ("-", "total strain at the end of the measurement"),
+    "wall_time_s": ("s", "wall time of the run on one core"),
+}
+
+
+def collect_dataset(folder, *, dataset_id: str, out_root: Path) -> Path:
+    st = campaign_status(folder)
+    done = st["done"]
+    if not done:
+        raise ValueError(f"{folder}: no finished points to collect")
+    protos = {r["point"]["protocol"] for r in done}
+    if len(protos) != 1:
+        raise ValueError(f"{folder}: points of several protocols {sorted(protos)}; collect one protocol per dataset")
+    proto = protos.pop()
+    rows = [point_to_record(r) for r in done]
+    df = pd.DataFrame(rows).sort_values(["nu", "shear_rate_star", "seed"]).reset_index(drop=True)
+    df["T_scaled"] = df["T_star"] / df["shear_rate_star"] ** 2
+    df["T_scaled_sem"] = df["T_star_sem"] / df["shear_rate_star"] ** 2
+    cols = {k: {"unit": u, "description": d} for k, (u, d) in _COLUMNS.items()}
+    r0 = done[0]
+    p = PROTOCOLS[proto]
+    failed = [{"key": r["key"], "reason": r.get("reason")} for r in st["failed"]]
+    meta = {
+        "id": dataset_id,
+        "title": f"granmix reproduction DEM, protocol '{proto}' ({p.reference}): tau*, p*, T vs nu and gammadot*",
+        "kind": "simulated",
+        "citation": {"authors": "granmix contributors", "year": 2026,
+                     "title": f"Reproduction DEM runs with LAMMPS following the protocol {p.reference}",
+                     "journal": "this repository", "note": "OUR data, made by following the authors' protocol; "
+                     "NOT the points of the cited paper"},
+        "source": f"protocol '{proto}' of granmix.data.dem.protocols ({p.reference})",
+        "material": {"preset": _MATERIAL[proto]},
+        "material_note": "micro-parameters of the preset (mu, e_n, eta0*) are those of the runs; nu_c, tan_phi_ss, a0 "
+                         "and C_eta are the paper's and are what a calibration tests against these data",
+        "columns": cols,
+        "dimensionless": {"tau_star": "tau d / k_n", "shear_rate_star": "gammadot d sqrt(rho_p d / k_n)",
+                          "units": "LAMMPS units lj with d (smallest/mean diameter) = rho_p = k_n = 1"},
+        "uncertainty": {q: {"column": f"{q}_sem", "kind": "standard error of the mean",
+                            "source": "block averages of the measured time series, blocks >= 2 integrated "
+                                      "autocorrelation times (granmix.data.dem.reduce)"}
+                        for q in ("tau_star", "p_star", "stress_ratio", "T_star", "T_scaled")},
+        "licence": "CC-BY-4.0 (granmix reproduction data)",
+        "provenance": {
+            "engine": r0["lammps_version"], "protocol": p.as_dict(), "host": r0["host"], "platform": r0["platform"],
+            "points": {r["key"]: {"input_sha256_16": r["input_sha256_16"], "seed": r["point"]["seed"],
+                                  "n_particles": r["point"]["n_particles"], "strain_window": r["strain_window"],
+                                  "dt": r["dt"], "steps_measured": r["steps_measured"],
+                                  "n_blocks_tau": r["tau_star_n_blocks"], "wall_time_s": round(r["wall_time_s"], 1),
+                                  "warnings": r.get("warnings", [])} for r in done},
+            "failed_points": failed,
+            "pending_points": [pt.key for pt in st["pending"]],
+            "machine_time_core_hours": round(sum(r["wall_time_s"] for r in done) / 3600, 3),
+        },
+    }
+    return write_dataset(Path(out_root) / dataset_id, meta, df)

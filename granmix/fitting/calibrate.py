@@ -1,0 +1,56 @@
+"""End-to-end calibration: config -> least squares -> posterior -> credibility -> results folder."""
+
+from __future__ import annotations
+
+import sys
+import tempfile
+from pathlib import Path
+
+from .config import load_config, problem_from_config
+from .least_squares import fit_least_squares
+from .paper_method import eq40_calibration
+from .posterior import credibility_table, posterior_predictive_table, sample_posterior
+from .results import write_results
+
+__all__ = ["calibrate"]
+
+
+def calibrate(config=None, out="results/default", *, sample=True, progress=True, overrides=None):
+    """Run the calibration of ``config`` (path or dict; default config if None); returns the results path."""
+    cfg = load_config(config) if not isinstance(config, dict) else dict(config)
+    problem = problem_from_config(cfg)
+    samp_cfg = dict(problem.config["sampling"])
+    samp_cfg.update(overrides or {})
+    problem.check(sampling=sample).prepare()  # every config error surfaces here, before any work
+    log = (lambda s: sys.stderr.write(s + "\n")) if progress else (lambda s: None)
+    log(f"[calibrate] {problem.n_points} points from {len(problem.terms)} datasets; varying {problem.varying}")
+    lsq = fit_least_squares(problem)
+    log("[calibrate] least squares: " + ", ".join(
+        f"{n} = {lsq.best[n]:.4g} +- {lsq.stderr[n] if lsq.stderr[n] is not None else float('nan'):.2g}"
+        for n in problem.varying))
+    samp = cred = ppc = None
+    chain_tmp = None
+    if sample:
+        tmpdir = Path(tempfile.mkdtemp(prefix="granmix-chain-"))
+        chain_tmp = tmpdir / "chain.h5"
+        samp = sample_posterior(problem, lsq.best, lsq.stderr, chain_file=chain_tmp, progress=progress, **samp_cfg)
+        d = samp.diagnostics()
+        log(f"[calibrate] posterior: {d['n_steps']} steps x {d['n_walkers']} walkers, acceptance "
+            f"{d['acceptance_fraction']:.2f}, N/tau = " + ", ".join(f"{k} {v:.0f}" for k, v in d["N_over_tau"].items()))
+        cred = credibility_table(problem, samp)
+        ppc = posterior_predictive_table(problem, samp)
+    lines, summ = [], None
+    import pandas as pd
+
+    frames, summaries = [], []
+    for t in problem.terms:
+        ln, s = eq40_calibration(t.dataset_id, shear_rate_star_max=t.shear_rate_star_max)
+        if len(ln):
+            ln.insert(0, "dataset", t.dataset_id)
+            frames.append(ln)
+        summaries.append(s)
+    lines = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
+    path = write_results(out, problem=problem, lsq=lsq, samp=samp, credibility=cred, ppc=ppc, paper_lines=lines,
+                         paper_summary=summaries, chain_tmp=chain_tmp)
+    log(f"[calibrate] results written to {path}")
+    return path

@@ -1,0 +1,81 @@
+"""Read a calibration config (YAML) into a :class:`CalibrationProblem`; unknown keys are errors."""
+
+from __future__ import annotations
+
+import copy
+import math
+from pathlib import Path
+
+import yaml
+
+from .problem import CalibrationProblem, ConfigError, DatasetTerm, ParameterSpec
+
+__all__ = ["load_config", "problem_from_config", "DEFAULT_CONFIG", "SAMPLING_DEFAULTS"]
+
+DEFAULT_CONFIG = Path(__file__).parent / "configs" / "default.yaml"
+_TOP = {"name", "datasets", "parameters", "sampling", "reference_values"}
+_DS = {"id", "parameters", "discrepancy", "nu_above_nu_c", "shear_rate_star_min", "shear_rate_star_max", "quantity"}
+_PAR = {"value", "vary", "min", "max", "prior", "prior_mean", "prior_sd", "reference", "reference_source"}
+SAMPLING_DEFAULTS = {"walkers": 32, "steps": 3000, "until_converged": True, "max_steps": 40000, "seed": 1,
+                     "pool": None, "vectorize": True, "thin_target": 2000}
+
+
+def _unknown(keys, allowed, where):
+    bad = sorted(set(keys) - allowed)
+    if bad:
+        raise ConfigError(f"{where}: unknown key(s) {bad}; allowed: {sorted(allowed)}")
+
+
+def load_config(path=None) -> dict:
+    path = Path(path) if path else DEFAULT_CONFIG
+    try:
+        cfg = yaml.safe_load(path.read_text())
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: no such config file") from None
+    except yaml.YAMLError as exc:
+        line = getattr(getattr(exc, "problem_mark", None), "line", None)
+        raise ConfigError(f"{path}:{'' if line is None else line + 1}: invalid YAML ({exc})") from None
+    if not isinstance(cfg, dict):
+        raise ConfigError(f"{path}: a config is a mapping with keys {sorted(_TOP)}")
+    cfg["_path"] = str(path)
+    return cfg
+
+
+def _float(v, where):
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        raise ConfigError(f"{where}: {v!r} is not a number") from None
+
+
+def problem_from_config(cfg: dict) -> CalibrationProblem:
+    where = cfg.get("_path", "config")
+    _unknown([k for k in cfg if k != "_path"], _TOP, where)
+    params = []
+    for name, spec in (cfg.get("parameters") or {}).items():
+        spec = spec or {}
+        _unknown(spec, _PAR, f"{where}: parameters.{name}")
+        kw = {k: spec[k] for k in spec}
+        for k in ("value", "min", "max", "prior_mean", "prior_sd", "reference"):
+            if k in kw and kw[k] is not None:
+                kw[k] = _float(kw[k], f"{where}: parameters.{name}.{k}")
+        if "value" not in kw:
+            raise ConfigError(f"{where}: parameters.{name} needs a start value")
+        params.append(ParameterSpec(name=name, **kw))
+    terms = []
+    for i, d in enumerate(cfg.get("datasets") or []):
+        _unknown(d, _DS, f"{where}: datasets[{i}]")
+        if "id" not in d or "discrepancy" not in d:
+            raise ConfigError(f"{where}: datasets[{i}] needs 'id' and 'discrepancy'")
+        terms.append(DatasetTerm(
+            dataset_id=d["id"], parameter_map=dict(d.get("parameters") or {}), discrepancy=d["discrepancy"],
+            nu_above_nu_c=d.get("nu_above_nu_c"),
+            shear_rate_star_min=_float(d.get("shear_rate_star_min", 0.0), f"{where}: datasets[{i}]"),
+            shear_rate_star_max=_float(d.get("shear_rate_star_max", math.inf), f"{where}: datasets[{i}]"),
+            quantity=d.get("quantity", "tau_star")))
+    samp = dict(SAMPLING_DEFAULTS)
+    _unknown(cfg.get("sampling") or {}, set(SAMPLING_DEFAULTS), f"{where}: sampling")
+    samp.update(cfg.get("sampling") or {})
+    clean = copy.deepcopy({k: v for k, v in cfg.items() if k != "_path"})
+    clean["sampling"] = samp
+    return CalibrationProblem(terms, params, name=cfg.get("name", "calibration"), config=clean)

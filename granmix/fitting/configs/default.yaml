@@ -1,0 +1,31 @@
+# Default calibration: the paper's choices (seed paper, section "Calibration").
+#  - a0 from dry data above nu_c at low rate (paper: 0.20 for mu = 0.5)
+#  - C_eta from lubricated data above nu_c (paper: 247, eq 40), with the plateau
+#    of that material (a0 for mu = 1, paper: 0.25) fitted alongside;
+#  - only gammadot* < 1e-2, where the paper says the model applies.
+# The data are granmix's own reproduction DEM runs (kind: simulated), not the
+# authors' points; digitised points drop in by changing the dataset ids.
+name: default
+datasets:
+  - id: granmix-dem-dry
+    parameters: {a0: a0_dry}
+    discrepancy: sigma_dry
+    nu_above_nu_c: true
+    shear_rate_star_max: 0.0099
+  - id: granmix-dem-lubricated
+    parameters: {a0: a0_lubricated, C_eta: C_eta}
+    discrepancy: sigma_lubricated
+    nu_above_nu_c: true
+    shear_rate_star_max: 0.0099
+parameters:
+  a0_dry: {value: 0.2, min: 0.001, max: 2.0, reference: 0.20, reference_source: "Table 1, mu = 0.5"}
+  a0_lubricated: {value: 0.25, min: 0.001, max: 2.0, reference: 0.25, reference_source: "Table 1, mu = 1"}
+  C_eta: {value: 247.0, min: 1.0, max: 20000.0, prior: log-uniform, reference: 247.0, reference_source: "Table 1, eq (40)"}
+  sigma_dry: {value: 0.1, min: 0.001, max: 3.0, prior: log-uniform}
+  sigma_lubricated: {value: 0.1, min: 0.001, max: 3.0, prior: log-uniform}
+sampling:
+  walkers: 32
+  steps: 3000
+  until_converged: true
+  max_steps: 40000
+  seed: 20261212

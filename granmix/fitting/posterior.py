@@ -1,0 +1,233 @@
+"""Posterior sampling with emcee, convergence diagnostics, and credibility of reference values.
+
+The chain starts in a small ball around the least-squares optimum (lmfit
+issue #601: MCMC after a fit, not instead of one).  After every run the
+integrated autocorrelation time ``tau`` of each parameter, the acceptance
+fraction and ``N / tau`` are reported; a chain shorter than ``50 tau`` gives a
+warning, not an error (emcee issues #374, #195).  With ``until_converged`` the
+chain is extended until ``N > 50 max(tau)`` or ``max_steps``.  Burn-in is
+``2 max(tau)`` and thinning ``max(1, tau_min / 2)``.  Chains are stored in
+emcee's HDF5 backend so a run resumes.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import warnings
+from dataclasses import dataclass
+
+import emcee
+import numpy as np
+
+from .problem import CalibrationProblem
+
+__all__ = ["SamplingResult", "sample_posterior", "hdi", "credibility_table", "posterior_predictive_table",
+           "to_arviz"]
+
+
+@dataclass
+class SamplingResult:
+    names: list
+    samples: np.ndarray  #: flat, burnt-in and thinned (n, ndim)
+    tau: np.ndarray
+    acceptance: float
+    n_steps: int
+    n_walkers: int
+    burn: int
+    thin: int
+    converged: bool
+    chain_file: str | None
+    wall_time_s: float
+
+    @property
+    def n_over_tau(self):
+        return self.n_steps / self.tau
+
+    def summary_frame(self):
+        import pandas as pd
+
+        rows = []
+        for k, n in enumerate(self.names):
+            x = self.samples[:, k]
+            lo68, hi68 = hdi(x, 0.68)
+            lo95, hi95 = hdi(x, 0.95)
+            rows.append({"parameter": n, "mean": x.mean(), "sd": x.std(ddof=1), "median": np.median(x),
+                         "hdi68_low": lo68, "hdi68_high": hi68, "hdi95_low": lo95, "hdi95_high": hi95,
+                         "tau": self.tau[k], "N_over_tau": self.n_steps / self.tau[k]})
+        return pd.DataFrame(rows)
+
+    def diagnostics(self):
+        return {"tau": dict(zip(self.names, map(float, self.tau))), "acceptance_fraction": self.acceptance,
+                "n_steps": self.n_steps, "n_walkers": self.n_walkers, "burn": self.burn, "thin": self.thin,
+                "N_over_tau": dict(zip(self.names, map(float, self.n_steps / self.tau))),
+                "converged_N_gt_50_tau": self.converged, "n_samples": int(self.samples.shape[0]),
+                "wall_time_s": self.wall_time_s}
+
+
+def hdi(x, mass):
+    """Shortest interval holding ``mass`` of the samples ``x``."""
+    x = np.sort(np.asarray(x))
+    n = x.size
+    k = max(1, int(math.floor(mass * n)))
+    widths = x[k:] - x[: n - k]
+    i = int(np.argmin(widths))
+    return float(x[i]), float(x[i + k])
+
+
+def _pool(kind):
+    if kind in (None, "none"):
+        return None
+    if kind == "processes":
+        import multiprocessing
+
+        return multiprocessing.get_context("fork").Pool()
+    if kind == "mpi":
+        try:
+            from schwimmbad import MPIPool
+        except ImportError:
+            raise ImportError("--pool mpi needs schwimmbad and mpi4py: pip install 'granmix[mpi]'") from None
+        pool = MPIPool()
+        if not pool.is_master():
+            pool.wait()
+            sys.exit(0)
+        return pool
+    raise ValueError(f"unknown pool {kind!r}; use none, processes or mpi")
+
+
+class _LogProb:
+    """Picklable log-probability for process pools."""
+
+    def __init__(self, problem):
+        self.problem = problem
+
+    def __call__(self, theta):
+        return self.problem.log_probability(theta)
+
+
+def sample_posterior(problem: CalibrationProblem, start: dict, stderr: dict, *, walkers=32, steps=3000,
+                     until_converged=True, max_steps=40000, seed=1, chain_file=None, pool=None, vectorize=True,
+                     progress=True, thin_target=2000, **_ignored) -> SamplingResult:
+    import time
+
+    problem.check(sampling=True).prepare()
+    names = problem.varying
+    ndim = len(names)
+    walkers = max(int(walkers), 2 * ndim + 2)
+    rng = np.random.default_rng(seed)
+    center = np.array([start[n] for n in names])
+    scale = np.array([(stderr.get(n) or abs(start[n]) * 1e-2 or 1e-3) for n in names]) * 0.1
+    p0 = center + scale * rng.standard_normal((walkers, ndim))
+    for k, n in enumerate(names):  # keep the ball inside the bounds
+        spec = problem.parameters[n]
+        p0[:, k] = np.clip(p0[:, k], spec.min + 1e-9 * abs(spec.min or 1), spec.max - 1e-9 * abs(spec.max or 1))
+    if not np.all(np.isfinite(problem.log_probability(p0))):
+        raise ValueError("some starting walkers have zero prior probability; check the bounds and the start values")
+    backend = None
+    if chain_file:
+        from pathlib import Path
+
+        fresh = not Path(chain_file).exists()
+        backend = emcee.backends.HDFBackend(str(chain_file))
+        if fresh or backend.iteration == 0 or backend.shape != (walkers, ndim):
+            backend.reset(walkers, ndim)
+    use_pool = _pool(pool)
+    vec = vectorize and use_pool is None
+    fn = _LogProb(problem)
+    sampler = emcee.EnsembleSampler(walkers, ndim, fn, pool=use_pool, vectorize=vec, backend=backend,
+                                    parameter_names=None)
+    sampler.random_state = np.random.RandomState(seed).get_state()
+    t0 = time.perf_counter()
+    initial = p0 if (backend is None or backend.iteration == 0) else None
+    show = progress and _has_tqdm()
+    try:
+        sampler.run_mcmc(initial, max(0, steps - sampler.iteration), progress=show)
+        tau = sampler.get_autocorr_time(quiet=True, tol=0)
+        while until_converged and sampler.iteration < 50 * np.max(tau) and sampler.iteration < max_steps:
+            more = int(min(max_steps - sampler.iteration, max(1000, 50 * np.max(tau) - sampler.iteration + 500)))
+            if progress:
+                sys.stderr.write(f"  chain {sampler.iteration} steps, N/tau = {sampler.iteration / np.max(tau):.1f}; "
+                                 f"extending by {more}\n")
+            sampler.run_mcmc(None, more, progress=show)
+            tau = sampler.get_autocorr_time(quiet=True, tol=0)
+    finally:
+        if use_pool is not None:
+            use_pool.close()
+    n = sampler.iteration
+    converged = bool(n > 50 * np.max(tau))
+    if not converged:
+        warnings.warn(f"chain of {n} steps is shorter than 50 autocorrelation times (max tau = {np.max(tau):.1f}, "
+                      f"N/tau = {n / np.max(tau):.1f}); extend it (until_converged / more steps) before trusting "
+                      f"the intervals", RuntimeWarning, stacklevel=2)
+    burn = int(min(n // 2, math.ceil(2 * np.max(tau))))
+    thin = max(1, int(np.min(tau) / 2))
+    flat = sampler.get_chain(discard=burn, thin=thin, flat=True)
+    if flat.shape[0] > thin_target * 5:
+        flat = flat[rng.choice(flat.shape[0], thin_target * 5, replace=False)]
+    return SamplingResult(names=names, samples=flat, tau=np.asarray(tau), n_steps=n, n_walkers=walkers, burn=burn,
+                          thin=thin, acceptance=float(np.mean(sampler.acceptance_fraction)), converged=converged,
+                          chain_file=str(chain_file) if chain_file else None, wall_time_s=time.perf_counter() - t0)
+
+
+def _has_tqdm():
+    try:
+        import tqdm  # noqa: F401
+
+        return True
+    except ImportError:
+        return False
+
+
+def credibility_table(problem: CalibrationProblem, samp: SamplingResult, reference: dict | None = None):
+    """Posterior percentile and 68 / 95 % HDI membership of each reference value (default: the paper's)."""
+    import pandas as pd
+
+    rows = []
+    for k, n in enumerate(samp.names):
+        spec = problem.parameters[n]
+        ref = (reference or {}).get(n, spec.reference)
+        if ref is None:
+            continue
+        x = samp.samples[:, k]
+        lo68, hi68 = hdi(x, 0.68)
+        lo95, hi95 = hdi(x, 0.95)
+        rows.append({"parameter": n, "reference": ref, "reference_source": spec.reference_source,
+                     "posterior_percentile": float(np.mean(x < ref) * 100), "in_hdi68": bool(lo68 <= ref <= hi68),
+                     "in_hdi95": bool(lo95 <= ref <= hi95), "hdi95_low": lo95, "hdi95_high": hi95})
+    return pd.DataFrame(rows)
+
+
+def posterior_predictive_table(problem: CalibrationProblem, samp: SamplingResult, n_draws=400, seed=0):
+    """Each data point's percentile in its posterior predictive distribution, and 68 / 95 % coverage."""
+    import pandas as pd
+
+    rng = np.random.default_rng(seed)
+    idx = rng.choice(samp.samples.shape[0], min(n_draws, samp.samples.shape[0]), replace=False)
+    theta = samp.samples[idx]
+    vals = problem.values(theta)
+    frames = []
+    for t in problem.terms:
+        model = np.atleast_2d(problem.terms_model(t, vals))  # (draws, points)
+        sig = np.asarray(vals[t.discrepancy])[:, None]
+        s = np.sqrt(t.rel_u**2 + sig**2)
+        pred = np.log(model) + s * rng.standard_normal(model.shape)
+        ly = np.log(t.y)
+        pct = np.mean(pred < ly, axis=0) * 100
+        q = np.percentile(pred, [2.5, 16, 50, 84, 97.5], axis=0)
+        frames.append(pd.DataFrame({
+            "dataset": t.dataset_id, "nu": t.nu, "shear_rate_star": t.rate, "tau_star": t.y,
+            "ppc_percentile": pct, "pred_median": np.exp(q[2]), "pred_lo68": np.exp(q[1]), "pred_hi68": np.exp(q[3]),
+            "pred_lo95": np.exp(q[0]), "pred_hi95": np.exp(q[4]),
+            "in68": (ly >= q[1]) & (ly <= q[3]), "in95": (ly >= q[0]) & (ly <= q[4])}))
+    return pd.concat(frames, ignore_index=True)
+
+
+def to_arviz(chain_file, names, burn=0):
+    """ArviZ InferenceData from an emcee HDF5 chain (R-hat, ESS); needs the ``arviz`` extra (major version 0)."""
+    try:
+        import arviz as az
+    except ImportError:
+        raise ImportError("ArviZ diagnostics need: pip install 'granmix[arviz]'") from None
+    backend = emcee.backends.HDFBackend(str(chain_file), read_only=True)
+    chain = backend.get_chain(discard=burn)  # (steps, walkers, ndim)
+    return az.from_dict(posterior={n: chain[:, :, k].T for k, n in enumerate(names)})

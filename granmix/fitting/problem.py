@@ -1,0 +1,280 @@
+"""A calibration problem: datasets, point filters, parameters, priors, and the error model.
+
+Likelihood
+----------
+For point ``i`` of dataset ``k`` with measured ``tau*_i`` and standard
+uncertainty ``u_i``, the residual is taken in ``ln tau*`` (stresses span many
+decades)::
+
+    r_i = (ln tau*_i - ln tau*_model(nu_i, gammadot*_i; theta)) / s_i,
+    s_i^2 = (u_i / tau*_i)^2 + sigma_k^2
+
+``sigma_k`` is a model-discrepancy scale of dataset ``k`` (relative, in ``ln``
+units), estimated with the physical parameters: the model has known
+structural error, and a likelihood without it yields posteriors that are far
+too narrow.  ``ln L = -1/2 sum_i [r_i^2 + ln(2 pi s_i^2)]``.
+
+For least squares the same ``-2 ln L`` is written as a sum of squares, adding
+to each ``r_i`` a second residual ``sqrt(2 ln s_i + K)`` (``K`` a constant
+that keeps it real), so that lmfit's Levenberg-Marquardt maximises the exact
+likelihood, discrepancy scales included, and returns their standard errors.
+
+Parameters are global names (``a0_dry``, ``C_eta``, ...) mapped onto each
+dataset's material parameters (``a0``, ``C_eta``, ``nu_c``, ``tan_phi_ss``),
+because ``a0`` depends on the friction of the material (paper: 0.20 for
+``mu = 0.5``, 0.25 for ``mu = 1``).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from granmix.data import load
+from granmix.model import StressBasis, steady_shear_star
+
+__all__ = ["ParameterSpec", "DatasetTerm", "CalibrationProblem", "ConfigError", "MATERIAL_PARAMETERS"]
+
+MATERIAL_PARAMETERS = ("a0", "C_eta", "nu_c", "tan_phi_ss")
+PRIOR_KINDS = ("uniform", "log-uniform", "normal")
+
+
+class ConfigError(ValueError):
+    """A calibration config or problem is invalid; raised before any work is done."""
+
+
+@dataclass
+class ParameterSpec:
+    name: str
+    value: float
+    vary: bool = True
+    min: float = -math.inf
+    max: float = math.inf
+    prior: str = "uniform"
+    prior_mean: float | None = None
+    prior_sd: float | None = None
+    reference: float | None = None  #: the paper's value, for the credibility check
+    reference_source: str = ""
+
+    def check(self, sampling: bool):
+        if self.prior not in PRIOR_KINDS:
+            raise ConfigError(f"parameter {self.name}: prior {self.prior!r} not one of {PRIOR_KINDS}")
+        if self.vary and sampling and not (math.isfinite(self.min) and math.isfinite(self.max)):
+            raise ConfigError(f"parameter {self.name}: sampling needs finite bounds (min, max); got "
+                              f"[{self.min}, {self.max}]")
+        if self.prior == "normal" and (self.prior_mean is None or not self.prior_sd or self.prior_sd <= 0):
+            raise ConfigError(f"parameter {self.name}: a normal prior needs prior_mean and a positive prior_sd")
+        if self.prior == "log-uniform" and self.min <= 0:
+            raise ConfigError(f"parameter {self.name}: a log-uniform prior needs min > 0")
+        if not (self.min <= self.value <= self.max) or (self.vary and self.log_prior(self.value) == -math.inf):
+            raise ConfigError(f"parameter {self.name}: start value {self.value} is excluded by its bounds/prior "
+                              f"[{self.min}, {self.max}]")
+
+    def log_prior(self, x):
+        x = np.asarray(x, dtype=float)
+        inside = (x >= self.min) & (x <= self.max)
+        if self.prior == "uniform":
+            lp = np.zeros_like(x)
+        elif self.prior == "log-uniform":
+            with np.errstate(divide="ignore", invalid="ignore"):
+                lp = -np.log(x)
+        else:
+            lp = -0.5 * ((x - self.prior_mean) / self.prior_sd) ** 2
+        return np.where(inside, lp, -np.inf)
+
+
+@dataclass
+class DatasetTerm:
+    """One dataset in a problem, with its point filters and parameter mapping."""
+
+    dataset_id: str
+    parameter_map: dict  #: material parameter -> global parameter name
+    discrepancy: str  #: name of this term's discrepancy parameter
+    nu_above_nu_c: bool | None = None  #: True: only nu > nu_c; False: only nu < nu_c; None: all
+    shear_rate_star_min: float = 0.0
+    shear_rate_star_max: float = math.inf
+    quantity: str = "tau_star"
+    # filled by prepare()
+    dataset: object = field(default=None, repr=False)
+    material: object = field(default=None, repr=False)
+    nu: np.ndarray = field(default=None, repr=False)
+    rate: np.ndarray = field(default=None, repr=False)
+    y: np.ndarray = field(default=None, repr=False)
+    rel_u: np.ndarray = field(default=None, repr=False)
+    basis: object = field(default=None, repr=False)
+    row_index: np.ndarray = field(default=None, repr=False)
+
+    def prepare(self):
+        ds = load(self.dataset_id)
+        ds.require_points()
+        m = ds.material
+        if m is None:
+            raise ConfigError(f"dataset {self.dataset_id!r} states no material; it cannot be fitted with the model")
+        df = ds.with_dimensionless()
+        for col in ("nu", "shear_rate_star", self.quantity):
+            if col not in df:
+                raise ConfigError(f"dataset {self.dataset_id!r} has no column {col!r} (or none it can be derived from)")
+        sel = np.ones(len(df), dtype=bool)
+        nu = df["nu"].to_numpy(float)
+        rate = df["shear_rate_star"].to_numpy(float)
+        nu_c = m.nu_c
+        if self.nu_above_nu_c is True:
+            sel &= nu > nu_c
+        elif self.nu_above_nu_c is False:
+            sel &= nu < nu_c
+        sel &= (rate >= self.shear_rate_star_min) & (rate <= self.shear_rate_star_max)
+        if not sel.any():
+            raise ConfigError(
+                f"dataset {self.dataset_id!r}: no points left after filtering (nu_above_nu_c={self.nu_above_nu_c}, "
+                f"nu_c={nu_c}, gammadot* in [{self.shear_rate_star_min:g}, {self.shear_rate_star_max:g}]; "
+                f"the dataset has {len(df)} points)")
+        u = ds.uncertainty(self.quantity)
+        self.dataset, self.material = ds, m
+        self.row_index = np.flatnonzero(sel)
+        self.nu, self.rate = nu[sel], rate[sel]
+        self.y = df[self.quantity].to_numpy(float)[sel]
+        self.rel_u = u[sel] / self.y
+        return self
+
+    def model(self, values: dict, use_basis: bool):
+        """Model ``tau*`` at the term's points; ``values`` maps global names to arrays (walkers) or floats."""
+        local = {mp: values[g] for mp, g in self.parameter_map.items()}
+        if use_basis:
+            if self.basis is None:
+                self.basis = StressBasis(self.material, self.nu, self.rate)
+            a0 = np.asarray(local.get("a0", self.material.a0), dtype=float)
+            ce = np.asarray(local.get("C_eta", self.material.C_eta), dtype=float)
+            return self.basis.tau_star(a0[..., None], ce[..., None])
+        out = []
+        vals = {k: np.atleast_1d(v) for k, v in local.items()}
+        n = max((v.size for v in vals.values()), default=1)
+        for w in range(n):
+            m = self.material.with_params(**{k: float(v[min(w, v.size - 1)]) for k, v in vals.items()})
+            out.append(steady_shear_star(m, self.nu, self.rate).tau_star)
+        res = np.array(out)
+        return res if any(np.ndim(v) for v in local.values()) else res[0]
+
+
+class CalibrationProblem:
+    """Datasets, filters and parameters; evaluates residuals and log-probabilities vectorised."""
+
+    def __init__(self, terms: list[DatasetTerm], parameters: list[ParameterSpec], *, name="calibration",
+                 config: dict | None = None):
+        if not terms:
+            raise ConfigError("a calibration problem needs at least one dataset")
+        self.name = name
+        self.terms = terms
+        self.parameters = {p.name: p for p in parameters}
+        self.config = copy.deepcopy(config) if config else {}
+        for t in terms:
+            for mp, g in t.parameter_map.items():
+                if mp not in MATERIAL_PARAMETERS:
+                    raise ConfigError(f"dataset {t.dataset_id!r}: {mp!r} is not a calibratable material parameter "
+                                      f"({', '.join(MATERIAL_PARAMETERS)})")
+                if g not in self.parameters:
+                    raise ConfigError(f"dataset {t.dataset_id!r} maps {mp} to undeclared parameter {g!r}")
+            if t.discrepancy not in self.parameters:
+                raise ConfigError(f"dataset {t.dataset_id!r}: undeclared discrepancy parameter {t.discrepancy!r}")
+        self._prepared = False
+
+    # -- set-up ---------------------------------------------------------------
+    def check(self, sampling=False):
+        for p in self.parameters.values():
+            p.check(sampling)
+        if not any(p.vary for p in self.parameters.values()):
+            raise ConfigError("no parameter varies")
+        return self
+
+    def prepare(self):
+        if not self._prepared:
+            for t in self.terms:
+                t.prepare()
+            lo = min(float(np.min(np.log(np.maximum(t.rel_u, 1e-12)))) for t in self.terms)
+            self._K = 1.0 - 2.0 * lo
+            self._use_basis = all(set(t.parameter_map) <= {"a0", "C_eta"} for t in self.terms)
+            self._prepared = True
+        return self
+
+    @property
+    def varying(self):
+        return [n for n, p in self.parameters.items() if p.vary]
+
+    @property
+    def n_points(self):
+        return sum(t.y.size for t in self.terms)
+
+    def values(self, theta):
+        """Dict of all parameter values (arrays over walkers if ``theta`` is 2-D)."""
+        theta = np.asarray(theta, dtype=float)
+        vals = {n: p.value for n, p in self.parameters.items()}
+        for k, n in enumerate(self.varying):
+            vals[n] = theta[..., k]
+        return vals
+
+    # -- likelihood -------------------------------------------------------------
+    def _term_parts(self, vals):
+        for t in self.terms:
+            model = self.terms_model(t, vals)
+            sig = np.asarray(vals[t.discrepancy], dtype=float)[..., None]
+            s2 = t.rel_u**2 + sig**2
+            with np.errstate(divide="ignore", invalid="ignore"):
+                r = (np.log(t.y) - np.log(model)) / np.sqrt(s2)
+            yield t, model, r, s2
+
+    def terms_model(self, t, vals):
+        return t.model(vals, self._use_basis)
+
+    def residual_vector(self, theta):
+        """Residuals whose sum of squares is ``-2 ln L`` + const (see module docstring)."""
+        self.prepare()
+        parts = []
+        for _, _, r, s2 in self._term_parts(self.values(theta)):
+            parts.append(r)
+            parts.append(np.sqrt(np.log(s2) + self._K))
+        return np.concatenate(parts)
+
+    def log_likelihood(self, theta):
+        self.prepare()
+        total = 0.0
+        for _, _, r, s2 in self._term_parts(self.values(theta)):
+            total = total - 0.5 * np.sum(r**2 + np.log(2 * np.pi * s2), axis=-1)
+        return np.where(np.isfinite(total), total, -np.inf)
+
+    def log_prior(self, theta):
+        theta = np.asarray(theta, dtype=float)
+        lp = 0.0
+        for k, n in enumerate(self.varying):
+            lp = lp + self.parameters[n].log_prior(theta[..., k])
+        return lp
+
+    def log_probability(self, theta):
+        lp = self.log_prior(theta)
+        ok = np.isfinite(lp)
+        out = np.full(np.shape(lp), -np.inf)
+        if np.ndim(lp) == 0:
+            return float(lp + self.log_likelihood(theta)) if ok else -np.inf
+        if ok.any():
+            out[ok] = lp[ok] + self.log_likelihood(np.asarray(theta)[ok])
+        return out
+
+    def points_frame(self, theta=None):
+        """A DataFrame of the fitted points, with model and residual when ``theta`` is given."""
+        import pandas as pd
+
+        self.prepare()
+        frames = []
+        vals = self.values(theta) if theta is not None else None
+        for t in self.terms:
+            d = {"dataset": t.dataset_id, "row": t.row_index, "nu": t.nu, "shear_rate_star": t.rate,
+                 t.quantity: t.y, "rel_uncertainty": t.rel_u}
+            if vals is not None:
+                m = self.terms_model(t, vals)
+                sig = float(vals[t.discrepancy])
+                d["model"] = m
+                d["ln_residual"] = np.log(t.y) - np.log(m)
+                d["normalised_residual"] = d["ln_residual"] / np.sqrt(t.rel_u**2 + sig**2)
+            frames.append(pd.DataFrame(d))
+        return pd.concat(frames, ignore_index=True)

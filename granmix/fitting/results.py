@@ -1,0 +1,108 @@
+"""Calibration results: one folder per calibration, written atomically, read back by ``load_results``."""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import shutil
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import pandas as pd
+import yaml
+
+__all__ = ["CalibrationResults", "write_results", "load_results"]
+
+
+@dataclass
+class CalibrationResults:
+    path: Path
+    summary: dict
+    config: dict
+    points: pd.DataFrame
+    posterior: pd.DataFrame | None
+    credibility: pd.DataFrame | None
+    ppc: pd.DataFrame | None
+    samples: pd.DataFrame | None
+    paper_method: pd.DataFrame | None
+
+    @property
+    def best(self):
+        return self.summary["least_squares"]["best"]
+
+
+def _versions():
+    import emcee
+    import lmfit
+    import numpy
+    import scipy
+
+    import granmix
+
+    return {"granmix": granmix.__version__, "numpy": numpy.__version__, "scipy": scipy.__version__,
+            "lmfit": lmfit.__version__, "emcee": emcee.__version__, "python": platform.python_version()}
+
+
+def write_results(out, *, problem, lsq, samp=None, credibility=None, ppc=None, paper_lines=None, paper_summary=None,
+                  chain_tmp=None) -> Path:
+    """Write everything to a temporary sibling folder, then rename it to ``out``."""
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}."))
+    try:
+        theta = [lsq.best[n] for n in problem.varying]
+        problem.points_frame(theta).to_csv(tmp / "points.csv", index=False)
+        summary = {"name": problem.name, "versions": _versions(),
+                   "datasets": {t.dataset_id: {"hash": t.dataset.content_hash(), "kind": t.dataset.kind,
+                                               "n_points_used": int(t.y.size), "citation": t.dataset.citation_text}
+                                for t in problem.terms},
+                   "varying": problem.varying, "least_squares": lsq.as_dict(),
+                   "references": {n: {"value": p.reference, "source": p.reference_source}
+                                  for n, p in problem.parameters.items() if p.reference is not None}}
+        if samp is not None:
+            summary["sampling"] = samp.diagnostics()
+            samp.summary_frame().to_csv(tmp / "posterior_summary.csv", index=False)
+            pd.DataFrame(samp.samples, columns=samp.names).to_csv(tmp / "samples.csv.gz", index=False)
+            if chain_tmp and Path(chain_tmp).exists():
+                shutil.copy(chain_tmp, tmp / "chain.h5")
+                summary["sampling"]["chain_file"] = "chain.h5"
+        if credibility is not None:
+            credibility.to_csv(tmp / "credibility.csv", index=False)
+        if ppc is not None:
+            ppc.to_csv(tmp / "ppc.csv", index=False)
+        if paper_lines is not None:
+            paper_lines.to_csv(tmp / "paper_method.csv", index=False)
+            summary["paper_method"] = paper_summary
+        (tmp / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
+        (tmp / "config.yaml").write_text(yaml.safe_dump(problem.config, sort_keys=False))
+        (tmp / "lmfit_report.txt").write_text(lsq.lmfit_report)
+        if out.exists():
+            old = out.with_name(f".{out.name}.old")
+            shutil.rmtree(old, ignore_errors=True)
+            os.replace(out, old)
+            os.replace(tmp, out)
+            shutil.rmtree(old, ignore_errors=True)
+        else:
+            os.replace(tmp, out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return out
+
+
+def load_results(path) -> CalibrationResults:
+    path = Path(path)
+    if not (path / "summary.json").exists():
+        raise FileNotFoundError(f"{path}: not a calibration results folder (no summary.json)")
+
+    def opt(name, **kw):
+        p = path / name
+        return pd.read_csv(p, **kw) if p.exists() else None
+
+    return CalibrationResults(path=path, summary=json.loads((path / "summary.json").read_text()),
+                              config=yaml.safe_load((path / "config.yaml").read_text()),
+                              points=pd.read_csv(path / "points.csv"), posterior=opt("posterior_summary.csv"),
+                              credibility=opt("credibility.csv"), ppc=opt("ppc.csv"), samples=opt("samples.csv.gz"),
+                              paper_method=opt("paper_method.csv"))
