@@ -72,9 +72,9 @@ def write_results(out, *, problem, lsq, samp=None, credibility=None, ppc=None, p
             credibility.to_csv(tmp / "credibility.csv", index=False)
         if ppc is not None:
             ppc.to_csv(tmp / "ppc.csv", index=False)
-        if paper_lines is not None:
+        if paper_lines is not None and len(paper_lines):
             paper_lines.to_csv(tmp / "paper_method.csv", index=False)
-            summary["paper_method"] = paper_summary
+        summary["paper_method"] = paper_summary
         (tmp / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
         (tmp / "config.yaml").write_text(yaml.safe_dump(problem.config, sort_keys=False))
         (tmp / "lmfit_report.txt").write_text(lsq.lmfit_report)
@@ -99,7 +99,12 @@ def load_results(path) -> CalibrationResults:
 
     def opt(name, **kw):
         p = path / name
-        return pd.read_csv(p, **kw) if p.exists() else None
+        if not p.exists():
+            return None
+        try:
+            return pd.read_csv(p, **kw)
+        except pd.errors.EmptyDataError:
+            return None
 
     return CalibrationResults(path=path, summary=json.loads((path / "summary.json").read_text()),
                               config=yaml.safe_load((path / "config.yaml").read_text()),

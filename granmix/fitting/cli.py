@@ -1,0 +1,42 @@
+"""``granmix calibrate CONFIG``."""
+
+from __future__ import annotations
+
+
+def register(sub):
+    p = sub.add_parser("calibrate", help="calibrate a0 and C_eta (least squares + posterior) from a YAML config")
+    p.add_argument("config", nargs="?", default=None, help="YAML config (default: the shipped default)")
+    p.add_argument("--out", default="results/default", help="results folder")
+    p.add_argument("--no-sampling", action="store_true", help="least squares only")
+    p.add_argument("--until-converged", action="store_true", default=None, help="extend the chain until N > 50 tau")
+    p.add_argument("--steps", type=int, default=None)
+    p.add_argument("--seed", type=int, default=None)
+    p.add_argument("--pool", choices=["none", "processes", "mpi"], default=None)
+    p.set_defaults(func=cmd_calibrate)
+
+
+def overrides_from(args):
+    o = {}
+    if args.until_converged:
+        o["until_converged"] = True
+    if args.steps is not None:
+        o["steps"] = args.steps
+    if args.seed is not None:
+        o["seed"] = args.seed
+    if args.pool is not None:
+        o["pool"] = None if args.pool == "none" else args.pool
+    return o
+
+
+def cmd_calibrate(args):
+    from granmix.fitting import calibrate, load_results
+    from granmix.reports.report import summary_lines
+
+    path = calibrate(args.config, out=args.out, sample=not args.no_sampling, overrides=overrides_from(args))
+    res = load_results(path)
+    import pandas as pd
+
+    for ln in summary_lines(res, pd.DataFrame()):
+        print(ln)
+    print(f"results: {path}")
+    return 0

@@ -1,0 +1,58 @@
+"""``granmix run``, ``granmix validate RESULTS``, ``granmix report RESULTS``."""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+
+def register(sub):
+    p = sub.add_parser("run", help="the main job: calibrate on the shipped data, validate, write the report")
+    p.add_argument("--config", default=None)
+    p.add_argument("--out", default="reports/default", help="report folder")
+    p.add_argument("--results", default=None, help="results folder (default: OUT/results)")
+    p.set_defaults(func=cmd_run)
+    p = sub.add_parser("validate", help="score a results folder by regime")
+    p.add_argument("results")
+    p.set_defaults(func=cmd_validate)
+    p = sub.add_parser("report", help="write the HTML report of a results folder")
+    p.add_argument("results")
+    p.add_argument("--out", default=None)
+    p.set_defaults(func=cmd_report)
+
+
+def cmd_run(args):
+    from granmix.fitting import calibrate, load_results
+
+    from .report import make_report, summary_lines, validate_results
+
+    t0 = time.time()
+    out = Path(args.out)
+    results = Path(args.results) if args.results else out.with_name(out.name + "-results")
+    sys.stderr.write("[run] 1/3 calibrating\n")
+    calibrate(args.config, out=results)
+    sys.stderr.write("[run] 2/3 validating\n")
+    scores, *_ = validate_results(results)
+    sys.stderr.write("[run] 3/3 writing the report\n")
+    html = make_report(results, out)
+    res = load_results(results)
+    print("\n".join(summary_lines(res, scores)))
+    print(f"report: {html}  (results: {results}; {time.time() - t0:.0f} s)")
+    return 0
+
+
+def cmd_validate(args):
+    from .report import validate_results
+
+    scores, *_ = validate_results(args.results)
+    print(scores.to_string(index=False))
+    return 0
+
+
+def cmd_report(args):
+    from .report import make_report
+
+    out = args.out or str(Path(args.results).with_name(Path(args.results).name + "-report"))
+    print(f"report: {make_report(args.results, out)}")
+    return 0

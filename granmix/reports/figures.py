@@ -1,0 +1,202 @@
+"""Figures in the manner of the paper's (each function returns a matplotlib Figure)."""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from granmix.model import steady_shear_star  # noqa: E402
+from granmix.model.kinetic_theory import f_eta, viscosity_function  # noqa: E402
+
+__all__ = ["fig_flow_curves", "fig_apparent_viscosity", "fig_newtonian_viscosity", "fig_viscosity_functions",
+           "fig_eq40_lines", "fig_temperature", "fig_stress_parts", "fig_eta0_effect", "fig_corner", "fig_traces",
+           "fig_stokes"]
+
+
+def _label(ds):
+    return f"{ds.id} [{ds.kind}]"
+
+
+def fig_flow_curves(ds, material, ppc=None):
+    """tau* vs gammadot* at each nu: data (symbols) and model (lines) -- paper Figs 1, 7a, 8a."""
+    df = ds.with_dimensionless()
+    u = ds.uncertainty("tau_star")
+    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    nus = sorted(df["nu"].unique())
+    cmap = plt.get_cmap("viridis")
+    rs = np.logspace(np.log10(df["shear_rate_star"].min()) - 0.5, np.log10(df["shear_rate_star"].max()) + 0.3, 120)
+    for i, nu in enumerate(nus):
+        c = cmap(i / max(1, len(nus) - 1))
+        g = df[df["nu"] == nu]
+        ax.errorbar(g["shear_rate_star"], g["tau_star"], yerr=u[g.index.to_numpy()], fmt="o", ms=4, color=c,
+                    label=f"nu = {nu:g}")
+        ax.plot(rs, steady_shear_star(material, nu, rs).tau_star, "-", color=c, lw=1)
+        if ppc is not None and len(ppc):
+            p = ppc[(ppc["dataset"] == ds.id) & (np.isclose(ppc["nu"], nu))].sort_values("shear_rate_star")
+            if len(p):
+                ax.fill_between(p["shear_rate_star"], p["pred_lo95"], p["pred_hi95"], color=c, alpha=0.15, lw=0)
+    ax.axvline(1e-2, color="0.5", ls=":", lw=1)
+    ax.set(xscale="log", yscale="log", xlabel="gammadot*", ylabel="tau*", title=_label(ds))
+    ax.legend(fontsize=7, ncol=2)
+    fig.text(0.01, 0.01, "symbols: data with stated uncertainty; lines: calibrated model; bands: 95% posterior "
+             "predictive at the fitted points; dotted: gammadot* = 1e-2", fontsize=6)
+    return fig
+
+
+def fig_apparent_viscosity(ds, material):
+    """tau*/gammadot* vs nu at each rate -- paper Figs 2, 7b, 8b."""
+    df = ds.with_dimensionless()
+    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    rates = sorted(df["shear_rate_star"].unique())
+    nu_line = np.linspace(max(0.3, df["nu"].min() - 0.05), min(0.66, df["nu"].max() + 0.02), 200)
+    cmap = plt.get_cmap("plasma")
+    for i, r in enumerate(rates):
+        c = cmap(i / max(1, len(rates) - 1))
+        g = df[df["shear_rate_star"] == r]
+        ax.plot(g["nu"], g["tau_star"] / r, "o", color=c, ms=4, label=f"gammadot* = {r:g}")
+        ax.plot(nu_line, steady_shear_star(material, nu_line, r).apparent_viscosity, "-", color=c, lw=1)
+    ax.axvline(material.nu_c, color="0.5", ls=":", lw=1)
+    ax.set(yscale="log", xlabel="nu", ylabel="tau*/gammadot*", title=_label(ds))
+    ax.legend(fontsize=7)
+    return fig
+
+
+def fig_newtonian_viscosity(boyer_pts, material):
+    """Relative viscosity vs nu: Boyer et al. (2011) law and the model's St -> 0 limit F_eta(nu)."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    ax.errorbar(boyer_pts["nu"], boyer_pts["law"], yerr=boyer_pts["law_err"], fmt="s", ms=4,
+                label="Boyer et al. 2011 law [published-law], phi_m = 0.585")
+    nu = np.linspace(0.3, material.nu_c - 1e-3, 200)
+    ax.plot(nu, viscosity_function(nu, material.nu_c, material.C_eta), "-", label=f"model F_eta (C_eta = {material.C_eta:.4g})")
+    ax.set(yscale="log", xlabel="nu", ylabel="(tau/gammadot)/eta0 as St -> 0",
+           title="Newtonian regime: relative viscosity")
+    ax.legend(fontsize=7)
+    return fig
+
+
+def fig_viscosity_functions(material):
+    """F_eta/C_eta and f_eta/C_eta vs nu -- paper Fig 5."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    nu = np.linspace(0.0, 0.7, 400)
+    ax.plot(nu, viscosity_function(nu, material.nu_c, material.C_eta) / material.C_eta, "-", label="F_eta / C_eta (eq 30)")
+    with np.errstate(invalid="ignore"):
+        fe = f_eta(nu, material.nu_c) / material.C_eta
+    ax.plot(nu[np.isfinite(fe)], fe[np.isfinite(fe)], "--", label="f_eta / C_eta (eq 35)")
+    ax.set(yscale="log", xlabel="nu", ylabel="", ylim=(1e-3, 10), title=f"Fig 5 analogue (C_eta = {material.C_eta:.4g})")
+    ax.legend()
+    return fig
+
+
+def fig_eq40_lines(lines, datasets):
+    """The eq (40) straight lines per nu -- paper Fig 6."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    if lines is None or len(lines) == 0:
+        ax.text(0.5, 0.5, "no nu > nu_c with two or more rates below 1e-2:\nthe eq (40) method cannot run on these data",
+                ha="center", va="center", transform=ax.transAxes)
+        return fig
+    for _, ln in lines.iterrows():
+        ds = datasets[ln["dataset"]]
+        df = ds.with_dimensionless()
+        g = df[np.isclose(df["nu"], ln["nu"]) & (df["shear_rate_star"] < 1e-2)]
+        ax.plot(g["shear_rate_star"], g["tau_star"], "o", ms=4)
+        x = np.linspace(0, g["shear_rate_star"].max() * 1.1, 20)
+        ax.plot(x, ln["intercept"] + ln["slope"] * x, "--", lw=1, label=f"{ln['dataset']}, nu = {ln['nu']:g}")
+    ax.set(xlabel="gammadot*", ylabel="tau*", title="eq (40) lines, nu > nu_c")
+    ax.legend(fontsize=6)
+    return fig
+
+
+def fig_temperature(dry_material, wet_material, dem=None):
+    """T/(d gammadot)^2 vs nu, dry and saturated -- paper Fig 9 (with DEM T where available)."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    nu = np.linspace(0.3, 0.66, 300)
+    for r, ls in ((1e-6, "-"), (1e-4, "-."), (1e-2, "--")):
+        ax.plot(nu, steady_shear_star(wet_material, nu, r).T_scaled, ls, label=f"saturated, gammadot* = {r:g}")
+    ax.plot(nu, steady_shear_star(dry_material, nu, 1e-4).T_scaled, ":", color="k", label="dry (any rate)")
+    for ds in dem or []:
+        if "T_scaled" in ds.table:
+            t = ds.table
+            ax.errorbar(t["nu"], t["T_scaled"], yerr=t["T_scaled_sem"], fmt="o", ms=3, alpha=0.6, label=_label(ds))
+    ax.set(yscale="log", xlabel="nu", ylabel="T / (d gammadot)^2", title="Granular temperature (Fig 9 analogue)")
+    ax.legend(fontsize=6)
+    return fig
+
+
+def fig_stress_parts(material, rate=1e-6):
+    """Granular and liquid parts of tau vs nu -- paper Fig 10b."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    nu = np.linspace(0.3, 0.66, 300)
+    r = steady_shear_star(material, nu, rate)
+    d = steady_shear_star(material.with_params(eta0=0.0), nu, rate)
+    ax.plot(nu, r.tau_star, "-", label="tau* (saturated)")
+    ax.plot(nu, (r.tau_qs + r.tau_col) / material.stress_scale, "-.", label="tau_g* (granular)")
+    ax.plot(nu, r.tau_l_star, "--", label="tau_l* (liquid)")
+    ax.plot(nu, d.tau_star, ":", color="k", label="tau* (dry)")
+    ax.set(yscale="log", xlabel="nu", ylabel="tau*", title=f"{material.name}, gammadot* = {rate:g} (Fig 10b analogue)")
+    ax.legend(fontsize=7)
+    return fig
+
+
+def fig_eta0_effect(material, nu=0.58):
+    """Effect of eta0 on tau* vs gammadot* -- paper Fig 11a."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    rs = np.logspace(-9, -1, 200)
+    for f in (0.1, 1.0, 10.0):
+        m = material.with_params(eta0=material.eta0 * f)
+        ax.plot(rs, steady_shear_star(m, nu, rs).tau_star, "-", label=f"eta0 = {m.eta0:.3g} Pa s")
+    ax.plot(rs, steady_shear_star(material.with_params(eta0=0.0), nu, rs).tau_star, ":", color="k", label="dry")
+    ax.set(xscale="log", yscale="log", xlabel="gammadot*", ylabel="tau*", title=f"{material.name}, nu = {nu} (Fig 11a analogue)")
+    ax.legend(fontsize=7)
+    return fig
+
+
+def fig_stokes(material):
+    """Relative viscosity vs Stokes number for the Fall et al. material -- paper Fig 4 (model only)."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    St = np.logspace(-4, 2, 200)
+    rate = St * material.eta0 / (material.rho_p * material.d**2)
+    for nu in (0.5, 0.55, 0.58, 0.6):
+        r = steady_shear_star(material, nu, rate / material.rate_scale)
+        ax.plot(St, r.relative_viscosity, label=f"nu = {nu}")
+    ax.set(xscale="log", yscale="log", xlabel="St", ylabel="(tau/gammadot)/eta0",
+           title=f"{material.name}: model (no digitised Fall et al. points shipped)")
+    ax.legend(fontsize=7)
+    return fig
+
+
+def fig_corner(samples, names):
+    k = len(names)
+    fig, axes = plt.subplots(k, k, figsize=(1.9 * k, 1.9 * k))
+    axes = np.atleast_2d(axes)
+    for i in range(k):
+        for j in range(k):
+            ax = axes[i, j]
+            if j > i:
+                ax.axis("off")
+                continue
+            if i == j:
+                ax.hist(samples[:, i], bins=40, color="C0")
+            else:
+                ax.plot(samples[:, j], samples[:, i], ",", alpha=0.3, color="C0")
+            if i == k - 1:
+                ax.set_xlabel(names[j], fontsize=7)
+            if j == 0 and i > 0:
+                ax.set_ylabel(names[i], fontsize=7)
+            ax.tick_params(labelsize=5)
+    fig.suptitle("posterior (corner plot)")
+    return fig
+
+
+def fig_traces(chain, names):
+    k = len(names)
+    fig, axes = plt.subplots(k, 1, figsize=(6.4, 1.3 * k), sharex=True)
+    axes = np.atleast_1d(axes)
+    for i, ax in enumerate(axes):
+        ax.plot(chain[:, :, i], lw=0.3, alpha=0.4)
+        ax.set_ylabel(names[i], fontsize=7)
+    axes[-1].set_xlabel("step")
+    fig.suptitle("walker traces")
+    return fig

@@ -1,0 +1,213 @@
+"""The HTML report (one self-contained file) and its Markdown summary, written atomically."""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+import json
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from granmix.data import load
+from granmix.fitting.results import load_results
+from granmix.model import presets
+from granmix.validation import score_all
+
+from . import figures as F
+
+__all__ = ["make_report", "validate_results"]
+
+
+def validate_results(results_path):
+    """Scores of a results folder, written to ``scores.csv`` in it; returns (scores, points, boyer, materials)."""
+    res = load_results(results_path)
+    scores, pts, boyer, mats = score_all(res)
+    scores.to_csv(Path(results_path) / "scores.csv", index=False)
+    pts.to_csv(Path(results_path) / "scored_points.csv", index=False)
+    return scores, pts, boyer, mats
+
+
+def _png(fig):
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
+    return buf.getvalue()
+
+
+def make_report(results_path, out_dir) -> Path:
+    import matplotlib.pyplot as plt
+
+    res = load_results(results_path)
+    scores, pts, boyer, mats = validate_results(results_path)
+    out_dir = Path(out_dir)
+    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(dir=out_dir.parent, prefix=f".{out_dir.name}."))
+    try:
+        (tmp / "figures").mkdir()
+        datasets = {d["id"]: load(d["id"]) for d in res.config["datasets"]}
+        figs = []
+
+        def add(name, caption, fig):
+            png = _png(fig)
+            (tmp / "figures" / f"{name}.png").write_bytes(png)
+            fig.savefig(tmp / "figures" / f"{name}.svg", bbox_inches="tight")
+            plt.close(fig)
+            figs.append((name, caption, base64.b64encode(png).decode()))
+
+        for did, ds in datasets.items():
+            add(f"flow_curves_{did}", f"tau* vs gammadot* at each nu ({did}); paper Figs 1, 7a, 8a",
+                F.fig_flow_curves(ds, mats[did], res.ppc))
+            add(f"apparent_viscosity_{did}", f"apparent viscosity vs nu ({did}); paper Figs 2, 7b, 8b",
+                F.fig_apparent_viscosity(ds, mats[did]))
+        wet = next((m for m in mats.values() if m.eta0 > 0), presets.get("ness-sun-2015"))
+        dry = next((m for m in mats.values() if m.eta0 == 0), presets.get("chialvo-2012-dry"))
+        if boyer is not None:
+            add("newtonian_relative_viscosity", "relative viscosity vs nu, Newtonian limit, against the Boyer et al. "
+                "(2011) law", F.fig_newtonian_viscosity(boyer, wet))
+        add("stokes_fall2010", "relative viscosity vs Stokes number, Fall et al. material (paper Fig 4; model only)",
+            F.fig_stokes(presets.get("fall-2010").with_params(C_eta=wet.C_eta)))
+        add("viscosity_functions", "F_eta/C_eta and f_eta/C_eta vs nu (paper Fig 5)", F.fig_viscosity_functions(wet))
+        add("eq40_lines", "the eq (40) calibration lines (paper Fig 6)", F.fig_eq40_lines(res.paper_method, datasets))
+        soil = presets.get("saturated-soil")
+        add("temperature", "T/(d gammadot)^2 vs nu, dry and saturated (paper Fig 9)",
+            F.fig_temperature(dry, wet, [ds for ds in datasets.values() if ds.kind == "simulated"]))
+        add("stress_parts", "granular and liquid parts of tau, saturated soil (paper Fig 10b)", F.fig_stress_parts(soil))
+        add("eta0_effect", "effect of eta0 on tau* (paper Fig 11a)", F.fig_eta0_effect(soil))
+        if res.samples is not None:
+            names = list(res.samples.columns)
+            add("corner", "posterior corner plot", F.fig_corner(res.samples.to_numpy(), names))
+            chain_file = Path(results_path) / "chain.h5"
+            if chain_file.exists():
+                import emcee
+
+                chain = emcee.backends.HDFBackend(str(chain_file), read_only=True).get_chain()
+                add("traces", "walker traces (convergence)", F.fig_traces(chain, names))
+        html_text = _html(res, scores, figs, datasets)
+        (tmp / "report.html").write_text(html_text)
+        (tmp / "summary.md").write_text(_markdown(res, scores, datasets))
+        scores.to_csv(tmp / "scores.csv", index=False)
+        if out_dir.exists():
+            old = out_dir.with_name(f".{out_dir.name}.old")
+            shutil.rmtree(old, ignore_errors=True)
+            os.replace(out_dir, old)
+            os.replace(tmp, out_dir)
+            shutil.rmtree(old, ignore_errors=True)
+        else:
+            os.replace(tmp, out_dir)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return out_dir / "report.html"
+
+
+KIND_TEXT = {"simulated": "OUR reproduction DEM (granmix, LAMMPS) following the cited protocol; NOT the authors' data",
+             "published-law": "a published closed-form law evaluated with its stated constants",
+             "digitised": "points digitised from a published figure", "experiment": "experimental data"}
+
+
+def _param_table(res):
+    s = res.summary
+    lsq = s["least_squares"]
+    post = res.posterior.set_index("parameter") if res.posterior is not None else None
+    rows = []
+    for n in s["varying"]:
+        ref = s.get("references", {}).get(n, {})
+        row = {"parameter": n, "least squares": lsq["best"][n], "std. error": lsq["stderr"][n]}
+        if post is not None and n in post.index:
+            row.update({"posterior median": post.loc[n, "median"], "68% HDI": f"[{post.loc[n, 'hdi68_low']:.4g}, "
+                        f"{post.loc[n, 'hdi68_high']:.4g}]", "95% HDI": f"[{post.loc[n, 'hdi95_low']:.4g}, "
+                        f"{post.loc[n, 'hdi95_high']:.4g}]", "N/tau": post.loc[n, "N_over_tau"]})
+        row["paper (Table 1)"] = ref.get("value")
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def summary_lines(res, scores):
+    """The short summary printed at the end of ``granmix run``."""
+    s = res.summary
+    lines = []
+    post = res.posterior.set_index("parameter") if res.posterior is not None else None
+    for n in s["varying"]:
+        if n.startswith("sigma"):
+            continue
+        txt = f"{n} = {s['least_squares']['best'][n]:.4g} +- {s['least_squares']['stderr'][n] or float('nan'):.2g}"
+        if post is not None:
+            txt += f"  (95% HDI [{post.loc[n, 'hdi95_low']:.4g}, {post.loc[n, 'hdi95_high']:.4g}])"
+        lines.append(txt)
+    if res.credibility is not None:
+        for _, c in res.credibility.iterrows():
+            lines.append(f"paper's {c['parameter']} = {c['reference']:g}: posterior percentile "
+                         f"{c['posterior_percentile']:.1f}, in 68% HDI: {bool(c['in_hdi68'])}, in 95% HDI: {bool(c['in_hdi95'])}")
+    if len(scores):
+        w = scores.sort_values("rmse_log10").iloc[-1]
+        lines.append(f"worst regime: {w['regime']} on {w['dataset']} (RMSE log10 tau = {w['rmse_log10']:.3f}, "
+                     f"n = {int(w['n_points'])})")
+    d = s.get("sampling")
+    if d:
+        lines.append(f"chain: {d['n_steps']} steps x {d['n_walkers']} walkers, converged (N > 50 tau): "
+                     f"{d['converged_N_gt_50_tau']}")
+    return lines
+
+
+def _html(res, scores, figs, datasets):
+    esc = html.escape
+    prov = "".join(
+        f"<tr><td>{esc(i)}</td><td><b>{esc(d.kind)}</b>: {esc(KIND_TEXT.get(d.kind, ''))}</td><td>{esc(d.citation_text)}"
+        f"</td><td>{d.n_points}</td><td>{esc(res.summary['datasets'].get(i, {}).get('hash', ''))}</td></tr>"
+        for i, d in datasets.items())
+    pm = res.paper_method
+    parts = [
+        "<!DOCTYPE html><html><head><meta charset='utf-8'><title>granmix report: " + esc(res.summary["name"]) + "</title>",
+        "<style>body{font-family:sans-serif;max-width:1100px;margin:auto;padding:1em}table{border-collapse:collapse;"
+        "font-size:12px}td,th{border:1px solid #bbb;padding:3px 6px}figure{display:inline-block;width:48%;margin:0.5%}"
+        "figure img{width:100%}figcaption{font-size:12px}.warn{background:#fff3cd;padding:0.5em}</style></head><body>",
+        f"<h1>granmix calibration and validation: {esc(res.summary['name'])}</h1>",
+        "<p class='warn'>Data provenance: the datasets below are labelled by kind. <b>simulated</b> data are granmix's "
+        "own reproduction DEM runs, made by following the cited authors' protocol with LAMMPS; they are not the "
+        "authors' points. Until digitised points of the cited figures are imported, the calibration does not test "
+        "the paper against the paper's own data.</p>",
+        "<h2>Data</h2><table id='provenance'><tr><th>dataset</th><th>kind</th><th>citation</th><th>points</th>"
+        "<th>hash</th></tr>" + prov + "</table>",
+        "<h2>Calibrated parameters</h2>", _param_table(res).to_html(index=False, float_format=lambda v: f"{v:.4g}",
+                                                                    table_id="parameters", na_rep="-"),
+        "<h2>Credibility of the paper's values</h2>",
+        (res.credibility.to_html(index=False, float_format=lambda v: f"{v:.4g}", table_id="credibility")
+         if res.credibility is not None else "<p>no posterior</p>"),
+        "<h2>The paper's method, eq (40)</h2>",
+        (pm.to_html(index=False, float_format=lambda v: f"{v:.4g}", table_id="paper_method") if pm is not None and len(pm)
+         else "<p id='paper_method'>Not applicable: no nu &gt; nu_c has two or more rates below 1e-2 in these data.</p>"),
+        "<h2>Convergence</h2><pre id='convergence'>" + esc(json.dumps(res.summary.get("sampling", {}), indent=1)) + "</pre>",
+        "<h2>Scores by regime</h2>",
+        scores.to_html(index=False, float_format=lambda v: f"{v:.3g}", table_id="scores", na_rep="-"),
+        "<h2>Figures</h2>",
+    ]
+    parts += [f"<figure id='fig-{esc(n)}'><img alt='{esc(c)}' src='data:image/png;base64,{b}'><figcaption>{esc(c)}"
+              f"</figcaption></figure>" for n, c, b in figs]
+    parts.append("<h2>Config</h2><pre>" + esc(json.dumps(res.config, indent=1, default=str)) + "</pre>")
+    parts.append("<h2>Software</h2><pre>" + esc(json.dumps(res.summary["versions"], indent=1)) + "</pre></body></html>")
+    return "\n".join(parts)
+
+
+def _markdown(res, scores, datasets):
+    out = [f"# granmix report: {res.summary['name']}", "", "## Data", ""]
+    for i, d in datasets.items():
+        out.append(f"- `{i}` ({d.kind}: {KIND_TEXT.get(d.kind, '')}), {d.n_points} points; {d.citation_text}")
+    out += ["", "## Summary", ""] + [f"- {ln}" for ln in summary_lines(res, scores)]
+    out += ["", "## Parameters", "", _param_table(res).to_markdown(index=False) if _has_tabulate() else
+            _param_table(res).to_string(index=False), "", "## Scores", "",
+            scores.to_string(index=False), ""]
+    return "\n".join(out)
+
+
+def _has_tabulate():
+    try:
+        import tabulate  # noqa: F401
+
+        return True
+    except ImportError:
+        return False

@@ -1,0 +1,126 @@
+"""Regime classification and scores.
+
+Model regime of a point (from the model's own stress decomposition):
+``soft/high-rate`` if ``gammadot* > 1e-2`` (the paper: the model over-predicts
+there); else ``solid-like`` if ``nu > nu_c`` and ``tau_qs`` dominates;
+``Newtonian`` if ``tau_l`` dominates (``nu < nu_c``); ``Bagnoldian`` if
+``tau_col`` dominates.
+
+Data regime (from the data alone): the local slope ``n`` of ``log tau*``
+against ``log gammadot*`` within a series of equal ``nu``:
+``n < 0.5`` solid-like, ``0.5 <= n < 1.5`` Newtonian, ``n >= 1.5`` Bagnoldian;
+``gammadot* > 1e-2`` soft/high-rate.  A point whose two labels disagree is
+reported (``agree = False``): a finding, not an error.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from granmix.model import steady_shear_star
+
+__all__ = ["classify_model_regime", "classify_data_regime", "score_dataset", "score_boyer_law", "score_all",
+           "REGIME_NAMES"]
+
+REGIME_NAMES = ("solid-like", "Newtonian", "Bagnoldian", "soft/high-rate")
+HIGH_RATE = 1e-2
+
+
+def classify_model_regime(res):
+    dom = res.regime  # quasi-static / collisional / viscous
+    lab = np.where(dom == "quasi-static", "solid-like", np.where(dom == "viscous", "Newtonian", "Bagnoldian"))
+    return np.where(res.shear_rate_star > HIGH_RATE, "soft/high-rate", lab).astype(object)
+
+
+def classify_data_regime(nu, rate, tau):
+    nu, rate, tau = map(np.asarray, (nu, rate, tau))
+    slope = np.full(nu.shape, np.nan)
+    for v in np.unique(nu):
+        idx = np.flatnonzero(nu == v)
+        if idx.size < 2:
+            continue
+        idx = idx[np.argsort(rate[idx])]
+        lx, ly = np.log(rate[idx]), np.log(tau[idx])
+        slope[idx] = np.gradient(ly, lx) if idx.size > 2 else (ly[1] - ly[0]) / (lx[1] - lx[0])
+    lab = np.where(slope < 0.5, "solid-like", np.where(slope < 1.5, "Newtonian", "Bagnoldian")).astype(object)
+    lab[np.isnan(slope)] = "unknown"
+    lab[rate > HIGH_RATE] = "soft/high-rate"
+    return lab, slope
+
+
+def score_dataset(ds, material, ppc=None):
+    """Per-regime scores of the model (with ``material``) against dataset ``ds``; returns (points, scores)."""
+    df = ds.with_dimensionless()
+    nu, rate, y = (df[c].to_numpy(float) for c in ("nu", "shear_rate_star", "tau_star"))
+    u = ds.uncertainty("tau_star")
+    res = steady_shear_star(material, nu, rate)
+    model = res.tau_star
+    pts = pd.DataFrame({"dataset": ds.id, "nu": nu, "shear_rate_star": rate, "tau_star": y, "tau_star_u": u,
+                        "model": model, "log10_residual": np.log10(y) - np.log10(model),
+                        "within_uncertainty": np.abs(y - model) <= u})
+    pts["model_regime"] = classify_model_regime(res)
+    pts["data_regime"], pts["data_slope"] = classify_data_regime(nu, rate, y)
+    pts["agree"] = (pts["model_regime"] == pts["data_regime"]) | (pts["data_regime"] == "unknown")
+    if ppc is not None and len(ppc):
+        key = ppc[ppc["dataset"] == ds.id].set_index(["nu", "shear_rate_star"])
+        pts = pts.join(key[["in68", "in95"]], on=["nu", "shear_rate_star"])
+    rows = []
+    for reg in REGIME_NAMES:
+        g = pts[pts["model_regime"] == reg]
+        if g.empty:
+            continue
+        r = g["log10_residual"]
+        row = {"dataset": ds.id, "kind": ds.kind, "regime": reg, "n_points": len(g),
+               "rmse_log10": float(np.sqrt(np.mean(r**2))), "bias_log10": float(r.mean()),
+               "largest_miss_log10": float(r.abs().max()), "frac_within_uncertainty": float(g["within_uncertainty"].mean()),
+               "n_regime_disagreements": int((~g["agree"]).sum())}
+        if "in68" in g and g["in68"].notna().any():
+            row["ppc_coverage68"] = float(g["in68"].dropna().astype(bool).mean())
+            row["ppc_coverage95"] = float(g["in95"].dropna().astype(bool).mean())
+        rows.append(row)
+    return pts, pd.DataFrame(rows)
+
+
+def score_boyer_law(material, dataset_id="boyer-2011-law"):
+    """Newtonian-regime check: the model's St -> 0 relative viscosity F_eta(nu) against the Boyer et al. law."""
+    from granmix.data import load
+    from granmix.model.kinetic_theory import viscosity_function
+
+    ds = load(dataset_id)
+    df = ds.table
+    nu = df["nu"].to_numpy(float)
+    ok = nu < material.nu_c
+    model = viscosity_function(nu[ok], material.nu_c, material.C_eta)
+    y = df["relative_viscosity"].to_numpy(float)[ok]
+    u = df["relative_viscosity_err"].to_numpy(float)[ok]
+    pts = pd.DataFrame({"nu": nu[ok], "law": y, "law_err": u, "model_F_eta": model,
+                        "log10_residual": np.log10(y) - np.log10(model)})
+    score = {"dataset": dataset_id, "kind": ds.kind, "regime": "Newtonian (St -> 0, relative viscosity)",
+             "n_points": int(ok.sum()), "rmse_log10": float(np.sqrt(np.mean(pts["log10_residual"] ** 2))),
+             "bias_log10": float(pts["log10_residual"].mean()),
+             "largest_miss_log10": float(pts["log10_residual"].abs().max()),
+             "frac_within_uncertainty": float(np.mean(np.abs(y - model) <= u)), "n_regime_disagreements": 0}
+    return pts, score
+
+
+def score_all(results):
+    """Scores for every dataset of a calibration results object, with the calibrated materials."""
+    from granmix.data import load
+
+    best = results.summary["least_squares"]["best"]
+    frames, pts_all = [], []
+    mats = {}
+    for d in results.config["datasets"]:
+        ds = load(d["id"])
+        m = ds.material.with_params(**{mp: best[g] for mp, g in (d.get("parameters") or {}).items()})
+        mats[d["id"]] = m
+        pts, sc = score_dataset(ds, m, results.ppc)
+        frames.append(sc)
+        pts_all.append(pts)
+    lub = [m for m in mats.values() if m.eta0 > 0]
+    boyer_pts = None
+    if lub:
+        boyer_pts, bs = score_boyer_law(lub[0])
+        frames.append(pd.DataFrame([bs]))
+    return pd.concat(frames, ignore_index=True), pd.concat(pts_all, ignore_index=True), boyer_pts, mats

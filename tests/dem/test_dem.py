@@ -1,0 +1,94 @@
+"""DEM: block statistics, one tiny real LAMMPS job through the pipeline, physics checks on shipped data."""
+
+import json
+import shutil
+
+import numpy as np
+import pytest
+
+import granmix.data as gd
+from granmix.data.dem.campaign import campaign_status, plan_campaign, run_campaign
+from granmix.data.dem.collect import collect_dataset
+from granmix.data.dem.protocols import StatePoint
+from granmix.data.dem.reduce import block_statistics, integrated_autocorrelation_time
+
+
+def test_autocorrelation_time_of_ar1_series_matches_its_closed_form():
+    # AR(1) x_t = a x_{t-1} + e: tau_int = (1 + a) / (2 (1 - a)) in the 1/2-convention used here
+    rng = np.random.default_rng(0)
+    a, n = 0.9, 200_000
+    e = rng.standard_normal(n)
+    x = np.empty(n)
+    x[0] = 0
+    for i in range(1, n):
+        x[i] = a * x[i - 1] + e[i]
+    tau = integrated_autocorrelation_time(x)
+    assert tau == pytest.approx((1 + a) / (2 * (1 - a)), rel=0.1)
+    mean, sem, blen, nb = block_statistics(x, tau)
+    # true standard error of the mean: sqrt(2 tau var / n)
+    assert sem == pytest.approx(np.sqrt(2 * tau * x.var() / n), rel=0.25)
+
+
+def test_state_point_outside_physical_range_is_refused():
+    with pytest.raises(ValueError, match="nu = 0.9"):
+        StatePoint("dry", 0.9, 1e-3)
+    with pytest.raises(ValueError, match="unknown DEM protocol"):
+        StatePoint("wet", 0.5, 1e-3)
+
+
+@pytest.mark.skipif(shutil.which("lmp") is None, reason="LAMMPS (lmp) not installed: apt-get install -y lammps")
+def test_tiny_real_lammps_job_runs_through_plan_run_collect(tmp_path):
+    pts = [StatePoint("dry", 0.6, 1e-1, n_particles=200, transient_strain=1, measure_strain=3),
+           StatePoint("dry", 0.7, 1e-1, n_particles=200, transient_strain=1, measure_strain=3, extra={})]
+    pts = pts[:1]
+    plan_campaign(tmp_path / "c", pts)
+    st = run_campaign(tmp_path / "c", jobs=1, progress=False)
+    assert len(st["done"]) == 1, st["failed"]
+    r = st["done"][0]
+    assert r["tau_star"] > 0 and r["tau_star_sem"] > 0 and 0.2 < r["stress_ratio"] < 1.0
+    # resumable: a second run does nothing
+    assert not campaign_status(tmp_path / "c")["pending"]
+    out = collect_dataset(tmp_path / "c", dataset_id="tiny-dem", out_root=tmp_path / "ds")
+    d = gd.read_dataset(out)
+    assert d.kind == "simulated" and d.n_points == 1 and "LAMMPS" in d.metadata["provenance"]["engine"]
+
+
+def test_corrupted_result_file_is_reported_and_rerun(tmp_path, capsys):
+    pt = StatePoint("dry", 0.6, 1e-1, n_particles=200)
+    plan_campaign(tmp_path / "c", [pt])
+    (tmp_path / "c" / "points").mkdir()
+    (tmp_path / "c" / "points" / f"{pt.key}.json").write_text("{not json")
+    st = campaign_status(tmp_path / "c")
+    assert len(st["pending"]) == 1
+    assert "corrupted" in capsys.readouterr().err
+
+
+def _shipped(did):
+    try:
+        return gd.load(did)
+    except KeyError:
+        pytest.skip(f"{did} not shipped")
+
+
+def test_shipped_dry_dem_above_jamming_stress_ratio_is_close_to_table_1_friction():
+    t = _shipped("granmix-dem-dry").table
+    dense = t[(t["nu"] >= 0.61) & (t["shear_rate_star"] <= 1e-2)]
+    assert len(dense) >= 2
+    assert np.all(np.abs(dense["stress_ratio"] - 0.386) < 0.1)
+
+
+def test_shipped_dry_dem_below_jamming_scales_close_to_bagnold():
+    t = _shipped("granmix-dem-dry").table
+    g = t[np.isclose(t["nu"], 0.50)].sort_values("shear_rate_star")
+    g = g[g["shear_rate_star"] <= 1e-1]
+    assert len(g) >= 2
+    slope = np.diff(np.log(g["tau_star"])) / np.diff(np.log(g["shear_rate_star"]))
+    assert np.all((slope > 1.5) & (slope < 2.1))
+
+
+def test_shipped_dry_dem_above_jamming_grows_much_slower_than_rate_squared():
+    t = _shipped("granmix-dem-dry").table
+    g = t[np.isclose(t["nu"], 0.64)].sort_values("shear_rate_star")
+    g = g[g["shear_rate_star"] <= 1e-1]
+    slope = np.diff(np.log(g["tau_star"])) / np.diff(np.log(g["shear_rate_star"]))
+    assert np.all(slope < 0.5)

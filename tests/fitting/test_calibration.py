@@ -1,0 +1,88 @@
+"""Recovery of known a0 and C_eta from synthetic data; the paper's method; config errors."""
+
+import numpy as np
+import pytest
+
+import granmix.data as gd
+from granmix.fitting import (ConfigError, calibrate, eq40_calibration, fit_least_squares, load_results,
+                             problem_from_config)
+
+from .synthetic import make_synthetic
+
+TRUE = {"a0_dry": 0.3, "C_eta": 600.0}
+
+
+def config(max_rate=0.05):
+    return {"name": "syn", "datasets": [
+        {"id": "syn-dry", "parameters": {"a0": "a0_dry"}, "discrepancy": "sigma_dry", "nu_above_nu_c": True,
+         "shear_rate_star_max": max_rate},
+        {"id": "syn-lub", "parameters": {"C_eta": "C_eta"}, "discrepancy": "sigma_lub", "nu_above_nu_c": True,
+         "shear_rate_star_max": max_rate}],
+        "parameters": {"a0_dry": {"value": 0.2, "min": 0.001, "max": 2, "reference": 0.2},
+                       "C_eta": {"value": 247, "min": 1, "max": 20000, "prior": "log-uniform", "reference": 247},
+                       "sigma_dry": {"value": 0.05, "min": 0.001, "max": 3, "prior": "log-uniform"},
+                       "sigma_lub": {"value": 0.05, "min": 0.001, "max": 3, "prior": "log-uniform"}},
+        "sampling": {"walkers": 24, "steps": 1500, "until_converged": True, "max_steps": 12000, "seed": 5}}
+
+
+@pytest.fixture(scope="module")
+def synthetic_root(tmp_path_factory):
+    root = tmp_path_factory.mktemp("syn")
+    make_synthetic(root, "syn-dry", "chialvo-2012-dry", a0=0.3, C_eta=247, nus=[0.59, 0.6, 0.61, 0.62, 0.64],
+                   rates=[1e-4, 1e-3, 1e-2], rel_noise=0.03, seed=1)
+    # rates up to 5e-2 so that the eq (40) slope (hence C_eta) is well determined
+    make_synthetic(root, "syn-lub", "ness-sun-2015", a0=0.25, C_eta=600, nus=[0.59, 0.6, 0.62],
+                   rates=[1e-3, 1e-2, 3e-2, 5e-2], rel_noise=0.01, seed=2)
+    make_synthetic(root, "syn-lub-exact", "ness-sun-2015", a0=0.25, C_eta=600, nus=[0.59, 0.6, 0.62],
+                   rates=[1e-4, 1e-3, 5e-3], noiseless=True)
+    gd.add_path(root)
+    return root
+
+
+def test_least_squares_recovers_true_values_within_their_standard_errors(synthetic_root):
+    lsq = fit_least_squares(problem_from_config(config()))
+    for n, v in TRUE.items():
+        assert abs(lsq.best[n] - v) < 3 * lsq.stderr[n], (n, lsq.best[n], lsq.stderr[n])
+
+
+def test_posterior_95_interval_covers_true_values_and_results_round_trip(synthetic_root, tmp_path):
+    path = calibrate(config(), out=tmp_path / "res", progress=False)
+    res = load_results(path)
+    post = res.posterior.set_index("parameter")
+    for n, v in TRUE.items():
+        assert post.loc[n, "hdi95_low"] <= v <= post.loc[n, "hdi95_high"]
+    assert res.summary["sampling"]["converged_N_gt_50_tau"]
+    assert set(res.credibility["parameter"]) == {"a0_dry", "C_eta"}
+    # the paper's a0 = 0.20 is far outside the posterior of data made with a0 = 0.30
+    assert not res.credibility.set_index("parameter").loc["a0_dry", "in_hdi95"]
+    assert (path / "chain.h5").exists() and len(res.ppc) == res.summary["least_squares"]["n_points"]
+
+
+def test_paper_method_agrees_with_the_model_on_noiseless_data(synthetic_root):
+    lines, summary = eq40_calibration("syn-lub-exact", shear_rate_star_max=1e-2)
+    assert summary["C_eta_mean"] == pytest.approx(600.0, rel=1e-6)
+    assert summary["a0_mean"] == pytest.approx(0.25, rel=1e-6)
+
+
+def test_no_points_after_filtering_is_an_error_before_any_work(synthetic_root):
+    cfg = config(max_rate=1e-6)
+    with pytest.raises(ConfigError, match="no points left after filtering"):
+        problem_from_config(cfg).prepare()
+
+
+def test_unknown_config_key_and_unbounded_sampling_parameter_are_refused(synthetic_root):
+    cfg = config()
+    cfg["datasets"][0]["nu_above"] = True
+    with pytest.raises(ConfigError, match="unknown key"):
+        problem_from_config(cfg)
+    cfg = config()
+    cfg["parameters"]["a0_dry"] = {"value": 0.2}
+    with pytest.raises(ConfigError, match="finite bounds"):
+        problem_from_config(cfg).check(sampling=True)
+
+
+def test_prior_excluding_the_start_value_is_refused(synthetic_root):
+    cfg = config()
+    cfg["parameters"]["C_eta"]["value"] = 0.5
+    with pytest.raises(ConfigError, match="excluded"):
+        problem_from_config(cfg).check()
