@@ -33,6 +33,8 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
+from granmix._atomic import replace_folder
+
 import numpy as np
 
 __all__ = [
@@ -321,19 +323,7 @@ def write_dataset(folder, metadata: dict, table, extra_files: dict | None = None
         problems = validate_dataset_folder_named(tmp, folder.name)
         if problems:
             raise DatasetError("; ".join(problems))
-        if folder.exists():
-            old = folder.with_name(f".{folder.name}.old")
-            if old.exists():
-                import shutil
-
-                shutil.rmtree(old)
-            os.replace(folder, old)
-            os.replace(tmp, folder)
-            import shutil
-
-            shutil.rmtree(old)
-        else:
-            os.replace(tmp, folder)
+        replace_folder(tmp, folder)
     except BaseException:
         import shutil
 

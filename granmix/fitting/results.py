@@ -10,6 +10,8 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
+from granmix._atomic import replace_folder
+
 import pandas as pd
 import yaml
 
@@ -78,14 +80,7 @@ def write_results(out, *, problem, lsq, samp=None, credibility=None, ppc=None, p
         (tmp / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
         (tmp / "config.yaml").write_text(yaml.safe_dump(problem.config, sort_keys=False))
         (tmp / "lmfit_report.txt").write_text(lsq.lmfit_report)
-        if out.exists():
-            old = out.with_name(f".{out.name}.old")
-            shutil.rmtree(old, ignore_errors=True)
-            os.replace(out, old)
-            os.replace(tmp, out)
-            shutil.rmtree(old, ignore_errors=True)
-        else:
-            os.replace(tmp, out)
+        replace_folder(tmp, out)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise

@@ -11,6 +11,8 @@ import shutil
 import tempfile
 from pathlib import Path
 
+from granmix._atomic import replace_folder
+
 import numpy as np
 import pandas as pd
 
@@ -91,14 +93,7 @@ def make_report(results_path, out_dir) -> Path:
         (tmp / "report.html").write_text(html_text)
         (tmp / "summary.md").write_text(_markdown(res, scores, datasets))
         scores.to_csv(tmp / "scores.csv", index=False)
-        if out_dir.exists():
-            old = out_dir.with_name(f".{out_dir.name}.old")
-            shutil.rmtree(old, ignore_errors=True)
-            os.replace(out_dir, old)
-            os.replace(tmp, out_dir)
-            shutil.rmtree(old, ignore_errors=True)
-        else:
-            os.replace(tmp, out_dir)
+        replace_folder(tmp, out_dir)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
