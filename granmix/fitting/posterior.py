@@ -65,6 +65,45 @@ class SamplingResult:
                 "wall_time_s": self.wall_time_s}
 
 
+class BufferedHDFBackend(emcee.backends.HDFBackend):
+    """emcee's HDF5 backend, writing steps in blocks instead of opening the file at every step.
+
+    ``HDFBackend.save_step`` opens the file once per step, which made sampling
+    about 8 times slower than the chain itself here.  This subclass keeps the
+    steps in memory and writes them every ``flush_every`` steps and on
+    :meth:`flush`, in the same file layout, so ``HDFBackend(path)`` reads it and
+    a stopped run resumes from the last flushed step.  No blobs.
+    """
+
+    def __init__(self, filename, flush_every=500, **kw):
+        super().__init__(filename, **kw)
+        self.flush_every = int(flush_every)
+        self._buf = []
+
+    def save_step(self, state, accepted):
+        self._buf.append((np.array(state.coords), np.array(state.log_prob), np.array(accepted, dtype=int),
+                          state.random_state))
+        if len(self._buf) >= self.flush_every:
+            self.flush()
+
+    def flush(self):
+        if not self._buf:
+            return
+        with self.open("a") as f:
+            g = f[self.name]
+            it = int(g.attrs["iteration"])
+            n = len(self._buf)
+            g["chain"][it:it + n] = np.stack([b[0] for b in self._buf])
+            g["log_prob"][it:it + n] = np.stack([b[1] for b in self._buf])
+            g["accepted"][:] += np.sum([b[2] for b in self._buf], axis=0)
+            last = self._buf[-1][3]
+            if last is not None:
+                for i, v in enumerate(last):
+                    g.attrs[f"random_state_{i}"] = v
+            g.attrs["iteration"] = it + n
+        self._buf = []
+
+
 def hdi(x, mass):
     """Shortest interval holding ``mass`` of the samples ``x``."""
     x = np.sort(np.asarray(x))
@@ -128,7 +167,7 @@ def sample_posterior(problem: CalibrationProblem, start: dict, stderr: dict, *, 
         from pathlib import Path
 
         fresh = not Path(chain_file).exists()
-        backend = emcee.backends.HDFBackend(str(chain_file))
+        backend = BufferedHDFBackend(str(chain_file))
         if fresh or backend.iteration == 0 or backend.shape != (walkers, ndim):
             backend.reset(walkers, ndim)
     use_pool = _pool(pool)
@@ -138,10 +177,11 @@ def sample_posterior(problem: CalibrationProblem, start: dict, stderr: dict, *, 
                                     parameter_names=None)
     sampler.random_state = np.random.RandomState(seed).get_state()
     t0 = time.perf_counter()
-    initial = p0 if (backend is None or backend.iteration == 0) else None
+    initial = p0 if (backend is None or backend.iteration == 0) else backend.get_last_sample()  # resume
     show = progress and _has_tqdm()
     try:
         sampler.run_mcmc(initial, max(0, steps - sampler.iteration), progress=show)
+        _flush(backend)
         tau = sampler.get_autocorr_time(quiet=True, tol=0)
         while until_converged and sampler.iteration < 50 * np.max(tau) and sampler.iteration < max_steps:
             more = int(min(max_steps - sampler.iteration, max(1000, 50 * np.max(tau) - sampler.iteration + 500)))
@@ -149,8 +189,10 @@ def sample_posterior(problem: CalibrationProblem, start: dict, stderr: dict, *, 
                 sys.stderr.write(f"  chain {sampler.iteration} steps, N/tau = {sampler.iteration / np.max(tau):.1f}; "
                                  f"extending by {more}\n")
             sampler.run_mcmc(None, more, progress=show)
+            _flush(backend)
             tau = sampler.get_autocorr_time(quiet=True, tol=0)
     finally:
+        _flush(backend)
         if use_pool is not None:
             use_pool.close()
     n = sampler.iteration
@@ -167,6 +209,11 @@ def sample_posterior(problem: CalibrationProblem, start: dict, stderr: dict, *, 
     return SamplingResult(names=names, samples=flat, tau=np.asarray(tau), n_steps=n, n_walkers=walkers, burn=burn,
                           thin=thin, acceptance=float(np.mean(sampler.acceptance_fraction)), converged=converged,
                           chain_file=str(chain_file) if chain_file else None, wall_time_s=time.perf_counter() - t0)
+
+
+def _flush(backend):
+    if isinstance(backend, BufferedHDFBackend):
+        backend.flush()
 
 
 def _has_tqdm():

@@ -92,3 +92,31 @@ def test_shipped_dry_dem_above_jamming_grows_much_slower_than_rate_squared():
     g = g[g["shear_rate_star"] <= 1e-1]
     slope = np.diff(np.log(g["tau_star"])) / np.diff(np.log(g["shear_rate_star"]))
     assert np.all(slope < 0.5)
+
+
+@pytest.mark.skipif(shutil.which("lmp") is None, reason="LAMMPS (lmp) not installed: apt-get install -y lammps")
+def test_same_job_list_runs_on_a_local_dask_cluster(tmp_path):
+    pytest.importorskip("distributed")
+    pts = [StatePoint("dry", 0.55, 1e-1, n_particles=150, transient_strain=1, measure_strain=2, seed=s) for s in (1, 2)]
+    plan_campaign(tmp_path / "c", pts)
+    st = run_campaign(tmp_path / "c", jobs=2, executor="dask", progress=False)
+    assert len(st["done"]) == 2 and not st["pending"], st["failed"]
+
+
+def test_missing_lammps_says_how_to_install(tmp_path, monkeypatch):
+    from granmix.data.dem.campaign import LammpsNotFound, lammps_binary
+
+    monkeypatch.setenv("PATH", str(tmp_path))
+    monkeypatch.delenv("GRANMIX_LMP", raising=False)
+    with pytest.raises(LammpsNotFound, match="apt-get install -y lammps"):
+        lammps_binary()
+
+
+def test_failed_lammps_run_is_marked_failed_and_the_campaign_goes_on(tmp_path):
+    fake = tmp_path / "lmp"
+    fake.write_text("#!/bin/sh\necho 'ERROR: simulated failure' > log.lammps\nexit 1\n")
+    fake.chmod(0o755)
+    pts = [StatePoint("dry", 0.55, 1e-1, n_particles=150, seed=s) for s in (1, 2)]
+    plan_campaign(tmp_path / "c", pts)
+    st = run_campaign(tmp_path / "c", jobs=1, progress=False, lmp=str(fake))
+    assert len(st["failed"]) == 2 and all("simulated failure" in r["reason"] for r in st["failed"])

@@ -5,6 +5,7 @@ import pytest
 
 import granmix.data as gd
 from granmix.fitting import (ConfigError, calibrate, eq40_calibration, fit_least_squares, load_results,
+                             sample_posterior,
                              problem_from_config)
 
 from .synthetic import make_synthetic
@@ -86,3 +87,33 @@ def test_prior_excluding_the_start_value_is_refused(synthetic_root):
     cfg["parameters"]["C_eta"]["value"] = 0.5
     with pytest.raises(ConfigError, match="excluded"):
         problem_from_config(cfg).check()
+
+
+def test_chain_file_resumes_and_is_readable_by_emcee_and_arviz(synthetic_root, tmp_path):
+    import emcee
+
+    from granmix.fitting.posterior import to_arviz
+
+    prob = problem_from_config(config())
+    lsq = fit_least_squares(prob)
+    f = tmp_path / "chain.h5"
+    kw = dict(walkers=16, until_converged=False, seed=3, progress=False, chain_file=f)
+    with pytest.warns(RuntimeWarning, match="shorter than 50"):
+        s1 = sample_posterior(prob, lsq.best, lsq.stderr, steps=300, **kw)
+    assert emcee.backends.HDFBackend(str(f), read_only=True).iteration == 300
+    with pytest.warns(RuntimeWarning):
+        s2 = sample_posterior(prob, lsq.best, lsq.stderr, steps=500, **kw)  # continues from step 300
+    back = emcee.backends.HDFBackend(str(f), read_only=True)
+    assert back.iteration == 500 and s2.n_steps == 500 and s1.n_steps == 300
+    idata = to_arviz(f, prob.varying, burn=100)
+    assert set(idata.posterior.data_vars) == set(prob.varying)
+    assert idata.posterior["a0_dry"].shape == (16, 400)
+
+
+def test_process_pool_gives_a_valid_posterior(synthetic_root):
+    prob = problem_from_config(config())
+    lsq = fit_least_squares(prob)
+    with pytest.warns(RuntimeWarning):
+        s = sample_posterior(prob, lsq.best, lsq.stderr, walkers=16, steps=200, until_converged=False,
+                             pool="processes", progress=False, seed=1)
+    assert s.samples.shape[1] == len(prob.varying) and 0.05 < s.acceptance < 0.9
