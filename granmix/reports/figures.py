@@ -20,8 +20,24 @@ def _label(ds):
     return f"{ds.id} [{ds.kind}]"
 
 
-def fig_flow_curves(ds, material, ppc=None):
-    """tau* vs gammadot* at each nu: data (symbols) and model (lines) -- paper Figs 1, 7a, 8a."""
+def predictive_band(draws, nu, rates, seed=0):
+    """2.5 and 97.5 percentiles of the posterior predictive ``tau*`` over ``rates`` at ``nu``.
+
+    ``draws`` is a list of ``(material, sigma)``: a posterior draw of the
+    material and the dataset's discrepancy scale (lognormal scatter).
+    """
+    rng = np.random.default_rng(seed)
+    curves = np.array([np.log(steady_shear_star(m, nu, rates).tau_star) + sig * rng.standard_normal(rates.size)
+                       for m, sig in draws])
+    lo, hi = np.percentile(curves, [2.5, 97.5], axis=0)
+    return np.exp(lo), np.exp(hi)
+
+
+def fig_flow_curves(ds, material, ppc=None, draws=None):
+    """tau* vs gammadot* at each nu: data (symbols) and model (lines) -- paper Figs 1, 7a, 8a.
+
+    With ``draws`` (posterior draws, see :func:`predictive_band`), each line gets its 95 % predictive band.
+    """
     df = ds.with_dimensionless()
     u = ds.uncertainty("tau_star")
     fig, ax = plt.subplots(figsize=(6.4, 4.8))
@@ -34,15 +50,18 @@ def fig_flow_curves(ds, material, ppc=None):
         ax.errorbar(g["shear_rate_star"], g["tau_star"], yerr=u[g.index.to_numpy()], fmt="o", ms=4, color=c,
                     label=f"nu = {nu:g}")
         ax.plot(rs, steady_shear_star(material, nu, rs).tau_star, "-", color=c, lw=1)
-        if ppc is not None and len(ppc):
+        if draws:
+            lo, hi = predictive_band(draws, nu, rs)
+            ax.fill_between(rs, lo, hi, color=c, alpha=0.12, lw=0)
+        elif ppc is not None and len(ppc):
             p = ppc[(ppc["dataset"] == ds.id) & (np.isclose(ppc["nu"], nu))].sort_values("shear_rate_star")
             if len(p):
                 ax.fill_between(p["shear_rate_star"], p["pred_lo95"], p["pred_hi95"], color=c, alpha=0.15, lw=0)
     ax.axvline(1e-2, color="0.5", ls=":", lw=1)
     ax.set(xscale="log", yscale="log", xlabel="gammadot*", ylabel="tau*", title=_label(ds))
     ax.legend(fontsize=7, ncol=2)
-    fig.text(0.01, 0.01, "symbols: data with stated uncertainty; lines: calibrated model; bands: 95% posterior "
-             "predictive at the fitted points; dotted: gammadot* = 1e-2", fontsize=6)
+    fig.text(0.01, 0.01, "symbols: data with stated uncertainty; lines: calibrated model (least squares); bands: 95% "
+             "posterior predictive (parameters and discrepancy); dotted: gammadot* = 1e-2", fontsize=6)
     return fig
 
 

@@ -35,6 +35,25 @@ def validate_results(results_path):
     return scores, pts, boyer, mats
 
 
+def _posterior_draws(res, mats, n=60, seed=0):
+    """Per dataset, ``n`` posterior draws as ``(material, discrepancy)`` pairs (empty without a posterior)."""
+    if res.samples is None or not len(res.samples):
+        return {}
+    rng = np.random.default_rng(seed)
+    rows = res.samples.iloc[rng.choice(len(res.samples), min(n, len(res.samples)), replace=False)]
+    best = res.summary["least_squares"]["best"]
+    out = {}
+    for d in res.config["datasets"]:
+        pmap = d.get("parameters") or {}
+        lst = []
+        for _, r in rows.iterrows():
+            vals = {g: (r[g] if g in r else best[g]) for g in list(pmap.values()) + [d["discrepancy"]]}
+            lst.append((mats[d["id"]].with_params(**{mp: float(vals[g]) for mp, g in pmap.items()}),
+                        float(vals[d["discrepancy"]])))
+        out[d["id"]] = lst
+    return out
+
+
 def _png(fig):
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
@@ -61,9 +80,10 @@ def make_report(results_path, out_dir) -> Path:
             plt.close(fig)
             figs.append((name, caption, base64.b64encode(png).decode()))
 
+        draws = _posterior_draws(res, mats)
         for did, ds in datasets.items():
             add(f"flow_curves_{did}", f"tau* vs gammadot* at each nu ({did}); paper Figs 1, 7a, 8a",
-                F.fig_flow_curves(ds, mats[did], res.ppc))
+                F.fig_flow_curves(ds, mats[did], res.ppc, draws.get(did)))
             add(f"apparent_viscosity_{did}", f"apparent viscosity vs nu ({did}); paper Figs 2, 7b, 8b",
                 F.fig_apparent_viscosity(ds, mats[did]))
         wet = next((m for m in mats.values() if m.eta0 > 0), presets.get("ness-sun-2015"))
@@ -139,9 +159,10 @@ def summary_lines(res, scores):
             lines.append(f"paper's {c['parameter']} = {c['reference']:g}: posterior percentile "
                          f"{c['posterior_percentile']:.1f}, in 68% HDI: {bool(c['in_hdi68'])}, in 95% HDI: {bool(c['in_hdi95'])}")
     if len(scores):
-        w = scores.sort_values("rmse_log10").iloc[-1]
-        lines.append(f"worst regime: {w['regime']} on {w['dataset']} (RMSE log10 tau = {w['rmse_log10']:.3f}, "
-                     f"n = {int(w['n_points'])})")
+        tau = scores[scores["quantity"] != "T_scaled"] if "quantity" in scores else scores
+        w = tau.sort_values("rmse_log10").iloc[-1]
+        lines.append(f"worst regime: {w['regime']} on {w['dataset']} (RMSE log10 {w.get('quantity', 'tau_star')} = "
+                     f"{w['rmse_log10']:.3f}, n = {int(w['n_points'])})")
     d = s.get("sampling")
     if d:
         lines.append(f"chain: {d['n_steps']} steps x {d['n_walkers']} walkers, converged (N > 50 tau): "

@@ -6,6 +6,10 @@ there); else ``solid-like`` if ``nu > nu_c`` and ``tau_qs`` dominates;
 ``Newtonian`` if ``tau_l`` dominates (``nu < nu_c``); ``Bagnoldian`` if
 ``tau_col`` dominates.
 
+Where a dataset carries the granular temperature (``T_scaled``, the DEM
+reproductions), the model's ``T / (d gammadot)^2`` is scored the same way
+(``quantity = T_scaled``).
+
 Data regime (from the data alone): the local slope ``n`` of ``log tau*``
 against ``log gammadot*`` within a series of equal ``nu``:
 ``n < 0.5`` solid-like, ``0.5 <= n < 1.5`` Newtonian, ``n >= 1.5`` Bagnoldian;
@@ -71,7 +75,7 @@ def score_dataset(ds, material, ppc=None):
         if g.empty:
             continue
         r = g["log10_residual"]
-        row = {"dataset": ds.id, "kind": ds.kind, "regime": reg, "n_points": len(g),
+        row = {"dataset": ds.id, "kind": ds.kind, "quantity": "tau_star", "regime": reg, "n_points": len(g),
                "rmse_log10": float(np.sqrt(np.mean(r**2))), "bias_log10": float(r.mean()),
                "largest_miss_log10": float(r.abs().max()), "frac_within_uncertainty": float(g["within_uncertainty"].mean()),
                "n_regime_disagreements": int((~g["agree"]).sum())}
@@ -79,6 +83,23 @@ def score_dataset(ds, material, ppc=None):
             row["ppc_coverage68"] = float(g["in68"].dropna().astype(bool).mean())
             row["ppc_coverage95"] = float(g["in95"].dropna().astype(bool).mean())
         rows.append(row)
+    if "T_scaled" in df and "T_scaled" in ds.metadata.get("uncertainty", {}):
+        # granular temperature: the model's T / (d gammadot)^2 against the measured one (DEM)
+        Ty = df["T_scaled"].to_numpy(float)
+        Tu = ds.uncertainty("T_scaled")
+        pts["T_scaled"] = Ty
+        pts["model_T_scaled"] = res.T_scaled
+        pts["log10_T_residual"] = np.log10(Ty) - np.log10(res.T_scaled)
+        for reg in REGIME_NAMES:
+            g = pts[pts["model_regime"] == reg]
+            if g.empty:
+                continue
+            r = g["log10_T_residual"]
+            within = np.abs(g["T_scaled"] - g["model_T_scaled"]) <= Tu[g.index.to_numpy()]
+            rows.append({"dataset": ds.id, "kind": ds.kind, "quantity": "T_scaled", "regime": reg, "n_points": len(g),
+                         "rmse_log10": float(np.sqrt(np.mean(r**2))), "bias_log10": float(r.mean()),
+                         "largest_miss_log10": float(r.abs().max()), "frac_within_uncertainty": float(within.mean()),
+                         "n_regime_disagreements": int((~g["agree"]).sum())})
     return pts, pd.DataFrame(rows)
 
 
@@ -96,7 +117,8 @@ def score_boyer_law(material, dataset_id="boyer-2011-law"):
     u = df["relative_viscosity_err"].to_numpy(float)[ok]
     pts = pd.DataFrame({"nu": nu[ok], "law": y, "law_err": u, "model_F_eta": model,
                         "log10_residual": np.log10(y) - np.log10(model)})
-    score = {"dataset": dataset_id, "kind": ds.kind, "regime": "Newtonian (St -> 0, relative viscosity)",
+    score = {"dataset": dataset_id, "kind": ds.kind, "quantity": "relative_viscosity",
+             "regime": "Newtonian (St -> 0, relative viscosity)",
              "n_points": int(ok.sum()), "rmse_log10": float(np.sqrt(np.mean(pts["log10_residual"] ** 2))),
              "bias_log10": float(pts["log10_residual"].mean()),
              "largest_miss_log10": float(pts["log10_residual"].abs().max()),
