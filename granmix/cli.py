@@ -62,6 +62,7 @@ def _json_default(o):
 # -- presets / eval ---------------------------------------------------------------
 def cmd_presets(args):
     from .model import presets
+    from .model.friction import appendix_tan_phi_ss
 
     rows = []
     for name in presets.names():
@@ -69,15 +70,18 @@ def cmd_presets(args):
         m = p.material
         rows.append({
             "name": name, "units": p.units, "e_n": m.e_n, "mu": m.mu, "nu_c": m.nu_c,
-            "tan_phi_ss": m.tan_phi_ss, "a0": m.a0, "C_eta": m.C_eta, "eta0_star": m.eta0_star,
+            "tan_phi_ss": m.tan_phi_ss, "tan_phi_appendix": appendix_tan_phi_ss(m), "a0": m.a0, "C_eta": m.C_eta, "eta0_star": m.eta0_star,
             "assumed": ",".join(p.assumed) or "-", "citation": p.citation,
         })
-    cols = ["name", "units", "e_n", "mu", "nu_c", "tan_phi_ss", "a0", "C_eta", "eta0_star", "assumed"]
+    cols = ["name", "units", "e_n", "mu", "nu_c", "tan_phi_ss", "tan_phi_appendix", "a0", "C_eta", "eta0_star",
+            "assumed"]
     _emit(rows, cols + (["citation"] if (args.json or args.csv) else []), args)
     if not (args.json or args.csv):
         print()
         for r in rows:
             print(f"{r['name']}: {r['citation']}")
+        print("\ntan_phi_ss: Table 1 values (used); tan_phi_appendix: the appendix formula of Berzi & Jenkins "
+              "(dry, above nu_c), for comparison only")
 
 
 EVAL_COLUMNS = ["nu", "shear_rate_star", "shear_rate", "tau_star", "tau_qs_star", "tau_col_star", "tau_l_star",

@@ -124,3 +124,14 @@ def test_appendix_friction_formula_is_about_5_percent_above_table_1():
     r = granmix.steady_shear_star(m, 0.6, 1e-4)
     tan_phi = 4 * J_jammed_limit(m.e_n) / (5 * math.sqrt(math.pi) * (1 + m.e_n)) * m.d * r.shear_rate / math.sqrt(r.T)
     assert tan_phi == pytest.approx(0.406, abs=0.001)
+
+
+def test_appendix_friction_function_matches_the_direct_evaluation():
+    from granmix.model.friction import appendix_tan_phi_ss
+
+    assert appendix_tan_phi_ss(dry()) == pytest.approx(0.406, abs=0.001)
+    # and it is a material constant: the same from the full solution at another nu and rate
+    m = dry()
+    r = granmix.steady_shear_star(m, 0.63, 1e-2)
+    direct = 4 * J_jammed_limit(m.e_n) / (5 * math.sqrt(math.pi) * (1 + m.e_n)) * m.d * r.shear_rate / math.sqrt(r.T)
+    assert appendix_tan_phi_ss(m) == pytest.approx(direct, rel=1e-12)
