@@ -21,7 +21,7 @@ def test_report_embeds_all_figures_and_tables(synthetic_root, tmp_path):  # noqa
     figs = list((tmp_path / "rep" / "figures").glob("*.png"))
     assert len(imgs) == len(figs) >= 12
     assert all(len(b) > 1000 for b in imgs)
-    for table_id in ("provenance", "parameters", "credibility", "scores", "paper_method"):
+    for table_id in ("provenance", "parameters", "credibility", "scores", "paper_method", "findings"):
         assert f"id='{table_id}'" in text or f'id="{table_id}"' in text
     assert "NOT the authors' data" in text or "not the authors' points" in text
     assert (tmp_path / "rep" / "summary.md").exists() and len(list((tmp_path / "rep" / "figures").glob("*.svg"))) == len(figs)

@@ -170,6 +170,30 @@ def summary_lines(res, scores):
     return lines
 
 
+def findings(res, scores):
+    """Plain statements drawn from the scores and the posterior, for the report's first section."""
+    out = []
+    if res.credibility is not None:
+        for _, c in res.credibility.iterrows():
+            where = ("inside the 68 % HDI" if c["in_hdi68"] else "inside the 95 % but outside the 68 % HDI"
+                     if c["in_hdi95"] else "outside the 95 % HDI")
+            out.append(f"The paper's {c['parameter']} = {c['reference']:g} lies {where} of the posterior "
+                       f"(percentile {c['posterior_percentile']:.0f}).")
+    for _, r in scores.iterrows():
+        q = r.get("quantity", "tau_star")
+        if r["rmse_log10"] > 0.15:
+            out.append(f"{r['dataset']} ({r['kind']}), {r['regime']}, {q}: the model misses by "
+                       f"{r['rmse_log10']:.2f} decades RMS (bias {r['bias_log10']:+.2f}; n = {int(r['n_points'])}).")
+        if r.get("n_regime_disagreements", 0) and q == "tau_star":
+            out.append(f"{r['dataset']}, {r['regime']}: for {int(r['n_regime_disagreements'])} of "
+                       f"{int(r['n_points'])} points the data's local slope puts them in another regime than the "
+                       f"model's dominant stress.")
+    d = res.summary.get("sampling")
+    if d and not d.get("converged_N_gt_50_tau"):
+        out.append("The chain is shorter than 50 autocorrelation times: intervals are provisional.")
+    return out
+
+
 def _html(res, scores, figs, datasets):
     esc = html.escape
     prov = "".join(
@@ -187,6 +211,7 @@ def _html(res, scores, figs, datasets):
         "own reproduction DEM runs, made by following the cited authors' protocol with LAMMPS; they are not the "
         "authors' points. Until digitised points of the cited figures are imported, the calibration does not test "
         "the paper against the paper's own data.</p>",
+        "<h2>Findings</h2><ul id='findings'>" + "".join(f"<li>{esc(t)}</li>" for t in findings(res, scores)) + "</ul>",
         "<h2>Data</h2><table id='provenance'><tr><th>dataset</th><th>kind</th><th>citation</th><th>points</th>"
         "<th>hash</th></tr>" + prov + "</table>",
         "<h2>Calibrated parameters</h2>", _param_table(res).to_html(index=False, float_format=lambda v: f"{v:.4g}",
@@ -214,6 +239,7 @@ def _markdown(res, scores, datasets):
     for i, d in datasets.items():
         out.append(f"- `{i}` ({d.kind}: {KIND_TEXT.get(d.kind, '')}), {d.n_points} points; {d.citation_text}")
     out += ["", "## Summary", ""] + [f"- {ln}" for ln in summary_lines(res, scores)]
+    out += ["", "## Findings", ""] + [f"- {ln}" for ln in findings(res, scores)]
     out += ["", "## Parameters", "", _param_table(res).to_markdown(index=False) if _has_tabulate() else
             _param_table(res).to_string(index=False), "", "## Scores", "",
             scores.to_string(index=False), ""]
