@@ -120,3 +120,20 @@ def test_failed_lammps_run_is_marked_failed_and_the_campaign_goes_on(tmp_path):
     plan_campaign(tmp_path / "c", pts)
     st = run_campaign(tmp_path / "c", jobs=1, progress=False, lmp=str(fake))
     assert len(st["failed"]) == 2 and all("simulated failure" in r["reason"] for r in st["failed"])
+
+
+def test_per_job_time_limit_marks_the_point_failed(tmp_path):
+    fake = tmp_path / "lmp"
+    fake.write_text("#!/bin/sh\n[ \"$1\" = -h ] && exit 0\nsleep 30\n")
+    fake.chmod(0o755)
+    plan_campaign(tmp_path / "c", [StatePoint("dry", 0.55, 1e-1, n_particles=150)], time_limit_s=1.0)
+    st = run_campaign(tmp_path / "c", jobs=1, progress=False, lmp=str(fake))
+    assert "time limit of 1 s" in st["failed"][0]["reason"]
+
+
+@pytest.mark.skipif(shutil.which("lmp") is None or shutil.which("mpirun") is None, reason="needs lmp and mpirun")
+def test_one_job_can_use_two_mpi_ranks(tmp_path):
+    plan_campaign(tmp_path / "c", [StatePoint("dry", 0.55, 1e-1, n_particles=150, transient_strain=1, measure_strain=2)])
+    st = run_campaign(tmp_path / "c", jobs=1, progress=False, mpi_ranks=2)
+    assert len(st["done"]) == 1, st["failed"]
+    assert st["done"][0]["mpi_ranks"] == 2

@@ -117,3 +117,13 @@ def test_process_pool_gives_a_valid_posterior(synthetic_root):
         s = sample_posterior(prob, lsq.best, lsq.stderr, walkers=16, steps=200, until_converged=False,
                              pool="processes", progress=False, seed=1)
     assert s.samples.shape[1] == len(prob.varying) and 0.05 < s.acceptance < 0.9
+
+
+def test_nu_c_can_be_calibrated_on_request_and_is_recovered(synthetic_root):
+    cfg = config()
+    cfg["datasets"] = [dict(cfg["datasets"][0], parameters={"a0": "a0_dry", "nu_c": "nu_c_dry"}, nu_above_nu_c=None)]
+    cfg["parameters"]["nu_c_dry"] = {"value": 0.58, "min": 0.55, "max": 0.6}
+    del cfg["parameters"]["C_eta"], cfg["parameters"]["sigma_lub"]
+    lsq = fit_least_squares(problem_from_config(cfg))
+    assert abs(lsq.best["nu_c_dry"] - 0.587) < 3 * lsq.stderr["nu_c_dry"]
+    assert abs(lsq.best["a0_dry"] - 0.3) < 3 * lsq.stderr["a0_dry"]
