@@ -109,7 +109,11 @@ def _add_output_flags(p):
 
 
 def build_parser():
-    ap = argparse.ArgumentParser(prog="granmix", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(
+        prog="granmix",
+        description="Calibrate and validate the two-phase model of dry and saturated granular flows in steady "
+                    "simple shear (Vescovi, Marveggio & di Prisco).",
+        epilog="Start with: granmix run   (calibrate on the shipped data, validate, write the HTML report)")
     sub = ap.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("presets", help="list the named parameter sets with their citations")

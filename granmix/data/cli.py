@@ -65,7 +65,16 @@ def cmd_show(args):
     print(f"material: {m.get('material')}")
     print(f"licence: {m['licence']}")
     print("uncertainty: " + "; ".join(f"{k}: {v.get('kind', '')} from {v.get('source', '?')}" for k, v in m["uncertainty"].items()))
-    print("provenance: " + json.dumps(m["provenance"], default=str)[:2000])
+    if d.kind == "simulated":
+        print("NOTE: these are granmix's own reproduction runs following the cited protocol, not the authors' points")
+    print("provenance:")
+    for k, v in m["provenance"].items():
+        if isinstance(v, dict) and len(v) > 6:
+            print(f"  {k}: {len(v)} entries (see metadata.json)")
+        elif isinstance(v, list) and len(v) > 6:
+            print(f"  {k}: {len(v)} items: {', '.join(map(str, v[:6]))}, ...")
+        else:
+            print(f"  {k}: {json.dumps(v, default=str)}")
     if d.is_empty:
         print(f"how to fill: {m.get('how_to_fill', '')}")
     else:

@@ -10,7 +10,19 @@ from ..dataset import write_dataset
 from .campaign import campaign_status, point_to_record
 from .protocols import PROTOCOLS
 
-__all__ = ["collect_dataset"]
+__all__ = ["collect_dataset", "estimated_cost_s"]
+
+#: measured on the development machine, N = 1000, one core (steps per second)
+_STEPS_PER_S = {"dry": 3700.0, "lubricated": 1500.0}
+
+
+def estimated_cost_s(pt) -> float:
+    """Wall time estimate of a point from its strain, rate and the measured speed of its protocol."""
+    from .protocols import _contact_constants
+
+    _, dt, _ = _contact_constants(PROTOCOLS[pt.protocol], pt.dt_fraction)
+    steps = (pt.transient_strain + pt.measure_strain) / (pt.shear_rate_star * dt) + 27000
+    return steps / (_STEPS_PER_S[pt.protocol] * 1000.0 / pt.n_particles)
 
 _MATERIAL = {"dry": "chialvo-2012-dry", "lubricated": "ness-sun-2015"}
 
@@ -82,7 +94,8 @@ def collect_dataset(folder, *, dataset_id: str, out_root: Path) -> Path:
                                   "n_blocks_tau": r["tau_star_n_blocks"], "wall_time_s": round(r["wall_time_s"], 1),
                                   "warnings": r.get("warnings", [])} for r in done},
             "failed_points": failed,
-            "pending_points": [pt.key for pt in st["pending"]],
+            "pending_points": [{"key": pt.key, "reason": "not run yet (machine time); resume with granmix dem run",
+                                "estimated_core_hours": round(estimated_cost_s(pt) / 3600, 2)} for pt in st["pending"]],
             "machine_time_core_hours": round(sum(r["wall_time_s"] for r in done) / 3600, 3),
         },
     }
