@@ -89,9 +89,9 @@ DEFAULT_GRIDS = {
 
 
 def _measure_strain(rate):
-    # 1e-4: 6 strain units after the transient (a first pass, for machine time;
-    # extend with more seeds); cheaper rates get more strain
-    return 6.0 if rate <= 1e-4 else (20.0 if rate <= 1e-3 else 50.0)
+    # at least 10 strain units after the transient at the low rates (issue 4);
+    # cheaper rates get more strain
+    return 10.0 if rate <= 1e-4 else (20.0 if rate <= 1e-3 else 50.0)
 
 
 def default_points(protocol: str, n_particles=1000, seeds=(1,)):
@@ -217,54 +217,75 @@ def campaign_status(folder) -> dict:
     return {"plan": plan, "points": pts, "done": done, "failed": failed, "pending": pending}
 
 
+def _queue(folder, exclude, retry_failed):
+    """Pending points, re-read from disk, cheapest first; among equal cost, densest first."""
+    st = campaign_status(folder)
+    todo = [p for p in st["pending"] if p.key not in exclude]
+    if retry_failed:
+        todo += [StatePoint(**r["point"]) for r in st["failed"] if r["key"] not in exclude]
+    todo.sort(key=lambda p: (round(_cost(p), -3), -p.nu))
+    return todo, st
+
+
 def run_campaign(folder, *, jobs=None, executor="local", scheduler=None, lmp=None, retry_failed=False,
                  mpi_ranks=1, progress=True, max_points=None) -> dict:
-    """Run every pending point of the campaign in ``folder``; returns the final status."""
+    """Run every pending point of the campaign in ``folder``; returns the final status.
+
+    With the local executor the plan is re-read whenever a job slot frees, so
+    points added to (or removed from) ``campaign.json`` while a campaign runs
+    are picked up without a restart.  Each point is started at most once per call.
+    """
     exe = lammps_binary(lmp)
-    st = campaign_status(folder)
-    todo = list(st["pending"])
-    if retry_failed:
-        todo += [StatePoint(**r["point"]) for r in st["failed"]]
-    # cheap first; among equal cost, dense first (the calibration needs nu > nu_c soonest)
-    todo.sort(key=lambda p: (round(_cost(p), -3), -p.nu))
-    if max_points is not None:
-        todo = todo[:max_points]
-    limit = float(st["plan"].get("time_limit_s", 3600.0))
-    n_total, n_done0 = len(st["points"]), len(st["done"])
     jobs = jobs or max(1, (os.cpu_count() or 1) // max(1, mpi_ranks))
     t0 = time.time()
+    started: set = set()
+    counter = {"k": 0}
 
-    def report(res, k):
+    def report(res):
+        counter["k"] += 1
         if progress:
+            st = campaign_status(folder)
             msg = res.get("reason", "") if res["status"] != "done" else f"tau*={res['tau_star']:.3e}±{res['tau_star_sem']:.1e}"
-            sys.stderr.write(f"[{n_done0 + k}/{n_total}] {res['key']}: {res['status']} "
+            sys.stderr.write(f"[{len(st['done'])}/{len(st['points'])} done] {res['key']}: {res['status']} "
                              f"({res.get('wall_time_s', 0):.0f} s) {msg}  elapsed {time.time() - t0:.0f} s\n")
             sys.stderr.flush()
 
-    args = [(p.as_dict(), str(folder), exe, limit, mpi_ranks) for p in todo]
+    def next_args(n_free):
+        todo, st = _queue(folder, started, retry_failed)
+        if max_points is not None:
+            todo = todo[: max(0, max_points - len(started))]
+        limit = float(st["plan"].get("time_limit_s", 3600.0))
+        out = []
+        for p in todo[:n_free]:
+            started.add(p.key)
+            out.append((p.as_dict(), str(folder), exe, limit, mpi_ranks))
+        return out
+
     if executor == "dask":
         from dask.distributed import Client, as_completed
 
         client = Client(scheduler) if scheduler else Client(n_workers=jobs, threads_per_worker=1, processes=True)
         try:
-            futs = [client.submit(run_point, *a, pure=False) for a in args]
-            for k, fut in enumerate(as_completed(futs), start=1):
-                report(fut.result(), k)
+            futs = [client.submit(run_point, *a, pure=False) for a in next_args(10**9)]
+            for fut in as_completed(futs):
+                report(fut.result())
         finally:
             client.close()
     elif executor == "local":
         if jobs == 1:
-            for k, a in enumerate(args, start=1):
-                report(run_point(*a), k)
+            while True:
+                batch = next_args(1)
+                if not batch:
+                    break
+                report(run_point(*batch[0]))
         else:
             with ProcessPoolExecutor(max_workers=jobs) as pool:
-                pending = {pool.submit(run_point, *a) for a in args}
-                k = 0
-                while pending:
-                    finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+                inflight = {pool.submit(run_point, *a) for a in next_args(jobs)}
+                while inflight:
+                    finished, inflight = wait(inflight, return_when=FIRST_COMPLETED)
                     for f in finished:
-                        k += 1
-                        report(f.result(), k)
+                        report(f.result())
+                    inflight |= {pool.submit(run_point, *a) for a in next_args(jobs - len(inflight))}
     else:
         raise ValueError(f"unknown executor {executor!r}; use 'local' or 'dask'")
     return campaign_status(folder)
