@@ -128,19 +128,36 @@ def fig_eq40_lines(lines, datasets):
     return fig
 
 
-def fig_temperature(dry_material, wet_material, dem=None):
-    """T/(d gammadot)^2 vs nu, dry and saturated -- paper Fig 9 (with DEM T where available)."""
-    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+def fig_temperature(dry_material, wet_material, dem=None, mats=None):
+    """T/(d gammadot)^2 vs nu -- paper Fig 9 (left, saturated soil) and against the DEM T (right)."""
+    from granmix.model import presets
+
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.6))
+    soil = presets.get("saturated-soil")
     nu = np.linspace(0.3, 0.66, 300)
-    for r, ls in ((1e-6, "-"), (1e-4, "-."), (1e-2, "--")):
-        ax.plot(nu, steady_shear_star(wet_material, nu, r).T_scaled, ls, label=f"saturated, gammadot* = {r:g}")
-    ax.plot(nu, steady_shear_star(dry_material, nu, 1e-4).T_scaled, ":", color="k", label="dry (any rate)")
-    for ds in dem or []:
-        if "T_scaled" in ds.table:
-            t = ds.table
-            ax.errorbar(t["nu"], t["T_scaled"], yerr=t["T_scaled_sem"], fmt="o", ms=3, alpha=0.6, label=_label(ds))
-    ax.set(yscale="log", xlabel="nu", ylabel="T / (d gammadot)^2", title="Granular temperature (Fig 9 analogue)")
+    for r, ls in ((1e-7, "-"), (1e-6, "-."), (1e-5, "--")):
+        ax.plot(nu, steady_shear_star(soil, nu, r).T_scaled, ls, label=f"saturated, gammadot* = {r:g}")
+    ax.plot(nu, steady_shear_star(soil.with_params(eta0=0.0), nu, 1e-5).T_scaled, ":", color="k", label="dry (any rate)")
+    ax.set(yscale="log", xlabel="nu", ylabel="T / (d gammadot)^2", title="saturated soil preset (Fig 9 analogue)")
     ax.legend(fontsize=6)
+    markers = {"dry": "o", "lubricated": "s"}
+    cmap = plt.get_cmap("plasma")
+    for ds in dem or []:
+        t = ds.table
+        if "T_scaled" not in t:
+            continue
+        m = (mats or {}).get(ds.id, ds.material)
+        kind = "lubricated" if m.eta0 > 0 else "dry"
+        rates = sorted(t["shear_rate_star"].unique())
+        for r in rates:
+            c = cmap(min(1.0, max(0.0, (np.log10(r) + 5.0) / 5.0)))  # one colour per rate across datasets
+            g = t[t["shear_rate_star"] == r]
+            bx.errorbar(g["nu"], g["T_scaled"], yerr=g["T_scaled_sem"], fmt=markers[kind], ms=4, color=c,
+                        mfc="none" if kind == "lubricated" else c, label=f"{ds.id}, gammadot* = {r:g}")
+            bx.plot(nu, steady_shear_star(m, nu, r).T_scaled, "-" if kind == "dry" else "--", color=c, lw=0.8)
+    bx.set(yscale="log", xlabel="nu", ylabel="T / (d gammadot)^2",
+           title="DEM reproductions [simulated] (symbols) vs model (lines)")
+    bx.legend(fontsize=5, ncol=2)
     return fig
 
 

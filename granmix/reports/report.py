@@ -96,8 +96,9 @@ def make_report(results_path, out_dir) -> Path:
         add("viscosity_functions", "F_eta/C_eta and f_eta/C_eta vs nu (paper Fig 5)", F.fig_viscosity_functions(wet))
         add("eq40_lines", "the eq (40) calibration lines (paper Fig 6)", F.fig_eq40_lines(res.paper_method, datasets))
         soil = presets.get("saturated-soil")
-        add("temperature", "T/(d gammadot)^2 vs nu, dry and saturated (paper Fig 9)",
-            F.fig_temperature(dry, wet, [ds for ds in datasets.values() if ds.kind == "simulated"]))
+        add("temperature", "T/(d gammadot)^2 vs nu: the model for the saturated soil (paper Fig 9), and the "
+            "model against the granular temperature measured in the DEM reproductions",
+            F.fig_temperature(dry, wet, [ds for ds in datasets.values() if "T_scaled" in ds.table], mats))
         add("stress_parts", "granular and liquid parts of tau, saturated soil (paper Fig 10b)", F.fig_stress_parts(soil))
         add("eta0_effect", "effect of eta0 on tau* (paper Fig 11a)", F.fig_eta0_effect(soil))
         if res.samples is not None:
