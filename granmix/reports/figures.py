@@ -27,7 +27,9 @@ def predictive_band(draws, nu, rates, seed=0):
     material and the dataset's discrepancy scale (lognormal scatter).
     """
     rng = np.random.default_rng(seed)
-    curves = np.array([np.log(steady_shear_star(m, nu, rates).tau_star) + sig * rng.standard_normal(rates.size)
+    # one normal deviate per draw, shared across rates: the marginal distribution at each rate is the
+    # predictive one, and the band edges come out smooth
+    curves = np.array([np.log(steady_shear_star(m, nu, rates).tau_star) + sig * rng.standard_normal()
                        for m, sig in draws])
     lo, hi = np.percentile(curves, [2.5, 97.5], axis=0)
     return np.exp(lo), np.exp(hi)
@@ -60,6 +62,7 @@ def fig_flow_curves(ds, material, ppc=None, draws=None):
     ax.axvline(1e-2, color="0.5", ls=":", lw=1)
     ax.set(xscale="log", yscale="log", xlabel="gammadot*", ylabel="tau*", title=_label(ds))
     ax.legend(fontsize=7, ncol=2)
+    fig.subplots_adjust(bottom=0.17)
     fig.text(0.01, 0.01, "symbols: data with stated uncertainty; lines: calibrated model (least squares); bands: 95% "
              "posterior predictive (parameters and discrepancy); dotted: gammadot* = 1e-2", fontsize=6)
     return fig

@@ -35,7 +35,7 @@ def validate_results(results_path):
     return scores, pts, boyer, mats
 
 
-def _posterior_draws(res, mats, n=60, seed=0):
+def _posterior_draws(res, mats, n=200, seed=0):
     """Per dataset, ``n`` posterior draws as ``(material, discrepancy)`` pairs (empty without a posterior)."""
     if res.samples is None or not len(res.samples):
         return {}
