@@ -137,3 +137,30 @@ def test_one_job_can_use_two_mpi_ranks(tmp_path):
     st = run_campaign(tmp_path / "c", jobs=1, progress=False, mpi_ranks=2)
     assert len(st["done"]) == 1, st["failed"]
     assert st["done"][0]["mpi_ranks"] == 2
+
+
+@pytest.mark.skipif(shutil.which("lmp") is None, reason="LAMMPS (lmp) not installed: apt-get install -y lammps")
+def test_point_stopped_after_a_segment_resumes_from_its_restart_file(tmp_path, monkeypatch):
+    import subprocess
+
+    from granmix.data.dem import protocols
+    from granmix.data.dem.campaign import lammps_binary, run_point
+
+    monkeypatch.setattr(protocols, "SEGMENT_STEPS", 300)
+    pt = StatePoint("dry", 0.6, 1e-1, n_particles=150, transient_strain=1, measure_strain=3)
+    *_, n_segments, _, _ = protocols.measurement_plan(pt)
+    assert n_segments >= 3
+    work = tmp_path / "c" / "work" / pt.key
+    work.mkdir(parents=True)
+    full = protocols.write_input(pt)
+    (work / "in.lmp").write_text(full)
+    cut = full[: full.index("write_restart restart.1")] + "write_restart restart.1\n"  # a run stopped after segment 1
+    (work / "in.partial").write_text(cut)
+    subprocess.run([lammps_binary(), "-in", "in.partial", "-log", "log.partial", "-screen", "none"], cwd=work, check=True)
+    assert (work / "restart.1").exists()
+    res = run_point(pt.as_dict(), str(tmp_path / "c"), lammps_binary(), 600)
+    assert res["status"] == "done", res.get("reason")
+    assert res["resumed_after_segment"] == 1
+    rows = res["n_rows"]
+    assert rows == res["steps_measured"] // protocols.measurement_plan(pt)[2]  # every block row, once
+    assert not list(work.glob("restart.*"))

@@ -27,7 +27,7 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import asdict
 from pathlib import Path
 
-from .protocols import PROTOCOLS, StatePoint, input_hash, write_input
+from .protocols import PROTOCOLS, StatePoint, input_hash, write_input, write_resume_input
 from .reduce import read_series, reduce_series
 
 __all__ = [
@@ -157,46 +157,99 @@ def read_result(path: Path):
         return None
 
 
+def _segments_done(work: Path) -> int:
+    """Largest k with both ``restart.k`` and a series file covering it (0 if none)."""
+    ks = [int(f.suffix[1:]) for f in work.glob("restart.*") if f.suffix[1:].isdigit()]
+    return max(ks, default=0)
+
+
+def _merged_series(work: Path):
+    """All ``series.k.txt`` in order; a later file's row replaces an earlier one of the same step."""
+    import numpy as np
+
+    files = sorted(work.glob("series.*.txt"), key=lambda f: int(f.name.split(".")[1]))
+    if not files:
+        raise ValueError(f"{work}: no measurement series written (the run did not reach the measurement)")
+    rows, cols = {}, None
+    for f in files:
+        try:
+            c, arr = read_series(f)
+        except ValueError:
+            continue  # a file cut by a stop before its first row
+        cols = c
+        for r in arr:
+            rows[int(r[0])] = r
+    if not rows:
+        raise ValueError(f"{work}: the measurement series hold no rows")
+    return cols, np.array([rows[k] for k in sorted(rows)])
+
+
 def run_point(point_dict: dict, folder: str, exe: str, time_limit_s: float, mpi_ranks: int = 1) -> dict:
-    """Run one state point with LAMMPS and write its result atomically; returns the result."""
+    """Run one state point with LAMMPS and write its result atomically; returns the result.
+
+    The measurement writes a restart file after every segment; a point stopped
+    part-way (a session end, a kill, the time limit) resumes from its last
+    segment when run again with the same input.
+    """
     point = StatePoint(**point_dict)
     folder = Path(folder)
     work = folder / "work" / point.key
     work.mkdir(parents=True, exist_ok=True)
-    text = write_input(point, "series.txt")
-    (work / "in.lmp").write_text(text)
-    for stale in ("series.txt", "log.lammps"):
-        if (work / stale).exists():
-            (work / stale).unlink()
-    cmd = [exe, "-in", "in.lmp", "-log", "log.lammps", "-screen", "none", "-nocite"]
+    text = write_input(point)
+    done_before = 0
+    if (work / "in.lmp").exists() and input_hash((work / "in.lmp").read_text()) == input_hash(text):
+        done_before = _segments_done(work)
+    if done_before:
+        (work / f"in.resume.{done_before}.lmp").write_text(write_resume_input(point, done_before))
+        inp, log_name = f"in.resume.{done_before}.lmp", f"log.resume.{done_before}.lammps"
+    else:
+        for stale in list(work.glob("series.*.txt")) + list(work.glob("restart.*")) + list(work.glob("log*.lammps")):
+            stale.unlink()
+        (work / "in.lmp").write_text(text)
+        inp, log_name = "in.lmp", "log.lammps"
+    cmd = [exe, "-in", inp, "-log", log_name, "-screen", "none", "-nocite"]
     if mpi_ranks > 1:
         cmd = ["mpirun", "--allow-run-as-root", "-np", str(mpi_ranks)] + cmd
     result = {
         "point": point.as_dict(), "key": point.key, "protocol": PROTOCOLS[point.protocol].as_dict(),
         "input_sha256_16": input_hash(text), "lammps_version": lammps_version(exe), "host": socket.gethostname(),
         "platform": platform.platform(), "mpi_ranks": mpi_ranks, "started_unix": time.time(),
+        "resumed_after_segment": done_before,
     }
     t0 = time.perf_counter()
+    prev = work / "wall_time_previous_s.txt"
+    wall_before = float(prev.read_text()) if (done_before and prev.exists()) else 0.0
     try:
         proc = subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=time_limit_s)
-        result["wall_time_s"] = time.perf_counter() - t0
-        log = (work / "log.lammps").read_text() if (work / "log.lammps").exists() else proc.stdout
+        result["wall_time_s"] = wall_before + time.perf_counter() - t0
+        log = (work / log_name).read_text() if (work / log_name).exists() else proc.stdout
         if proc.returncode != 0 or "GRANMIX_DONE" not in log:
             err = [ln for ln in (log + proc.stderr).splitlines() if "ERROR" in ln]
             raise RuntimeError(err[-1] if err else f"LAMMPS exited with status {proc.returncode}")
         done = [ln for ln in log.splitlines() if ln.startswith("GRANMIX_DONE")][-1]
         meta = dict(kv.split("=") for kv in done.split()[1:])
-        cols, arr = read_series(work / "series.txt")
+        cols, arr = _merged_series(work)
         rows_per_strain = 1.0 / (int(meta["block"]) * float(meta["dt"]) * point.shear_rate_star)
+        expected_rows = int(meta["steps"]) // int(meta["block"])
+        if arr.shape[0] != expected_rows:
+            raise RuntimeError(f"measurement has {arr.shape[0]} block rows, expected {expected_rows}")
         red = reduce_series(cols, arr, rows_per_strain)
         result.update(red)
         result.update(status="done", steps_measured=int(meta["steps"]), dt=float(meta["dt"]), box_length=float(meta["L"]),
                       strain_window=[point.transient_strain, point.transient_strain + point.measure_strain])
+        for f in work.glob("restart.*"):
+            f.unlink()  # the point is finished: its checkpoints are no longer needed
     except subprocess.TimeoutExpired:
-        result.update(status="failed", reason=f"time limit of {time_limit_s:.0f} s reached",
-                      wall_time_s=time.perf_counter() - t0)
+        now = _segments_done(work)
+        (work / "wall_time_previous_s.txt").write_text(str(wall_before + time.perf_counter() - t0))
+        if now > done_before:  # progress was made: leave the point pending, to resume
+            return {"key": point.key, "status": "paused", "point": point.as_dict(),
+                    "reason": f"time limit of {time_limit_s:.0f} s; resumable after segment {now}",
+                    "wall_time_s": time.perf_counter() - t0}
+        result.update(status="failed", reason=f"time limit of {time_limit_s:.0f} s reached without finishing a segment",
+                      wall_time_s=wall_before + time.perf_counter() - t0)
     except Exception as exc:  # a failed or diverged run: mark it, keep the campaign going
-        result.update(status="failed", reason=str(exc), wall_time_s=time.perf_counter() - t0)
+        result.update(status="failed", reason=str(exc), wall_time_s=wall_before + time.perf_counter() - t0)
     write_json_atomic(result_path(folder, point), result)
     return result
 

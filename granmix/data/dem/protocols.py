@@ -38,7 +38,8 @@ import hashlib
 import math
 from dataclasses import asdict, dataclass, field
 
-__all__ = ["StatePoint", "Protocol", "PROTOCOLS", "write_input", "input_hash"]
+__all__ = ["StatePoint", "Protocol", "PROTOCOLS", "write_input", "write_resume_input", "measurement_plan", "input_hash",
+           "SEGMENT_STEPS"]
 
 
 @dataclass(frozen=True)
@@ -123,10 +124,32 @@ def _contact_constants(p: Protocol, dt_fraction: float):
     return gamma_n, dt_fraction * t_c, t_c
 
 
-def write_input(point: StatePoint, series_file: str = "series.txt") -> str:
-    """Return the LAMMPS input text for ``point``."""
+#: at most this many steps between two restart files of the measurement
+SEGMENT_STEPS = 400_000
+
+
+def measurement_plan(point: StatePoint):
+    """``(n_transient, n_measure, block, sample_every, seg_steps, n_segments, dt, L)`` of a point."""
     p = PROTOCOLS[point.protocol]
-    gamma_n, dt, t_c = _contact_constants(p, point.dt_fraction)
+    _, dt, _ = _contact_constants(p, point.dt_fraction)
+    L_target = _box_length(point)
+    steps_per_strain = 1.0 / (point.shear_rate_star * dt)
+    n_transient = max(1, int(round(point.transient_strain * steps_per_strain)))
+    n_measure = max(1, int(round(point.measure_strain * steps_per_strain)))
+    block = max(1, int(round(steps_per_strain / point.samples_per_strain)))
+    sample_every = max(1, block // 20)
+    block = (block // sample_every) * sample_every
+    n_measure = max(block, (n_measure // block) * block)
+    blocks_per_seg = max(1, SEGMENT_STEPS // block)
+    n_blocks = n_measure // block
+    n_segments = -(-n_blocks // blocks_per_seg)
+    blocks_per_seg = -(-n_blocks // n_segments)  # even segments
+    n_measure = blocks_per_seg * n_segments * block
+    return n_transient, n_measure, block, sample_every, blocks_per_seg * block, n_segments, dt, L_target
+
+
+def _box_length(point: StatePoint) -> float:
+    p = PROTOCOLS[point.protocol]
     N = point.n_particles
     ntypes = len(p.diameters)
     counts = [N // ntypes + (1 if i < N % ntypes else 0) for i in range(ntypes)]
@@ -134,17 +157,84 @@ def write_input(point: StatePoint, series_file: str = "series.txt") -> str:
     if p.polydispersity:  # E[d^3] for d uniform in [1-w, 1+w] times d^3
         w = p.polydispersity
         vol_p *= ((1 + w) ** 4 - (1 - w) ** 4) / (8 * w)
-    L_target = (vol_p / point.nu) ** (1.0 / 3.0)
-    L_start = (vol_p / 0.15) ** (1.0 / 3.0)
+    return (vol_p / point.nu) ** (1.0 / 3.0)
+
+
+def _shear_setup(point: StatePoint, block, sample_every, first_segment):
     rate = point.shear_rate_star
-    steps_per_strain = 1.0 / (rate * dt)
-    n_transient = max(1, int(round(point.transient_strain * steps_per_strain)))
-    n_measure = max(1, int(round(point.measure_strain * steps_per_strain)))
-    block = max(1, int(round(steps_per_strain / point.samples_per_strain)))
-    n_measure = max(block, (n_measure // block) * block)
-    sample_every = max(1, block // 20)
-    block = (block // sample_every) * sample_every
-    n_measure = (n_measure // block) * block
+    return [
+        "compute tdef all temp/deform",
+        "compute_modify tdef extra/dof 0",
+        "compute ptens all pressure tdef",
+        f"variable vpx atom vx-{rate:.12g}*(y-ylo)",
+        "variable v2 atom (v_vpx*v_vpx+vy*vy+vz*vz)/3.0",
+        "compute Tgran all reduce ave v_v2",
+        "thermo_style custom step c_ptens[4] c_ptens[1] c_Tgran",
+        "thermo_modify flush yes",
+    ]
+
+
+def _measurement(point, block, sample_every, seg_steps, n_segments, first_segment, n_measure, dt, L):
+    lines = [f"fix series all ave/time {sample_every} {block // sample_every} {block} "
+             f"c_ptens[4] c_ptens[1] c_ptens[2] c_ptens[3] c_Tgran file series.{first_segment}.txt"]
+    for k in range(first_segment, n_segments + 1):
+        lines += [f"run {seg_steps}", f"write_restart restart.{k}", f'print "GRANMIX_SEGMENT {k} of {n_segments}"']
+    lines.append(f'print "GRANMIX_DONE steps={n_measure} block={block} dt={dt:.10g} L={L:.12g}"')
+    return lines
+
+
+def _lubricated_pair_coeffs(p: Protocol):
+    """Contacts on all pairs; lubrication with inner and outer cutoffs per type pair (centre distances)."""
+    ntypes = len(p.diameters)
+    lines = ["pair_coeff * * gran/hooke/history"]
+    for i in range(1, ntypes + 1):
+        for j in range(i, ntypes + 1):
+            dij = 0.5 * (p.diameters[i - 1] + p.diameters[j - 1])
+            lines.append(f"pair_coeff {i} {j} lubricate/poly {dij * (1 + p.h_min):.10g} {dij * (1 + p.h_cut):.10g}")
+    return lines
+
+
+def write_resume_input(point: StatePoint, from_segment: int) -> str:
+    """LAMMPS input that continues ``point`` from ``restart.<from_segment>`` (written by :func:`write_input`).
+
+    Positions, velocities, box (tilt included), time step, pair styles and the
+    contact history are in the restart file; fixes, computes and variables are
+    defined again, and the series goes on in ``series.<from_segment + 1>.txt``.
+    """
+    p = PROTOCOLS[point.protocol]
+    n_transient, n_measure, block, sample_every, seg_steps, n_segments, dt, L = measurement_plan(point)
+    d_max = max(p.diameters) * (1 + p.polydispersity)
+    lines = [
+        f"# granmix DEM protocol '{p.name}': resume {point.key} after segment {from_segment} of {n_segments}",
+        "newton off",  # not stored in the restart file; lubricate/poly needs it
+        f"read_restart restart.{from_segment}",  # pair styles and contact history come with it
+    ]
+    if p.eta0_star > 0:  # hybrid/overlay does not store its sub-styles' coefficients
+        lines += _lubricated_pair_coeffs(p)
+    lines += [
+        "comm_modify vel yes",
+        f"neighbor {0.3 * d_max:.4g} bin",
+        "neigh_modify delay 0 every 1 check yes",
+        f"timestep {dt:.10g}",
+        "fix integ all nve/sphere",
+        f"fix shear all deform 1 xy erate {point.shear_rate_star:.12g} remap v",
+    ]
+    lines += _shear_setup(point, block, sample_every, from_segment + 1)
+    lines.append(f"thermo {max(1000, seg_steps // 20)}")
+    lines += _measurement(point, block, sample_every, seg_steps, n_segments, from_segment + 1, n_measure, dt, L)
+    return "\n".join(lines) + "\n"
+
+
+def write_input(point: StatePoint) -> str:
+    """Return the LAMMPS input text for ``point`` (a fresh run; see :func:`write_resume_input`)."""
+    p = PROTOCOLS[point.protocol]
+    gamma_n, dt, t_c = _contact_constants(p, point.dt_fraction)
+    N = point.n_particles
+    ntypes = len(p.diameters)
+    counts = [N // ntypes + (1 if i < N % ntypes else 0) for i in range(ntypes)]
+    n_transient, n_measure, block, sample_every, seg_steps, n_segments, dt, L_target = measurement_plan(point)
+    L_start = L_target * (point.nu / 0.15) ** (1.0 / 3.0)
+    rate = point.shear_rate_star
     kt = 2.0 / 7.0
     d_max = max(p.diameters) * (1 + p.polydispersity)
     lines = [
@@ -194,33 +284,21 @@ def write_input(point: StatePoint, series_file: str = "series.txt") -> str:
             f"pair_style hybrid/overlay gran/hooke/history 1.0 {kt:.10g} {gamma_n:.10g} {gamma_n / 2:.10g} {p.mu} 1 "
             f"lubricate/poly {p.eta0_star:.10g} 0 0 {p.h_min:.6g} {p.h_cut:.6g} 1 0"
         )
-        lines.append("pair_coeff * * gran/hooke/history")
-        for i in range(1, ntypes + 1):
-            for j in range(i, ntypes + 1):
-                dij = 0.5 * (p.diameters[i - 1] + p.diameters[j - 1])
-                lines.append(f"pair_coeff {i} {j} lubricate/poly {dij * (1 + p.h_min):.10g} {dij * (1 + p.h_cut):.10g}")
+        lines += _lubricated_pair_coeffs(p)
     else:
         lines.append(f"pair_style gran/hooke/history 1.0 {kt:.10g} {gamma_n:.10g} {gamma_n / 2:.10g} {p.mu} 1")
         lines.append("pair_coeff * *")
     lines += [
         f"velocity all ramp vx 0 {rate * L_target:.12g} y 0 {L_target:.12g} sum no units box",
         f"fix shear all deform 1 xy erate {rate:.12g} remap v",
-        "compute tdef all temp/deform",
-        "compute_modify tdef extra/dof 0",
-        "compute ptens all pressure tdef",
-        f"variable vpx atom vx-{rate:.12g}*(y-ylo)",
-        "variable v2 atom (v_vpx*v_vpx+vy*vy+vz*vz)/3.0",
-        "compute Tgran all reduce ave v_v2",
-        "thermo_style custom step c_ptens[4] c_ptens[1] c_Tgran",
+    ]
+    lines += _shear_setup(point, block, sample_every, 1)
+    lines += [
         f"thermo {max(1000, n_transient // 20)}",
-        "thermo_modify flush yes",
         f"run {n_transient}",
         "reset_timestep 0",
-        f"fix series all ave/time {sample_every} {block // sample_every} {block} "
-        f"c_ptens[4] c_ptens[1] c_ptens[2] c_ptens[3] c_Tgran file {series_file}",
-        f"run {n_measure}",
-        f'print "GRANMIX_DONE steps={n_measure} block={block} dt={dt:.10g} L={L_target:.12g}"',
     ]
+    lines += _measurement(point, block, sample_every, seg_steps, n_segments, 1, n_measure, dt, L_target)
     return "\n".join(lines) + "\n"
 
 
