@@ -28,7 +28,6 @@ import hashlib
 import io
 import json
 import math
-import os
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path

@@ -151,6 +151,13 @@ def read_wpd_csv(path, *, rel_error: float, log_x=True, log_y=True) -> list[dict
     if len(rows) < 3:
         raise WPDError(f"{path}: an 'export all' CSV needs a names row, an axis-label row and data rows")
     names, labels = rows[0], rows[1]
+    for c, lab in enumerate(labels):
+        try:
+            float(lab)
+        except ValueError:
+            continue
+        raise WPDError(f"{path}:2: column {c + 1}: {lab!r} is a number; the second row of an 'export all' CSV "
+                       f"holds the axis labels (X, Y)")
     if len(names) % 2:
         names = names + [""]
     series = []

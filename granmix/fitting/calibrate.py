@@ -6,6 +6,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+import pandas as pd
+
 from .config import load_config, problem_from_config
 from .least_squares import fit_least_squares
 from .paper_method import eq40_calibration
@@ -39,9 +41,6 @@ def calibrate(config=None, out="results/default", *, sample=True, progress=True,
             f"{d['acceptance_fraction']:.2f}, N/tau = " + ", ".join(f"{k} {v:.0f}" for k, v in d["N_over_tau"].items()))
         cred = credibility_table(problem, samp)
         ppc = posterior_predictive_table(problem, samp)
-    lines, summ = [], None
-    import pandas as pd
-
     frames, summaries = [], []
     for t in problem.terms:
         ln, s = eq40_calibration(t.dataset_id, shear_rate_star_max=t.shear_rate_star_max)

@@ -6,7 +6,6 @@ import base64
 import html
 import io
 import json
-import os
 import shutil
 import tempfile
 from pathlib import Path

@@ -1,6 +1,5 @@
 """DEM: block statistics, one tiny real LAMMPS job through the pipeline, physics checks on shipped data."""
 
-import json
 import shutil
 
 import numpy as np

@@ -1,6 +1,5 @@
 """Recovery of known a0 and C_eta from synthetic data; the paper's method; config errors."""
 
-import numpy as np
 import pytest
 
 import granmix.data as gd
