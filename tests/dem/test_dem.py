@@ -163,3 +163,12 @@ def test_point_stopped_after_a_segment_resumes_from_its_restart_file(tmp_path, m
     rows = res["n_rows"]
     assert rows == res["steps_measured"] // protocols.measurement_plan(pt)[2]  # every block row, once
     assert not list(work.glob("restart.*"))
+
+
+def test_a_run_killed_by_a_signal_stays_pending(tmp_path):
+    fake = tmp_path / "lmp"
+    fake.write_text("#!/bin/sh\n[ \"$1\" = -h ] && exit 0\nkill -TERM $$\n")
+    fake.chmod(0o755)
+    plan_campaign(tmp_path / "c", [StatePoint("dry", 0.55, 1e-1, n_particles=150)])
+    st = run_campaign(tmp_path / "c", jobs=1, progress=False, lmp=str(fake))
+    assert not st["failed"] and len(st["pending"]) == 1

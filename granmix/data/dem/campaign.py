@@ -223,6 +223,11 @@ def run_point(point_dict: dict, folder: str, exe: str, time_limit_s: float, mpi_
         proc = subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=time_limit_s)
         result["wall_time_s"] = wall_before + time.perf_counter() - t0
         log = (work / log_name).read_text() if (work / log_name).exists() else proc.stdout
+        if proc.returncode < 0:  # killed by a signal (a stop, not a failure of the run): leave it pending
+            (work / "wall_time_previous_s.txt").write_text(str(result["wall_time_s"]))
+            return {"key": point.key, "status": "interrupted", "point": point.as_dict(),
+                    "reason": f"LAMMPS stopped by signal {-proc.returncode}; resumes after segment "
+                              f"{_segments_done(work)}", "wall_time_s": time.perf_counter() - t0}
         if proc.returncode != 0 or "GRANMIX_DONE" not in log:
             err = [ln for ln in (log + proc.stderr).splitlines() if "ERROR" in ln]
             raise RuntimeError(err[-1] if err else f"LAMMPS exited with status {proc.returncode}")
