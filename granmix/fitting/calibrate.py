@@ -43,6 +43,8 @@ def calibrate(config=None, out="results/default", *, sample=True, progress=True,
         ppc = posterior_predictive_table(problem, samp)
     frames, summaries = [], []
     for t in problem.terms:
+        if t.quantity != "tau_star":
+            continue
         ln, s = eq40_calibration(t.dataset_id, shear_rate_star_max=t.shear_rate_star_max)
         if len(ln):
             ln.insert(0, "dataset", t.dataset_id)

@@ -14,7 +14,8 @@ __all__ = ["load_config", "problem_from_config", "DEFAULT_CONFIG", "SAMPLING_DEF
 
 DEFAULT_CONFIG = Path(__file__).parent / "configs" / "default.yaml"
 _TOP = {"name", "datasets", "parameters", "sampling", "reference_values"}
-_DS = {"id", "parameters", "discrepancy", "nu_above_nu_c", "shear_rate_star_min", "shear_rate_star_max", "quantity"}
+_DS = {"id", "parameters", "discrepancy", "nu_above_nu_c", "shear_rate_star_min", "shear_rate_star_max", "quantity",
+       "material"}
 _PAR = {"value", "vary", "min", "max", "prior", "prior_mean", "prior_sd", "reference", "reference_source"}
 SAMPLING_DEFAULTS = {"walkers": 32, "steps": 3000, "until_converged": True, "max_steps": 40000, "seed": 1,
                      "pool": None, "vectorize": True, "thin_target": 2000}
@@ -72,7 +73,7 @@ def problem_from_config(cfg: dict) -> CalibrationProblem:
             nu_above_nu_c=d.get("nu_above_nu_c"),
             shear_rate_star_min=_float(d.get("shear_rate_star_min", 0.0), f"{where}: datasets[{i}]"),
             shear_rate_star_max=_float(d.get("shear_rate_star_max", math.inf), f"{where}: datasets[{i}]"),
-            quantity=d.get("quantity", "tau_star")))
+            quantity=d.get("quantity", "tau_star"), material_preset=d.get("material")))
     samp = dict(SAMPLING_DEFAULTS)
     _unknown(cfg.get("sampling") or {}, set(SAMPLING_DEFAULTS), f"{where}: sampling")
     samp.update(cfg.get("sampling") or {})

@@ -35,10 +35,12 @@ import numpy as np
 
 from granmix.data import load
 from granmix.model import StressBasis, steady_shear_star
+from granmix.model.kinetic_theory import viscosity_function
 
 __all__ = ["ParameterSpec", "DatasetTerm", "CalibrationProblem", "ConfigError", "MATERIAL_PARAMETERS"]
 
 MATERIAL_PARAMETERS = ("a0", "C_eta", "nu_c", "tan_phi_ss")
+QUANTITIES = ("tau_star", "relative_viscosity")
 PRIOR_KINDS = ("uniform", "log-uniform", "normal")
 
 
@@ -96,7 +98,8 @@ class DatasetTerm:
     nu_above_nu_c: bool | None = None  #: True: only nu > nu_c; False: only nu < nu_c; None: all
     shear_rate_star_min: float = 0.0
     shear_rate_star_max: float = math.inf
-    quantity: str = "tau_star"
+    quantity: str = "tau_star"  #: or "relative_viscosity": the St -> 0 limit F_eta(nu), nu < nu_c
+    material_preset: str | None = None  #: a preset for datasets that state no material (published laws)
     # filled by prepare()
     dataset: object = field(default=None, repr=False)
     material: object = field(default=None, repr=False)
@@ -108,12 +111,18 @@ class DatasetTerm:
     row_index: np.ndarray = field(default=None, repr=False)
 
     def prepare(self):
+        from granmix.model import presets
+
+        if self.quantity not in QUANTITIES:
+            raise ConfigError(f"dataset {self.dataset_id!r}: quantity {self.quantity!r} not one of {QUANTITIES}")
         ds = load(self.dataset_id)
         ds.require_points()
-        m = ds.material
+        m = presets.get(self.material_preset) if self.material_preset else ds.material
         if m is None:
-            raise ConfigError(f"dataset {self.dataset_id!r} states no material; it cannot be fitted with the model")
+            raise ConfigError(f"dataset {self.dataset_id!r} states no material; name one with 'material' in the config")
         df = ds.with_dimensionless()
+        if self.quantity == "relative_viscosity":
+            return self._prepare_newtonian(ds, m, df)
         for col in ("nu", "shear_rate_star", self.quantity):
             if col not in df:
                 raise ConfigError(f"dataset {self.dataset_id!r} has no column {col!r} (or none it can be derived from)")
@@ -139,9 +148,30 @@ class DatasetTerm:
         self.rel_u = u[sel] / self.y
         return self
 
+    def _prepare_newtonian(self, ds, m, df):
+        """Relative viscosity as St -> 0 below nu_c: the model's limit is F_eta(nu) (eqs 30, 34-35)."""
+        for col in ("nu", "relative_viscosity"):
+            if col not in df:
+                raise ConfigError(f"dataset {self.dataset_id!r} has no column {col!r}")
+        nu = df["nu"].to_numpy(float)
+        sel = nu < m.nu_c
+        if not sel.any():
+            raise ConfigError(f"dataset {self.dataset_id!r}: no points left below nu_c = {m.nu_c}")
+        u = ds.uncertainty("relative_viscosity")
+        self.dataset, self.material = ds, m
+        self.row_index = np.flatnonzero(sel)
+        self.nu, self.rate = nu[sel], np.full(int(sel.sum()), np.nan)
+        self.y = df["relative_viscosity"].to_numpy(float)[sel]
+        self.rel_u = u[sel] / self.y
+        return self
+
     def model(self, values: dict, use_basis: bool):
-        """Model ``tau*`` at the term's points; ``values`` maps global names to arrays (walkers) or floats."""
+        """Model at the term's points; ``values`` maps global names to arrays (walkers) or floats."""
         local = {mp: values[g] for mp, g in self.parameter_map.items()}
+        if self.quantity == "relative_viscosity":
+            nu_c = np.asarray(local.get("nu_c", self.material.nu_c), dtype=float)[..., None]
+            ce = np.asarray(local.get("C_eta", self.material.C_eta), dtype=float)[..., None]
+            return viscosity_function(self.nu, nu_c, ce)
         if use_basis:
             if self.basis is None:
                 self.basis = StressBasis(self.material, self.nu, self.rate)
@@ -194,7 +224,8 @@ class CalibrationProblem:
                 t.prepare()
             lo = min(float(np.min(np.log(np.maximum(t.rel_u, 1e-12)))) for t in self.terms)
             self._K = 1.0 - 2.0 * lo
-            self._use_basis = all(set(t.parameter_map) <= {"a0", "C_eta"} for t in self.terms)
+            self._use_basis = all(set(t.parameter_map) <= {"a0", "C_eta"} for t in self.terms
+                                  if t.quantity == "tau_star")
             self._prepared = True
         return self
 

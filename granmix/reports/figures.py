@@ -92,7 +92,10 @@ def fig_newtonian_viscosity(boyer_pts, material):
     ax.errorbar(boyer_pts["nu"], boyer_pts["law"], yerr=boyer_pts["law_err"], fmt="s", ms=4,
                 label="Boyer et al. 2011 law [published-law], phi_m = 0.585")
     nu = np.linspace(0.3, material.nu_c - 1e-3, 200)
-    ax.plot(nu, viscosity_function(nu, material.nu_c, material.C_eta), "-", label=f"model F_eta (C_eta = {material.C_eta:.4g})")
+    ax.plot(nu, viscosity_function(nu, material.nu_c, material.C_eta), "-", label=f"model F_eta, calibrated C_eta = {material.C_eta:.4g}")
+    if abs(material.C_eta - 247.0) > 1e-9:
+        ax.plot(nu, viscosity_function(nu, material.nu_c, 247.0), "--", label="model F_eta, paper's C_eta = 247")
+    ax.plot(nu, f_eta(nu, material.nu_c), ":", color="0.4", label="f_eta (eq 35, C_eta -> inf)")
     ax.set(yscale="log", xlabel="nu", ylabel="(tau/gammadot)/eta0 as St -> 0",
            title="Newtonian regime: relative viscosity")
     ax.legend(fontsize=7)
@@ -160,7 +163,10 @@ def fig_temperature(dry_material, wet_material, dem=None, mats=None):
             bx.plot(nu, steady_shear_star(m, nu, r).T_scaled, "-" if kind == "dry" else "--", color=c, lw=0.8)
     bx.set(yscale="log", xlabel="nu", ylabel="T / (d gammadot)^2",
            title="DEM reproductions [simulated] (symbols) vs model (lines)")
-    bx.legend(fontsize=5, ncol=2)
+    if bx.get_legend_handles_labels()[0]:
+        bx.legend(fontsize=5, ncol=2)
+    else:
+        bx.text(0.5, 0.5, "no dataset with a measured granular temperature", ha="center", transform=bx.transAxes)
     return fig
 
 

@@ -43,6 +43,8 @@ def _posterior_draws(res, mats, n=200, seed=0):
     best = res.summary["least_squares"]["best"]
     out = {}
     for d in res.config["datasets"]:
+        if d["id"] not in mats:
+            continue
         pmap = d.get("parameters") or {}
         lst = []
         for _, r in rows.iterrows():
@@ -69,7 +71,8 @@ def make_report(results_path, out_dir) -> Path:
     tmp = Path(tempfile.mkdtemp(dir=out_dir.parent, prefix=f".{out_dir.name}."))
     try:
         (tmp / "figures").mkdir()
-        datasets = {d["id"]: load(d["id"]) for d in res.config["datasets"]}
+        datasets = {d["id"]: load(d["id"]) for d in res.config["datasets"] if d["id"] in mats}
+        all_datasets = {d["id"]: load(d["id"]) for d in res.config["datasets"]}
         figs = []
 
         def add(name, caption, fig):
@@ -85,7 +88,10 @@ def make_report(results_path, out_dir) -> Path:
                 F.fig_flow_curves(ds, mats[did], res.ppc, draws.get(did)))
             add(f"apparent_viscosity_{did}", f"apparent viscosity vs nu ({did}); paper Figs 2, 7b, 8b",
                 F.fig_apparent_viscosity(ds, mats[did]))
-        wet = next((m for m in mats.values() if m.eta0 > 0), presets.get("ness-sun-2015"))
+        wet = next((m for m in mats.values() if m.eta0 > 0), None)
+        if wet is None:  # no saturated flow-curve data: the C_eta of a Newtonian-limit fit, if any
+            best = res.summary["least_squares"]["best"]
+            wet = presets.get("ness-sun-2015").with_params(C_eta=best.get("C_eta", 247.0))
         dry = next((m for m in mats.values() if m.eta0 == 0), presets.get("chialvo-2012-dry"))
         if boyer is not None:
             add("newtonian_relative_viscosity", "relative viscosity vs nu, Newtonian limit, against the Boyer et al. "
@@ -109,9 +115,9 @@ def make_report(results_path, out_dir) -> Path:
 
                 chain = emcee.backends.HDFBackend(str(chain_file), read_only=True).get_chain()
                 add("traces", "walker traces (convergence)", F.fig_traces(chain, names))
-        html_text = _html(res, scores, figs, datasets)
+        html_text = _html(res, scores, figs, all_datasets)
         (tmp / "report.html").write_text(html_text)
-        (tmp / "summary.md").write_text(_markdown(res, scores, datasets))
+        (tmp / "summary.md").write_text(_markdown(res, scores, all_datasets))
         scores.to_csv(tmp / "scores.csv", index=False)
         replace_folder(tmp, out_dir)
     except BaseException:

@@ -127,22 +127,33 @@ def score_boyer_law(material, dataset_id="boyer-2011-law"):
 
 
 def score_all(results):
-    """Scores for every dataset of a calibration results object, with the calibrated materials."""
+    """Scores for every dataset of a calibration results object, with the calibrated materials.
+
+    Returns ``(scores, scored_points, boyer_points, materials)``; ``materials`` maps each
+    flow-curve dataset id to its calibrated material.
+    """
     from granmix.data import load
+    from granmix.model import presets
 
     best = results.summary["least_squares"]["best"]
     frames, pts_all = [], []
-    mats = {}
+    mats, newtonian_mats = {}, []
     for d in results.config["datasets"]:
         ds = load(d["id"])
-        m = ds.material.with_params(**{mp: best[g] for mp, g in (d.get("parameters") or {}).items()})
+        base = presets.get(d["material"]) if d.get("material") else ds.material
+        m = base.with_params(**{mp: best[g] for mp, g in (d.get("parameters") or {}).items()})
+        if d.get("quantity", "tau_star") != "tau_star":
+            newtonian_mats.append(m)  # a law fitted in its St -> 0 limit: scored by score_boyer_law below
+            continue
         mats[d["id"]] = m
         pts, sc = score_dataset(ds, m, results.ppc)
         frames.append(sc)
         pts_all.append(pts)
-    lub = [m for m in mats.values() if m.eta0 > 0]
+    wet = newtonian_mats + [m for m in mats.values() if m.eta0 > 0]
     boyer_pts = None
-    if lub:
-        boyer_pts, bs = score_boyer_law(lub[0])
+    if wet:
+        boyer_pts, bs = score_boyer_law(wet[0])
         frames.append(pd.DataFrame([bs]))
-    return pd.concat(frames, ignore_index=True), pd.concat(pts_all, ignore_index=True), boyer_pts, mats
+    scores = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
+    points = pd.concat(pts_all, ignore_index=True) if pts_all else pd.DataFrame()
+    return scores, points, boyer_pts, mats

@@ -1,5 +1,6 @@
 """Recovery of known a0 and C_eta from synthetic data; the paper's method; config errors."""
 
+import numpy as np
 import pytest
 
 import granmix.data as gd
@@ -126,3 +127,28 @@ def test_nu_c_can_be_calibrated_on_request_and_is_recovered(synthetic_root):
     lsq = fit_least_squares(problem_from_config(cfg))
     assert abs(lsq.best["nu_c_dry"] - 0.587) < 3 * lsq.stderr["nu_c_dry"]
     assert abs(lsq.best["a0_dry"] - 0.3) < 3 * lsq.stderr["a0_dry"]
+
+
+def test_C_eta_is_recovered_from_a_newtonian_relative_viscosity_curve(tmp_path):
+    import pandas as pd
+
+    from granmix.data.dataset import write_dataset
+    from granmix.model.kinetic_theory import viscosity_function
+
+    nu = np.linspace(0.3, 0.575, 12)
+    y = viscosity_function(nu, 0.582, 500.0) * np.exp(0.02 * np.random.default_rng(4).standard_normal(nu.size))
+    df = pd.DataFrame({"nu": nu, "relative_viscosity": y, "relative_viscosity_err": 0.02 * y})
+    meta = {"id": "syn-newt", "title": "t", "kind": "published-law", "citation": {"authors": "t", "year": 1},
+            "source": "F_eta with C_eta = 500", "material": None, "columns": {c: {"unit": "-"} for c in df.columns},
+            "dimensionless": {}, "uncertainty": {"relative_viscosity": {"column": "relative_viscosity_err", "source": "t"}},
+            "licence": "CC0", "provenance": {}}
+    write_dataset(tmp_path / "syn-newt", meta, df)
+    gd.add_path(tmp_path)
+    cfg = {"name": "newt", "datasets": [{"id": "syn-newt", "quantity": "relative_viscosity", "material": "ness-sun-2015",
+                                         "parameters": {"C_eta": "C_eta"}, "discrepancy": "s"}],
+           "parameters": {"C_eta": {"value": 247, "min": 1, "max": 1e4}, "s": {"value": 0.05, "min": 1e-3, "max": 1}}}
+    lsq = fit_least_squares(problem_from_config(cfg))
+    assert abs(lsq.best["C_eta"] - 500) < 3 * lsq.stderr["C_eta"]
+    with pytest.raises(ConfigError, match="name one with 'material'"):
+        cfg["datasets"][0].pop("material")
+        problem_from_config(cfg).prepare()
