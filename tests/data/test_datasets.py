@@ -183,3 +183,26 @@ def test_data_list_json_has_required_fields(capsys):
     assert main(["data", "list", "--json"]) == 0
     recs = json.loads(capsys.readouterr().out)
     assert all({"id", "kind", "citation", "n_points"} <= set(r) for r in recs)
+
+
+def test_missing_unit_and_missing_uncertainty_source_are_refused(tmp_path):
+    meta = _meta("bad", ["nu", "shear_rate_star", "tau_star"])
+    meta["columns"]["tau_star"] = {"description": "no unit given"}
+    meta["uncertainty"]["tau_star"] = {"relative": 0.1}
+    d = tmp_path / "bad"
+    d.mkdir()
+    (d / "metadata.json").write_text(json.dumps(meta))
+    (d / "data.csv").write_text("nu,shear_rate_star,tau_star\n0.5,1e-3,1e-4\n")
+    msg = "; ".join(gd.validate_dataset_folder(d))
+    assert "'tau_star' has no unit" in msg and "does not say where it comes from" in msg
+    assert "metadata.json" in msg
+
+
+def test_validate_command_reports_problems_and_exits_nonzero(tmp_path, capsys):
+    d = tmp_path / "bad"
+    d.mkdir()
+    (d / "metadata.json").write_text("{not json")
+    (d / "data.csv").write_text("nu\n")
+    assert main(["data", "validate", str(d)]) == 1
+    out = capsys.readouterr().out
+    assert "metadata.json:1: invalid JSON" in out and "1 problem" in out
