@@ -23,7 +23,7 @@ import numpy as np
 from .problem import CalibrationProblem
 
 __all__ = ["SamplingResult", "sample_posterior", "hdi", "credibility_table", "posterior_predictive_table",
-           "to_arviz"]
+           "to_arviz", "arviz_diagnostics"]
 
 
 @dataclass
@@ -278,3 +278,16 @@ def to_arviz(chain_file, names, burn=0):
     backend = emcee.backends.HDFBackend(str(chain_file), read_only=True)
     chain = backend.get_chain(discard=burn)  # (steps, walkers, ndim)
     return az.from_dict(posterior={n: chain[:, :, k].T for k, n in enumerate(names)})
+
+
+def arviz_diagnostics(chain_file, names, burn=0):
+    """R-hat and bulk ESS per parameter via ArviZ, or ``None`` when ArviZ is not installed."""
+    try:
+        import arviz as az
+    except ImportError:
+        return None
+    idata = to_arviz(chain_file, names, burn=burn)
+    rhat = az.rhat(idata)
+    ess = az.ess(idata, method="bulk")
+    return {"rhat": {n: float(rhat[n]) for n in names}, "ess_bulk": {n: float(ess[n]) for n in names},
+            "note": "walkers of an affine-invariant ensemble are not independent chains: R-hat is indicative only"}

@@ -67,6 +67,10 @@ def write_results(out, *, problem, lsq, samp=None, credibility=None, ppc=None, p
             samp.summary_frame().to_csv(tmp / "posterior_summary.csv", index=False)
             pd.DataFrame(samp.samples, columns=samp.names).to_csv(tmp / "samples.csv.gz", index=False)
             if chain_tmp and Path(chain_tmp).exists():
+                from .posterior import arviz_diagnostics
+
+                az_diag = arviz_diagnostics(chain_tmp, samp.names, burn=samp.burn)
+                summary["sampling"]["arviz"] = az_diag or "install granmix[arviz] for R-hat and ESS"
                 shutil.copy(chain_tmp, tmp / "chain.h5")
                 summary["sampling"]["chain_file"] = "chain.h5"
         if credibility is not None:

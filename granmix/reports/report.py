@@ -171,7 +171,7 @@ def summary_lines(res, scores):
                      f"{w['rmse_log10']:.3f}, n = {int(w['n_points'])})")
     d = s.get("sampling")
     if d:
-        lines.append(f"chain: {d['n_steps']} steps x {d['n_walkers']} walkers, converged (N > 50 tau): "
+        lines.append(f"chain: {int(d['n_steps'])} steps x {int(d['n_walkers'])} walkers, converged (N > 50 tau): "
                      f"{d['converged_N_gt_50_tau']}")
     return lines
 
