@@ -1,5 +1,6 @@
 """DEM: block statistics, one tiny real LAMMPS job through the pipeline, physics checks on shipped data."""
 
+import json
 import shutil
 
 import numpy as np
@@ -172,3 +173,21 @@ def test_a_run_killed_by_a_signal_stays_pending(tmp_path):
     plan_campaign(tmp_path / "c", [StatePoint("dry", 0.55, 1e-1, n_particles=150)])
     st = run_campaign(tmp_path / "c", jobs=1, progress=False, lmp=str(fake))
     assert not st["failed"] and len(st["pending"]) == 1
+
+
+@pytest.mark.skipif(shutil.which("lmp") is None, reason="LAMMPS (lmp) not installed: apt-get install -y lammps")
+def test_user_material_protocol_runs_and_collects_with_its_own_material(tmp_path, capsys):
+    from granmix.cli import main
+
+    rc = main(["dem", "plan", str(tmp_path / "c"), "--protocol", "dry", "--mu", "0.3", "--e-n", "0.8",
+               "--nu", "0.55", "--shear-rate-star", "0.1", "--n-particles", "150",
+               "--transient-strain", "1", "--measure-strain", "2"])
+    assert rc == 0
+    plan = json.loads((tmp_path / "c" / "campaign.json").read_text())
+    assert plan["protocols"]["dry-mu0.3-e0.8"]["mu"] == 0.3
+    st = run_campaign(tmp_path / "c", jobs=1, progress=False)
+    assert len(st["done"]) == 1 and st["done"][0]["protocol"]["mu"] == 0.3
+    d = gd.read_dataset(collect_dataset(tmp_path / "c", dataset_id="my-dem", out_root=tmp_path / "ds"))
+    m = d.material
+    assert m.mu == 0.3 and m.e_n == 0.8
+    assert m.nu_c == pytest.approx(0.582 + 0.058 * np.exp(-1.5), rel=1e-12)  # eq (1)

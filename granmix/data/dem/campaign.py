@@ -115,10 +115,19 @@ def _cost(point: StatePoint) -> float:
 
 
 def plan_campaign(folder, points, *, name=None, time_limit_s=3600.0) -> Path:
-    """Write (or extend) ``campaign.json`` in ``folder`` with ``points``; returns its path."""
+    """Write (or extend) ``campaign.json`` in ``folder`` with ``points``; returns its path.
+
+    Custom protocols used by the points (see ``protocols.custom_protocol``) are stored in the plan.
+    """
+    from .protocols import BASES
+
     folder = Path(folder)
     plan_path = folder / "campaign.json"
     existing = load_plan(folder) if plan_path.exists() else {"name": name or folder.name, "points": []}
+    for pt in points:
+        if pt.protocol not in ("dry", "lubricated"):
+            existing.setdefault("protocols", {})[pt.protocol] = dict(PROTOCOLS[pt.protocol].as_dict(),
+                                                                     base=BASES[pt.protocol])
     keys = {StatePoint(**p).key for p in existing["points"]}
     for pt in points:
         if pt.key not in keys:
@@ -138,9 +147,20 @@ def load_plan(folder) -> dict:
         raise FileNotFoundError(f"{path}: no campaign plan here; create one with 'granmix dem plan'") from None
     except json.JSONDecodeError as exc:
         raise ValueError(f"{path}:{exc.lineno}: corrupted campaign plan ({exc.msg})") from None
+    _register_plan_protocols(plan)
     for i, p in enumerate(plan.get("points", [])):
         StatePoint(**p)  # validates
     return plan
+
+
+def _register_plan_protocols(plan):
+    from .protocols import Protocol, register_protocol
+
+    for name, spec in (plan.get("protocols") or {}).items():
+        spec = dict(spec)
+        base = spec.pop("base")
+        spec["diameters"] = tuple(spec["diameters"])
+        register_protocol(Protocol(**spec), base)
 
 
 def result_path(folder, point: StatePoint) -> Path:
@@ -191,8 +211,10 @@ def run_point(point_dict: dict, folder: str, exe: str, time_limit_s: float, mpi_
     part-way (a session end, a kill, the time limit) resumes from its last
     segment when run again with the same input.
     """
-    point = StatePoint(**point_dict)
     folder = Path(folder)
+    if point_dict["protocol"] not in PROTOCOLS:  # a custom protocol, in a fresh worker process
+        load_plan(folder)
+    point = StatePoint(**point_dict)
     work = folder / "work" / point.key
     work.mkdir(parents=True, exist_ok=True)
     text = write_input(point)

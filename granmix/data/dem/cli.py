@@ -18,6 +18,10 @@ def register(sub):
     q.add_argument("--transient-strain", type=float, default=None)
     q.add_argument("--measure-strain", type=float, default=None)
     q.add_argument("--time-limit", type=float, default=7200.0, help="per-job limit in seconds")
+    q.add_argument("--mu", type=float, default=None, help="your material's friction (default: the protocol's)")
+    q.add_argument("--e-n", type=float, default=None, help="your material's normal restitution")
+    q.add_argument("--eta0-star", type=float, default=None, help="your liquid's eta0* (lubricated protocol)")
+    q.add_argument("--protocol-name", default=None, help="name of the custom protocol")
     q.set_defaults(func=cmd_plan)
     q = dsub.add_parser("run", help="run the pending points (resumable)")
     q.add_argument("folder")
@@ -39,18 +43,23 @@ def register(sub):
 
 
 def cmd_plan(args):
+    from dataclasses import replace
+
     from .campaign import default_points, plan_campaign
-    from .protocols import StatePoint
+    from .protocols import StatePoint, custom_protocol
 
     pts = default_points(args.protocol, n_particles=args.n_particles, seeds=tuple(args.seeds))
+    proto = args.protocol
+    if args.mu is not None or args.e_n is not None or args.eta0_star is not None:
+        proto = custom_protocol(args.protocol, name=args.protocol_name, mu=args.mu, e_n=args.e_n,
+                                eta0_star=args.eta0_star).name
+        pts = [replace(p, protocol=proto) for p in pts]
     if args.nu or args.shear_rate_star:
         nus = args.nu or sorted({p.nu for p in pts})
         rates = args.shear_rate_star or sorted({p.shear_rate_star for p in pts})
-        pts = [StatePoint(args.protocol, nu, r, seed=s, n_particles=args.n_particles) for s in args.seeds
+        pts = [StatePoint(proto, nu, r, seed=s, n_particles=args.n_particles) for s in args.seeds
                for nu in nus for r in rates]
     if args.transient_strain is not None or args.measure_strain is not None:
-        from dataclasses import replace
-
         pts = [replace(p, **{k: v for k, v in (("transient_strain", args.transient_strain),
                                                  ("measure_strain", args.measure_strain)) if v is not None})
                for p in pts]

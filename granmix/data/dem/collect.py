@@ -49,6 +49,30 @@ _COLUMNS = {
 }
 
 
+def _material_spec(proto: str) -> dict:
+    """The dataset's material: the base preset, with the micro-parameters of a custom protocol.
+
+    For a changed friction, ``nu_c`` follows eq (1) and ``tan_phi_ss`` the appendix formula
+    (the paper: both follow from ``mu``); ``a0`` and ``C_eta`` stay the preset's (to be calibrated).
+    """
+    from granmix.model import nu_c_from_friction, presets
+    from granmix.model.friction import appendix_tan_phi_ss
+
+    from .protocols import BASES
+
+    base = BASES[proto]
+    spec = {"preset": _MATERIAL[base]}
+    if proto == base:
+        return spec
+    p = PROTOCOLS[proto]
+    m = presets.get(_MATERIAL[base])
+    spec.update(mu=p.mu, e_n=p.e_n, eta0=p.eta0_star)
+    if p.mu != m.mu:
+        spec["nu_c"] = nu_c_from_friction(p.mu)
+        spec["tan_phi_ss"] = appendix_tan_phi_ss(m.with_params(mu=p.mu, e_n=p.e_n, nu_c=spec["nu_c"]))
+    return spec
+
+
 def collect_dataset(folder, *, dataset_id: str, out_root: Path) -> Path:
     st = campaign_status(folder)
     done = st["done"]
@@ -75,7 +99,7 @@ def collect_dataset(folder, *, dataset_id: str, out_root: Path) -> Path:
                      "journal": "this repository", "note": "OUR data, made by following the authors' protocol; "
                      "NOT the points of the cited paper"},
         "source": f"protocol '{proto}' of granmix.data.dem.protocols ({p.reference})",
-        "material": {"preset": _MATERIAL[proto]},
+        "material": _material_spec(proto),
         "material_note": "micro-parameters of the preset (mu, e_n, eta0*) are those of the runs; nu_c, tan_phi_ss, a0 "
                          "and C_eta are the paper's and are what a calibration tests against these data",
         "columns": cols,

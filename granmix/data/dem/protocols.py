@@ -38,7 +38,7 @@ import hashlib
 import math
 from dataclasses import asdict, dataclass, field
 
-__all__ = ["StatePoint", "Protocol", "PROTOCOLS", "write_input", "write_resume_input", "measurement_plan", "input_hash",
+__all__ = ["StatePoint", "Protocol", "PROTOCOLS", "custom_protocol", "register_protocol", "BASES", "write_input", "write_resume_input", "measurement_plan", "input_hash",
            "SEGMENT_STEPS"]
 
 
@@ -68,6 +68,43 @@ PROTOCOLS = {
         reference="after Ness & Sun 2015, Phys. Rev. E 91, 012201",
     ),
 }
+
+
+def custom_protocol(base: str, *, name=None, mu=None, e_n=None, eta0_star=None) -> Protocol:
+    """A protocol for the user's own material: ``base`` (``dry`` or ``lubricated``) with changed micro-parameters.
+
+    Registered in :data:`PROTOCOLS` under ``name`` (default: derived from the changes), so that
+    state points can refer to it; campaign plans store its definition and register it on load.
+    """
+    if base not in ("dry", "lubricated"):
+        raise ValueError(f"base protocol must be 'dry' or 'lubricated', got {base!r}")
+    b = PROTOCOLS[base]
+    mu = b.mu if mu is None else float(mu)
+    e_n = b.e_n if e_n is None else float(e_n)
+    eta0_star = b.eta0_star if eta0_star is None else float(eta0_star)
+    if not (0 <= mu < 10):
+        raise ValueError(f"friction mu = {mu} outside [0, 10)")
+    if not (0 < e_n <= 1):
+        raise ValueError(f"restitution e_n = {e_n} outside (0, 1]")
+    if eta0_star < 0 or (base == "dry" and eta0_star > 0) or (base == "lubricated" and eta0_star == 0):
+        raise ValueError(f"eta0* = {eta0_star} does not fit the base protocol {base!r}")
+    name = name or f"{base}-mu{mu:g}-e{e_n:g}" + (f"-eta{eta0_star:g}" if base == "lubricated" else "")
+    proto = Protocol(name=name, mu=mu, e_n=e_n, eta0_star=eta0_star, diameters=b.diameters,
+                     polydispersity=b.polydispersity, h_min=b.h_min, h_cut=b.h_cut,
+                     reference=f"{b.reference}; micro-parameters changed by the user (base '{base}')")
+    register_protocol(proto, base)
+    return proto
+
+
+BASES: dict = {"dry": "dry", "lubricated": "lubricated"}
+
+
+def register_protocol(proto: Protocol, base: str):
+    """Make ``proto`` known by name (an existing different definition under that name is an error)."""
+    if proto.name in PROTOCOLS and PROTOCOLS[proto.name] != proto:
+        raise ValueError(f"protocol name {proto.name!r} is already defined differently")
+    PROTOCOLS[proto.name] = proto
+    BASES[proto.name] = base
 
 
 @dataclass(frozen=True)
