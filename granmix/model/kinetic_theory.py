@@ -27,7 +27,7 @@ __all__ = [
     "J_jammed_limit",
     "F_function",
     "correlation_length",
-    "collisional_coefficients",
+    "harmonic_F",
     "CollisionalCoefficients",
     "viscosity_function",
     "f_eta",
@@ -146,11 +146,6 @@ class CollisionalCoefficients:
         self.J = J
         self.nu = nu
         self.jammed = jammed
-
-
-def collisional_coefficients(nu, material) -> CollisionalCoefficients:
-    """Return the :class:`CollisionalCoefficients` of ``material`` at ``nu``."""
-    return CollisionalCoefficients(nu, material)
 
 
 def harmonic_F(f, g, sqrt_T):

@@ -24,7 +24,6 @@ import sys
 import tempfile
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-from dataclasses import asdict
 from pathlib import Path
 
 from .protocols import PROTOCOLS, StatePoint, input_hash, write_input, write_resume_input
@@ -386,7 +385,3 @@ def point_to_record(res: dict) -> dict:
     row["wall_time_s"] = res["wall_time_s"]
     row["input_sha256_16"] = res["input_sha256_16"]
     return row
-
-
-def summarise_results(results):
-    return [asdict(StatePoint(**r["point"])) for r in results]
