@@ -13,7 +13,7 @@ from granmix.model.kinetic_theory import f_eta, viscosity_function  # noqa: E402
 
 __all__ = ["fig_flow_curves", "fig_apparent_viscosity", "fig_newtonian_viscosity", "fig_viscosity_functions",
            "fig_eq40_lines", "fig_temperature", "fig_stress_parts", "fig_eta0_effect", "fig_corner", "fig_traces",
-           "fig_stokes"]
+           "fig_stokes", "fig_autocorr"]
 
 
 def _label(ds):
@@ -232,6 +232,22 @@ def fig_corner(samples, names):
                 ax.set_ylabel(names[i], fontsize=7)
             ax.tick_params(labelsize=5)
     fig.suptitle("posterior (corner plot)")
+    return fig
+
+
+def fig_autocorr(chain, names):
+    """Integrated autocorrelation time estimated on the first N steps, against N, with N / 50."""
+    import emcee
+
+    n = chain.shape[0]
+    Ns = np.unique(np.geomspace(min(100, n), n, 12).astype(int))
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    for k, name in enumerate(names):
+        taus = [emcee.autocorr.integrated_time(chain[:N, :, k:k + 1], quiet=True, tol=0)[0] for N in Ns]
+        ax.loglog(Ns, taus, "o-", ms=3, label=name)
+    ax.loglog(Ns, Ns / 50.0, "k--", label="N / 50 (converged below this line)")
+    ax.set(xlabel="steps N", ylabel="tau estimate", title="autocorrelation time vs chain length")
+    ax.legend(fontsize=7)
     return fig
 
 

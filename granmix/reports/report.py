@@ -115,6 +115,8 @@ def make_report(results_path, out_dir) -> Path:
 
                 chain = emcee.backends.HDFBackend(str(chain_file), read_only=True).get_chain()
                 add("traces", "walker traces (convergence)", F.fig_traces(chain, names))
+                add("autocorrelation", "autocorrelation time against chain length (convergence: N > 50 tau)",
+                    F.fig_autocorr(chain, names))
         html_text = _html(res, scores, figs, all_datasets)
         (tmp / "report.html").write_text(html_text)
         (tmp / "summary.md").write_text(_markdown(res, scores, all_datasets))
