@@ -166,6 +166,12 @@ def summary_lines(res, scores):
         for _, c in res.credibility.iterrows():
             lines.append(f"paper's {c['parameter']} = {c['reference']:g}: posterior percentile "
                          f"{c['posterior_percentile']:.1f}, in 68% HDI: {bool(c['in_hdi68'])}, in 95% HDI: {bool(c['in_hdi95'])}")
+    for pm in s.get("paper_method") or []:
+        if pm.get("n_lines"):
+            txt = f"eq (40) method on {pm['dataset']}: a0 = {pm['a0_mean']:.4g} (sd {pm['a0_sd']:.2g})"
+            if "C_eta_mean" in pm:
+                txt += f", C_eta = {pm['C_eta_mean']:.4g} (sd {pm['C_eta_sd']:.2g})"
+            lines.append(txt + f" over {pm['n_lines']} nu values")
     if len(scores):
         tau = scores[scores["quantity"] != "T_scaled"] if "quantity" in scores else scores
         w = tau.sort_values("rmse_log10").iloc[-1]
