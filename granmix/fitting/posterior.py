@@ -39,6 +39,7 @@ class SamplingResult:
     converged: bool
     chain_file: str | None
     wall_time_s: float
+    log_parameters: list = None  #: sampled as ln x (the chain file stores ln x for these)
 
     @property
     def n_over_tau(self):
@@ -62,6 +63,7 @@ class SamplingResult:
                 "n_steps": self.n_steps, "n_walkers": self.n_walkers, "burn": self.burn, "thin": self.thin,
                 "N_over_tau": dict(zip(self.names, map(float, self.n_steps / self.tau))),
                 "converged_N_gt_50_tau": self.converged, "n_samples": int(self.samples.shape[0]),
+                "log_parameters": list(self.log_parameters or []),
                 "wall_time_s": self.wall_time_s}
 
 
@@ -135,13 +137,26 @@ def _pool(kind):
 
 
 class _LogProb:
-    """Picklable log-probability for process pools."""
+    """Log-probability in the sampler's coordinates (picklable for process pools).
 
-    def __init__(self, problem):
+    Parameters with a log-uniform prior are sampled as ``z = ln x``: the stretch
+    move then mixes a scale parameter as well as a location one.  The density in
+    ``z`` carries the Jacobian ``x``, so any prior stays exact (a log-uniform one
+    becomes uniform in ``z``).
+    """
+
+    def __init__(self, problem, log_idx):
         self.problem = problem
+        self.log_idx = list(log_idx)
 
-    def __call__(self, theta):
-        return self.problem.log_probability(theta)
+    def to_x(self, z):
+        x = np.array(z, dtype=float, copy=True)
+        x[..., self.log_idx] = np.exp(x[..., self.log_idx])
+        return x
+
+    def __call__(self, z):
+        z = np.asarray(z, dtype=float)
+        return self.problem.log_probability(self.to_x(z)) + np.sum(z[..., self.log_idx], axis=-1)
 
 
 def sample_posterior(problem: CalibrationProblem, start: dict, stderr: dict, *, walkers=32, steps=3000,
@@ -154,13 +169,21 @@ def sample_posterior(problem: CalibrationProblem, start: dict, stderr: dict, *, 
     ndim = len(names)
     walkers = max(int(walkers), 2 * ndim + 2)
     rng = np.random.default_rng(seed)
-    center = np.array([start[n] for n in names])
-    scale = np.array([(stderr.get(n) or abs(start[n]) * 1e-2 or 1e-3) for n in names]) * 0.1
-    p0 = center + scale * rng.standard_normal((walkers, ndim))
-    for k, n in enumerate(names):  # keep the ball inside the bounds
-        spec = problem.parameters[n]
-        p0[:, k] = np.clip(p0[:, k], spec.min + 1e-9 * abs(spec.min or 1), spec.max - 1e-9 * abs(spec.max or 1))
-    if not np.all(np.isfinite(problem.log_probability(p0))):
+    log_idx = [k for k, n in enumerate(names) if problem.parameters[n].prior == "log-uniform"]
+    fn = _LogProb(problem, log_idx)
+    # a small ball around the optimum, in the sampler's coordinates, inside the bounds
+    p0 = np.empty((walkers, ndim))
+    for k, n in enumerate(names):
+        spec, x0, se = problem.parameters[n], start[n], stderr.get(n)
+        if k in log_idx:
+            lo, hi, c = math.log(spec.min), math.log(spec.max), math.log(x0)
+            width = min(0.1, 0.1 * se / x0) if se else 0.01
+        else:
+            lo, hi, c = spec.min, spec.max, x0
+            width = min(0.1 * se, 0.01 * (hi - lo)) if se else 0.01 * (hi - lo)
+        margin = 1e-6 * (hi - lo)
+        p0[:, k] = np.clip(c + width * rng.standard_normal(walkers), lo + margin, hi - margin)
+    if not np.all(np.isfinite(fn(p0))):
         raise ValueError("some starting walkers have zero prior probability; check the bounds and the start values")
     backend = None
     if chain_file:
@@ -172,7 +195,6 @@ def sample_posterior(problem: CalibrationProblem, start: dict, stderr: dict, *, 
             backend.reset(walkers, ndim)
     use_pool = _pool(pool)
     vec = vectorize and use_pool is None
-    fn = _LogProb(problem)
     sampler = emcee.EnsembleSampler(walkers, ndim, fn, pool=use_pool, vectorize=vec, backend=backend,
                                     parameter_names=None)
     sampler.random_state = np.random.RandomState(seed).get_state()
@@ -203,12 +225,13 @@ def sample_posterior(problem: CalibrationProblem, start: dict, stderr: dict, *, 
                       f"the intervals", RuntimeWarning, stacklevel=2)
     burn = int(min(n // 2, math.ceil(2 * np.max(tau))))
     thin = max(1, int(np.min(tau) / 2))
-    flat = sampler.get_chain(discard=burn, thin=thin, flat=True)
+    flat = fn.to_x(sampler.get_chain(discard=burn, thin=thin, flat=True))
     if flat.shape[0] > thin_target * 5:
         flat = flat[rng.choice(flat.shape[0], thin_target * 5, replace=False)]
     return SamplingResult(names=names, samples=flat, tau=np.asarray(tau), n_steps=n, n_walkers=walkers, burn=burn,
                           thin=thin, acceptance=float(np.mean(sampler.acceptance_fraction)), converged=converged,
-                          chain_file=str(chain_file) if chain_file else None, wall_time_s=time.perf_counter() - t0)
+                          chain_file=str(chain_file) if chain_file else None, wall_time_s=time.perf_counter() - t0,
+                          log_parameters=[names[k] for k in log_idx])
 
 
 def _flush(backend):
@@ -269,24 +292,33 @@ def posterior_predictive_table(problem: CalibrationProblem, samp: SamplingResult
     return pd.concat(frames, ignore_index=True)
 
 
-def to_arviz(chain_file, names, burn=0):
+def chain_in_parameters(chain, names, log_parameters=()):
+    """The stored chain with the log-sampled parameters mapped back to the parameters themselves."""
+    chain = np.array(chain, dtype=float, copy=True)
+    for k, n in enumerate(names):
+        if n in set(log_parameters or ()):
+            chain[..., k] = np.exp(chain[..., k])
+    return chain
+
+
+def to_arviz(chain_file, names, burn=0, log_parameters=()):
     """ArviZ InferenceData from an emcee HDF5 chain (R-hat, ESS); needs the ``arviz`` extra (major version 0)."""
     try:
         import arviz as az
     except ImportError:
         raise ImportError("ArviZ diagnostics need: pip install 'granmix[arviz]'") from None
     backend = emcee.backends.HDFBackend(str(chain_file), read_only=True)
-    chain = backend.get_chain(discard=burn)  # (steps, walkers, ndim)
+    chain = chain_in_parameters(backend.get_chain(discard=burn), names, log_parameters)  # (steps, walkers, ndim)
     return az.from_dict(posterior={n: chain[:, :, k].T for k, n in enumerate(names)})
 
 
-def arviz_diagnostics(chain_file, names, burn=0):
+def arviz_diagnostics(chain_file, names, burn=0, log_parameters=()):
     """R-hat and bulk ESS per parameter via ArviZ, or ``None`` when ArviZ is not installed."""
     try:
         import arviz as az
     except ImportError:
         return None
-    idata = to_arviz(chain_file, names, burn=burn)
+    idata = to_arviz(chain_file, names, burn=burn, log_parameters=log_parameters)
     rhat = az.rhat(idata)
     ess = az.ess(idata, method="bulk")
     return {"rhat": {n: float(rhat[n]) for n in names}, "ess_bulk": {n: float(ess[n]) for n in names},

@@ -69,7 +69,7 @@ def write_results(out, *, problem, lsq, samp=None, credibility=None, ppc=None, p
             if chain_tmp and Path(chain_tmp).exists():
                 from .posterior import arviz_diagnostics
 
-                az_diag = arviz_diagnostics(chain_tmp, samp.names, burn=samp.burn)
+                az_diag = arviz_diagnostics(chain_tmp, samp.names, burn=samp.burn, log_parameters=samp.log_parameters)
                 summary["sampling"]["arviz"] = az_diag or "install granmix[arviz] for R-hat and ESS"
                 shutil.copy(chain_tmp, tmp / "chain.h5")
                 summary["sampling"]["chain_file"] = "chain.h5"

@@ -113,7 +113,10 @@ def make_report(results_path, out_dir) -> Path:
             if chain_file.exists():
                 import emcee
 
-                chain = emcee.backends.HDFBackend(str(chain_file), read_only=True).get_chain()
+                from granmix.fitting.posterior import chain_in_parameters
+
+                chain = chain_in_parameters(emcee.backends.HDFBackend(str(chain_file), read_only=True).get_chain(),
+                                            names, res.summary["sampling"].get("log_parameters", []))
                 add("traces", "walker traces (convergence)", F.fig_traces(chain, names))
                 add("autocorrelation", "autocorrelation time against chain length (convergence: N > 50 tau)",
                     F.fig_autocorr(chain, names))

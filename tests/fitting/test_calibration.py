@@ -105,7 +105,7 @@ def test_chain_file_resumes_and_is_readable_by_emcee_and_arviz(synthetic_root, t
         s2 = sample_posterior(prob, lsq.best, lsq.stderr, steps=500, **kw)  # continues from step 300
     back = emcee.backends.HDFBackend(str(f), read_only=True)
     assert back.iteration == 500 and s2.n_steps == 500 and s1.n_steps == 300
-    idata = to_arviz(f, prob.varying, burn=100)
+    idata = to_arviz(f, prob.varying, burn=100, log_parameters=s2.log_parameters)
     assert set(idata.posterior.data_vars) == set(prob.varying)
     assert idata.posterior["a0_dry"].shape == (16, 400)
 
