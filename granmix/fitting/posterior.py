@@ -285,7 +285,8 @@ def posterior_predictive_table(problem: CalibrationProblem, samp: SamplingResult
         pct = np.mean(pred < ly, axis=0) * 100
         q = np.percentile(pred, [2.5, 16, 50, 84, 97.5], axis=0)
         frames.append(pd.DataFrame({
-            "dataset": t.dataset_id, "quantity": t.quantity, "nu": t.nu, "shear_rate_star": t.rate, "observed": t.y,
+            "dataset": t.dataset_id, "row": t.row_index, "quantity": t.quantity, "nu": t.nu,
+            "shear_rate_star": t.rate, "observed": t.y,
             "ppc_percentile": pct, "pred_median": np.exp(q[2]), "pred_lo68": np.exp(q[1]), "pred_hi68": np.exp(q[3]),
             "pred_lo95": np.exp(q[0]), "pred_hi95": np.exp(q[4]),
             "in68": (ly >= q[1]) & (ly <= q[3]), "in95": (ly >= q[0]) & (ly <= q[4])}))

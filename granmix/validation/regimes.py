@@ -42,11 +42,13 @@ def classify_data_regime(nu, rate, tau):
     slope = np.full(nu.shape, np.nan)
     for v in np.unique(nu):
         idx = np.flatnonzero(nu == v)
-        if idx.size < 2:
+        rates = np.unique(rate[idx])  # repeated points (seeds) share their rate's mean
+        if rates.size < 2:
             continue
-        idx = idx[np.argsort(rate[idx])]
-        lx, ly = np.log(rate[idx]), np.log(tau[idx])
-        slope[idx] = np.gradient(ly, lx) if idx.size > 2 else (ly[1] - ly[0]) / (lx[1] - lx[0])
+        lx = np.log(rates)
+        ly = np.array([np.mean(np.log(tau[idx][rate[idx] == r])) for r in rates])
+        s_r = np.gradient(ly, lx) if rates.size > 2 else np.full(2, (ly[1] - ly[0]) / (lx[1] - lx[0]))
+        slope[idx] = s_r[np.searchsorted(rates, rate[idx])]
     lab = np.where(slope < 0.5, "solid-like", np.where(slope < 1.5, "Newtonian", "Bagnoldian")).astype(object)
     lab[np.isnan(slope)] = "unknown"
     lab[rate > HIGH_RATE] = "soft/high-rate"
@@ -66,9 +68,9 @@ def score_dataset(ds, material, ppc=None):
     pts["model_regime"] = classify_model_regime(res)
     pts["data_regime"], pts["data_slope"] = classify_data_regime(nu, rate, y)
     pts["agree"] = (pts["model_regime"] == pts["data_regime"]) | (pts["data_regime"] == "unknown")
-    if ppc is not None and len(ppc):
-        key = ppc[ppc["dataset"] == ds.id].set_index(["nu", "shear_rate_star"])
-        pts = pts.join(key[["in68", "in95"]], on=["nu", "shear_rate_star"])
+    if ppc is not None and len(ppc) and "row" in ppc:
+        key = ppc[ppc["dataset"] == ds.id].set_index("row")[["in68", "in95"]]
+        pts = pts.join(key)  # pts is indexed by the dataset's row
     rows = []
     for reg in REGIME_NAMES:
         g = pts[pts["model_regime"] == reg]

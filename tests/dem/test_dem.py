@@ -70,28 +70,49 @@ def _shipped(did):
         pytest.skip(f"{did} not shipped")
 
 
+def _lowest_two_rate_slope(t, nu):
+    g = t[np.isclose(t["nu"], nu)].sort_values("shear_rate_star").iloc[:2]
+    assert len(g) == 2, f"nu = {nu}: fewer than two rates shipped"
+    return float(np.diff(np.log(g["tau_star"]))[0] / np.diff(np.log(g["shear_rate_star"]))[0]), g
+
+
 def test_shipped_dry_dem_above_jamming_stress_ratio_is_close_to_table_1_friction():
     t = _shipped("granmix-dem-dry").table
-    dense = t[(t["nu"] >= 0.61) & (t["shear_rate_star"] <= 1e-2)]
-    assert len(dense) >= 2
-    assert np.all(np.abs(dense["stress_ratio"] - 0.386) < 0.1)
+    dense = t[(t["nu"] >= 0.60) & (t["shear_rate_star"] <= 1e-3)]
+    assert len(dense) >= 3
+    assert np.all(np.abs(dense["stress_ratio"] - 0.386) < 0.03)  # Table 1, mu = 0.5
 
 
-def test_shipped_dry_dem_below_jamming_scales_close_to_bagnold():
+def test_shipped_dry_dem_below_jamming_at_low_rate_scales_close_to_bagnold():
     t = _shipped("granmix-dem-dry").table
-    g = t[np.isclose(t["nu"], 0.50)].sort_values("shear_rate_star")
-    g = g[g["shear_rate_star"] <= 1e-1]
-    assert len(g) >= 2
-    slope = np.diff(np.log(g["tau_star"])) / np.diff(np.log(g["shear_rate_star"]))
-    assert np.all((slope > 1.5) & (slope < 2.1))
+    slope, g = _lowest_two_rate_slope(t, 0.50)
+    assert g["shear_rate_star"].max() <= 1e-2
+    assert 1.8 < slope < 2.2
 
 
-def test_shipped_dry_dem_above_jamming_grows_much_slower_than_rate_squared():
+def test_shipped_dry_dem_above_jamming_at_low_rate_is_rate_independent():
     t = _shipped("granmix-dem-dry").table
-    g = t[np.isclose(t["nu"], 0.64)].sort_values("shear_rate_star")
-    g = g[g["shear_rate_star"] <= 1e-1]
-    slope = np.diff(np.log(g["tau_star"])) / np.diff(np.log(g["shear_rate_star"]))
-    assert np.all(slope < 0.5)
+    for nu in (0.62, 0.64):
+        slope, g = _lowest_two_rate_slope(t, nu)
+        assert g["shear_rate_star"].max() <= 1e-2
+        assert abs(slope) < 0.1
+
+
+def test_shipped_lubricated_dem_at_low_rate_grows_more_slowly_than_rate_squared():
+    t = _shipped("granmix-dem-lubricated").table
+    low = t[np.isclose(t["nu"], 0.50) & (t["shear_rate_star"] <= 1e-2)]
+    if len(low) < 2:
+        pytest.skip("the lubricated campaign has not yet shipped two rates <= 1e-2 at nu = 0.50")
+    slope, g = _lowest_two_rate_slope(t, 0.50)
+    assert g["shear_rate_star"].max() <= 1e-2
+    assert slope < 1.9
+
+
+def test_shipped_dem_relative_errors_are_below_10_percent():
+    for did in ("granmix-dem-dry", "granmix-dem-lubricated"):
+        t = _shipped(did).table
+        assert np.all(t["tau_star_sem"] / t["tau_star"] < 0.10), did
+        assert np.all(t["tau_star_n_blocks"] >= 8), did
 
 
 @pytest.mark.skipif(shutil.which("lmp") is None, reason="LAMMPS (lmp) not installed: apt-get install -y lammps")

@@ -11,7 +11,7 @@ datasets:
     parameters: {a0: a0_dry}
     discrepancy: sigma_dry
     nu_above_nu_c: true
-    shear_rate_star_max: 0.01   # includes gammadot* = 1e-2 until the 1e-3 / 1e-4 DEM points are finished
+    shear_rate_star_max: 0.0099   # gammadot* < 1e-2, where the paper says the model applies
   - id: granmix-dem-lubricated
     parameters: {a0: a0_lubricated, C_eta: C_eta}
     discrepancy: sigma_lubricated
@@ -19,8 +19,7 @@ datasets:
     shear_rate_star_max: 0.01   # includes gammadot* = 1e-2 (the lowest rate finished so far, see README)
 parameters:
   a0_dry: {value: 0.2, min: 0.001, max: 2.0, reference: 0.20, reference_source: "Table 1, mu = 0.5"}
-  # fixed at Table 1 while the lubricated DEM has one rate per nu above nu_c (set vary: true once it has more)
-  a0_lubricated: {value: 0.25, vary: false, min: 0.001, max: 2.0, reference: 0.25, reference_source: "Table 1, mu = 1"}
+  a0_lubricated: {value: 0.25, min: 0.001, max: 2.0, reference: 0.25, reference_source: "Table 1, mu = 1"}
   C_eta: {value: 247.0, min: 1.0, max: 20000.0, prior: log-uniform, reference: 247.0, reference_source: "Table 1, eq (40)"}
   sigma_dry: {value: 0.1, min: 0.001, max: 3.0, prior: log-uniform}
   sigma_lubricated: {value: 0.1, min: 0.001, max: 3.0, prior: log-uniform}
