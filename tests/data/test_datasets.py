@@ -206,3 +206,18 @@ def test_validate_command_reports_problems_and_exits_nonzero(tmp_path, capsys):
     assert main(["data", "validate", str(d)]) == 1
     out = capsys.readouterr().out
     assert "metadata.json:1: invalid JSON" in out and "1 problem" in out
+
+
+def test_dimensional_columns_convert_with_the_dataset_material(tmp_path):
+    # saturated soil: k_n = pi d E_p / 4 = 3.1416e5 N/m, k_n / d = 3.1416e8 Pa,
+    # rate scale sqrt(k_n / (rho_p d^3)) = sqrt(3.1416e5 / 2.5e-6) = 3.5449e5 1/s
+    df = pd.DataFrame({"nu": [0.5], "shear_rate": [3.5449077e3], "tau": [3.1415927e4]})
+    meta = _meta("si", df.columns)
+    meta["material"] = "saturated-soil"
+    meta["columns"]["shear_rate"]["unit"] = "1/s"
+    meta["columns"]["tau"]["unit"] = "Pa"
+    meta["uncertainty"] = {"tau": {"relative": 0.1, "source": "test"}}
+    write_dataset(tmp_path / "si", meta, df)
+    out = read_dataset(tmp_path / "si").with_dimensionless()
+    assert out["shear_rate_star"].item() == pytest.approx(1e-2, rel=1e-6)
+    assert out["tau_star"].item() == pytest.approx(1e-4, rel=1e-6)
