@@ -171,44 +171,78 @@ def fig_temperature(dry_material, wet_material, dem=None, mats=None):
 
 
 def fig_stress_parts(material, rate=1e-6):
-    """Granular and liquid parts of tau vs nu -- paper Fig 10b."""
-    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    """tau* vs nu, dry and saturated, at several rates (Fig 10a); granular and liquid parts (Fig 10b)."""
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.6))
     nu = np.linspace(0.3, 0.66, 300)
+    dry = material.with_params(eta0=0.0)
+    for r, ls in ((1e-7, "-"), (1e-6, "-."), (1e-5, "--")):
+        line, = ax.plot(nu, steady_shear_star(material, nu, r).tau_star, ls, label=f"saturated, gammadot* = {r:g}")
+        ax.plot(nu, steady_shear_star(dry, nu, r).tau_star, ":", color=line.get_color(), label=f"dry, gammadot* = {r:g}")
+    ax.set(yscale="log", xlabel="nu", ylabel="tau*", title=f"{material.name} (Fig 10a analogue)")
+    ax.legend(fontsize=6)
     r = steady_shear_star(material, nu, rate)
-    d = steady_shear_star(material.with_params(eta0=0.0), nu, rate)
-    ax.plot(nu, r.tau_star, "-", label="tau* (saturated)")
-    ax.plot(nu, (r.tau_qs + r.tau_col) / material.stress_scale, "-.", label="tau_g* (granular)")
-    ax.plot(nu, r.tau_l_star, "--", label="tau_l* (liquid)")
-    ax.plot(nu, d.tau_star, ":", color="k", label="tau* (dry)")
-    ax.set(yscale="log", xlabel="nu", ylabel="tau*", title=f"{material.name}, gammadot* = {rate:g} (Fig 10b analogue)")
-    ax.legend(fontsize=7)
+    d = steady_shear_star(dry, nu, rate)
+    bx.plot(nu, r.tau_star, "-", label="tau* (saturated)")
+    bx.plot(nu, (r.tau_qs + r.tau_col) / material.stress_scale, "-.", label="tau_g* (granular)")
+    bx.plot(nu, r.tau_l_star, "--", label="tau_l* (liquid)")
+    bx.plot(nu, d.tau_star, ":", color="k", label="tau* (dry)")
+    bx.set(yscale="log", xlabel="nu", ylabel="tau*", title=f"gammadot* = {rate:g} (Fig 10b analogue)")
+    bx.legend(fontsize=7)
     return fig
 
 
-def fig_eta0_effect(material, nu=0.58):
-    """Effect of eta0 on tau* vs gammadot* -- paper Fig 11a."""
-    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+def fig_eta0_effect(material, nu=0.58, rate=1e-6):
+    """Effect of eta0 on tau* vs gammadot* at nu (Fig 11a) and on tau* vs nu at one rate (Fig 11b)."""
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.6))
     rs = np.logspace(-9, -1, 200)
+    nus = np.linspace(0.3, 0.66, 300)
     for f in (0.1, 1.0, 10.0):
         m = material.with_params(eta0=material.eta0 * f)
         ax.plot(rs, steady_shear_star(m, nu, rs).tau_star, "-", label=f"eta0 = {m.eta0:.3g} Pa s")
-    ax.plot(rs, steady_shear_star(material.with_params(eta0=0.0), nu, rs).tau_star, ":", color="k", label="dry")
-    ax.set(xscale="log", yscale="log", xlabel="gammadot*", ylabel="tau*", title=f"{material.name}, nu = {nu} (Fig 11a analogue)")
+        bx.plot(nus, steady_shear_star(m, nus, rate).tau_star, "-", label=f"eta0 = {m.eta0:.3g} Pa s")
+    dry = material.with_params(eta0=0.0)
+    ax.plot(rs, steady_shear_star(dry, nu, rs).tau_star, ":", color="k", label="dry")
+    bx.plot(nus, steady_shear_star(dry, nus, rate).tau_star, ":", color="k", label="dry")
+    ax.set(xscale="log", yscale="log", xlabel="gammadot*", ylabel="tau*", title=f"{material.name}, nu = {nu} (Fig 11a)")
+    bx.set(yscale="log", xlabel="nu", ylabel="tau*", title=f"gammadot* = {rate:g} (Fig 11b)")
     ax.legend(fontsize=7)
+    bx.legend(fontsize=7)
     return fig
 
 
-def fig_stokes(material):
-    """Relative viscosity vs Stokes number for the Fall et al. material -- paper Fig 4 (model only)."""
+def fig_stokes(material, dem=None, dem_material=None, draws=None):
+    """Relative viscosity vs Stokes number -- paper Fig 4.
+
+    The model for the Fall et al. material and, where given, lubricated DEM data converted as
+    ``(tau/gammadot)/eta0 = tau* / (gammadot* eta0*)``, ``St = gammadot* / eta0*``, with the
+    calibrated model of that material (and its 95 % predictive band from posterior draws).
+    """
     fig, ax = plt.subplots(figsize=(6.4, 4.8))
-    St = np.logspace(-4, 2, 200)
-    rate = St * material.eta0 / (material.rho_p * material.d**2)
-    for nu in (0.5, 0.55, 0.58, 0.6):
+    St = np.logspace(-4, 3, 200)
+    cmap = plt.get_cmap("viridis")
+    nus = (0.5, 0.55, 0.58, 0.6)
+    for i, nu in enumerate(nus):
+        rate = St * material.eta0 / (material.rho_p * material.d**2)
         r = steady_shear_star(material, nu, rate / material.rate_scale)
-        ax.plot(St, r.relative_viscosity, label=f"nu = {nu}")
-    ax.set(xscale="log", yscale="log", xlabel="St", ylabel="(tau/gammadot)/eta0",
-           title=f"{material.name}: model (no digitised Fall et al. points shipped)")
-    ax.legend(fontsize=7)
+        ax.plot(St, r.relative_viscosity, "-", color=cmap(i / 3), lw=1, label=f"{material.name} model, nu = {nu}")
+    if dem is not None and dem_material is not None and dem_material.eta0 > 0:
+        e = dem_material.eta0_star
+        t = dem.table
+        dn = sorted(t["nu"].unique())
+        cm2 = plt.get_cmap("autumn")
+        for j, nu in enumerate(dn):
+            c = cm2(j / max(1, len(dn) - 1))
+            g = t[t["nu"] == nu]
+            ax.plot(g["shear_rate_star"] / e, g["tau_star"] / (g["shear_rate_star"] * e), "s", color=c, ms=4,
+                    label=f"{dem.id} [{dem.kind}], nu = {nu:g}")
+            rs = np.logspace(-2, 3, 100) * e
+            ax.plot(rs / e, steady_shear_star(dem_material, nu, rs).tau_star / (rs * e), "--", color=c, lw=0.8)
+            if draws:
+                lo, hi = predictive_band(draws, nu, rs)
+                ax.fill_between(rs / e, lo / (rs * e), hi / (rs * e), color=c, alpha=0.12, lw=0)
+    ax.set(xscale="log", yscale="log", xlabel="St = rho_p gammadot d^2 / eta0", ylabel="(tau/gammadot)/eta0",
+           title="relative viscosity vs Stokes number (Fig 4 analogue)")
+    ax.legend(fontsize=5, ncol=2)
     return fig
 
 

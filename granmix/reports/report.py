@@ -96,16 +96,20 @@ def make_report(results_path, out_dir) -> Path:
         if boyer is not None:
             add("newtonian_relative_viscosity", "relative viscosity vs nu, Newtonian limit, against the Boyer et al. "
                 "(2011) law", F.fig_newtonian_viscosity(boyer, wet))
-        add("stokes_fall2010", "relative viscosity vs Stokes number, Fall et al. material (paper Fig 4; model only)",
-            F.fig_stokes(presets.get("fall-2010").with_params(C_eta=wet.C_eta)))
+        lub = next((did for did, m in mats.items() if m.eta0 > 0), None)
+        add("stokes", "relative viscosity vs Stokes number (paper Fig 4): the model for the Fall et al. material "
+            "(no digitised experimental points shipped) and the lubricated DEM reproduction with its calibrated model",
+            F.fig_stokes(presets.get("fall-2010").with_params(C_eta=wet.C_eta), datasets.get(lub) if lub else None,
+                         mats.get(lub), draws.get(lub) if lub else None))
         add("viscosity_functions", "F_eta/C_eta and f_eta/C_eta vs nu (paper Fig 5)", F.fig_viscosity_functions(wet))
         add("eq40_lines", "the eq (40) calibration lines (paper Fig 6)", F.fig_eq40_lines(res.paper_method, datasets))
         soil = presets.get("saturated-soil")
         add("temperature", "T/(d gammadot)^2 vs nu: the model for the saturated soil (paper Fig 9), and the "
             "model against the granular temperature measured in the DEM reproductions",
             F.fig_temperature(dry, wet, [ds for ds in datasets.values() if "T_scaled" in ds.table], mats))
-        add("stress_parts", "granular and liquid parts of tau, saturated soil (paper Fig 10b)", F.fig_stress_parts(soil))
-        add("eta0_effect", "effect of eta0 on tau* (paper Fig 11a)", F.fig_eta0_effect(soil))
+        add("stress_parts", "tau* vs nu dry and saturated, and the granular and liquid parts of tau, saturated soil "
+            "(paper Fig 10)", F.fig_stress_parts(soil))
+        add("eta0_effect", "effect of eta0 on tau* (paper Fig 11)", F.fig_eta0_effect(soil))
         if res.samples is not None:
             names = list(res.samples.columns)
             add("corner", "posterior corner plot", F.fig_corner(res.samples.to_numpy(), names))
