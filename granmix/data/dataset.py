@@ -38,7 +38,7 @@ import numpy as np
 
 __all__ = [
     "KINDS", "KNOWN_COLUMNS", "Dataset", "DatasetError", "read_dataset", "validate_dataset_folder",
-    "write_dataset", "EmptyDatasetError",
+    "write_dataset", "EmptyDatasetError", "flagged",
 ]
 
 KINDS = ("digitised", "simulated", "published-law", "experiment")
@@ -344,3 +344,12 @@ def _json_num(o):
     if isinstance(o, (np.floating, np.integer)):
         return o.item()
     raise TypeError(f"not JSON serialisable: {type(o).__name__}")
+
+
+def flagged(table, quantity: str):
+    """Boolean mask of rows whose ``flags`` column marks ``quantity`` as not a steady state."""
+    import numpy as np
+
+    if "flags" not in table:
+        return np.zeros(len(table), dtype=bool)
+    return table["flags"].fillna("").astype(str).str.contains(f"{quantity} non-stationary", regex=False).to_numpy()

@@ -34,6 +34,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from granmix.data import load
+from granmix.data.dataset import flagged
 from granmix.model import StressBasis, steady_shear_star
 from granmix.model.kinetic_theory import viscosity_function
 
@@ -135,6 +136,7 @@ class DatasetTerm:
         elif self.nu_above_nu_c is False:
             sel &= nu < nu_c
         sel &= (rate >= self.shear_rate_star_min) & (rate <= self.shear_rate_star_max)
+        sel &= ~flagged(df, self.quantity)  # a series that is not a steady state is left out
         if not sel.any():
             raise ConfigError(
                 f"dataset {self.dataset_id!r}: no points left after filtering (nu_above_nu_c={self.nu_above_nu_c}, "

@@ -152,6 +152,9 @@ def fig_temperature(dry_material, wet_material, dem=None, mats=None):
         t = ds.table
         if "T_scaled" not in t:
             continue
+        from granmix.data.dataset import flagged
+
+        t = t[~flagged(t, "T_star")]  # non-stationary temperatures are not steady-state data
         m = (mats or {}).get(ds.id, ds.material)
         kind = "lubricated" if m.eta0 > 0 else "dry"
         rates = sorted(t["shear_rate_star"].unique())

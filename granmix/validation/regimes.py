@@ -22,6 +22,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from granmix.data.dataset import flagged
 from granmix.model import steady_shear_star
 
 __all__ = ["classify_model_regime", "classify_data_regime", "score_dataset", "score_boyer_law", "score_all",
@@ -92,8 +93,9 @@ def score_dataset(ds, material, ppc=None):
         pts["T_scaled"] = Ty
         pts["model_T_scaled"] = res.T_scaled
         pts["log10_T_residual"] = np.log10(Ty) - np.log10(res.T_scaled)
+        steady_T = ~flagged(df, "T_star")
         for reg in REGIME_NAMES:
-            g = pts[pts["model_regime"] == reg]
+            g = pts[(pts["model_regime"] == reg) & steady_T]
             if g.empty:
                 continue
             r = g["log10_T_residual"]

@@ -212,3 +212,33 @@ def test_user_material_protocol_runs_and_collects_with_its_own_material(tmp_path
     m = d.material
     assert m.mu == 0.3 and m.e_n == 0.8
     assert m.nu_c == pytest.approx(0.582 + 0.058 * np.exp(-1.5), rel=1e-12)  # eq (1)
+
+
+def test_drifting_series_is_flagged_non_stationary_and_a_steady_one_is_not():
+    from granmix.data.dem.reduce import stationarity
+
+    rng = np.random.default_rng(1)
+    steady = 1.0 + 0.05 * rng.standard_normal(2000)
+    drifting = steady + np.linspace(0.0, 1.0, 2000)
+    assert stationarity(steady, integrated_autocorrelation_time(steady)) is None
+    assert "first half" in stationarity(drifting, integrated_autocorrelation_time(drifting))
+
+
+def test_flagged_rows_are_left_out_of_the_fit(tmp_path):
+    import pandas as pd
+
+    from granmix.data.dataset import write_dataset
+    from granmix.fitting import problem_from_config
+
+    df = pd.DataFrame({"nu": [0.6, 0.61, 0.62], "shear_rate_star": [1e-3] * 3, "tau_star": [4e-3, 6e-3, 8e-3],
+                       "tau_star_sem": [1e-4] * 3, "flags": ["", "tau_star non-stationary", ""]})
+    meta = {"id": "flagged-dem", "title": "t", "kind": "simulated", "citation": {"authors": "t", "year": 1},
+            "source": "t", "material": "chialvo-2012-dry",
+            "columns": {c: {"unit": "text" if c == "flags" else "-"} for c in df.columns}, "dimensionless": {},
+            "uncertainty": {"tau_star": {"column": "tau_star_sem", "source": "t"}}, "licence": "CC0", "provenance": {}}
+    write_dataset(tmp_path / "flagged-dem", meta, df)
+    gd.add_path(tmp_path)
+    cfg = {"datasets": [{"id": "flagged-dem", "parameters": {"a0": "a0"}, "discrepancy": "s"}],
+           "parameters": {"a0": {"value": 0.2, "min": 0.01, "max": 2}, "s": {"value": 0.1, "min": 1e-3, "max": 1}}}
+    prob = problem_from_config(cfg).prepare()
+    np.testing.assert_allclose(prob.terms[0].nu, [0.6, 0.62])

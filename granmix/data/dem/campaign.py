@@ -31,7 +31,7 @@ from .reduce import read_series, reduce_series
 
 __all__ = [
     "LammpsNotFound", "lammps_binary", "lammps_version", "plan_campaign", "load_plan", "run_point",
-    "run_campaign", "campaign_status", "DEFAULT_GRIDS", "write_json_atomic",
+    "run_campaign", "campaign_status", "DEFAULT_GRIDS", "write_json_atomic", "rereduce_campaign",
 ]
 
 INSTALL_HINT = "install LAMMPS with: apt-get update && apt-get install -y lammps (Debian; binary 'lmp')"
@@ -183,10 +183,16 @@ def _segments_done(work: Path) -> int:
 
 
 def _merged_series(work: Path):
-    """All ``series.k.txt`` in order; a later file's row replaces an earlier one of the same step."""
+    """All ``series.k.txt`` in order; a later file's row replaces an earlier one of the same step.
+
+    Runs made before the measurement was segmented wrote one ``series.txt``; it is used when the
+    point's ``in.lmp`` writes that file.
+    """
     import numpy as np
 
-    files = sorted(work.glob("series.*.txt"), key=lambda f: int(f.name.split(".")[1]))
+    single = (work / "in.lmp").exists() and "file series.txt" in (work / "in.lmp").read_text()
+    files = [work / "series.txt"] if single else sorted(
+        work.glob("series.*.txt"), key=lambda f: int(f.name.split(".")[1]))
     if not files:
         raise ValueError(f"{work}: no measurement series written (the run did not reach the measurement)")
     rows, cols = {}, None
@@ -278,6 +284,33 @@ def run_point(point_dict: dict, folder: str, exe: str, time_limit_s: float, mpi_
         result.update(status="failed", reason=str(exc), wall_time_s=wall_before + time.perf_counter() - t0)
     write_json_atomic(result_path(folder, point), result)
     return result
+
+
+def rereduce_campaign(folder) -> list:
+    """Reduce every finished point again from the series kept in ``work/`` (after a change of the reducer).
+
+    Updates the statistics and warnings of each result file atomically; returns the keys redone.
+    Points whose series are gone keep their results.
+    """
+    redone = []
+    for res in campaign_status(folder)["done"]:
+        work = Path(folder) / "work" / res["key"]
+        logs = sorted(work.glob("log*.lammps"))
+        done_lines = [ln for f in logs for ln in f.read_text().splitlines() if ln.startswith("GRANMIX_DONE")]
+        if not done_lines:
+            continue
+        meta = dict(kv.split("=") for kv in done_lines[-1].split()[1:])
+        try:
+            cols, arr = _merged_series(work)
+        except ValueError:
+            continue
+        pt = StatePoint(**res["point"])
+        rows_per_strain = 1.0 / (int(meta["block"]) * float(meta["dt"]) * pt.shear_rate_star)
+        res.update(reduce_series(cols, arr, rows_per_strain))
+        res["reduced_again_unix"] = time.time()
+        write_json_atomic(result_path(folder, pt), res)
+        redone.append(res["key"])
+    return redone
 
 
 def campaign_status(folder) -> dict:
@@ -383,5 +416,6 @@ def point_to_record(res: dict) -> dict:
     row["strain_transient"] = res["strain_window"][0]
     row["strain_end"] = res["strain_window"][1]
     row["wall_time_s"] = res["wall_time_s"]
+    row["flags"] = "; ".join(sorted({w.split(":")[0] for w in res.get("warnings", [])}))
     row["input_sha256_16"] = res["input_sha256_16"]
     return row

@@ -35,6 +35,9 @@ def register(sub):
     q = dsub.add_parser("status", help="progress of a campaign")
     q.add_argument("folder")
     q.set_defaults(func=cmd_status)
+    q = dsub.add_parser("reduce", help="reduce the finished points again from their kept series")
+    q.add_argument("folder")
+    q.set_defaults(func=cmd_reduce)
     q = dsub.add_parser("collect", help="write the finished points as a dataset of kind 'simulated'")
     q.add_argument("folder")
     q.add_argument("--id", required=True)
@@ -95,4 +98,12 @@ def cmd_collect(args):
 
     out = collect_dataset(args.folder, dataset_id=args.id, out_root=Path(args.out))
     print(f"wrote {out}")
+    return 0
+
+
+def cmd_reduce(args):
+    from .campaign import rereduce_campaign
+
+    keys = rereduce_campaign(args.folder)
+    print(f"{len(keys)} points reduced again")
     return 0

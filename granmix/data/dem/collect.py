@@ -46,6 +46,8 @@ _COLUMNS = {
     "strain_transient": ("-", "strain discarded as transient"),
     "strain_end": ("-", "total strain at the end of the measurement"),
     "wall_time_s": ("s", "wall time of the run on one core"),
+    "flags": ("text", "reducer warnings, e.g. 'T_star non-stationary' (that quantity's halves disagree: not a "
+                      "steady state; the fitting and validation leave it out)"),
 }
 
 
@@ -84,6 +86,7 @@ def collect_dataset(folder, *, dataset_id: str, out_root: Path) -> Path:
     proto = protos.pop()
     rows = [point_to_record(r) for r in done]
     df = pd.DataFrame(rows).sort_values(["nu", "shear_rate_star", "seed"]).reset_index(drop=True)
+    df["flags"] = df["flags"].fillna("")
     df["T_scaled"] = df["T_star"] / df["shear_rate_star"] ** 2
     df["T_scaled_sem"] = df["T_star_sem"] / df["shear_rate_star"] ** 2
     cols = {k: {"unit": u, "description": d} for k, (u, d) in _COLUMNS.items()}

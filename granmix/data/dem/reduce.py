@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-__all__ = ["read_series", "integrated_autocorrelation_time", "block_statistics", "reduce_series"]
+__all__ = ["read_series", "integrated_autocorrelation_time", "block_statistics", "reduce_series", "stationarity"]
 
 
 def read_series(path):
@@ -101,4 +101,29 @@ def reduce_series(columns, arr, rows_per_strain: float):
         out[f"{name}_n_blocks"] = nb
         if nb < 8:
             out["warnings"].append(f"{name}: only {nb} blocks longer than 2 tau_int; its error bar is unreliable")
+        drift = stationarity(x, tau)
+        if drift is not None:
+            out["warnings"].append(f"{name} non-stationary: {drift}")
     return out
+
+
+def stationarity(x, tau_int):
+    """``None`` if the two halves of ``x`` agree, else a description of the drift.
+
+    The halves differ when their means are more than 4 combined standard errors and
+    more than 10 % apart; the error bar of such a series does not describe a steady state.
+    """
+    x = np.asarray(x, dtype=float)
+    if x.size < 8:
+        return None
+    a, b = x[: x.size // 2], x[x.size // 2:]
+    # a drifting series has a meaningless (huge) tau_int: keep at least 10 blocks per half
+    t = min(tau_int, a.size / 20.0)
+    ma, sa, _, _ = block_statistics(a, t)
+    mb, sb, _, _ = block_statistics(b, t)
+    if not (np.isfinite(sa) and np.isfinite(sb)):
+        return None
+    scale = max(abs(ma), abs(mb), 1e-300)
+    if abs(ma - mb) > 4.0 * math.hypot(sa, sb) and abs(ma - mb) > 0.1 * scale:
+        return f"first half {ma:.4g} +- {sa:.2g}, second half {mb:.4g} +- {sb:.2g}"
+    return None
