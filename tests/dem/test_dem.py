@@ -242,3 +242,14 @@ def test_flagged_rows_are_left_out_of_the_fit(tmp_path):
            "parameters": {"a0": {"value": 0.2, "min": 0.01, "max": 2}, "s": {"value": 0.1, "min": 1e-3, "max": 1}}}
     prob = problem_from_config(cfg).prepare()
     np.testing.assert_allclose(prob.terms[0].nu, [0.6, 0.62])
+
+
+@pytest.mark.skipif(shutil.which("lmp") is None, reason="LAMMPS (lmp) not installed: apt-get install -y lammps")
+def test_protocol_version_2_measures_temperature_about_the_mean_velocity(tmp_path):
+    pt = StatePoint("dry", 0.55, 1e-1, n_particles=150, transient_strain=1, measure_strain=2, protocol_version=2)
+    plan_campaign(tmp_path / "c", [pt])
+    st = run_campaign(tmp_path / "c", jobs=1, progress=False)
+    r = st["done"][0]
+    assert "drift removed" in r["T_definition"] and r["drift_speed_mean"] >= 0
+    series = (tmp_path / "c" / "work" / pt.key / "series.1.txt").read_text()
+    assert "v_Tvar v_udrift" in series

@@ -120,6 +120,9 @@ class StatePoint:
     measure_strain: float = 10.0
     samples_per_strain: int = 50  #: block-averaged output rows per unit strain
     dt_fraction: float = 0.02  #: time step as a fraction of the contact time t_c (1/50)
+    #: 1: T as the mean of |v - u(y)|^2 / 3; 2: also the mean peculiar velocity (centre-of-mass drift),
+    #: with T as the variance about it (a drift of the whole box is not agitation)
+    protocol_version: int = 1
     extra: dict = field(default_factory=dict, compare=False)
 
     def __post_init__(self):
@@ -131,6 +134,8 @@ class StatePoint:
             raise ValueError(f"DEM shear rate gammadot* = {self.shear_rate_star} must be in (0, 10]")
         if self.n_particles < 50:
             raise ValueError(f"n_particles = {self.n_particles}: at least 50 are needed")
+        if self.protocol_version not in (1, 2):
+            raise ValueError(f"protocol_version {self.protocol_version} not 1 or 2")
         if self.transient_strain < 0 or self.measure_strain <= 0:
             raise ValueError("strains must be positive")
 
@@ -206,14 +211,20 @@ def _shear_setup(point: StatePoint, block, sample_every, first_segment):
         f"variable vpx atom vx-{rate:.12g}*(y-ylo)",
         "variable v2 atom (v_vpx*v_vpx+vy*vy+vz*vz)/3.0",
         "compute Tgran all reduce ave v_v2",
+    ] + ([
+        "compute vmean all reduce ave v_vpx vy vz",
+        "variable Tvar equal c_Tgran-(c_vmean[1]^2+c_vmean[2]^2+c_vmean[3]^2)/3.0",
+        "variable udrift equal sqrt(c_vmean[1]^2+c_vmean[2]^2+c_vmean[3]^2)",
+    ] if point.protocol_version >= 2 else []) + [
         "thermo_style custom step c_ptens[4] c_ptens[1] c_Tgran",
         "thermo_modify flush yes",
     ]
 
 
 def _measurement(point, block, sample_every, seg_steps, n_segments, first_segment, n_measure, dt, L):
+    extra = " v_Tvar v_udrift" if point.protocol_version >= 2 else ""
     lines = [f"fix series all ave/time {sample_every} {block // sample_every} {block} "
-             f"c_ptens[4] c_ptens[1] c_ptens[2] c_ptens[3] c_Tgran file series.{first_segment}.txt"]
+             f"c_ptens[4] c_ptens[1] c_ptens[2] c_ptens[3] c_Tgran{extra} file series.{first_segment}.txt"]
     for k in range(first_segment, n_segments + 1):
         lines += [f"run {seg_steps}", f"write_restart restart.{k}", f'print "GRANMIX_SEGMENT {k} of {n_segments}"']
     lines.append(f'print "GRANMIX_DONE steps={n_measure} block={block} dt={dt:.10g} L={L:.12g}"')

@@ -88,10 +88,15 @@ def reduce_series(columns, arr, rows_per_strain: float):
     series = {
         "tau_star": -pxy,
         "p_star": (pxx + pyy + pzz) / 3.0,
-        "T_star": arr[:, col["c_Tgran"]],
+        # protocol version 2 writes T as the variance about the mean peculiar velocity (v_Tvar)
+        "T_star": arr[:, col["v_Tvar"]] if "v_Tvar" in col else arr[:, col["c_Tgran"]],
     }
     series["stress_ratio"] = series["tau_star"] / series["p_star"]
-    out = {"n_rows": int(arr.shape[0]), "warnings": []}
+    out = {"n_rows": int(arr.shape[0]), "warnings": [],
+           "T_definition": ("variance of v - u(y) about its mean (drift removed)" if "v_Tvar" in col
+                            else "mean of |v - u(y)|^2 / 3 (drift of the whole box, if any, included)")}
+    if "v_udrift" in col:
+        out["drift_speed_mean"] = float(np.mean(arr[:, col["v_udrift"]]))
     for name, x in series.items():
         tau = integrated_autocorrelation_time(x)
         mean, sem, blen, nb = block_statistics(x, tau)
