@@ -66,3 +66,15 @@ def test_solver_handles_a_million_points_without_a_python_loop_per_point():
     rng = np.random.default_rng(0)
     res = granmix.steady_shear_star(m, rng.uniform(0.01, 0.99, 200_000), 10 ** rng.uniform(-12, 2, 200_000))
     assert np.all(np.isfinite(res.T)) and np.all(res.T > 0)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", PRESETS)
+def test_temperature_matches_scalar_brentq_on_twenty_thousand_points(name):
+    m = granmix.presets.get(name)
+    rng = np.random.default_rng(7)
+    nu = rng.uniform(0.01, 0.999, 20_000)
+    rate = 10.0 ** rng.uniform(-12.0, 2.0, nu.size) * m.rate_scale
+    res = granmix.steady_shear(m, nu, rate)
+    ref = np.array([reference_point(m, float(a), float(b))["T"] for a, b in zip(nu, rate)])
+    assert np.max(np.abs(res.T / ref - 1.0)) < 1e-12
