@@ -92,6 +92,17 @@ def cmd_eval(args):
     from .model import presets, steady_shear, steady_shear_star
 
     m = presets.get(args.preset)
+    if args.param:
+        changes = {}
+        for item in args.param:
+            key, sep, val = item.partition("=")
+            if not sep:
+                raise UserError(f"--param {item!r}: expected NAME=VALUE, e.g. --param a0=0.3")
+            try:
+                changes[key.strip()] = float(val)
+            except ValueError:
+                raise UserError(f"--param {item!r}: {val!r} is not a number") from None
+        m = m.with_params(**changes)
     nu = np.asarray(args.nu, dtype=float)[:, None]
     if args.shear_rate is not None:
         res = steady_shear(m, nu, np.asarray(args.shear_rate, dtype=float)[None, :])
@@ -126,6 +137,8 @@ def build_parser():
     g = p.add_mutually_exclusive_group(required=True)
     g.add_argument("--shear-rate-star", type=float, nargs="+", help="dimensionless shear rates")
     g.add_argument("--shear-rate", type=float, nargs="+", help="shear rates in 1/s")
+    p.add_argument("--param", action="append", metavar="NAME=VALUE",
+                   help="change a material parameter of the preset, e.g. --param a0=0.3 --param eta0=1e-2")
     _add_output_flags(p)
     p.set_defaults(func=cmd_eval)
 

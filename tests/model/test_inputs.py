@@ -99,3 +99,16 @@ def test_cli_bad_input_prints_one_line_and_exits_2(capsys):
     err = capsys.readouterr().err.strip()
     assert err.startswith("granmix: error:") and "\n" not in err and "1.3" in err
     assert main(["eval", "--preset", "nope", "--nu", "0.5", "--shear-rate", "1"]) == 2
+
+
+def test_eval_param_override_changes_the_plateau_linearly_in_a0(capsys):
+    import json as _json
+
+    args = ["eval", "--preset", "chialvo-2012-dry", "--nu", "0.6", "--shear-rate-star", "1e-9", "--json"]
+    assert main(args) == 0
+    base = _json.loads(capsys.readouterr().out)[0]["tau_qs_star"]
+    assert main(args + ["--param", "a0=0.4"]) == 0
+    doubled = _json.loads(capsys.readouterr().out)[0]["tau_qs_star"]
+    assert doubled == pytest.approx(2 * base, rel=1e-12)  # eq (19): tau_qs is proportional to a0
+    assert main(args + ["--param", "a0"]) == 2
+    assert main(args + ["--param", "mu=-1"]) == 2
