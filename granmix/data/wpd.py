@@ -47,6 +47,14 @@ def parse_series_label(label: str, where: str) -> float:
     return float(m.group(1))
 
 
+def _number(v) -> float:
+    """A calibration value: a number, or a string such as '1e-4' or '10^-4'."""
+    if isinstance(v, str) and "^" in v:
+        base, _, exp = v.partition("^")
+        return float(base) ** float(exp)
+    return float(v)
+
+
 class _Axis:
     def __init__(self, axis: dict, where: str):
         self.name = axis.get("name", "XY")
@@ -60,8 +68,8 @@ class _Axis:
         self.log_y = bool(axis.get("isLogY", False))
         P = np.array([[float(c["px"]), float(c["py"])] for c in cps])
         try:
-            x1, x2 = float(cps[0]["dx"]), float(cps[1]["dx"])
-            y1, y2 = float(cps[2]["dy"]), float(cps[3]["dy"])
+            x1, x2 = _number(cps[0]["dx"]), _number(cps[1]["dx"])
+            y1, y2 = _number(cps[2]["dy"]), _number(cps[3]["dy"])
         except (KeyError, TypeError, ValueError) as exc:
             raise WPDError(f"{where}: axes {self.name!r}: calibration value missing or not a number ({exc})") from None
         for val, lg, nm in ((x1, self.log_x, "x1"), (x2, self.log_x, "x2"), (y1, self.log_y, "y1"), (y2, self.log_y, "y2")):

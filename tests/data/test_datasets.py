@@ -221,3 +221,11 @@ def test_dimensional_columns_convert_with_the_dataset_material(tmp_path):
     out = read_dataset(tmp_path / "si").with_dimensionless()
     assert out["shear_rate_star"].item() == pytest.approx(1e-2, rel=1e-6)
     assert out["tau_star"].item() == pytest.approx(1e-4, rel=1e-6)
+
+
+def test_wpd_calibration_values_written_as_powers_of_ten_are_read(tmp_path):
+    doc = _wpd_v4(True)
+    doc["axesColl"][0]["calibrationPoints"][0]["dx"] = "10^-4"
+    f = tmp_path / "p.json"
+    f.write_text(json.dumps(doc))
+    np.testing.assert_allclose(read_wpd_project(f)[0]["x"], [1e-2, 1e-3], rtol=1e-12)
