@@ -52,3 +52,18 @@ def test_temperature_is_scored_where_a_dataset_measures_it(tmp_path):
     t = scores[scores["quantity"] == "T_scaled"].set_index("regime")
     assert t.loc["Bagnoldian", "largest_miss_log10"] == pytest.approx(1.0, abs=1e-9)
     assert t.loc["solid-like", "rmse_log10"] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_main_job_runs_on_the_shipped_data_and_writes_the_report(tmp_path, capsys):
+    import json
+
+    from granmix.cli import main
+
+    assert main(["run", "--out", str(tmp_path / "rep"), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert (tmp_path / "rep" / "report.html").exists() and (tmp_path / "rep" / "summary.md").exists()
+    assert {"a0_dry", "C_eta"} <= set(out["best"])
+    assert any(c["parameter"] == "a0_dry" for c in out["credibility"])
+    kinds = {s["kind"] for s in out["scores"]}
+    assert "simulated" in kinds and "published-law" in kinds
+    assert out["wall_time_s"] < 180

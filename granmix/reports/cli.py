@@ -11,10 +11,14 @@ def register(sub):
     p = sub.add_parser("run", help="the main job: calibrate on the shipped data, validate, write the report")
     p.add_argument("--config", default=None)
     p.add_argument("--out", default="reports/default", help="report folder")
-    p.add_argument("--results", default=None, help="results folder (default: OUT/results)")
+    p.add_argument("--results", default=None, help="results folder (default: OUT-results beside OUT)")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=cmd_run)
     p = sub.add_parser("validate", help="score a results folder by regime")
     p.add_argument("results")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--json", action="store_true", help="print the scores as JSON records")
+    g.add_argument("--csv", action="store_true", help="print the scores as CSV")
     p.set_defaults(func=cmd_validate)
     p = sub.add_parser("report", help="write the HTML report of a results folder")
     p.add_argument("results")
@@ -37,6 +41,14 @@ def cmd_run(args):
     sys.stderr.write("[run] 3/3 writing the report\n")
     html = make_report(results, out)
     res = load_results(results)
+    if args.json:
+        import json
+
+        print(json.dumps({"summary": summary_lines(res, scores), "report": str(html), "results": str(results),
+                          "best": res.summary["least_squares"]["best"],
+                          "credibility": [] if res.credibility is None else res.credibility.to_dict("records"),
+                          "scores": scores.to_dict("records"), "wall_time_s": time.time() - t0}, indent=1, default=str))
+        return 0
     print("\n".join(summary_lines(res, scores)))
     print(f"report: {html}  (results: {results}; {time.time() - t0:.0f} s)")
     return 0
@@ -46,7 +58,12 @@ def cmd_validate(args):
     from .report import validate_results
 
     scores, *_ = validate_results(args.results)
-    print(scores.to_string(index=False))
+    if args.json:
+        print(scores.to_json(orient="records", indent=1))
+    elif args.csv:
+        print(scores.to_csv(index=False), end="")
+    else:
+        print(scores.to_string(index=False))
     return 0
 
 
