@@ -152,3 +152,17 @@ def test_C_eta_is_recovered_from_a_newtonian_relative_viscosity_curve(tmp_path):
     with pytest.raises(ConfigError, match="name one with 'material'"):
         cfg["datasets"][0].pop("material")
         problem_from_config(cfg).prepare()
+
+
+def test_same_seed_gives_the_same_chain_and_another_seed_does_not(synthetic_root):
+    prob = problem_from_config(config())
+    lsq = fit_least_squares(prob)
+    kw = dict(walkers=16, steps=200, until_converged=False, progress=False)
+    with pytest.warns(RuntimeWarning):
+        a = sample_posterior(prob, lsq.best, lsq.stderr, seed=11, **kw)
+    with pytest.warns(RuntimeWarning):
+        b = sample_posterior(prob, lsq.best, lsq.stderr, seed=11, **kw)
+    with pytest.warns(RuntimeWarning):
+        c = sample_posterior(prob, lsq.best, lsq.stderr, seed=12, **kw)
+    np.testing.assert_array_equal(a.samples, b.samples)
+    assert not np.array_equal(a.samples, c.samples)
