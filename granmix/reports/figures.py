@@ -125,10 +125,13 @@ def fig_eq40_lines(lines, datasets):
     for _, ln in lines.iterrows():
         ds = datasets[ln["dataset"]]
         df = ds.with_dimensionless()
-        g = df[np.isclose(df["nu"], ln["nu"]) & (df["shear_rate_star"] < 1e-2)]
-        ax.plot(g["shear_rate_star"], g["tau_star"], "o", ms=4)
+        top = ln.get("shear_rate_star_max", 1e-2)
+        g = df[np.isclose(df["nu"], ln["nu"]) & (df["shear_rate_star"] <= top * (1 + 1e-9))]
+        pts, = ax.plot(g["shear_rate_star"], g["tau_star"], "o", ms=4)
         x = np.linspace(0, g["shear_rate_star"].max() * 1.1, 20)
-        ax.plot(x, ln["intercept"] + ln["slope"] * x, "--", lw=1, label=f"{ln['dataset']}, nu = {ln['nu']:g}")
+        ax.plot(x, ln["intercept"] + ln["slope"] * x, "--", lw=1, color=pts.get_color(),
+                label=f"{ln['dataset']}, nu = {ln['nu']:g}: C_eta = {ln['C_eta']:.3g}" if np.isfinite(ln["C_eta"])
+                else f"{ln['dataset']}, nu = {ln['nu']:g}: a0 = {ln['a0']:.3g}")
     ax.set(xlabel="gammadot*", ylabel="tau*", title="eq (40) lines, nu > nu_c")
     ax.legend(fontsize=6)
     return fig
