@@ -224,6 +224,9 @@ def test_drifting_series_is_flagged_non_stationary_and_a_steady_one_is_not():
     drifting = steady + np.linspace(0.0, 1.0, 2000)
     assert stationarity(steady, integrated_autocorrelation_time(steady)) is None
     assert "first half" in stationarity(drifting, integrated_autocorrelation_time(drifting))
+    jumped = steady.copy()
+    jumped[1500:] *= 100.0  # a sudden drift of the whole box, as seen in protocol version 1
+    assert "jump" in stationarity(jumped, integrated_autocorrelation_time(jumped))
 
 
 def test_flagged_rows_are_left_out_of_the_fit(tmp_path):

@@ -116,11 +116,17 @@ def stationarity(x, tau_int):
     """``None`` if the two halves of ``x`` agree, else a description of the drift.
 
     The halves differ when their means are more than 4 combined standard errors and
-    more than 10 % apart; the error bar of such a series does not describe a steady state.
+    more than 10 % apart; a series jumps when its ten chunk means span more than a factor 3.
+    The error bar of such a series does not describe a steady state.
     """
     x = np.asarray(x, dtype=float)
     if x.size < 8:
         return None
+    # a jump: the means of ten consecutive chunks of a positive quantity span more than a factor 3
+    # (seen as a sudden drift of the whole box in the temperature of protocol version 1)
+    chunks = np.array([c.mean() for c in np.array_split(x, 10) if c.size])
+    if np.all(chunks > 0) and chunks.max() > 3.0 * chunks.min():
+        return f"jump: the means of ten consecutive chunks range from {chunks.min():.3g} to {chunks.max():.3g}"
     a, b = x[: x.size // 2], x[x.size // 2:]
     # a drifting series has a meaningless (huge) tau_int: keep at least 10 blocks per half
     t = min(tau_int, a.size / 20.0)
