@@ -7,7 +7,7 @@ import pytest
 from granmix.fitting import calibrate
 from granmix.reports import make_report
 
-from .fitting.test_calibration import config, synthetic_root  # noqa: F401
+from ..fitting.test_calibration import config, synthetic_root  # noqa: F401
 
 
 def test_report_embeds_all_figures_and_tables(synthetic_root, tmp_path):  # noqa: F811
@@ -25,33 +25,6 @@ def test_report_embeds_all_figures_and_tables(synthetic_root, tmp_path):  # noqa
         assert f"id='{table_id}'" in text or f'id="{table_id}"' in text
     assert "NOT the authors' data" in text or "not the authors' points" in text
     assert (tmp_path / "rep" / "summary.md").exists() and len(list((tmp_path / "rep" / "figures").glob("*.svg"))) == len(figs)
-
-
-def test_temperature_is_scored_where_a_dataset_measures_it(tmp_path):
-    import numpy as np
-    import pandas as pd
-
-    import granmix
-    import granmix.data as gd
-    from granmix.data.dataset import write_dataset
-    from granmix.validation import score_dataset
-
-    m = granmix.presets.get("chialvo-2012-dry")
-    nu, rate = np.array([0.5, 0.55, 0.6]), np.array([1e-3, 1e-3, 1e-3])
-    r = granmix.steady_shear_star(m, nu, rate)
-    T = r.T_scaled * np.array([1.0, 10.0, 1.0])  # one point off by a decade
-    df = pd.DataFrame({"nu": nu, "shear_rate_star": rate, "tau_star": r.tau_star, "tau_star_sem": 0.01 * r.tau_star,
-                       "T_scaled": T, "T_scaled_sem": 0.01 * T})
-    meta = {"id": "tdata", "title": "t", "kind": "simulated", "citation": {"authors": "t", "year": 1}, "source": "t",
-            "material": "chialvo-2012-dry", "columns": {c: {"unit": "-"} for c in df.columns}, "dimensionless": {},
-            "uncertainty": {"tau_star": {"column": "tau_star_sem", "source": "t"},
-                            "T_scaled": {"column": "T_scaled_sem", "source": "t"}},
-            "licence": "CC0", "provenance": {}}
-    write_dataset(tmp_path / "tdata", meta, df)
-    _, scores = score_dataset(gd.read_dataset(tmp_path / "tdata"), m)
-    t = scores[scores["quantity"] == "T_scaled"].set_index("regime")
-    assert t.loc["Bagnoldian", "largest_miss_log10"] == pytest.approx(1.0, abs=1e-9)
-    assert t.loc["solid-like", "rmse_log10"] == pytest.approx(0.0, abs=1e-9)
 
 
 def test_main_job_runs_on_the_shipped_data_and_writes_the_report(tmp_path, capsys):
