@@ -251,10 +251,21 @@ def test_flagged_rows_are_left_out_of_the_fit(tmp_path):
 
 @pytest.mark.skipif(shutil.which("lmp") is None, reason="LAMMPS (lmp) not installed: apt-get install -y lammps")
 def test_protocol_version_2_measures_temperature_about_the_mean_velocity(tmp_path):
-    pt = StatePoint("dry", 0.55, 1e-1, n_particles=150, transient_strain=1, measure_strain=2, protocol_version=2)
+    pt = StatePoint("dry", 0.55, 1e-1, n_particles=150, transient_strain=1, measure_strain=2, protocol_version=3)
     plan_campaign(tmp_path / "c", [pt])
     st = run_campaign(tmp_path / "c", jobs=1, progress=False)
     r = st["done"][0]
     assert "drift removed" in r["T_definition"] and r["drift_speed_mean"] >= 0
     series = (tmp_path / "c" / "work" / pt.key / "series.1.txt").read_text()
     assert "v_Tvar v_udrift" in series
+
+
+def test_protocol_version_3_runs_later_segments_without_a_new_set_up():
+    from granmix.data.dem import protocols
+
+    pt = StatePoint("dry", 0.6, 1e-4, protocol_version=3)
+    runs = [ln for ln in protocols.write_input(pt).splitlines() if ln.startswith("run ")]
+    n_seg = protocols.measurement_plan(pt)[5]
+    assert sum("pre no post no" in r for r in runs) == n_seg - 1
+    old = protocols.write_input(StatePoint("dry", 0.6, 1e-4, protocol_version=2))
+    assert "pre no" not in old  # an earlier version's input, hence its hash, is unchanged

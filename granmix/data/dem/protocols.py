@@ -121,7 +121,8 @@ class StatePoint:
     samples_per_strain: int = 50  #: block-averaged output rows per unit strain
     dt_fraction: float = 0.02  #: time step as a fraction of the contact time t_c (1/50)
     #: 1: T as the mean of |v - u(y)|^2 / 3; 2: also the mean peculiar velocity (centre-of-mass drift),
-    #: with T as the variance about it (a drift of the whole box is not agitation)
+    #: with T as the variance about it (a drift of the whole box is not agitation); 3: as 2, and the
+    #: measurement segments run on without a new set-up (``run N pre no``)
     protocol_version: int = 1
     extra: dict = field(default_factory=dict, compare=False)
 
@@ -134,8 +135,8 @@ class StatePoint:
             raise ValueError(f"DEM shear rate gammadot* = {self.shear_rate_star} must be in (0, 10]")
         if self.n_particles < 50:
             raise ValueError(f"n_particles = {self.n_particles}: at least 50 are needed")
-        if self.protocol_version not in (1, 2):
-            raise ValueError(f"protocol_version {self.protocol_version} not 1 or 2")
+        if self.protocol_version not in (1, 2, 3):
+            raise ValueError(f"protocol_version {self.protocol_version} not 1, 2 or 3")
         if self.transient_strain < 0 or self.measure_strain <= 0:
             raise ValueError("strains must be positive")
 
@@ -226,7 +227,10 @@ def _measurement(point, block, sample_every, seg_steps, n_segments, first_segmen
     lines = [f"fix series all ave/time {sample_every} {block // sample_every} {block} "
              f"c_ptens[4] c_ptens[1] c_ptens[2] c_ptens[3] c_Tgran{extra} file series.{first_segment}.txt"]
     for k in range(first_segment, n_segments + 1):
-        lines += [f"run {seg_steps}", f"write_restart restart.{k}", f'print "GRANMIX_SEGMENT {k} of {n_segments}"']
+        # version 3: no new set-up between segments (a set-up mid-shear gave the whole box a kick,
+        # seen as a sudden centre-of-mass drift in versions 1-2, most likely at the Lees-Edwards boundary)
+        again = " pre no post no" if point.protocol_version >= 3 and k > first_segment else ""
+        lines += [f"run {seg_steps}{again}", f"write_restart restart.{k}", f'print "GRANMIX_SEGMENT {k} of {n_segments}"']
     lines.append(f'print "GRANMIX_DONE steps={n_measure} block={block} dt={dt:.10g} L={L:.12g}"')
     return lines
 
