@@ -210,6 +210,16 @@ def _merged_series(work: Path):
     return cols, np.array([rows[k] for k in sorted(rows)])
 
 
+def _loop_time(work: Path) -> float:
+    """Sum of LAMMPS 'Loop time' over every log of the point (all runs, resumed ones included)."""
+    total = 0.0
+    for f in work.glob("log*.lammps"):
+        for ln in f.read_text(errors="replace").splitlines():
+            if ln.startswith("Loop time of "):
+                total += float(ln.split()[3])
+    return total
+
+
 def run_point(point_dict: dict, folder: str, exe: str, time_limit_s: float, mpi_ranks: int = 1) -> dict:
     """Run one state point with LAMMPS and write its result atomically; returns the result.
 
@@ -268,6 +278,7 @@ def run_point(point_dict: dict, folder: str, exe: str, time_limit_s: float, mpi_
             raise RuntimeError(f"measurement has {arr.shape[0]} block rows, expected {expected_rows}")
         red = reduce_series(cols, arr, rows_per_strain)
         result.update(red)
+        result["lammps_loop_time_s"] = _loop_time(work)
         result.update(status="done", steps_measured=int(meta["steps"]), dt=float(meta["dt"]), box_length=float(meta["L"]),
                       strain_window=[point.transient_strain, point.transient_strain + point.measure_strain])
         for f in work.glob("restart.*"):

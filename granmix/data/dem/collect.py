@@ -7,7 +7,7 @@ from pathlib import Path
 import pandas as pd
 
 from ..dataset import write_dataset
-from .campaign import campaign_status, point_to_record
+from .campaign import _loop_time, campaign_status, point_to_record
 from .protocols import PROTOCOLS
 
 __all__ = ["collect_dataset", "estimated_cost_s"]
@@ -123,7 +123,8 @@ def collect_dataset(folder, *, dataset_id: str, out_root: Path) -> Path:
             "failed_points": failed,
             "pending_points": [{"key": pt.key, "reason": "not run yet (machine time); resume with granmix dem run",
                                 "estimated_core_hours": round(estimated_cost_s(pt) / 3600, 2)} for pt in st["pending"]],
-            "machine_time_core_hours": round(sum(r["wall_time_s"] for r in done) / 3600, 3),
+            "machine_time_core_hours": round(sum(max(r["wall_time_s"], _loop_time(Path(folder) / "work" / r["key"]))
+                                                 for r in done) / 3600, 3),
         },
     }
     return write_dataset(Path(out_root) / dataset_id, meta, df)
