@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from ..dataset import write_dataset
@@ -90,6 +91,15 @@ def collect_dataset(folder, *, dataset_id: str, out_root: Path) -> Path:
     df["T_scaled"] = df["T_star"] / df["shear_rate_star"] ** 2
     df["T_scaled_sem"] = df["T_star_sem"] / df["shear_rate_star"] ** 2
     cols = {k: {"unit": u, "description": d} for k, (u, d) in _COLUMNS.items()}
+    seeds = []
+    for (nu, rate), g in df.groupby(["nu", "shear_rate_star"]):
+        if len(g) > 1:  # independent packings: is their scatter what the block-average errors say?
+            x, e = g["tau_star"].to_numpy(), g["tau_star_sem"].to_numpy()
+            w = 1.0 / e**2
+            m = float(np.sum(w * x) / np.sum(w))
+            seeds.append({"nu": float(nu), "shear_rate_star": float(rate), "seeds": g["seed"].astype(int).tolist(),
+                          "tau_star": x.tolist(), "tau_star_sem": e.tolist(),
+                          "reduced_chi2": float(np.sum(w * (x - m) ** 2) / (len(g) - 1))})
     r0 = done[0]
     p = PROTOCOLS[proto]
     failed = [{"key": r["key"], "reason": r.get("reason")} for r in st["failed"]]
@@ -121,6 +131,7 @@ def collect_dataset(folder, *, dataset_id: str, out_root: Path) -> Path:
                                   "n_blocks_tau": r["tau_star_n_blocks"], "wall_time_s": round(r["wall_time_s"], 1),
                                   "warnings": r.get("warnings", [])} for r in done},
             "failed_points": failed,
+            "seed_consistency": seeds,
             "pending_points": [{"key": pt.key, "reason": "not run yet (machine time); resume with granmix dem run",
                                 "estimated_core_hours": round(estimated_cost_s(pt) / 3600, 2)} for pt in st["pending"]],
             "machine_time_core_hours": round(sum(max(r["wall_time_s"], _loop_time(Path(folder) / "work" / r["key"]))
