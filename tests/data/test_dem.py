@@ -269,3 +269,19 @@ def test_protocol_version_3_runs_later_segments_without_a_new_set_up():
     assert sum("pre no post no" in r for r in runs) == n_seg - 1
     old = protocols.write_input(StatePoint("dry", 0.6, 1e-4, protocol_version=2))
     assert "pre no" not in old  # an earlier version's input, hence its hash, is unchanged
+
+
+def test_a_point_locked_by_a_live_runner_is_left_alone(tmp_path):
+    import os
+
+    from granmix.data.dem.campaign import run_point
+
+    pt = StatePoint("dry", 0.55, 1e-1, n_particles=150)
+    work = tmp_path / "c" / "work" / pt.key
+    work.mkdir(parents=True)
+    (work / ".lock").write_text(str(os.getpid()))  # this very process: alive
+    res = run_point(pt.as_dict(), str(tmp_path / "c"), "/bin/false", 10)
+    assert res["status"] == "busy" and (work / ".lock").exists()
+    (work / ".lock").write_text("999999999")  # a runner that is gone: stale, taken over
+    res = run_point(pt.as_dict(), str(tmp_path / "c"), "/bin/false", 10)
+    assert res["status"] == "failed" and not (work / ".lock").exists()

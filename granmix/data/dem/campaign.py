@@ -233,6 +233,39 @@ def run_point(point_dict: dict, folder: str, exe: str, time_limit_s: float, mpi_
     point = StatePoint(**point_dict)
     work = folder / "work" / point.key
     work.mkdir(parents=True, exist_ok=True)
+    lock = _acquire(work)
+    if lock is None:  # another runner works on this point: leave it to that one
+        return {"key": point.key, "status": "busy", "point": point.as_dict(),
+                "reason": "another runner holds this point's lock", "wall_time_s": 0.0}
+    try:
+        return _run_point_locked(point, folder, work, exe, time_limit_s, mpi_ranks)
+    finally:
+        lock.unlink(missing_ok=True)
+
+
+def _acquire(work: Path):
+    """Create ``work/.lock`` with our pid, atomically; ``None`` if a live process holds it."""
+    lock = work / ".lock"
+    for _ in range(2):
+        try:
+            fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+        except FileExistsError:
+            try:
+                pid = int(lock.read_text().strip() or 0)
+                os.kill(pid, 0)  # alive: busy
+                return None
+            except (ValueError, ProcessLookupError, FileNotFoundError):
+                lock.unlink(missing_ok=True)  # stale: its runner is gone
+                continue
+            except PermissionError:
+                return None
+        with os.fdopen(fd, "w") as fh:
+            fh.write(str(os.getpid()))
+        return lock
+    return None
+
+
+def _run_point_locked(point, folder, work, exe, time_limit_s, mpi_ranks):
     text = write_input(point)
     done_before = 0
     if (work / "in.lmp").exists() and input_hash((work / "in.lmp").read_text()) == input_hash(text):
