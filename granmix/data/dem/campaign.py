@@ -449,6 +449,12 @@ def run_campaign(folder, *, jobs=None, executor="local", scheduler=None, lmp=Non
     return campaign_status(folder)
 
 
+def _flag(warning: str) -> str:
+    """Short flag for a reducer warning: '<q> non-stationary' or '<q> few blocks'."""
+    name = warning.split(":")[0].split(" ")[0]
+    return f"{name} non-stationary" if "non-stationary" in warning else f"{name} few blocks"
+
+
 def point_to_record(res: dict) -> dict:
     """Flatten a result into one row of the simulated dataset."""
     p = res["point"]
@@ -461,6 +467,6 @@ def point_to_record(res: dict) -> dict:
     row["strain_transient"] = res["strain_window"][0]
     row["strain_end"] = res["strain_window"][1]
     row["wall_time_s"] = res["wall_time_s"]
-    row["flags"] = "; ".join(sorted({w.split(":")[0] for w in res.get("warnings", [])}))
+    row["flags"] = "; ".join(sorted({_flag(w) for w in res.get("warnings", [])}))
     row["input_sha256_16"] = res["input_sha256_16"]
     return row
