@@ -16,7 +16,10 @@ datasets:
     parameters: {a0: a0_lubricated, C_eta: C_eta}
     discrepancy: sigma_lubricated
     nu_above_nu_c: true
-    shear_rate_star_max: 0.01   # includes gammadot* = 1e-2 (the lowest rate finished so far, see README)
+    # up to and including gammadot* = 1e-2: below it the liquid term C_eta eta0* gammadot* is under
+    # 1 % of tau* (at 1e-3: 5e-5 against a plateau of 9e-3), below the DEM standard error, so C_eta
+    # cannot be identified from gammadot* < 1e-2 alone (eq 40 then gives slopes of either sign)
+    shear_rate_star_max: 0.01
 parameters:
   a0_dry: {value: 0.2, min: 0.001, max: 2.0, reference: 0.20, reference_source: "Table 1, mu = 0.5"}
   a0_lubricated: {value: 0.25, min: 0.001, max: 2.0, reference: 0.25, reference_source: "Table 1, mu = 1"}
