@@ -2,7 +2,8 @@
 #  - a0 from dry data above nu_c at low rate (paper: 0.20 for mu = 0.5)
 #  - C_eta from lubricated data above nu_c (paper: 247, eq 40), with the plateau
 #    of that material (a0 for mu = 1, paper: 0.25) fitted alongside;
-#  - only gammadot* < 1e-2, where the paper says the model applies.
+#  - gammadot* < 1e-2, where the paper says the model applies, for a0; for C_eta up to 1e-2
+#    inclusive (see the lubricated dataset below for why).
 # The data are granmix's own reproduction DEM runs (kind: simulated), not the
 # authors' points; digitised points drop in by changing the dataset ids.
 name: default
