@@ -111,6 +111,11 @@ def test_shipped_lubricated_dem_at_low_rate_grows_more_slowly_than_rate_squared(
     t = _shipped("granmix-dem-lubricated").table
     low = t[np.isclose(t["nu"], 0.50) & (t["shear_rate_star"] <= 1e-4)]
     if low.empty or len(t[np.isclose(t["nu"], 0.50) & (t["shear_rate_star"] <= 1e-3)]) < 2:
+        unresolved = _shipped("granmix-dem-lubricated").metadata["provenance"].get("unresolved_points", [])
+        bounds = [u for u in unresolved if np.isclose(u["nu"], 0.50) and u["shear_rate_star"] <= 1e-4]
+        if bounds:
+            pytest.skip(f"nu = 0.50 at gammadot* = 1e-4 is unresolved (tau* < {bounds[0]['tau_star_upper_bound_2se']:.1e}, "
+                        f"consistent with zero): this lubrication-only protocol shows no Newtonian stress there")
         pytest.skip("the lubricated campaign has not yet shipped nu = 0.50 at gammadot* <= 1e-4 (St <= 0.5)")
     slope, g = _lowest_two_rate_slope(t, 0.50)
     assert slope < 1.9
@@ -296,3 +301,22 @@ def test_a_point_locked_by_a_live_runner_is_left_alone(tmp_path):
     (work / ".lock").write_text("999999999")  # a runner that is gone: stale, taken over
     res = run_point(pt.as_dict(), str(tmp_path / "c"), "/bin/false", 10)
     assert res["status"] == "failed" and not (work / ".lock").exists()
+
+
+def test_a_stress_within_two_errors_of_zero_is_an_upper_bound_not_a_point(tmp_path):
+    from granmix.data.dem.campaign import result_path, write_json_atomic
+
+    pts = [StatePoint("dry", 0.55, 1e-1, n_particles=150, seed=s) for s in (1, 2)]
+    plan_campaign(tmp_path / "c", pts)
+    for pt, tau in zip(pts, (2e-3, -1e-8)):
+        res = {"point": pt.as_dict(), "key": pt.key, "status": "done", "input_sha256_16": "0", "lammps_version": "x",
+               "host": "h", "platform": "p", "protocol": {}, "wall_time_s": 1.0, "strain_window": [1, 2], "dt": 0.03,
+               "steps_measured": 10, "warnings": []}
+        for q, v in (("tau_star", tau), ("p_star", 5e-3), ("stress_ratio", 0.4), ("T_star", 1e-5)):
+            res.update({q: v, f"{q}_sem": 2e-8 if q == "tau_star" and tau < 0 else abs(v) * 0.01,
+                        f"{q}_tau_int_strain": 0.1, f"{q}_n_blocks": 20})
+        write_json_atomic(result_path(tmp_path / "c", pt), res)
+    d = gd.read_dataset(collect_dataset(tmp_path / "c", dataset_id="ub", out_root=tmp_path / "ds"))
+    assert d.n_points == 1
+    (ub,) = d.metadata["provenance"]["unresolved_points"]
+    assert ub["tau_star_upper_bound_2se"] == pytest.approx(4e-8)

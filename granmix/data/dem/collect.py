@@ -85,7 +85,17 @@ def collect_dataset(folder, *, dataset_id: str, out_root: Path) -> Path:
     if len(protos) != 1:
         raise ValueError(f"{folder}: points of several protocols {sorted(protos)}; collect one protocol per dataset")
     proto = protos.pop()
-    rows = [point_to_record(r) for r in done]
+    rows, unresolved = [], []
+    for r in done:
+        rec = point_to_record(r)
+        # a mean within two standard errors of zero (or below it) is not a measured stress: it is
+        # reported as an upper bound in the provenance, not as a point on a log axis
+        if not rec["tau_star"] > 2.0 * rec["tau_star_sem"]:
+            unresolved.append({"key": r["key"], "nu": rec["nu"], "shear_rate_star": rec["shear_rate_star"],
+                               "tau_star": rec["tau_star"], "tau_star_sem": rec["tau_star_sem"],
+                               "tau_star_upper_bound_2se": max(rec["tau_star"], 0.0) + 2.0 * rec["tau_star_sem"]})
+            continue
+        rows.append(rec)
     df = pd.DataFrame(rows).sort_values(["nu", "shear_rate_star", "seed"]).reset_index(drop=True)
     df["flags"] = df["flags"].fillna("")
     df["T_scaled"] = df["T_star"] / df["shear_rate_star"] ** 2
@@ -131,6 +141,7 @@ def collect_dataset(folder, *, dataset_id: str, out_root: Path) -> Path:
                                   "n_blocks_tau": r["tau_star_n_blocks"], "wall_time_s": round(r["wall_time_s"], 1),
                                   "warnings": r.get("warnings", [])} for r in done},
             "failed_points": failed,
+            "unresolved_points": unresolved,
             "seed_consistency": seeds,
             "pending_points": [{"key": pt.key, "reason": "not run yet (machine time); resume with granmix dem run",
                                 "estimated_core_hours": round(estimated_cost_s(pt) / 3600, 2)} for pt in st["pending"]],
