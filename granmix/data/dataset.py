@@ -202,7 +202,7 @@ def _check_metadata(meta: dict, path: Path) -> list:
             problems.append(f"{mp}: column {name!r} has unit {spec['unit']!r}; expected {KNOWN_COLUMNS[base][0]!r}")
     if "material" in meta and meta["material"] is not None:
         try:
-            Dataset(meta.get("id", path.name), meta, None, path).material
+            _ = Dataset(meta.get("id", path.name), meta, None, path).material  # builds it: raises if invalid
         except (ValueError, TypeError) as exc:
             problems.append(f"{mp}: material: {exc}")
     for q, spec in (meta.get("uncertainty") or {}).items():

@@ -137,7 +137,7 @@ def fig_eq40_lines(lines, datasets):
     return fig
 
 
-def fig_temperature(dry_material, wet_material, dem=None, mats=None):
+def fig_temperature(dem=None, mats=None):
     """T/(d gammadot)^2 vs nu -- paper Fig 9 (left, saturated soil) and against the DEM T (right)."""
     from granmix.model import presets
 

@@ -92,7 +92,6 @@ def make_report(results_path, out_dir) -> Path:
         if wet is None:  # no saturated flow-curve data: the C_eta of a Newtonian-limit fit, if any
             best = res.summary["least_squares"]["best"]
             wet = presets.get("ness-sun-2015").with_params(C_eta=best.get("C_eta", 247.0))
-        dry = next((m for m in mats.values() if m.eta0 == 0), presets.get("chialvo-2012-dry"))
         if boyer is not None:
             add("newtonian_relative_viscosity", "relative viscosity vs nu, Newtonian limit, against the Boyer et al. "
                 "(2011) law", F.fig_newtonian_viscosity(boyer, wet))
@@ -106,7 +105,7 @@ def make_report(results_path, out_dir) -> Path:
         soil = presets.get("saturated-soil")
         add("temperature", "T/(d gammadot)^2 vs nu: the model for the saturated soil (paper Fig 9), and the "
             "model against the granular temperature measured in the DEM reproductions",
-            F.fig_temperature(dry, wet, [ds for ds in datasets.values() if "T_scaled" in ds.table], mats))
+            F.fig_temperature([ds for ds in datasets.values() if "T_scaled" in ds.table], mats))
         add("stress_parts", "tau* vs nu dry and saturated, and the granular and liquid parts of tau, saturated soil "
             "(paper Fig 10)", F.fig_stress_parts(soil))
         add("eta0_effect", "effect of eta0 on tau* (paper Fig 11)", F.fig_eta0_effect(soil))

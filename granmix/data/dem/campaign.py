@@ -148,7 +148,7 @@ def load_plan(folder) -> dict:
     except json.JSONDecodeError as exc:
         raise ValueError(f"{path}:{exc.lineno}: corrupted campaign plan ({exc.msg})") from None
     _register_plan_protocols(plan)
-    for i, p in enumerate(plan.get("points", [])):
+    for p in plan.get("points", []):
         StatePoint(**p)  # validates
     return plan
 
@@ -156,7 +156,7 @@ def load_plan(folder) -> dict:
 def _register_plan_protocols(plan):
     from .protocols import Protocol, register_protocol
 
-    for name, spec in (plan.get("protocols") or {}).items():
+    for spec in (plan.get("protocols") or {}).values():
         spec = dict(spec)
         base = spec.pop("base")
         spec["diameters"] = tuple(spec["diameters"])

@@ -203,7 +203,7 @@ def _box_length(point: StatePoint) -> float:
     return (vol_p / point.nu) ** (1.0 / 3.0)
 
 
-def _shear_setup(point: StatePoint, block, sample_every, first_segment):
+def _shear_setup(point: StatePoint):
     rate = point.shear_rate_star
     return [
         "compute tdef all temp/deform",
@@ -271,7 +271,7 @@ def write_resume_input(point: StatePoint, from_segment: int) -> str:
         "fix integ all nve/sphere",
         f"fix shear all deform 1 xy erate {point.shear_rate_star:.12g} remap v",
     ]
-    lines += _shear_setup(point, block, sample_every, from_segment + 1)
+    lines += _shear_setup(point)
     lines.append(f"thermo {max(1000, seg_steps // 20)}")
     lines += _measurement(point, block, sample_every, seg_steps, n_segments, from_segment + 1, n_measure, dt, L)
     return "\n".join(lines) + "\n"
@@ -344,7 +344,7 @@ def write_input(point: StatePoint) -> str:
         f"velocity all ramp vx 0 {rate * L_target:.12g} y 0 {L_target:.12g} sum no units box",
         f"fix shear all deform 1 xy erate {rate:.12g} remap v",
     ]
-    lines += _shear_setup(point, block, sample_every, 1)
+    lines += _shear_setup(point)
     lines += [
         f"thermo {max(1000, n_transient // 20)}",
         f"run {n_transient}",
