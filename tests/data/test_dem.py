@@ -267,7 +267,7 @@ def test_flagged_rows_are_left_out_of_the_fit(tmp_path):
 
 @pytest.mark.skipif(shutil.which("lmp") is None, reason="LAMMPS (lmp) not installed: apt-get install -y lammps")
 def test_protocol_version_2_measures_temperature_about_the_mean_velocity(tmp_path):
-    pt = StatePoint("dry", 0.55, 1e-1, n_particles=150, transient_strain=1, measure_strain=2, protocol_version=3)
+    pt = StatePoint("dry", 0.55, 1e-1, n_particles=150, transient_strain=1, measure_strain=2, protocol_version=2)
     plan_campaign(tmp_path / "c", [pt])
     st = run_campaign(tmp_path / "c", jobs=1, progress=False)
     r = st["done"][0]
@@ -276,15 +276,32 @@ def test_protocol_version_2_measures_temperature_about_the_mean_velocity(tmp_pat
     assert "v_Tvar v_udrift" in series
 
 
-def test_protocol_version_3_runs_later_segments_without_a_new_set_up():
+def test_withdrawn_protocol_version_3_is_refused_with_its_reason():
     from granmix.data.dem import protocols
 
-    pt = StatePoint("dry", 0.6, 1e-4, protocol_version=3)
-    runs = [ln for ln in protocols.write_input(pt).splitlines() if ln.startswith("run ")]
-    n_seg = protocols.measurement_plan(pt)[5]
-    assert sum("pre no post no" in r for r in runs) == n_seg - 1
-    old = protocols.write_input(StatePoint("dry", 0.6, 1e-4, protocol_version=2))
-    assert "pre no" not in old  # an earlier version's input, hence its hash, is unchanged
+    with pytest.raises(ValueError, match="version 3 is withdrawn.*virial"):
+        protocols.write_input(StatePoint("dry", 0.6, 1e-4, protocol_version=3))
+    with pytest.raises(ValueError, match="withdrawn"):
+        protocols.write_resume_input(StatePoint("dry", 0.6, 1e-4, protocol_version=3), 1)
+    assert "pre no" not in protocols.write_input(StatePoint("dry", 0.6, 1e-4, protocol_version=2))
+
+
+@pytest.mark.skipif(shutil.which("lmp") is None, reason="LAMMPS (lmp) not installed: apt-get install -y lammps")
+def test_stress_is_measured_afresh_in_every_measurement_segment(tmp_path, monkeypatch):
+    # Regression for the withdrawn version 3: after 'run N pre no' LAMMPS no longer tallied the
+    # virial, and P_xy in later segments was a stale copy whose block-to-block changes collapsed.
+    # In a steady flow the row-to-row fluctuation of P_xy is the same in every segment.
+    from granmix.data.dem import protocols
+
+    monkeypatch.setattr(protocols, "SEGMENT_STEPS", 300)
+    pt = StatePoint("dry", 0.6, 1e-1, n_particles=150, transient_strain=1, measure_strain=3, protocol_version=2)
+    n_segments = protocols.measurement_plan(pt)[5]
+    assert n_segments >= 3
+    plan_campaign(tmp_path / "c", [pt])
+    assert run_campaign(tmp_path / "c", jobs=1, progress=False)["done"]
+    pxy = np.loadtxt(tmp_path / "c" / "work" / pt.key / "series.1.txt")[:, 1]
+    spread = [np.std(np.diff(seg)) for seg in np.array_split(pxy, n_segments)]
+    assert min(spread[1:]) > 0.3 * spread[0], spread  # version 3 gave 0.05 in the last segment
 
 
 def test_a_point_locked_by_a_live_runner_is_left_alone(tmp_path):

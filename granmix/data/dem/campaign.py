@@ -104,7 +104,7 @@ def default_points(protocol: str, n_particles=1000, seeds=(1,)):
                 meas = 3.0  # 1e-5 costs ten times 1e-4 per unit strain
             pts.append(StatePoint(protocol, nu, r, seed=seed, n_particles=n_particles,
                                   transient_strain=2.0 if r < 1e-2 else 5.0, measure_strain=meas,
-                                  protocol_version=3))
+                                  protocol_version=2))
     return pts
 
 

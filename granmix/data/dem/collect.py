@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -9,7 +10,7 @@ import pandas as pd
 
 from ..dataset import write_dataset
 from .campaign import _loop_time, campaign_status, point_to_record
-from .protocols import PROTOCOLS
+from .protocols import PROTOCOLS, WITHDRAWN_VERSIONS
 
 __all__ = ["collect_dataset", "estimated_cost_s"]
 
@@ -76,6 +77,22 @@ def _material_spec(proto: str) -> dict:
     return spec
 
 
+def _withdrawn_runs(folder) -> list:
+    """Results moved to ``folder/withdrawn/`` because their protocol version was withdrawn.
+
+    They are kept (not shipped as points) so that the record says what was run, why it does
+    not count, and what machine time it cost.
+    """
+    out = []
+    for f in sorted((Path(folder) / "withdrawn").glob("*.json")):
+        r = json.loads(f.read_text())
+        v = r["point"].get("protocol_version", 1)
+        out.append({"key": r["key"], "protocol_version": v, "input_sha256_16": r.get("input_sha256_16"),
+                    "wall_time_s": round(float(r.get("wall_time_s", 0.0)), 1),
+                    "reason": WITHDRAWN_VERSIONS.get(v, "withdrawn by hand; see the campaign's history")})
+    return out
+
+
 def collect_dataset(folder, *, dataset_id: str, out_root: Path) -> Path:
     st = campaign_status(folder)
     done = st["done"]
@@ -113,6 +130,7 @@ def collect_dataset(folder, *, dataset_id: str, out_root: Path) -> Path:
     r0 = done[0]
     p = PROTOCOLS[proto]
     failed = [{"key": r["key"], "reason": r.get("reason")} for r in st["failed"]]
+    withdrawn = _withdrawn_runs(folder)
     meta = {
         "id": dataset_id,
         "title": f"granmix reproduction DEM, protocol '{proto}' ({p.reference}): tau*, p*, T vs nu and gammadot*",
@@ -145,6 +163,8 @@ def collect_dataset(folder, *, dataset_id: str, out_root: Path) -> Path:
             "seed_consistency": seeds,
             "pending_points": [{"key": pt.key, "reason": "not run yet (machine time); resume with granmix dem run",
                                 "estimated_core_hours": round(estimated_cost_s(pt) / 3600, 2)} for pt in st["pending"]],
+            "withdrawn_runs": withdrawn,
+            "machine_time_withdrawn_core_hours": round(sum(w["wall_time_s"] for w in withdrawn) / 3600, 3),
             "machine_time_core_hours": round(sum(max(r["wall_time_s"], _loop_time(Path(folder) / "work" / r["key"]))
                                                  for r in done) / 3600, 3),
         },

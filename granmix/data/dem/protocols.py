@@ -107,6 +107,14 @@ def register_protocol(proto: Protocol, base: str):
     BASES[proto.name] = base
 
 
+#: protocol versions whose results are not valid, with the reason; they are refused for new runs
+WITHDRAWN_VERSIONS = {
+    3: "its later measurement segments ran as 'run N pre no post no', and without the set-up LAMMPS "
+       "stops tallying the virial: the stresses of those segments are stale copies, not measurements "
+       "(found 2026-12-12: runs of identical P_xy rows, and a collapse of the stress at a segment boundary)",
+}
+
+
 @dataclass(frozen=True)
 class StatePoint:
     """One DEM job: protocol, concentration, dimensionless shear rate, seed, size and strains."""
@@ -121,8 +129,9 @@ class StatePoint:
     samples_per_strain: int = 50  #: block-averaged output rows per unit strain
     dt_fraction: float = 0.02  #: time step as a fraction of the contact time t_c (1/50)
     #: 1: T as the mean of |v - u(y)|^2 / 3; 2: also the mean peculiar velocity (centre-of-mass drift),
-    #: with T as the variance about it (a drift of the whole box is not agitation); 3: as 2, and the
-    #: measurement segments run on without a new set-up (``run N pre no``)
+    #: with T as the variance about it (a drift of the whole box is not agitation); 3: WITHDRAWN, as 2
+    #: but with the later segments run as ``run N pre no post no``, which stops LAMMPS from tallying
+    #: the virial, so the stresses of those segments are stale (see :data:`WITHDRAWN_VERSIONS`)
     protocol_version: int = 1
     extra: dict = field(default_factory=dict, compare=False)
 
@@ -227,10 +236,10 @@ def _measurement(point, block, sample_every, seg_steps, n_segments, first_segmen
     lines = [f"fix series all ave/time {sample_every} {block // sample_every} {block} "
              f"c_ptens[4] c_ptens[1] c_ptens[2] c_ptens[3] c_Tgran{extra} file series.{first_segment}.txt"]
     for k in range(first_segment, n_segments + 1):
-        # version 3: no new set-up between segments (a set-up mid-shear gave the whole box a kick,
-        # seen as a sudden centre-of-mass drift in versions 1-2, most likely at the Lees-Edwards boundary)
-        again = " pre no post no" if point.protocol_version >= 3 and k > first_segment else ""
-        lines += [f"run {seg_steps}{again}", f"write_restart restart.{k}", f'print "GRANMIX_SEGMENT {k} of {n_segments}"']
+        # every segment is a full 'run' with its set-up: skipping it ('pre no', the withdrawn
+        # version 3) leaves the virial untallied; the drift kick a set-up can give is handled by
+        # version 2's drift-free T
+        lines += [f"run {seg_steps}", f"write_restart restart.{k}", f'print "GRANMIX_SEGMENT {k} of {n_segments}"']
     lines.append(f'print "GRANMIX_DONE steps={n_measure} block={block} dt={dt:.10g} L={L:.12g}"')
     return lines
 
@@ -253,6 +262,7 @@ def write_resume_input(point: StatePoint, from_segment: int) -> str:
     contact history are in the restart file; fixes, computes and variables are
     defined again, and the series goes on in ``series.<from_segment + 1>.txt``.
     """
+    _refuse_withdrawn(point)
     p = PROTOCOLS[point.protocol]
     n_transient, n_measure, block, sample_every, seg_steps, n_segments, dt, L = measurement_plan(point)
     d_max = max(p.diameters) * (1 + p.polydispersity)
@@ -277,8 +287,15 @@ def write_resume_input(point: StatePoint, from_segment: int) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _refuse_withdrawn(point: StatePoint):
+    if point.protocol_version in WITHDRAWN_VERSIONS:
+        raise ValueError(f"{point.key}: DEM protocol version {point.protocol_version} is withdrawn: "
+                         f"{WITHDRAWN_VERSIONS[point.protocol_version]}; plan the point with protocol_version=2")
+
+
 def write_input(point: StatePoint) -> str:
     """Return the LAMMPS input text for ``point`` (a fresh run; see :func:`write_resume_input`)."""
+    _refuse_withdrawn(point)
     p = PROTOCOLS[point.protocol]
     gamma_n, dt, t_c = _contact_constants(p, point.dt_fraction)
     N = point.n_particles
