@@ -337,3 +337,15 @@ def test_a_stress_within_two_errors_of_zero_is_an_upper_bound_not_a_point(tmp_pa
     assert d.n_points == 1
     (ub,) = d.metadata["provenance"]["unresolved_points"]
     assert ub["tau_star_upper_bound_2se"] == pytest.approx(4e-8)
+
+
+def test_run_first_points_are_queued_in_the_listed_order_before_the_rest(tmp_path):
+    from granmix.data.dem.campaign import _queue
+
+    pts = [StatePoint("dry", nu, 1e-1, n_particles=150, measure_strain=1) for nu in (0.5, 0.55, 0.6)]
+    plan_campaign(tmp_path / "c", pts)
+    plan = json.loads((tmp_path / "c" / "campaign.json").read_text())
+    plan["run_first"] = [pts[0].key, pts[1].key]  # listed sparsest first; the default order is densest first
+    (tmp_path / "c" / "campaign.json").write_text(json.dumps(plan))
+    todo, _ = _queue(tmp_path / "c", exclude=set(), retry_failed=False)
+    assert [p.key for p in todo] == [pts[0].key, pts[1].key, pts[2].key]

@@ -375,13 +375,13 @@ def campaign_status(folder) -> dict:
 
 
 def _queue(folder, exclude, retry_failed):
-    """Pending points, re-read from disk: the plan's ``run_first`` keys, then cheapest first, densest first."""
+    """Pending points, re-read from disk: the plan's ``run_first`` keys in their order, then cheapest first, densest first."""
     st = campaign_status(folder)
     todo = [p for p in st["pending"] if p.key not in exclude]
     if retry_failed:
         todo += [StatePoint(**r["point"]) for r in st["failed"] if r["key"] not in exclude]
-    first = set(st["plan"].get("run_first", []))  # keys to run before all others (e.g. what a calibration needs)
-    todo.sort(key=lambda p: (p.key not in first, round(_cost(p), -3), -p.nu))
+    first = {k: i for i, k in enumerate(st["plan"].get("run_first", []))}  # e.g. what a calibration needs
+    todo.sort(key=lambda p: (first.get(p.key, len(first)), round(_cost(p), -3), -p.nu))
     return todo, st
 
 
