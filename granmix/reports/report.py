@@ -139,6 +139,32 @@ KIND_TEXT = {"simulated": "OUR reproduction DEM (granmix, LAMMPS) following the 
              "digitised": "points digitised from a published figure", "experiment": "experimental data"}
 
 
+def _count(n: int, noun: str) -> str:
+    return f"{n} {noun}" + ("" if n == 1 else "s")
+
+
+def data_status(metadata: dict, table: pd.DataFrame | None = None) -> str:
+    """One line on how complete a dataset is: pending, unresolved, withdrawn and flagged points.
+
+    A researcher showing the report needs to know what the data do *not* yet contain; the
+    counts come from the dataset's provenance (written by ``granmix dem collect``) and its
+    ``flags`` column.
+    """
+    prov = metadata.get("provenance", {}) or {}
+    parts = []
+    pending = prov.get("pending_points", [])
+    if pending:
+        cost = sum(p.get("estimated_core_hours", 0.0) for p in pending)
+        parts.append(f"{_count(len(pending), 'planned point')} not yet run (about {cost:.1f} core-h)")
+    if prov.get("unresolved_points"):
+        parts.append(f"{_count(len(prov['unresolved_points']), 'point')} unresolved, kept as upper bounds")
+    if prov.get("withdrawn_runs"):
+        parts.append(f"{_count(len(prov['withdrawn_runs']), 'run')} withdrawn for a protocol fault (not used)")
+    if table is not None and "flags" in table and (table["flags"].fillna("") != "").any():
+        parts.append(f"{_count(int((table['flags'].fillna('') != '').sum()), 'point')} with a reducer flag")
+    return "; ".join(parts) if parts else "-"
+
+
 def _param_table(res):
     s = res.summary
     lsq = s["least_squares"]
@@ -218,7 +244,8 @@ def _html(res, scores, figs, datasets):
     esc = html.escape
     prov = "".join(
         f"<tr><td>{esc(i)}</td><td><b>{esc(d.kind)}</b>: {esc(KIND_TEXT.get(d.kind, ''))}</td><td>{esc(d.citation_text)}"
-        f"</td><td>{d.n_points}</td><td>{esc(res.summary['datasets'].get(i, {}).get('hash', ''))}</td></tr>"
+        f"</td><td>{d.n_points}</td><td>{esc(data_status(d.metadata, d.table))}</td>"
+        f"<td>{esc(res.summary['datasets'].get(i, {}).get('hash', ''))}</td></tr>"
         for i, d in datasets.items())
     pm = res.paper_method
     parts = [
@@ -233,7 +260,7 @@ def _html(res, scores, figs, datasets):
         "the paper against the paper's own data.</p>",
         "<h2>Findings</h2><ul id='findings'>" + "".join(f"<li>{esc(t)}</li>" for t in findings(res, scores)) + "</ul>",
         "<h2>Data</h2><table id='provenance'><tr><th>dataset</th><th>kind</th><th>citation</th><th>points</th>"
-        "<th>hash</th></tr>" + prov + "</table>",
+        "<th>not yet in the data</th><th>hash</th></tr>" + prov + "</table>",
         "<h2>Calibrated parameters</h2>", _param_table(res).to_html(index=False, float_format=lambda v: f"{v:.4g}",
                                                                     table_id="parameters", na_rep="-"),
         "<h2>Credibility of the paper's values</h2>",
@@ -257,7 +284,9 @@ def _html(res, scores, figs, datasets):
 def _markdown(res, scores, datasets):
     out = [f"# granmix report: {res.summary['name']}", "", "## Data", ""]
     for i, d in datasets.items():
-        out.append(f"- `{i}` ({d.kind}: {KIND_TEXT.get(d.kind, '')}), {d.n_points} points; {d.citation_text}")
+        status = data_status(d.metadata, d.table)
+        out.append(f"- `{i}` ({d.kind}: {KIND_TEXT.get(d.kind, '')}), {d.n_points} points; {d.citation_text}"
+                   + (f". Not yet in the data: {status}" if status != "-" else ""))
     out += ["", "## Summary", ""] + [f"- {ln}" for ln in summary_lines(res, scores)]
     out += ["", "## Findings", ""] + [f"- {ln}" for ln in findings(res, scores)]
     out += ["", "## Parameters", "", _param_table(res).to_markdown(index=False) if _has_tabulate() else

@@ -40,3 +40,19 @@ def test_main_job_runs_on_the_shipped_data_and_writes_the_report(tmp_path, capsy
     kinds = {s["kind"] for s in out["scores"]}
     assert "simulated" in kinds and "published-law" in kinds
     assert out["wall_time_s"] < 180
+
+
+def test_report_data_status_names_pending_unresolved_withdrawn_and_flagged_points():
+    import pandas as pd
+
+    from granmix.reports.report import data_status
+
+    meta = {"provenance": {"pending_points": [{"key": "a", "estimated_core_hours": 1.25},
+                                              {"key": "b", "estimated_core_hours": 0.5}],
+                           "unresolved_points": [{"key": "c"}],
+                           "withdrawn_runs": [{"key": "d"}, {"key": "e"}]}}
+    table = pd.DataFrame({"flags": ["", "tau_star non-stationary", None]})
+    text = data_status(meta, table)
+    assert "2 planned points not yet run (about 1.8 core-h)" in text
+    assert "1 point unresolved" in text and "2 runs withdrawn" in text and "1 point with a reducer flag" in text
+    assert data_status({"provenance": {}}, pd.DataFrame({"flags": ["", ""]})) == "-"
