@@ -276,8 +276,12 @@ def test_protocol_version_2_measures_temperature_about_the_mean_velocity(tmp_pat
     assert "v_Tvar v_udrift" in series
 
 
-def test_withdrawn_protocol_version_3_is_refused_with_its_reason():
+def test_withdrawn_protocol_version_3_is_refused_with_its_reason(tmp_path):
     from granmix.data.dem import protocols
+
+    with pytest.raises(ValueError, match="dry_nu0.600.*version 3 is withdrawn"):
+        plan_campaign(tmp_path / "c", [StatePoint("dry", 0.6, 1e-4, protocol_version=3)])
+    assert not (tmp_path / "c" / "campaign.json").exists()
 
     with pytest.raises(ValueError, match="version 3 is withdrawn.*virial"):
         protocols.write_input(StatePoint("dry", 0.6, 1e-4, protocol_version=3))

@@ -26,7 +26,7 @@ import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
 
-from .protocols import PROTOCOLS, StatePoint, input_hash, write_input, write_resume_input
+from .protocols import PROTOCOLS, StatePoint, input_hash, refuse_withdrawn, write_input, write_resume_input
 from .reduce import read_series, reduce_series
 
 __all__ = [
@@ -125,6 +125,7 @@ def plan_campaign(folder, points, *, name=None, time_limit_s=3600.0) -> Path:
     plan_path = folder / "campaign.json"
     existing = load_plan(folder) if plan_path.exists() else {"name": name or folder.name, "points": []}
     for pt in points:
+        refuse_withdrawn(pt)
         if pt.protocol not in ("dry", "lubricated"):
             existing.setdefault("protocols", {})[pt.protocol] = dict(PROTOCOLS[pt.protocol].as_dict(),
                                                                      base=BASES[pt.protocol])

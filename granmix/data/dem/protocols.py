@@ -262,7 +262,7 @@ def write_resume_input(point: StatePoint, from_segment: int) -> str:
     contact history are in the restart file; fixes, computes and variables are
     defined again, and the series goes on in ``series.<from_segment + 1>.txt``.
     """
-    _refuse_withdrawn(point)
+    refuse_withdrawn(point)
     p = PROTOCOLS[point.protocol]
     n_transient, n_measure, block, sample_every, seg_steps, n_segments, dt, L = measurement_plan(point)
     d_max = max(p.diameters) * (1 + p.polydispersity)
@@ -287,7 +287,8 @@ def write_resume_input(point: StatePoint, from_segment: int) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _refuse_withdrawn(point: StatePoint):
+def refuse_withdrawn(point: StatePoint):
+    """Raise ``ValueError`` naming the point and the reason if its protocol version is withdrawn."""
     if point.protocol_version in WITHDRAWN_VERSIONS:
         raise ValueError(f"{point.key}: DEM protocol version {point.protocol_version} is withdrawn: "
                          f"{WITHDRAWN_VERSIONS[point.protocol_version]}; plan the point with protocol_version=2")
@@ -295,7 +296,7 @@ def _refuse_withdrawn(point: StatePoint):
 
 def write_input(point: StatePoint) -> str:
     """Return the LAMMPS input text for ``point`` (a fresh run; see :func:`write_resume_input`)."""
-    _refuse_withdrawn(point)
+    refuse_withdrawn(point)
     p = PROTOCOLS[point.protocol]
     gamma_n, dt, t_c = _contact_constants(p, point.dt_fraction)
     N = point.n_particles
