@@ -353,3 +353,34 @@ def test_run_first_points_are_queued_in_the_listed_order_before_the_rest(tmp_pat
     (tmp_path / "c" / "campaign.json").write_text(json.dumps(plan))
     todo, _ = _queue(tmp_path / "c", exclude=set(), retry_failed=False)
     assert [p.key for p in todo] == [pts[0].key, pts[1].key, pts[2].key]
+
+
+@pytest.mark.skipif(shutil.which("lmp") is None, reason="LAMMPS (lmp) not installed: apt-get install -y lammps")
+def test_version_4_point_stopped_in_its_transient_resumes_from_the_transient_checkpoint(tmp_path, monkeypatch):
+    import subprocess
+
+    from granmix.data.dem import protocols
+    from granmix.data.dem.campaign import lammps_binary, run_point
+
+    monkeypatch.setattr(protocols, "SEGMENT_STEPS", 150)
+    pt = StatePoint("dry", 0.6, 1e-1, n_particles=150, transient_strain=1, measure_strain=1, protocol_version=4)
+    segs = protocols.transient_segments(pt)
+    assert len(segs) >= 2 and sum(segs) == protocols.measurement_plan(pt)[0]  # the whole transient, in pieces
+    assert protocols.transient_segments(StatePoint("dry", 0.6, 1e-1, protocol_version=2)) == [
+        protocols.measurement_plan(StatePoint("dry", 0.6, 1e-1, protocol_version=2))[0]]  # earlier versions: one run
+    work = tmp_path / "c" / "work" / pt.key
+    work.mkdir(parents=True)
+    full = protocols.write_input(pt)
+    (work / "in.lmp").write_text(full)
+    cut = full[: full.index("write_restart restart.t1")] + "write_restart restart.t1\n"  # stopped in the transient
+    (work / "in.partial").write_text(cut)
+    subprocess.run([lammps_binary(), "-in", "in.partial", "-log", "log.partial", "-screen", "none"], cwd=work, check=True)
+    res = run_point(pt.as_dict(), str(tmp_path / "c"), lammps_binary(), 600)
+    assert res["status"] == "done", res.get("reason")
+    assert res["resumed_after_transient_segment"] == 1 and res["resumed_after_segment"] == 0
+    assert res["n_rows"] == res["steps_measured"] // protocols.measurement_plan(pt)[2]
+    resumed = (work / "in.resume.t1.lmp").read_text()
+    assert "read_restart restart.t1" in resumed and "write_restart restart.t1" not in resumed
+    rest = resumed[: resumed.index("reset_timestep 0")]
+    assert sum(int(ln.split()[1]) for ln in rest.splitlines() if ln.startswith("run ")) == sum(segs[1:])
+    assert not list(work.glob("restart.*"))

@@ -104,7 +104,7 @@ def default_points(protocol: str, n_particles=1000, seeds=(1,)):
                 meas = 3.0  # 1e-5 costs ten times 1e-4 per unit strain
             pts.append(StatePoint(protocol, nu, r, seed=seed, n_particles=n_particles,
                                   transient_strain=2.0 if r < 1e-2 else 5.0, measure_strain=meas,
-                                  protocol_version=2))
+                                  protocol_version=4))
     return pts
 
 
@@ -182,6 +182,22 @@ def _segments_done(work: Path) -> int:
     """Largest k with both ``restart.k`` and a series file covering it (0 if none)."""
     ks = [int(f.suffix[1:]) for f in work.glob("restart.*") if f.suffix[1:].isdigit()]
     return max(ks, default=0)
+
+
+def _progress_text(work: Path) -> str:
+    seg, tr = _progress(work)
+    return f"segment {seg}" if seg else (f"transient segment {tr}" if tr else "nothing (starts again)")
+
+
+def _transient_segments_done(work: Path) -> int:
+    """Largest k with ``restart.t<k>`` (version 4 checkpoints of the transient; 0 if none)."""
+    ks = [int(f.suffix[2:]) for f in work.glob("restart.t*") if f.suffix[2:].isdigit()]
+    return max(ks, default=0)
+
+
+def _progress(work: Path) -> tuple:
+    """``(measurement segments, transient segments)`` done: compares in the order of the run."""
+    return _segments_done(work), _transient_segments_done(work)
 
 
 def _merged_series(work: Path):
@@ -268,12 +284,17 @@ def _acquire(work: Path):
 
 def _run_point_locked(point, folder, work, exe, time_limit_s, mpi_ranks):
     text = write_input(point)
-    done_before = 0
+    done_before, transient_before = 0, 0
     if (work / "in.lmp").exists() and input_hash((work / "in.lmp").read_text()) == input_hash(text):
-        done_before = _segments_done(work)
+        done_before, transient_before = _progress(work)
     if done_before:
         (work / f"in.resume.{done_before}.lmp").write_text(write_resume_input(point, done_before))
         inp, log_name = f"in.resume.{done_before}.lmp", f"log.resume.{done_before}.lammps"
+    elif transient_before:
+        inp, log_name = f"in.resume.t{transient_before}.lmp", f"log.resume.t{transient_before}.lammps"
+        for stale in work.glob("series.*.txt"):  # a measurement begun but not checkpointed starts again
+            stale.unlink()
+        (work / inp).write_text(write_resume_input(point, 0, from_transient_segment=transient_before))
     else:
         for stale in list(work.glob("series.*.txt")) + list(work.glob("restart.*")) + list(work.glob("log*.lammps")):
             stale.unlink()
@@ -288,9 +309,11 @@ def _run_point_locked(point, folder, work, exe, time_limit_s, mpi_ranks):
         "platform": platform.platform(), "mpi_ranks": mpi_ranks, "started_unix": time.time(),
         "resumed_after_segment": done_before,
     }
+    if transient_before and not done_before:
+        result["resumed_after_transient_segment"] = transient_before
     t0 = time.perf_counter()
     prev = work / "wall_time_previous_s.txt"
-    wall_before = float(prev.read_text()) if (done_before and prev.exists()) else 0.0
+    wall_before = float(prev.read_text()) if ((done_before or transient_before) and prev.exists()) else 0.0
     try:
         proc = subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=time_limit_s)
         result["wall_time_s"] = wall_before + time.perf_counter() - t0
@@ -298,8 +321,8 @@ def _run_point_locked(point, folder, work, exe, time_limit_s, mpi_ranks):
         if proc.returncode < 0:  # killed by a signal (a stop, not a failure of the run): leave it pending
             (work / "wall_time_previous_s.txt").write_text(str(result["wall_time_s"]))
             return {"key": point.key, "status": "interrupted", "point": point.as_dict(),
-                    "reason": f"LAMMPS stopped by signal {-proc.returncode}; resumes after segment "
-                              f"{_segments_done(work)}", "wall_time_s": time.perf_counter() - t0}
+                    "reason": f"LAMMPS stopped by signal {-proc.returncode}; resumes after "
+                              f"{_progress_text(work)}", "wall_time_s": time.perf_counter() - t0}
         if proc.returncode != 0 or "GRANMIX_DONE" not in log:
             err = [ln for ln in (log + proc.stderr).splitlines() if "ERROR" in ln]
             raise RuntimeError(err[-1] if err else f"LAMMPS exited with status {proc.returncode}")
@@ -318,11 +341,11 @@ def _run_point_locked(point, folder, work, exe, time_limit_s, mpi_ranks):
         for f in work.glob("restart.*"):
             f.unlink()  # the point is finished: its checkpoints are no longer needed
     except subprocess.TimeoutExpired:
-        now = _segments_done(work)
+        now = _progress(work)
         (work / "wall_time_previous_s.txt").write_text(str(wall_before + time.perf_counter() - t0))
-        if now > done_before:  # progress was made: leave the point pending, to resume
+        if now > (done_before, transient_before):  # progress was made: leave the point pending, to resume
             return {"key": point.key, "status": "paused", "point": point.as_dict(),
-                    "reason": f"time limit of {time_limit_s:.0f} s; resumable after segment {now}",
+                    "reason": f"time limit of {time_limit_s:.0f} s; resumable after {_progress_text(work)}",
                     "wall_time_s": time.perf_counter() - t0}
         result.update(status="failed", reason=f"time limit of {time_limit_s:.0f} s reached without finishing a segment",
                       wall_time_s=wall_before + time.perf_counter() - t0)

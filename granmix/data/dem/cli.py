@@ -88,15 +88,18 @@ def cmd_status(args):
           f"of {len(st['points'])}")
     for r in st["failed"]:
         print(f"  failed {r['key']}: {r.get('reason')}")
-    from .campaign import _segments_done
+    from .campaign import _progress
     from .collect import estimated_cost_s
-    from .protocols import measurement_plan
+    from .protocols import measurement_plan, transient_segments
 
     for pt in st["pending"]:
         work = Path(args.folder) / "work" / pt.key
-        k = _segments_done(work) if work.exists() else 0
+        k, kt = _progress(work) if work.exists() else (0, 0)
         if k:
             print(f"  in progress {pt.key}: segment {k} of {measurement_plan(pt)[5]} done (resumes from there)")
+        elif kt:
+            print(f"  in progress {pt.key}: transient segment {kt} of {len(transient_segments(pt))} done "
+                  "(resumes from there)")
     left = sum(estimated_cost_s(pt) for pt in st["pending"]) / 3600
     hours = sum(r.get("wall_time_s", 0) for r in st["done"] + st["failed"]) / 3600
     print(f"machine time so far: {hours:.2f} core-hours; pending points: about {left:.1f} core-hours")

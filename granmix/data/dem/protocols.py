@@ -131,7 +131,9 @@ class StatePoint:
     #: 1: T as the mean of |v - u(y)|^2 / 3; 2: also the mean peculiar velocity (centre-of-mass drift),
     #: with T as the variance about it (a drift of the whole box is not agitation); 3: WITHDRAWN, as 2
     #: but with the later segments run as ``run N pre no post no``, which stops LAMMPS from tallying
-    #: the virial, so the stresses of those segments are stale (see :data:`WITHDRAWN_VERSIONS`)
+    #: the virial, so the stresses of those segments are stale (see :data:`WITHDRAWN_VERSIONS`);
+    #: 4: as 2, and the transient is checkpointed too (restart files ``restart.t<k>``), so that a
+    #: long low-rate point stopped before its measurement resumes where it stopped
     protocol_version: int = 1
     extra: dict = field(default_factory=dict, compare=False)
 
@@ -144,8 +146,8 @@ class StatePoint:
             raise ValueError(f"DEM shear rate gammadot* = {self.shear_rate_star} must be in (0, 10]")
         if self.n_particles < 50:
             raise ValueError(f"n_particles = {self.n_particles}: at least 50 are needed")
-        if self.protocol_version not in (1, 2, 3):
-            raise ValueError(f"protocol_version {self.protocol_version} not 1, 2 or 3")
+        if self.protocol_version not in (1, 2, 3, 4):
+            raise ValueError(f"protocol_version {self.protocol_version} not 1, 2, 3 or 4")
         if self.transient_strain < 0 or self.measure_strain <= 0:
             raise ValueError("strains must be positive")
 
@@ -244,6 +246,28 @@ def _measurement(point, block, sample_every, seg_steps, n_segments, first_segmen
     return lines
 
 
+def transient_segments(point: StatePoint) -> list:
+    """Step counts of the transient's runs: one run up to version 3, segments of at most
+    :data:`SEGMENT_STEPS` (as even as possible) from version 4."""
+    n_transient = measurement_plan(point)[0]
+    if point.protocol_version < 4:
+        return [n_transient]
+    n = -(-n_transient // SEGMENT_STEPS)
+    return [n_transient // n + (1 if k < n_transient % n else 0) for k in range(n)]
+
+
+def _transient(point: StatePoint, first_segment: int = 1) -> list:
+    """The transient runs from ``first_segment`` on; from version 4 each ends with ``restart.t<k>``."""
+    segs = transient_segments(point)
+    if point.protocol_version < 4:
+        return [f"run {segs[0]}", "reset_timestep 0"]
+    lines = []
+    for k in range(first_segment, len(segs) + 1):
+        lines += [f"run {segs[k - 1]}", f"write_restart restart.t{k}",
+                  f'print "GRANMIX_TRANSIENT {k} of {len(segs)}"']
+    return lines + ["reset_timestep 0"]
+
+
 def _lubricated_pair_coeffs(p: Protocol):
     """Contacts on all pairs; lubrication with inner and outer cutoffs per type pair (centre distances)."""
     ntypes = len(p.diameters)
@@ -255,21 +279,30 @@ def _lubricated_pair_coeffs(p: Protocol):
     return lines
 
 
-def write_resume_input(point: StatePoint, from_segment: int) -> str:
+def write_resume_input(point: StatePoint, from_segment: int, *, from_transient_segment: int = 0) -> str:
     """LAMMPS input that continues ``point`` from ``restart.<from_segment>`` (written by :func:`write_input`).
 
     Positions, velocities, box (tilt included), time step, pair styles and the
     contact history are in the restart file; fixes, computes and variables are
     defined again, and the series goes on in ``series.<from_segment + 1>.txt``.
+    With ``from_segment = 0`` and ``from_transient_segment = k`` (version 4) the run
+    continues from ``restart.t<k>``: the rest of the transient, then the whole measurement.
     """
     refuse_withdrawn(point)
     p = PROTOCOLS[point.protocol]
     n_transient, n_measure, block, sample_every, seg_steps, n_segments, dt, L = measurement_plan(point)
     d_max = max(p.diameters) * (1 + p.polydispersity)
+    if from_segment:
+        where, restart = f"after segment {from_segment} of {n_segments}", f"restart.{from_segment}"
+    elif from_transient_segment:
+        where = f"after transient segment {from_transient_segment} of {len(transient_segments(point))}"
+        restart = f"restart.t{from_transient_segment}"
+    else:
+        raise ValueError("nothing to resume from: give from_segment or from_transient_segment")
     lines = [
-        f"# granmix DEM protocol '{p.name}': resume {point.key} after segment {from_segment} of {n_segments}",
+        f"# granmix DEM protocol '{p.name}': resume {point.key} {where}",
         "newton off",  # not stored in the restart file; lubricate/poly needs it
-        f"read_restart restart.{from_segment}",  # pair styles and contact history come with it
+        f"read_restart {restart}",  # pair styles and contact history come with it
     ]
     if p.eta0_star > 0:  # hybrid/overlay does not store its sub-styles' coefficients
         lines += _lubricated_pair_coeffs(p)
@@ -283,6 +316,8 @@ def write_resume_input(point: StatePoint, from_segment: int) -> str:
     ]
     lines += _shear_setup(point)
     lines.append(f"thermo {max(1000, seg_steps // 20)}")
+    if not from_segment:
+        lines += _transient(point, from_transient_segment + 1)
     lines += _measurement(point, block, sample_every, seg_steps, n_segments, from_segment + 1, n_measure, dt, L)
     return "\n".join(lines) + "\n"
 
@@ -365,9 +400,8 @@ def write_input(point: StatePoint) -> str:
     lines += _shear_setup(point)
     lines += [
         f"thermo {max(1000, n_transient // 20)}",
-        f"run {n_transient}",
-        "reset_timestep 0",
     ]
+    lines += _transient(point)
     lines += _measurement(point, block, sample_every, seg_steps, n_segments, 1, n_measure, dt, L_target)
     return "\n".join(lines) + "\n"
 
