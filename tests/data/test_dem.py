@@ -384,3 +384,21 @@ def test_version_4_point_stopped_in_its_transient_resumes_from_the_transient_che
     rest = resumed[: resumed.index("reset_timestep 0")]
     assert sum(int(ln.split()[1]) for ln in rest.splitlines() if ln.startswith("run ")) == sum(segs[1:])
     assert not list(work.glob("restart.*"))
+
+
+@pytest.mark.skipif(shutil.which("lmp") is None, reason="LAMMPS (lmp) not installed: apt-get install -y lammps")
+def test_a_truncated_checkpoint_fails_once_and_the_retry_starts_before_it(tmp_path):
+    from granmix.data.dem import protocols
+
+    pt = StatePoint("dry", 0.6, 1e-1, n_particles=150, transient_strain=1, measure_strain=1, protocol_version=4)
+    plan_campaign(tmp_path / "c", [pt])
+    work = tmp_path / "c" / "work" / pt.key
+    work.mkdir(parents=True)
+    (work / "in.lmp").write_text(protocols.write_input(pt))
+    (work / "restart.t1").write_bytes(b"LammpS RestartT" + bytes(40))  # as if killed while writing it
+    st = run_campaign(tmp_path / "c", jobs=1, progress=False)
+    assert st["failed"] and "restart.t1, which was removed" in st["failed"][0]["reason"]
+    assert not (work / "restart.t1").exists()
+    st = run_campaign(tmp_path / "c", jobs=1, progress=False, retry_failed=True)
+    assert st["done"] and st["done"][0]["resumed_after_segment"] == 0
+    assert "resumed_after_transient_segment" not in st["done"][0]

@@ -350,7 +350,14 @@ def _run_point_locked(point, folder, work, exe, time_limit_s, mpi_ranks):
         result.update(status="failed", reason=f"time limit of {time_limit_s:.0f} s reached without finishing a segment",
                       wall_time_s=wall_before + time.perf_counter() - t0)
     except Exception as exc:  # a failed or diverged run: mark it, keep the campaign going
-        result.update(status="failed", reason=str(exc), wall_time_s=wall_before + time.perf_counter() - t0)
+        reason = str(exc)
+        if done_before or transient_before:
+            # the checkpoint may be what failed (a restart file cut short when a job was killed
+            # while writing it): drop it, so that a retry goes back one checkpoint, not into it again
+            used = work / (f"restart.{done_before}" if done_before else f"restart.t{transient_before}")
+            used.unlink(missing_ok=True)
+            reason += f" (resumed from {used.name}, which was removed: a retry starts from the checkpoint before it)"
+        result.update(status="failed", reason=reason, wall_time_s=wall_before + time.perf_counter() - t0)
     write_json_atomic(result_path(folder, point), result)
     return result
 
