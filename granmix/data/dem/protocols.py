@@ -326,7 +326,7 @@ def refuse_withdrawn(point: StatePoint):
     """Raise ``ValueError`` naming the point and the reason if its protocol version is withdrawn."""
     if point.protocol_version in WITHDRAWN_VERSIONS:
         raise ValueError(f"{point.key}: DEM protocol version {point.protocol_version} is withdrawn: "
-                         f"{WITHDRAWN_VERSIONS[point.protocol_version]}; plan the point with protocol_version=2")
+                         f"{WITHDRAWN_VERSIONS[point.protocol_version]}; plan the point with protocol_version=4 (or 2)")
 
 
 def write_input(point: StatePoint) -> str:
