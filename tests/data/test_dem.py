@@ -343,6 +343,28 @@ def test_a_stress_within_two_errors_of_zero_is_an_upper_bound_not_a_point(tmp_pa
     assert ub["tau_star_upper_bound_2se"] == pytest.approx(4e-8)
 
 
+def test_two_seeds_scatter_is_reported_as_reduced_chi2_with_each_seeds_flags(tmp_path):
+    # two independent packings, x1 +- e1 and x2 +- e2: the weighted-mean reduced chi2 is
+    # (x1 - x2)^2 / (e1^2 + e2^2) (one degree of freedom)
+    from granmix.data.dem.campaign import result_path, write_json_atomic
+
+    pts = [StatePoint("dry", 0.55, 1e-1, n_particles=150, seed=s) for s in (1, 2)]
+    plan_campaign(tmp_path / "c", pts)
+    for pt, tau, sem, warn in zip(pts, (2.0e-3, 2.6e-3), (1e-4, 2e-4), ([], ["tau_star non-stationary: halves"])):
+        res = {"point": pt.as_dict(), "key": pt.key, "status": "done", "input_sha256_16": "0", "lammps_version": "x",
+               "host": "h", "platform": "p", "protocol": {}, "wall_time_s": 1.0, "strain_window": [1, 2], "dt": 0.03,
+               "steps_measured": 10, "warnings": warn}
+        for q, v in (("tau_star", tau), ("p_star", 5e-3), ("stress_ratio", 0.4), ("T_star", 1e-5)):
+            res.update({q: v, f"{q}_sem": sem if q == "tau_star" else abs(v) * 0.01,
+                        f"{q}_tau_int_strain": 0.1, f"{q}_n_blocks": 20})
+        write_json_atomic(result_path(tmp_path / "c", pt), res)
+    d = gd.read_dataset(collect_dataset(tmp_path / "c", dataset_id="two-seeds", out_root=tmp_path / "ds"))
+    (sc,) = d.metadata["provenance"]["seed_consistency"]
+    assert sc["seeds"] == [1, 2]
+    assert sc["reduced_chi2"] == pytest.approx((0.6e-3) ** 2 / (1e-4**2 + 2e-4**2))
+    assert sc["flags"][0] == "" and "non-stationary" in sc["flags"][1]
+
+
 def test_run_first_points_are_queued_in_the_listed_order_before_the_rest(tmp_path):
     from granmix.data.dem.campaign import _queue
 

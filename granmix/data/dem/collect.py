@@ -126,7 +126,10 @@ def collect_dataset(folder, *, dataset_id: str, out_root: Path) -> Path:
             m = float(np.sum(w * x) / np.sum(w))
             seeds.append({"nu": float(nu), "shear_rate_star": float(rate), "seeds": g["seed"].astype(int).tolist(),
                           "tau_star": x.tolist(), "tau_star_sem": e.tolist(),
-                          "reduced_chi2": float(np.sum(w * (x - m) ** 2) / (len(g) - 1))})
+                          "reduced_chi2": float(np.sum(w * (x - m) ** 2) / (len(g) - 1)),
+                          # a flagged seed is not steady: its disagreement with the others is
+                          # expected, and only the unflagged seeds enter the fit
+                          "flags": g["flags"].astype(str).tolist()})
     r0 = done[0]
     p = PROTOCOLS[proto]
     failed = [{"key": r["key"], "reason": r.get("reason")} for r in st["failed"]]
