@@ -365,6 +365,38 @@ def test_two_seeds_scatter_is_reported_as_reduced_chi2_with_each_seeds_flags(tmp
     assert sc["flags"][0] == "" and "non-stationary" in sc["flags"][1]
 
 
+def test_cost_still_to_run_uses_the_nearest_finished_points_speed_and_skips_checkpointed_steps(tmp_path):
+    from granmix.data.dem.campaign import result_path, write_json_atomic
+    from granmix.data.dem.collect import estimated_cost_s, measured_speeds
+    from granmix.data.dem.protocols import measurement_plan, transient_segments
+
+    def pt(rate, seed):
+        return StatePoint("lubricated", 0.55, rate, seed=seed, protocol_version=4)
+
+    done = [pt(1e-4, 1), pt(1e-2, 1)]
+    plan_campaign(tmp_path / "c", done + [pt(1e-4, 2)])
+    for p_, wall in zip(done, (1000.0, 50.0)):
+        write_json_atomic(result_path(tmp_path / "c", p_),
+                          {"point": p_.as_dict(), "key": p_.key, "status": "done", "wall_time_s": wall})
+    speeds = measured_speeds(campaign_status(tmp_path / "c")["done"])
+    new = pt(1e-4, 2)  # the same state and length as the finished seed 1: the same cost
+    work = tmp_path / "c" / "work" / new.key
+    assert estimated_cost_s(new, work, speeds) == pytest.approx(1000.0)
+    # steps of the plan: 27000 preparation (2000 + 20000 + 5000), transient segments, measurement
+    segs = transient_segments(new)
+    n_measure, seg_steps = measurement_plan(new)[1], measurement_plan(new)[4]
+    total = 27000 + sum(segs) + n_measure
+    assert len(segs) >= 2
+    work.mkdir(parents=True)
+    (work / "restart.t1").write_text("")
+    assert estimated_cost_s(new, work, speeds) == pytest.approx(1000.0 * (total - 27000 - segs[0]) / total)
+    for f in [f"restart.t{k}" for k in range(2, len(segs) + 1)] + ["restart.1", "restart.2", "restart.3"]:
+        (work / f).write_text("")
+    assert estimated_cost_s(new, work, speeds) == pytest.approx(1000.0 * (n_measure - 3 * seg_steps) / total)
+    # without finished points of the protocol, the development-machine speed (1500 steps/s at N = 1000)
+    assert estimated_cost_s(new) == pytest.approx(total / 1500.0)
+
+
 def test_run_first_points_are_queued_in_the_listed_order_before_the_rest(tmp_path):
     from granmix.data.dem.campaign import _queue
 

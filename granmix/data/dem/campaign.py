@@ -179,7 +179,7 @@ def read_result(path: Path):
 
 
 def _segments_done(work: Path) -> int:
-    """Largest k with both ``restart.k`` and a series file covering it (0 if none)."""
+    """Largest k with ``restart.k`` (0 if none); segment k's series rows are written before it."""
     ks = [int(f.suffix[1:]) for f in work.glob("restart.*") if f.suffix[1:].isdigit()]
     return max(ks, default=0)
 

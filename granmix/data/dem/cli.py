@@ -89,7 +89,7 @@ def cmd_status(args):
     for r in st["failed"]:
         print(f"  failed {r['key']}: {r.get('reason')}")
     from .campaign import _progress
-    from .collect import estimated_cost_s
+    from .collect import estimated_cost_s, measured_speeds
     from .protocols import measurement_plan, transient_segments
 
     for pt in st["pending"]:
@@ -100,9 +100,11 @@ def cmd_status(args):
         elif kt:
             print(f"  in progress {pt.key}: transient segment {kt} of {len(transient_segments(pt))} done "
                   "(resumes from there)")
-    left = sum(estimated_cost_s(pt) for pt in st["pending"]) / 3600
+    speeds = measured_speeds(st["done"])
+    left = sum(estimated_cost_s(pt, Path(args.folder) / "work" / pt.key, speeds) for pt in st["pending"]) / 3600
     hours = sum(r.get("wall_time_s", 0) for r in st["done"] + st["failed"]) / 3600
-    print(f"machine time so far: {hours:.2f} core-hours; pending points: about {left:.1f} core-hours")
+    print(f"machine time so far: {hours:.2f} core-hours; still to run: about {left:.1f} core-hours"
+          + (" (speed measured on this campaign's finished points)" if speeds else ""))
     return 0
 
 

@@ -12,19 +12,77 @@ from ..dataset import write_dataset
 from .campaign import _loop_time, campaign_status, point_to_record
 from .protocols import PROTOCOLS, WITHDRAWN_VERSIONS
 
-__all__ = ["collect_dataset", "estimated_cost_s"]
+__all__ = ["collect_dataset", "estimated_cost_s", "measured_speeds", "point_steps", "steps_done"]
 
-#: measured on the development machine, N = 1000, one core (steps per second)
+#: measured on the development machine, N = 1000, one core (steps per second); used only when a
+#: campaign has no finished point of the protocol to measure its own speed from
 _STEPS_PER_S = {"dry": 3700.0, "lubricated": 1500.0}
+#: steps of the packing preparation before the transient (the three runs of ``write_input``)
+_PREPARATION_STEPS = 27000
 
 
-def estimated_cost_s(pt) -> float:
-    """Wall time estimate of a point from its strain, rate and the measured speed of its protocol."""
-    from .protocols import _contact_constants
+def point_steps(pt) -> int:
+    """MD steps of a whole point: preparation, transient and measurement."""
+    from .protocols import measurement_plan, transient_segments
 
-    _, dt, _ = _contact_constants(PROTOCOLS[pt.protocol], pt.dt_fraction)
-    steps = (pt.transient_strain + pt.measure_strain) / (pt.shear_rate_star * dt) + 27000
-    return steps / (_STEPS_PER_S[pt.protocol] * 1000.0 / pt.n_particles)
+    return _PREPARATION_STEPS + sum(transient_segments(pt)) + measurement_plan(pt)[1]
+
+
+def steps_done(pt, work) -> int:
+    """MD steps of ``pt`` already kept in checkpoints in its work folder (0 if none)."""
+    from .campaign import _progress
+    from .protocols import measurement_plan, transient_segments
+
+    work = Path(work)
+    if not work.exists():
+        return 0
+    k, kt = _progress(work)
+    segs = transient_segments(pt)
+    if k:
+        return _PREPARATION_STEPS + sum(segs) + k * measurement_plan(pt)[4]
+    return _PREPARATION_STEPS + sum(segs[:kt]) if kt else 0
+
+
+def measured_speeds(done_results) -> list:
+    """``(protocol, nu, log10 gammadot*, steps per second at N = 1000)`` of finished points.
+
+    Points shorter than 30 s are left out: their start-up dominates their wall time.
+    """
+    from .protocols import StatePoint
+
+    out = []
+    for r in done_results:
+        wall = float(r.get("wall_time_s") or 0.0)
+        if wall < 30.0:
+            continue
+        pt = StatePoint(**r["point"])
+        out.append((pt.protocol, pt.nu, float(np.log10(pt.shear_rate_star)),
+                    point_steps(pt) / wall * pt.n_particles / 1000.0))
+    return out
+
+
+def estimated_cost_s(pt, work=None, speeds=None) -> float:
+    """Wall time (s, one core) still needed by point ``pt``.
+
+    Parameters
+    ----------
+    pt : StatePoint
+    work : path, optional
+        The point's work folder: the steps kept in its checkpoints are not counted again.
+    speeds : list, optional
+        :func:`measured_speeds` of the campaign's finished points. The speed of the nearest
+        one of the same protocol (in ``nu / 0.02`` and ``log10 gammadot*``) is used: in these
+        runs it varies eightfold with the state (a dilute dry packing has few contacts). Without
+        one, the protocol's development-machine speed :data:`_STEPS_PER_S` is used.
+    """
+    same = [s for s in (speeds or []) if s[0] == pt.protocol]
+    if same:
+        lr = float(np.log10(pt.shear_rate_star))
+        speed = min(same, key=lambda s: abs(s[1] - pt.nu) / 0.02 + abs(s[2] - lr))[3]
+    else:
+        speed = _STEPS_PER_S[pt.protocol]
+    left = point_steps(pt) - (steps_done(pt, work) if work is not None else 0)
+    return max(left, 0) / (speed * 1000.0 / pt.n_particles)
 
 _MATERIAL = {"dry": "chialvo-2012-dry", "lubricated": "ness-sun-2015"}
 
@@ -132,6 +190,7 @@ def collect_dataset(folder, *, dataset_id: str, out_root: Path) -> Path:
                           "flags": g["flags"].astype(str).tolist()})
     r0 = done[0]
     p = PROTOCOLS[proto]
+    speeds = measured_speeds(done)
     failed = [{"key": r["key"], "reason": r.get("reason")} for r in st["failed"]]
     withdrawn = _withdrawn_runs(folder)
     meta = {
@@ -165,7 +224,8 @@ def collect_dataset(folder, *, dataset_id: str, out_root: Path) -> Path:
             "unresolved_points": unresolved,
             "seed_consistency": seeds,
             "pending_points": [{"key": pt.key, "reason": "not run yet (machine time); resume with granmix dem run",
-                                "estimated_core_hours": round(estimated_cost_s(pt) / 3600, 2)} for pt in st["pending"]],
+                                "estimated_core_hours": round(estimated_cost_s(
+                                    pt, Path(folder) / "work" / pt.key, speeds) / 3600, 2)} for pt in st["pending"]],
             "withdrawn_runs": withdrawn,
             "machine_time_withdrawn_core_hours": round(sum(w["wall_time_s"] for w in withdrawn) / 3600, 3),
             "machine_time_core_hours": round(sum(max(r["wall_time_s"], _loop_time(Path(folder) / "work" / r["key"]))
