@@ -8,6 +8,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from granmix.data.dataset import flagged  # noqa: E402
 from granmix.model import steady_shear_star  # noqa: E402
 from granmix.model.kinetic_theory import f_eta, viscosity_function  # noqa: E402
 
@@ -46,11 +47,16 @@ def fig_flow_curves(ds, material, ppc=None, draws=None):
     nus = sorted(df["nu"].unique())
     cmap = plt.get_cmap("viridis")
     rs = np.logspace(np.log10(df["shear_rate_star"].min()) - 0.5, np.log10(df["shear_rate_star"].max()) + 0.3, 120)
+    bad = flagged(df, "tau_star")
     for i, nu in enumerate(nus):
         c = cmap(i / max(1, len(nus) - 1))
-        g = df[df["nu"] == nu]
+        g = df[(df["nu"] == nu) & ~bad]
         ax.errorbar(g["shear_rate_star"], g["tau_star"], yerr=u[g.index.to_numpy()], fmt="o", ms=4, color=c,
                     label=f"nu = {nu:g}")
+        gf = df[(df["nu"] == nu) & bad]
+        if len(gf):  # hollow: not a steady state, left out of the fit and the scores
+            ax.errorbar(gf["shear_rate_star"], gf["tau_star"], yerr=u[gf.index.to_numpy()], fmt="o", ms=5,
+                        color=c, mfc="none")
         ax.plot(rs, steady_shear_star(material, nu, rs).tau_star, "-", color=c, lw=1)
         if draws:
             lo, hi = predictive_band(draws, nu, rs)
@@ -63,8 +69,9 @@ def fig_flow_curves(ds, material, ppc=None, draws=None):
     ax.set(xscale="log", yscale="log", xlabel="gammadot*", ylabel="tau*", title=_label(ds))
     ax.legend(fontsize=7, ncol=2)
     fig.subplots_adjust(bottom=0.17)
-    fig.text(0.01, 0.01, "symbols: data with stated uncertainty; lines: calibrated model (least squares); bands: 95% "
-             "posterior predictive (parameters and discrepancy); dotted: gammadot* = 1e-2", fontsize=6)
+    fig.text(0.01, 0.01, "symbols: data with stated uncertainty" + ("; hollow: flagged non-stationary, not used in the "
+             "fit" if bad.any() else "") + "; lines: calibrated model (least squares); bands: 95% posterior predictive "
+             "(parameters and discrepancy); dotted: gammadot* = 1e-2", fontsize=6, wrap=True)
     return fig
 
 
@@ -73,16 +80,22 @@ def fig_apparent_viscosity(ds, material):
     df = ds.with_dimensionless()
     fig, ax = plt.subplots(figsize=(6.4, 4.8))
     rates = sorted(df["shear_rate_star"].unique())
+    bad = flagged(df, "tau_star")
     nu_line = np.linspace(max(0.3, df["nu"].min() - 0.05), min(0.66, df["nu"].max() + 0.02), 200)
     cmap = plt.get_cmap("plasma")
     for i, r in enumerate(rates):
         c = cmap(i / max(1, len(rates) - 1))
-        g = df[df["shear_rate_star"] == r]
+        g = df[(df["shear_rate_star"] == r) & ~bad]
         ax.plot(g["nu"], g["tau_star"] / r, "o", color=c, ms=4, label=f"gammadot* = {r:g}")
+        gf = df[(df["shear_rate_star"] == r) & bad]
+        if len(gf):  # hollow: flagged non-stationary
+            ax.plot(gf["nu"], gf["tau_star"] / r, "o", color=c, ms=5, mfc="none")
         ax.plot(nu_line, steady_shear_star(material, nu_line, r).apparent_viscosity, "-", color=c, lw=1)
     ax.axvline(material.nu_c, color="0.5", ls=":", lw=1)
     ax.set(yscale="log", xlabel="nu", ylabel="tau*/gammadot*", title=_label(ds))
     ax.legend(fontsize=7)
+    if bad.any():
+        fig.text(0.01, 0.01, "hollow: flagged non-stationary, not used in the fit", fontsize=6)
     return fig
 
 
@@ -155,7 +168,6 @@ def fig_temperature(dem=None, mats=None):
         t = ds.table
         if "T_scaled" not in t:
             continue
-        from granmix.data.dataset import flagged
 
         t = t[~flagged(t, "T_star")]  # non-stationary temperatures are not steady-state data
         m = (mats or {}).get(ds.id, ds.material)

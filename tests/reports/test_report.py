@@ -56,3 +56,29 @@ def test_report_data_status_names_pending_unresolved_withdrawn_and_flagged_point
     assert "2 planned points not yet run (about 1.8 core-h)" in text
     assert "1 point unresolved" in text and "2 runs withdrawn" in text and "1 point with a reducer flag" in text
     assert data_status({"provenance": {}}, pd.DataFrame({"flags": ["", ""]})) == "-"
+
+
+def test_flagged_points_are_drawn_hollow_in_the_data_figures(tmp_path):
+    import numpy as np
+    import pandas as pd
+
+    import granmix.data as gd
+    from granmix.data.dataset import write_dataset
+    from granmix.model import presets
+    from granmix.reports.figures import fig_apparent_viscosity, fig_flow_curves
+
+    df = pd.DataFrame({"nu": [0.6, 0.6, 0.6], "shear_rate_star": [1e-4, 1e-3, 1e-2], "tau_star": [4e-3, 5e-3, 7e-3],
+                       "tau_star_sem": [1e-4] * 3, "flags": ["", "tau_star non-stationary", ""]})
+    meta = {"id": "hollow-dem", "title": "t", "kind": "simulated", "citation": {"authors": "t", "year": 1},
+            "source": "t", "material": "chialvo-2012-dry",
+            "columns": {c: {"unit": "text" if c == "flags" else "-"} for c in df.columns}, "dimensionless": {},
+            "uncertainty": {"tau_star": {"column": "tau_star_sem", "source": "t"}}, "licence": "CC0", "provenance": {}}
+    ds = gd.read_dataset(write_dataset(tmp_path / "hollow-dem", meta, df))
+    mat = presets.get("chialvo-2012-dry")
+    for fig, x_of in ((fig_flow_curves(ds, mat), lambda r: r), (fig_apparent_viscosity(ds, mat), lambda r: 0.6)):
+        markers = [ln for ln in fig.axes[0].get_lines() if ln.get_marker() == "o"]
+        hollow = [ln for ln in markers if str(ln.get_markerfacecolor()) == "none"]
+        filled = [ln for ln in markers if str(ln.get_markerfacecolor()) != "none"]
+        assert len(hollow) == 1 and np.allclose(hollow[0].get_xdata(), [x_of(1e-3)])
+        assert sum(len(ln.get_xdata()) for ln in filled) == 2
+        assert any("hollow" in t.get_text() for t in fig.texts)
