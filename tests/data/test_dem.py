@@ -64,10 +64,33 @@ def test_corrupted_result_file_is_reported_and_rerun(tmp_path, capsys):
 
 
 def _shipped(did):
-    try:
-        return gd.load(did)
-    except KeyError:
-        pytest.skip(f"{did} not shipped")
+    return gd.load(did)  # shipped with the package: missing is a failure, not a skip
+
+
+#: the grids of issue 4: (nu values, shear rates), and the extra lowest rate of the lubricated one
+ISSUE_4_GRIDS = {
+    "granmix-dem-dry": [((0.50, 0.54, 0.56, 0.57, 0.58, 0.59, 0.60, 0.61, 0.62, 0.64), (1e-4, 1e-3, 1e-2, 1e-1, 1.0))],
+    "granmix-dem-lubricated": [((0.50, 0.55, 0.57, 0.58, 0.59, 0.60, 0.62), (1e-4, 1e-3, 1e-2, 1e-1)),
+                               ((0.50, 0.55, 0.58), (1e-5,))],
+}
+
+
+@pytest.mark.parametrize("did", sorted(ISSUE_4_GRIDS))
+def test_shipped_dem_has_every_grid_point_or_explains_each_missing_one(did):
+    ds = _shipped(did)
+    prov = ds.metadata["provenance"]
+    explained = {(round(p["nu"], 3), p["shear_rate_star"]): p.get("reason", "unresolved: upper bound")
+                 for key in ("pending_points", "unresolved_points", "failed_points") for p in prov.get(key, [])
+                 if "nu" in p}
+    t = ds.table
+    missing = []
+    for nus, rates in ISSUE_4_GRIDS[did]:
+        for nu in nus:
+            for rate in rates:
+                if not (np.isclose(t["nu"], nu) & np.isclose(t["shear_rate_star"], rate)).any():
+                    missing.append((nu, rate))
+    unexplained = [m for m in missing if not any(np.isclose(m[0], k[0]) and np.isclose(m[1], k[1]) for k in explained)]
+    assert not unexplained, f"{did}: grid points neither shipped nor explained in the provenance: {unexplained}"
 
 
 def _lowest_two_rate_slope(t, nu):
@@ -107,18 +130,16 @@ def test_shipped_dry_dem_above_jamming_at_low_rate_is_rate_independent():
 def test_shipped_lubricated_dem_at_low_rate_grows_more_slowly_than_rate_squared():
     # The viscous (Newtonian) signature needs St = gammadot* / eta0* of order 1 or below, i.e.
     # gammadot* <= 1e-4 at eta0* = 2.15e-4 (data-plan.md); at 1e-3..1e-2 (St = 4.6..46) the shipped
-    # data are still Bagnoldian (slope 2.2), which is a finding, not a failure.
+    # data are still Bagnoldian (slope 2.2), which is a finding, not a failure. Checked at every
+    # nu well below nu_c = 0.582 whose lowest shipped rate is 1e-5 (St = 0.047).
     t = _shipped("granmix-dem-lubricated").table
-    low = t[np.isclose(t["nu"], 0.50) & (t["shear_rate_star"] <= 1e-4)]
-    if low.empty or len(t[np.isclose(t["nu"], 0.50) & (t["shear_rate_star"] <= 1e-3)]) < 2:
-        unresolved = _shipped("granmix-dem-lubricated").metadata["provenance"].get("unresolved_points", [])
-        bounds = [u for u in unresolved if np.isclose(u["nu"], 0.50) and u["shear_rate_star"] <= 1e-4]
-        if bounds:
-            pytest.skip(f"nu = 0.50 at gammadot* = 1e-4 is unresolved (tau* < {bounds[0]['tau_star_upper_bound_2se']:.1e}, "
-                        f"consistent with zero): this lubrication-only protocol shows no Newtonian stress there")
-        pytest.skip("the lubricated campaign has not yet shipped nu = 0.50 at gammadot* <= 1e-4 (St <= 0.5)")
-    slope, g = _lowest_two_rate_slope(t, 0.50)
-    assert slope < 1.9
+    t = t[_steady(t, "tau_star")]
+    nus = [nu for nu in (0.50, 0.55) if np.isclose(t.loc[np.isclose(t["nu"], nu), "shear_rate_star"].min(), 1e-5)]
+    assert 0.50 in nus
+    for nu in nus:
+        slope, g = _lowest_two_rate_slope(t, nu)
+        assert g["shear_rate_star"].max() <= 1e-4
+        assert slope < 1.9, nu
 
 
 def test_shipped_dem_relative_errors_are_below_10_percent_or_the_point_is_flagged():

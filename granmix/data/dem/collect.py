@@ -191,7 +191,8 @@ def collect_dataset(folder, *, dataset_id: str, out_root: Path) -> Path:
     r0 = done[0]
     p = PROTOCOLS[proto]
     speeds = measured_speeds(done)
-    failed = [{"key": r["key"], "reason": r.get("reason")} for r in st["failed"]]
+    failed = [{"key": r["key"], "nu": r["point"]["nu"], "shear_rate_star": r["point"]["shear_rate_star"],
+               "seed": r["point"]["seed"], "reason": r.get("reason")} for r in st["failed"]]
     withdrawn = _withdrawn_runs(folder)
     meta = {
         "id": dataset_id,
@@ -223,7 +224,8 @@ def collect_dataset(folder, *, dataset_id: str, out_root: Path) -> Path:
             "failed_points": failed,
             "unresolved_points": unresolved,
             "seed_consistency": seeds,
-            "pending_points": [{"key": pt.key, "reason": "not run yet (machine time); resume with granmix dem run",
+            "pending_points": [{"key": pt.key, "nu": pt.nu, "shear_rate_star": pt.shear_rate_star, "seed": pt.seed,
+                                "reason": "not run yet (machine time); resume with granmix dem run",
                                 "estimated_core_hours": round(estimated_cost_s(
                                     pt, Path(folder) / "work" / pt.key, speeds) / 3600, 2)} for pt in st["pending"]],
             "withdrawn_runs": withdrawn,
