@@ -418,6 +418,24 @@ def test_cost_still_to_run_uses_the_nearest_finished_points_speed_and_skips_chec
     assert estimated_cost_s(new) == pytest.approx(total / 1500.0)
 
 
+def test_machine_time_of_a_point_is_never_less_than_its_lammps_loop_times(tmp_path):
+    # a runner killed before its LAMMPS child loses the wall time of the runs before the stop;
+    # the loop times of the finished segments stay in the result and bound it from below
+    from granmix.data.dem.campaign import result_path, write_json_atomic
+
+    pt = StatePoint("dry", 0.55, 1e-1, n_particles=150)
+    plan_campaign(tmp_path / "c", [pt])
+    res = {"point": pt.as_dict(), "key": pt.key, "status": "done", "input_sha256_16": "0", "lammps_version": "x",
+           "host": "h", "platform": "p", "protocol": {}, "wall_time_s": 1872.0, "lammps_loop_time_s": 3946.0,
+           "strain_window": [1, 2], "dt": 0.03, "steps_measured": 10, "warnings": []}
+    for q, v in (("tau_star", 2e-3), ("p_star", 5e-3), ("stress_ratio", 0.4), ("T_star", 1e-5)):
+        res.update({q: v, f"{q}_sem": v * 0.01, f"{q}_tau_int_strain": 0.1, f"{q}_n_blocks": 20})
+    write_json_atomic(result_path(tmp_path / "c", pt), res)
+    d = gd.read_dataset(collect_dataset(tmp_path / "c", dataset_id="mt", out_root=tmp_path / "ds"))
+    assert d.table["wall_time_s"].iloc[0] == pytest.approx(3946.0)
+    assert d.metadata["provenance"]["machine_time_core_hours"] == pytest.approx(3946.0 / 3600, abs=1e-3)
+
+
 def test_run_first_points_are_queued_in_the_listed_order_before_the_rest(tmp_path):
     from granmix.data.dem.campaign import _queue
 
@@ -477,3 +495,56 @@ def test_a_truncated_checkpoint_fails_once_and_the_retry_starts_before_it(tmp_pa
     st = run_campaign(tmp_path / "c", jobs=1, progress=False, retry_failed=True)
     assert st["done"] and st["done"][0]["resumed_after_segment"] == 0
     assert "resumed_after_transient_segment" not in st["done"][0]
+
+
+@pytest.mark.skipif(shutil.which("lmp") is None, reason="LAMMPS (lmp) not installed: apt-get install -y lammps")
+def test_stop_interrupts_the_running_point_keeps_its_wall_time_and_starts_no_other(tmp_path):
+    import subprocess
+    import sys
+    import time
+
+    from granmix.data.dem.campaign import STOP_FILE, _children, stop_campaign
+
+    pts = [StatePoint("dry", 0.6, 1e-3, n_particles=150, transient_strain=1, measure_strain=6, seed=s)
+           for s in (1, 2)]
+    folder = tmp_path / "c"
+    plan_campaign(folder, pts)
+    runner = subprocess.Popen([sys.executable, "-c", "import sys; from granmix.data.dem.campaign import run_campaign; "
+                               "run_campaign(sys.argv[1], jobs=1, progress=False)", str(folder)])
+    try:
+        deadline = time.time() + 60
+        locks = []
+        while time.time() < deadline:
+            locks = list((folder / "work").glob("*/.lock")) if (folder / "work").exists() else []
+            try:  # wait for the LAMMPS run itself (a lock and a pid file that are fully written)
+                if locks and _children(int(locks[0].read_text())) and int((locks[0].parent / ".lmp_pid").read_text()):
+                    break
+            except (OSError, ValueError):
+                pass
+            time.sleep(0.1)
+        assert locks, "no point started within 60 s"
+        running = locks[0].parent.name
+        assert stop_campaign(folder) == [running]
+        assert runner.wait(timeout=60) == 0
+    finally:
+        runner.kill()
+    st = campaign_status(folder)
+    assert len(st["pending"]) == 2 and not st["done"] and not st["failed"]
+    assert float((folder / "work" / running / "wall_time_previous_s.txt").read_text()) > 0
+    assert len(list((folder / "work").iterdir())) == 1  # the other point never started
+    # a new run clears the stop and finishes both
+    st = run_campaign(folder, jobs=1, progress=False)
+    assert len(st["done"]) == 2 and not (folder / STOP_FILE).exists()
+
+
+def test_a_queued_point_is_not_started_while_the_campaign_is_stopped(tmp_path):
+    # a Dask task queued before 'granmix dem stop' must not start LAMMPS once it is stopped
+    from granmix.data.dem.campaign import STOP_FILE, run_point
+
+    pt = StatePoint("dry", 0.55, 1e-1, n_particles=150)
+    plan_campaign(tmp_path / "c", [pt])
+    (tmp_path / "c" / STOP_FILE).write_text("")
+    res = run_point(pt.as_dict(), str(tmp_path / "c"), "/nonexistent/lmp", 60)
+    assert res["status"] == "stopped" and STOP_FILE in res["reason"]
+    assert not (tmp_path / "c" / "work" / pt.key).exists()
+    assert campaign_status(tmp_path / "c")["pending"] == [pt]

@@ -18,6 +18,7 @@ import json
 import os
 import platform
 import shutil
+import signal
 import socket
 import subprocess
 import sys
@@ -31,8 +32,11 @@ from .reduce import read_series, reduce_series
 
 __all__ = [
     "LammpsNotFound", "lammps_binary", "lammps_version", "plan_campaign", "load_plan", "run_point",
-    "run_campaign", "campaign_status", "DEFAULT_GRIDS", "write_json_atomic", "rereduce_campaign",
+    "run_campaign", "campaign_status", "DEFAULT_GRIDS", "write_json_atomic", "rereduce_campaign", "stop_campaign",
 ]
+
+#: a file in the campaign folder that tells runners to start no more points (``granmix dem stop``)
+STOP_FILE = "STOP"
 
 INSTALL_HINT = "install LAMMPS with: apt-get update && apt-get install -y lammps (Debian; binary 'lmp')"
 
@@ -248,6 +252,9 @@ def run_point(point_dict: dict, folder: str, exe: str, time_limit_s: float, mpi_
     if point_dict["protocol"] not in PROTOCOLS:  # a custom protocol, in a fresh worker process
         load_plan(folder)
     point = StatePoint(**point_dict)
+    if (folder / STOP_FILE).exists():  # 'granmix dem stop': start nothing new (a queued Dask task, say)
+        return {"key": point.key, "status": "stopped", "point": point.as_dict(),
+                "reason": f"not started: {folder / STOP_FILE} is present", "wall_time_s": 0.0}
     work = folder / "work" / point.key
     work.mkdir(parents=True, exist_ok=True)
     lock = _acquire(work)
@@ -315,7 +322,7 @@ def _run_point_locked(point, folder, work, exe, time_limit_s, mpi_ranks):
     prev = work / "wall_time_previous_s.txt"
     wall_before = float(prev.read_text()) if ((done_before or transient_before) and prev.exists()) else 0.0
     try:
-        proc = subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=time_limit_s)
+        proc = _run_lammps(cmd, work, time_limit_s)
         result["wall_time_s"] = wall_before + time.perf_counter() - t0
         log = (work / log_name).read_text() if (work / log_name).exists() else proc.stdout
         if proc.returncode < 0:  # killed by a signal (a stop, not a failure of the run): leave it pending
@@ -360,6 +367,23 @@ def _run_point_locked(point, folder, work, exe, time_limit_s, mpi_ranks):
         result.update(status="failed", reason=reason, wall_time_s=wall_before + time.perf_counter() - t0)
     write_json_atomic(result_path(folder, point), result)
     return result
+
+
+def _run_lammps(cmd, work: Path, timeout_s: float) -> subprocess.CompletedProcess:
+    """``subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=timeout_s)`` that
+    also keeps the child's pid in ``work/.lmp_pid`` while it runs, for ``granmix dem stop``."""
+    pid_file = work / ".lmp_pid"
+    with subprocess.Popen(cmd, cwd=work, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) as proc:
+        pid_file.write_text(str(proc.pid))
+        try:
+            out, err = proc.communicate(timeout=timeout_s)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.communicate()
+            raise
+        finally:
+            pid_file.unlink(missing_ok=True)
+    return subprocess.CompletedProcess(cmd, proc.returncode, out, err)
 
 
 def rereduce_campaign(folder) -> list:
@@ -425,6 +449,7 @@ def run_campaign(folder, *, jobs=None, executor="local", scheduler=None, lmp=Non
     are picked up without a restart.  Each point is started at most once per call.
     """
     exe = lammps_binary(lmp)
+    (Path(folder) / STOP_FILE).unlink(missing_ok=True)  # a new run clears an earlier stop
     jobs = jobs or max(1, (os.cpu_count() or 1) // max(1, mpi_ranks))
     t0 = time.time()
     started: set = set()
@@ -440,6 +465,8 @@ def run_campaign(folder, *, jobs=None, executor="local", scheduler=None, lmp=Non
             sys.stderr.flush()
 
     def next_args(n_free):
+        if (Path(folder) / STOP_FILE).exists():
+            return []
         todo, st = _queue(folder, started, retry_failed)
         if max_points is not None:
             todo = todo[: max(0, max_points - len(started))]
@@ -480,10 +507,73 @@ def run_campaign(folder, *, jobs=None, executor="local", scheduler=None, lmp=Non
     return campaign_status(folder)
 
 
+def _children(pid: int) -> list:
+    """Pids of the direct child processes of ``pid`` (Linux ``/proc``; empty elsewhere)."""
+    out = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except (OSError, IndexError):
+            continue  # the process ended while we looked
+        if int(fields[1]) == pid:
+            out.append(int(stat.parent.name))
+    return out
+
+
+def stop_campaign(folder, *, wait_s: float = 60.0) -> list:
+    """Stop a running campaign cleanly; returns the keys of the points that were stopped.
+
+    Writes ``STOP`` in the campaign folder, so that its runners start no more points, and sends
+    SIGTERM to the LAMMPS process of every point in progress on this machine (its pid is kept in
+    the point's ``work/KEY/.lmp_pid``, and checked to be a child of the runner holding the lock). Each runner then records the point as interrupted, with its wall
+    time carried over, and the point resumes from its last checkpoint on the next
+    ``granmix dem run``, which also removes ``STOP``. Waits up to ``wait_s`` seconds for the locks
+    to be released.
+    """
+    folder = Path(folder)
+    if not (folder / "campaign.json").exists():
+        raise FileNotFoundError(f"{folder}: no campaign.json (not a campaign folder)")
+    (folder / STOP_FILE).write_text("written by granmix dem stop; granmix dem run removes it\n")
+    stopped = []
+    locks = list((folder / "work").glob("*/.lock")) if (folder / "work").exists() else []
+    for lock in locks:
+        try:
+            pid = int(lock.read_text().strip() or 0)
+        except (OSError, ValueError):
+            continue
+        try:
+            lmp_pid = int((lock.parent / ".lmp_pid").read_text().strip() or 0)
+        except (OSError, ValueError):
+            lmp_pid = 0
+        kids = [c for c in (_children(pid) if pid else []) if c == lmp_pid]
+        for child in kids:
+            try:
+                os.kill(child, signal.SIGTERM)
+            except ProcessLookupError:
+                pass
+        if kids:
+            stopped.append(lock.parent.name)
+    deadline = time.time() + wait_s
+    while time.time() < deadline and any(lk.exists() for lk in locks):
+        time.sleep(0.2)
+    return stopped
+
+
 def _flag(warning: str) -> str:
     """Short flag for a reducer warning: '<q> non-stationary' or '<q> few blocks'."""
     name = warning.split(":")[0].split(" ")[0]
     return f"{name} non-stationary" if "non-stationary" in warning else f"{name} few blocks"
+
+
+def machine_time_s(res: dict) -> float:
+    """Core-seconds a point took: its recorded wall time, or the sum of its LAMMPS loop times if larger.
+
+    The wall time of runs before a stop is carried over in ``wall_time_previous_s.txt`` when the
+    runner sees LAMMPS stop; if the runner itself was killed first it is lost, but the loop time
+    of every finished segment stays in the logs (a lower bound: set-up and the unfinished
+    segment of a stopped run are not in it).
+    """
+    return max(float(res.get("wall_time_s") or 0.0), float(res.get("lammps_loop_time_s") or 0.0))
 
 
 def point_to_record(res: dict) -> dict:
@@ -497,7 +587,7 @@ def point_to_record(res: dict) -> dict:
     row["tau_star_n_blocks"] = res["tau_star_n_blocks"]
     row["strain_transient"] = res["strain_window"][0]
     row["strain_end"] = res["strain_window"][1]
-    row["wall_time_s"] = res["wall_time_s"]
+    row["wall_time_s"] = machine_time_s(res)
     row["flags"] = "; ".join(sorted({_flag(w) for w in res.get("warnings", [])}))
     row["input_sha256_16"] = res["input_sha256_16"]
     return row

@@ -32,6 +32,9 @@ def register(sub):
     q.add_argument("--retry-failed", action="store_true")
     q.add_argument("--lmp", default=None, help="LAMMPS binary (default: lmp on PATH or $GRANMIX_LMP)")
     q.set_defaults(func=cmd_run)
+    q = dsub.add_parser("stop", help="stop a running campaign cleanly (points resume from their checkpoints)")
+    q.add_argument("folder")
+    q.set_defaults(func=cmd_stop)
     q = dsub.add_parser("status", help="progress of a campaign")
     q.add_argument("folder")
     q.set_defaults(func=cmd_status)
@@ -80,6 +83,15 @@ def cmd_run(args):
     return 0 if not st["failed"] else 1
 
 
+def cmd_stop(args):
+    from .campaign import stop_campaign
+
+    keys = stop_campaign(args.folder)
+    print(f"{args.folder}: no new points will start; stopped {len(keys)} running point(s)"
+          + (": " + ", ".join(keys) if keys else "") + ". Resume with: granmix dem run " + str(args.folder))
+    return 0
+
+
 def cmd_status(args):
     from .campaign import campaign_status
 
@@ -88,7 +100,7 @@ def cmd_status(args):
           f"of {len(st['points'])}")
     for r in st["failed"]:
         print(f"  failed {r['key']}: {r.get('reason')}")
-    from .campaign import _progress
+    from .campaign import _progress, machine_time_s
     from .collect import estimated_cost_s, measured_speeds
     from .protocols import measurement_plan, transient_segments
 
@@ -102,7 +114,7 @@ def cmd_status(args):
                   "(resumes from there)")
     speeds = measured_speeds(st["done"])
     left = sum(estimated_cost_s(pt, Path(args.folder) / "work" / pt.key, speeds) for pt in st["pending"]) / 3600
-    hours = sum(r.get("wall_time_s", 0) for r in st["done"] + st["failed"]) / 3600
+    hours = sum(machine_time_s(r) for r in st["done"] + st["failed"]) / 3600
     print(f"machine time so far: {hours:.2f} core-hours; still to run: about {left:.1f} core-hours"
           + (" (speed measured on this campaign's finished points)" if speeds else ""))
     return 0

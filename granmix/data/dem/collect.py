@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 
 from ..dataset import write_dataset
-from .campaign import _loop_time, campaign_status, point_to_record
+from .campaign import _loop_time, campaign_status, machine_time_s, point_to_record
 from .protocols import PROTOCOLS, WITHDRAWN_VERSIONS
 
 __all__ = ["collect_dataset", "estimated_cost_s", "measured_speeds", "point_steps", "steps_done"]
@@ -52,7 +52,7 @@ def measured_speeds(done_results) -> list:
 
     out = []
     for r in done_results:
-        wall = float(r.get("wall_time_s") or 0.0)
+        wall = machine_time_s(r)
         if wall < 30.0:
             continue
         pt = StatePoint(**r["point"])
@@ -105,7 +105,7 @@ _COLUMNS = {
     "tau_star_n_blocks": ("-", "number of blocks in the error estimate"),
     "strain_transient": ("-", "strain discarded as transient"),
     "strain_end": ("-", "total strain at the end of the measurement"),
-    "wall_time_s": ("s", "wall time of the run on one core"),
+    "wall_time_s": ("s", "machine time of the point on one core, all its runs (resumes included)"),
     "flags": ("text", "reducer warnings, e.g. 'T_star non-stationary' (that quantity's halves disagree: not a "
                       "steady state; the fitting and validation leave it out)"),
 }
@@ -146,7 +146,7 @@ def _withdrawn_runs(folder) -> list:
         r = json.loads(f.read_text())
         v = r["point"].get("protocol_version", 1)
         out.append({"key": r["key"], "protocol_version": v, "input_sha256_16": r.get("input_sha256_16"),
-                    "wall_time_s": round(float(r.get("wall_time_s", 0.0)), 1),
+                    "wall_time_s": round(machine_time_s(r), 1),
                     "reason": WITHDRAWN_VERSIONS.get(v, "withdrawn by hand; see the campaign's history")})
     return out
 
@@ -219,7 +219,7 @@ def collect_dataset(folder, *, dataset_id: str, out_root: Path) -> Path:
             "points": {r["key"]: {"input_sha256_16": r["input_sha256_16"], "seed": r["point"]["seed"],
                                   "n_particles": r["point"]["n_particles"], "strain_window": r["strain_window"],
                                   "dt": r["dt"], "steps_measured": r["steps_measured"],
-                                  "n_blocks_tau": r["tau_star_n_blocks"], "wall_time_s": round(r["wall_time_s"], 1),
+                                  "n_blocks_tau": r["tau_star_n_blocks"], "wall_time_s": round(machine_time_s(r), 1),
                                   "warnings": r.get("warnings", [])} for r in done},
             "failed_points": failed,
             "unresolved_points": unresolved,
@@ -230,7 +230,7 @@ def collect_dataset(folder, *, dataset_id: str, out_root: Path) -> Path:
                                     pt, Path(folder) / "work" / pt.key, speeds) / 3600, 2)} for pt in st["pending"]],
             "withdrawn_runs": withdrawn,
             "machine_time_withdrawn_core_hours": round(sum(w["wall_time_s"] for w in withdrawn) / 3600, 3),
-            "machine_time_core_hours": round(sum(max(r["wall_time_s"], _loop_time(Path(folder) / "work" / r["key"]))
+            "machine_time_core_hours": round(sum(max(machine_time_s(r), _loop_time(Path(folder) / "work" / r["key"]))
                                                  for r in done) / 3600, 3),
         },
     }
