@@ -548,3 +548,15 @@ def test_a_queued_point_is_not_started_while_the_campaign_is_stopped(tmp_path):
     assert res["status"] == "stopped" and STOP_FILE in res["reason"]
     assert not (tmp_path / "c" / "work" / pt.key).exists()
     assert campaign_status(tmp_path / "c")["pending"] == [pt]
+
+
+def test_extending_a_plan_keeps_its_time_limit_unless_a_new_one_is_given(tmp_path):
+    from granmix.data.dem.campaign import load_plan
+
+    a, b, c = (StatePoint("dry", 0.55, 1e-1, n_particles=150, seed=s) for s in (1, 2, 3))
+    plan_campaign(tmp_path / "c", [a], time_limit_s=14400.0)
+    plan_campaign(tmp_path / "c", [b])
+    assert load_plan(tmp_path / "c")["time_limit_s"] == 14400.0
+    plan_campaign(tmp_path / "c", [c], time_limit_s=600.0)
+    plan = load_plan(tmp_path / "c")
+    assert plan["time_limit_s"] == 600.0 and len(plan["points"]) == 3

@@ -118,10 +118,11 @@ def _cost(point: StatePoint) -> float:
     return point.n_particles * steps * (2.2 if point.protocol == "lubricated" else 1.0)
 
 
-def plan_campaign(folder, points, *, name=None, time_limit_s=3600.0) -> Path:
+def plan_campaign(folder, points, *, name=None, time_limit_s=None) -> Path:
     """Write (or extend) ``campaign.json`` in ``folder`` with ``points``; returns its path.
 
     Custom protocols used by the points (see ``protocols.custom_protocol``) are stored in the plan.
+    ``time_limit_s`` is the per-job limit; ``None`` keeps an existing plan's (3600 s for a new one).
     """
     from .protocols import BASES
 
@@ -138,7 +139,7 @@ def plan_campaign(folder, points, *, name=None, time_limit_s=3600.0) -> Path:
         if pt.key not in keys:
             existing["points"].append(pt.as_dict())
             keys.add(pt.key)
-    existing["time_limit_s"] = float(time_limit_s)
+    existing["time_limit_s"] = float(time_limit_s if time_limit_s is not None else existing.get("time_limit_s", 3600.0))
     write_json_atomic(plan_path, existing)
     return plan_path
 

@@ -17,7 +17,8 @@ def register(sub):
     q.add_argument("--n-particles", type=int, default=1000)
     q.add_argument("--transient-strain", type=float, default=None)
     q.add_argument("--measure-strain", type=float, default=None)
-    q.add_argument("--time-limit", type=float, default=7200.0, help="per-job limit in seconds")
+    q.add_argument("--time-limit", type=float, default=None,
+                   help="per-job limit in seconds (default: keep the plan's; 7200 for a new plan)")
     q.add_argument("--mu", type=float, default=None, help="your material's friction (default: the protocol's)")
     q.add_argument("--e-n", type=float, default=None, help="your material's normal restitution")
     q.add_argument("--eta0-star", type=float, default=None, help="your liquid's eta0* (lubricated protocol)")
@@ -69,7 +70,10 @@ def cmd_plan(args):
         pts = [replace(p, **{k: v for k, v in (("transient_strain", args.transient_strain),
                                                  ("measure_strain", args.measure_strain)) if v is not None})
                for p in pts]
-    path = plan_campaign(args.folder, pts, time_limit_s=args.time_limit)
+    limit = args.time_limit
+    if limit is None and not (Path(args.folder) / "campaign.json").exists():
+        limit = 7200.0
+    path = plan_campaign(args.folder, pts, time_limit_s=limit)
     print(f"{path}: {len(pts)} points planned")
     return 0
 
