@@ -526,10 +526,10 @@ def stop_campaign(folder, *, wait_s: float = 60.0) -> list:
 
     Writes ``STOP`` in the campaign folder, so that its runners start no more points, and sends
     SIGTERM to the LAMMPS process of every point in progress on this machine (its pid is kept in
-    the point's ``work/KEY/.lmp_pid``, and checked to be a child of the runner holding the lock). Each runner then records the point as interrupted, with its wall
-    time carried over, and the point resumes from its last checkpoint on the next
-    ``granmix dem run``, which also removes ``STOP``. Waits up to ``wait_s`` seconds for the locks
-    to be released.
+    the point's ``work/KEY/.lmp_pid``, and checked to be a child of the runner holding the lock).
+    Each runner then records the point as interrupted, with its wall time carried over, and the
+    point resumes from its last checkpoint on the next ``granmix dem run``, which also removes
+    ``STOP``. Waits up to ``wait_s`` seconds for the locks to be released.
     """
     folder = Path(folder)
     if not (folder / "campaign.json").exists():
