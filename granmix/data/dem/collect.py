@@ -10,22 +10,20 @@ import pandas as pd
 
 from ..dataset import write_dataset
 from .campaign import _loop_time, campaign_status, machine_time_s, point_to_record
-from .protocols import PROTOCOLS, WITHDRAWN_VERSIONS
+from .protocols import PREPARATION_STEPS, PROTOCOLS, WITHDRAWN_VERSIONS
 
 __all__ = ["collect_dataset", "estimated_cost_s", "measured_speeds", "point_steps", "steps_done"]
 
 #: measured on the development machine, N = 1000, one core (steps per second); used only when a
 #: campaign has no finished point of the protocol to measure its own speed from
 _STEPS_PER_S = {"dry": 3700.0, "lubricated": 1500.0}
-#: steps of the packing preparation before the transient (the three runs of ``write_input``)
-_PREPARATION_STEPS = 27000
 
 
 def point_steps(pt) -> int:
     """MD steps of a whole point: preparation, transient and measurement."""
     from .protocols import measurement_plan, transient_segments
 
-    return _PREPARATION_STEPS + sum(transient_segments(pt)) + measurement_plan(pt)[1]
+    return sum(PREPARATION_STEPS) + sum(transient_segments(pt)) + measurement_plan(pt)[1]
 
 
 def steps_done(pt, work) -> int:
@@ -39,8 +37,8 @@ def steps_done(pt, work) -> int:
     k, kt = _progress(work)
     segs = transient_segments(pt)
     if k:
-        return _PREPARATION_STEPS + sum(segs) + k * measurement_plan(pt)[4]
-    return _PREPARATION_STEPS + sum(segs[:kt]) if kt else 0
+        return sum(PREPARATION_STEPS) + sum(segs) + k * measurement_plan(pt)[4]
+    return sum(PREPARATION_STEPS) + sum(segs[:kt]) if kt else 0
 
 
 def measured_speeds(done_results) -> list:

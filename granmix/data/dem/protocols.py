@@ -180,6 +180,8 @@ def _contact_constants(p: Protocol, dt_fraction: float):
 
 #: at most this many steps between two restart files of the measurement
 SEGMENT_STEPS = 400_000
+#: steps of the packing preparation runs: relax the insertion, compress, settle
+PREPARATION_STEPS = (2000, 20000, 5000)
 
 
 def measurement_plan(point: StatePoint):
@@ -372,14 +374,14 @@ def write_input(point: StatePoint) -> str:
         "pair_coeff * *",
         "fix relax all nve/limit 0.01",
         "fix damp all viscous 0.5",
-        "run 2000",
+        f"run {PREPARATION_STEPS[0]}",
         "unfix relax",
         "fix integ all nve/sphere",
         # 2. isotropic compression to the target concentration
         f"fix squeeze all deform 1 x final 0 {L_target:.12g} y final 0 {L_target:.12g} z final 0 {L_target:.12g} remap x",
-        "run 20000",
+        f"run {PREPARATION_STEPS[1]}",
         "unfix squeeze",
-        "run 5000",
+        f"run {PREPARATION_STEPS[2]}",
         "unfix damp",
         "velocity all set 0 0 0",
     ]
