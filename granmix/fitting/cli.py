@@ -5,7 +5,12 @@ from __future__ import annotations
 
 def register(sub):
     p = sub.add_parser("calibrate", help="calibrate a0 and C_eta (least squares + posterior) from a YAML config")
-    p.add_argument("config", nargs="?", default=None, help="YAML config (default: the shipped default)")
+    p.add_argument(
+        "config",
+        nargs="?",
+        default=None,
+        help="YAML config, or a shipped one by name: default, friction, boyer-newtonian (default: default)",
+    )
     p.add_argument("--out", default="results/default", help="results folder (with --resume: that folder)")
     p.add_argument("--no-sampling", action="store_true", help="least squares only")
     p.add_argument("--until-converged", action="store_true", default=None, help="extend the chain until N > 50 tau")

@@ -48,6 +48,9 @@ def _unknown(keys, allowed, where):
 
 def load_config(path=None) -> dict:
     path = Path(path) if path else DEFAULT_CONFIG
+    shipped = DEFAULT_CONFIG.parent / f"{path}.yaml"
+    if not path.exists() and path.suffix == "" and shipped.exists():  # a shipped config by name: "friction"
+        path = shipped
     try:
         cfg = yaml.safe_load(path.read_text())
     except FileNotFoundError:

@@ -9,7 +9,7 @@ from pathlib import Path
 
 def register(sub):
     p = sub.add_parser("run", help="the main job: calibrate on the shipped data, validate, write the report")
-    p.add_argument("--config", default=None, help="YAML config (default: the shipped default)")
+    p.add_argument("--config", default=None, help="YAML config, or a shipped one by name: default, friction, boyer-newtonian (default: default)")
     p.add_argument("--out", default="reports/default", help="report folder")
     p.add_argument("--results", default=None, help="results folder (default: OUT-results beside OUT)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")

@@ -16,7 +16,7 @@ from granmix.model.kinetic_theory import f_eta, viscosity_function
 __all__ = ["fig_flow_curves", "fig_apparent_viscosity", "fig_newtonian_viscosity", "fig_viscosity_functions",
            "fig_eq40_lines", "fig_temperature", "fig_stress_parts", "fig_eta0_effect", "fig_corner", "fig_traces",
            "fig_stokes", "fig_autocorr", "fig_suspension_acceptance", "fig_paired_differences",
-           "fig_validation_map", "fig_tabulated_apparent_viscosity", "fig_dem_vs_literature"]
+           "fig_validation_map", "fig_tabulated_apparent_viscosity", "fig_dem_vs_literature", "fig_friction"]
 
 
 def _label(ds):
@@ -528,5 +528,65 @@ def fig_dem_vs_literature(comparison, ax=None):
     ax.set_ylabel("ratio (error bars: granmix's standard error only)")
     ax.set_title("mu = 0.5, e_n = 0.7, gammadot* = 1e-4: granmix DEM [simulated] vs the table [tabulated]", fontsize=8)
     ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+#: Table 1's values and the packings they belong to: mu = 0.5 is our series' packing, mu = 1 is not
+_TABLE1 = {
+    "nu_J": ((0.5, 0.587, True), (1.0, 0.582, False)),
+    "a0": ((0.5, 0.20, True), (1.0, 0.25, False)),
+    "tan_phi_ss": ((0.5, 0.386, True), (1.0, 0.393, False)),
+}
+
+
+def fig_friction(series, laws=None, ax=None):
+    """``nu_J``, ``a0`` and ``tan_phi_ss`` against friction: our DEM series, the fitted laws, eq (1), the appendix, Table 1.
+
+    ``series``: :func:`granmix.fitting.friction.friction_series` rows; ``laws``: the
+    :func:`granmix.fitting.friction.friction_laws` dict (each law drawn with its 1-sigma band
+    over the frictions it was fitted to). ``ax``: three axes to draw into. Table 1's points are
+    filled where the packing is ours (``mu = 0.5``, Chialvo et al. 2012) and hollow where it is
+    not (``mu = 1``: Ness & Sun's bidisperse packing, not like for like).
+    """
+    from granmix.data.dem.friction import law_band
+    from granmix.model import nu_c_from_friction, presets
+    from granmix.model.friction import appendix_tan_phi_ss
+
+    if ax is None:
+        fig, axes = plt.subplots(1, 3, figsize=(12.0, 3.9))
+    else:
+        axes = np.atleast_1d(ax)
+        fig = axes[0].figure
+    mus = np.linspace(0.0, 1.0, 101)
+    base = presets.get("chialvo-2012-dry")
+    cols = {
+        "nu_J": ("nu_J", series["nu_J"] - series["nu_J_low"], series["nu_J_high"] - series["nu_J"], "jamming point nu_J"),
+        "a0": ("a0", series["a0"] - series["a0_low"], series["a0_high"] - series["a0"], "a0 (eq (19))"),
+        "tan_phi_ss": ("tan_phi_ss", series["tan_phi_ss_sem"], series["tan_phi_ss_sem"], "tan phi_ss (eq (18))"),
+    }
+    for axis, (q, (col, lo, hi, ylabel)) in zip(axes, cols.items()):
+        ok = np.isfinite(series[col])
+        axis.errorbar(series["mu"][ok], series[col][ok], yerr=[lo[ok], hi[ok]], fmt="o", color="C0", capsize=3,
+                      label="granmix DEM [simulated]" + (" (95 % HDI)" if q == "a0" else ""))
+        fit = (laws or {}).get(q)
+        if fit is not None:
+            m = np.linspace(*fit["mu_range"], 80)
+            v, sd = law_band(fit, m)
+            axis.fill_between(m, v - sd, v + sd, color="C0", alpha=0.2, lw=0, label="law, 1-sigma band")
+            axis.plot(m, v, "-", color="C0", lw=1, label=f"law (eq (1) form), chi2/dof = {fit['chi2']:.2g}/{fit['dof']}")
+        if q == "nu_J":
+            axis.plot(mus, nu_c_from_friction(mus), "k--", lw=1, label="eq (1)")
+        if q == "tan_phi_ss":
+            app = [appendix_tan_phi_ss(base.with_params(mu=float(m), nu_c=float(nu_c_from_friction(m)))) for m in mus]
+            axis.plot(mus, app, "k:", lw=1, label="appendix formula (nu_c from eq (1))")
+        for mu, val, ours in _TABLE1[q]:
+            axis.plot([mu], [val], "s", ms=7, color="C3", mfc="C3" if ours else "none",
+                      label="Table 1" + (" (same packing)" if ours else " (bidisperse: other packing)"))
+        axis.set_xlabel("inter-particle friction mu")
+        axis.set_ylabel(ylabel)
+        axis.set_xlim(-0.05, 1.05)
+        axis.legend(fontsize=7)
+    fig.suptitle("Against friction: granmix dry DEM [simulated], e_n = 0.7, 1000 spheres (1 +- 5 %)", fontsize=9)
     fig.tight_layout()
     return fig

@@ -143,6 +143,12 @@ def make_report(results_path, out_dir, *, force=False, svg=False, progress=False
             if literature is not None and len(literature):
                 add("dem_vs_literature", "Our dry DEM reproduction against the literature table of the same material "
                     "(mu = 0.5, e_n = 0.7) at gammadot* = 1e-4", F.fig_dem_vs_literature(literature))
+        fric = friction_section(res)
+        if fric is not None:
+            add("friction", "nu_J, a0 and tan_phi_ss against friction: granmix's dry DEM series (one a0 per friction, "
+                "posterior median and 95 % HDI; nu_J and tan_phi_ss measured on the same data), the fitted laws with "
+                "their 1-sigma bands, eq (1), the appendix formula and Table 1 (hollow: another packing)",
+                F.fig_friction(fric["series"], fric["laws"]))
         add("viscosity_functions", "F_eta/C_eta and f_eta/C_eta vs nu (paper Fig 5)", F.fig_viscosity_functions(wet))
         add("eq40_lines", "the eq (40) calibration lines (paper Fig 6)", F.fig_eq40_lines(res.paper_method, datasets))
         soil = presets.get("saturated-soil")
@@ -170,15 +176,60 @@ def make_report(results_path, out_dir, *, force=False, svg=False, progress=False
                 add("traces", "walker traces (convergence)", F.fig_traces(chain, names))
                 add("autocorrelation", "autocorrelation time against chain length (convergence: N > 50 tau)",
                     F.fig_autocorr(chain, names))
-        html_text = _html(res, scores, figs, all_datasets, susp, literature)
+        html_text = _html(res, scores, figs, all_datasets, susp, literature, fric)
         (tmp / "report.html").write_text(html_text)
-        (tmp / "summary.md").write_text(_markdown(res, scores, all_datasets, susp))
+        (tmp / "summary.md").write_text(_markdown(res, scores, all_datasets, susp, fric))
         scores.to_csv(tmp / "scores.csv", index=False)
         replace_folder(tmp, out_dir, kind="report", force=force)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     return out_dir / "report.html"
+
+
+def friction_section(res) -> dict | None:
+    """The friction series of a calibration with one ``a0`` per friction, and the laws; ``None`` if it has under 2."""
+    from granmix.fitting.friction import friction_laws, friction_series
+
+    series = friction_series(res)
+    if len(series) < 2:
+        return None
+    return {"series": series, "laws": friction_laws(series)}
+
+
+def _law_lines(laws) -> list:
+    out = []
+    for q in ("nu_J", "a0", "tan_phi_ss"):
+        fit = laws.get(q)
+        if fit is None:
+            out.append(f"{q}: no law ({laws.get(q + '_note', 'too few frictions')})")
+            continue
+        sd = np.sqrt(np.diag(np.asarray(fit["covariance"], dtype=float)))
+        out.append(
+            f"{q}(mu) = {fit['y_inf']:.4g} (+-{sd[0]:.2g}) + ({fit['y_0']:.4g} (+-{sd[1]:.2g}) - y_inf) "
+            f"exp(-mu / {fit['mu_s']:.3g} (+-{sd[2]:.2g})); chi2 = {fit['chi2']:.2f} on {fit['dof']} dof over "
+            f"{fit['n_frictions']} frictions, mu in [{fit['mu_range'][0]:g}, {fit['mu_range'][1]:g}]"
+            + ("; dof = 0: the law passes through the points and its band does not test the form" if fit["dof"] == 0
+               else "")
+        )
+    return out
+
+
+_FRICTION_COLUMNS = ["mu", "dataset", "a0", "a0_low", "a0_high", "a0_verdict", "nu_J", "nu_J_low", "nu_J_high",
+                     "nu_c_eq1", "tan_phi_ss", "tan_phi_ss_sem", "tan_phi_ss_appendix", "n_points_above"]
+
+
+def _friction_html(fric) -> str:
+    if fric is None:
+        return ""
+    esc = html.escape
+    return ("<h2>Friction</h2><p>One a0 per friction, calibrated on granmix's own dry DEM (kind simulated, "
+            "e_n = 0.7, the packing of granmix-dem-dry) with nu_c held at the jamming point measured on the same "
+            "data; nu_J and tan_phi_ss are measured directly (quasi-static points at the lowest rate). Laws of the "
+            "form of eq (1), weighted by the errors shown:</p><ul id='friction_laws'>"
+            + "".join(f"<li>{esc(t)}</li>" for t in _law_lines(fric["laws"])) + "</ul>"
+            + fric["series"][_FRICTION_COLUMNS].to_html(index=False, float_format=lambda v: f"{v:.4g}",
+                                                         table_id="friction", na_rep="-"))
 
 
 def _all_datasets(res) -> dict:
@@ -404,7 +455,7 @@ def literature_findings(res) -> list:
     return out
 
 
-def _html(res, scores, figs, datasets, susp=None, literature=None):
+def _html(res, scores, figs, datasets, susp=None, literature=None, fric=None):
     esc = html.escape
     prov = "".join(
         f"<tr><td>{esc(i)}</td><td>{esc(role)}</td><td><b>{esc(d.kind)}</b>: {esc(KIND_TEXT.get(d.kind, ''))}</td>"
@@ -435,6 +486,7 @@ def _html(res, scores, figs, datasets, susp=None, literature=None):
          "equal nu, gammadot* = 1e-4; the errors are ours alone (the table states none).</p>"
          + literature.to_html(index=False, float_format=lambda v: f"{v:.4g}", table_id="dem_vs_literature")
          if literature is not None and len(literature) else ""),
+        _friction_html(fric),
         "<h2>Calibrated parameters</h2>", _param_table(res).to_html(index=False, float_format=lambda v: f"{v:.4g}",
                                                                     table_id="parameters", na_rep="-"),
         "<h2>Credibility of the paper's values</h2>",
@@ -469,7 +521,7 @@ def _suspension_html(susp) -> str:
             + acceptance_table(susp).to_html(index=False, table_id="acceptance"))
 
 
-def _markdown(res, scores, datasets, susp=None):
+def _markdown(res, scores, datasets, susp=None, fric=None):
     out = [f"# granmix report: {res.summary['name']}", "", "## Data", ""]
     for i, (d, role) in datasets.items():
         if d is None:
@@ -483,6 +535,9 @@ def _markdown(res, scores, datasets, susp=None):
     if susp and susp["blocks"]:
         out += ["", "## Saturated reference: acceptance checks", ""]
         out += [f"- {r['variant']}, {r['check']}: {r['passed']} ({r['numbers']})" for _, r in acceptance_table(susp).iterrows()]
+    if fric is not None:
+        out += ["", "## Friction", ""] + [f"- {ln}" for ln in _law_lines(fric["laws"])]
+        out += ["", markdown_table(fric["series"][_FRICTION_COLUMNS])]
     out += ["", "## Summary", ""] + [f"- {ln}" for ln in summary_lines(res, scores)]
     out += ["", "## Findings", ""] + [f"- {ln}" for ln in findings(res, scores)]
     out += ["", "## Parameters", "", markdown_table(_param_table(res)), "", "## Scores", "",

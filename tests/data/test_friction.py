@@ -1,4 +1,4 @@
-"""Issue 14 (in progress): the friction analysis, checked on data made from stated laws and on shipped DEM."""
+"""Issue 14: the friction analysis, checked on data made from stated laws and on shipped DEM."""
 
 import numpy as np
 import pytest
@@ -25,3 +25,136 @@ def test_nu_J_a0_and_tan_phi_of_the_shipped_dry_dem_are_near_table_1_for_mu_one_
     assert p["nu_J"] == pytest.approx(0.587, abs=0.01)
     assert p["tan_phi_ss"] == pytest.approx(0.386, rel=0.05)
     assert 0.1 < p["a0"] < 0.4
+
+
+def _synthetic(nu_J=0.60, a0=0.25, ratio=0.40, mu=0.3):
+    """A dry series made from stated laws: Bagnold p* = 2 gammadot*^2 / (nu_J - nu) below nu_J, the eq (19)
+    quasi-static pressure a0 (nu - nu_J)^(2/3) plus a small rate term above it; 1 % errors."""
+    from types import SimpleNamespace
+
+    import pandas as pd
+
+    from granmix.model import presets
+
+    rows = []
+    for nu in (0.56, 0.58, 0.59, 0.605, 0.61, 0.62, 0.635):
+        for r in (1e-4, 1e-3, 1e-2):
+            p = 2 * r**2 / (nu_J - nu) if nu < nu_J else a0 * (nu - nu_J) ** (2 / 3) + 0.5 * r**2
+            rows.append(
+                {
+                    "nu": nu,
+                    "shear_rate_star": r,
+                    "p_star": p,
+                    "p_star_sem": 0.01 * p,
+                    "tau_star": ratio * p,
+                    "tau_star_sem": 0.01 * ratio * p,
+                    "stress_ratio": ratio,
+                    "flags": "",
+                }
+            )
+    m = presets.get("chialvo-2012-dry").with_params(mu=mu)
+    return SimpleNamespace(id="synthetic", table=pd.DataFrame(rows), material=m, metadata={}, kind="simulated")
+
+
+def test_rate_exponents_are_bagnold_below_jamming_and_quasi_static_above():
+    from granmix.data.dem.friction import jamming_bracket, rate_exponents
+
+    ds = _synthetic()
+    ex = rate_exponents(ds.table).set_index("nu")
+    assert ex.loc[0.56, "n"] == pytest.approx(2.0, abs=1e-9) and ex.loc[0.56, "regime"] == "inertial"
+    assert abs(ex.loc[0.62, "n"]) < 1e-3 and ex.loc[0.62, "regime"] == "quasi-static"
+    b = jamming_bracket(ds.table)
+    assert b["nu_below"] == 0.59 and b["nu_above"] == 0.605  # the stated nu_J = 0.60 lies between
+
+
+def test_friction_point_recovers_the_stated_jamming_point_a0_and_stress_ratio():
+    p = friction_point(_synthetic(nu_J=0.60, a0=0.25, ratio=0.40))
+    assert p["shear_rate_star"] == 1e-4 and p["nu_above"] == [0.605, 0.61, 0.62, 0.635]
+    assert p["nu_J"] == pytest.approx(0.60, abs=2e-4) and p["nu_J_low"] <= 0.60 <= p["nu_J_high"] + 2e-5
+    assert p["a0"] == pytest.approx(0.25, rel=5e-3)
+    assert p["tan_phi_ss"] == pytest.approx(0.40, abs=1e-12) and p["within_bracket"]
+
+
+def test_friction_point_refuses_a_series_with_no_quasi_static_pair():
+    ds = _synthetic()
+    ds.table = ds.table[ds.table["nu"] < 0.6]
+    with pytest.raises(ValueError, match="fewer than 2 concentrations"):
+        friction_point(ds)
+
+
+def _laws_from_eq1():
+    """Laws whose constants are eq (1)'s (nu_c) and two stated forms, with a small covariance."""
+    cov = (np.eye(3) * 1e-8).tolist()
+    law = lambda y_inf, y_0, mu_s: {  # noqa: E731
+        "y_inf": y_inf,
+        "y_0": y_0,
+        "mu_s": mu_s,
+        "covariance": cov,
+        "chi2": 0.0,
+        "dof": 3,
+        "mu_range": [0.0, 1.0],
+        "n_frictions": 6,
+    }
+    return {
+        "e_n": 0.7,
+        "source": "test laws",
+        "laws": {"nu_J": law(0.582, 0.640, 0.2), "a0": law(0.26, 0.15, 0.4), "tan_phi_ss": law(0.40, 0.10, 0.15)},
+    }
+
+
+def test_for_friction_follows_each_law_and_marks_its_provenance():
+    from granmix.presets import for_friction
+
+    p = for_friction(0.3, laws=_laws_from_eq1())
+    m = p.material
+    assert m.mu == 0.3 and m.e_n == 0.7 and m.eta0 == 0.0
+    assert m.nu_c == pytest.approx(0.582 + 0.058 * np.exp(-5 * 0.3), rel=1e-12)  # eq (1)
+    assert m.a0 == pytest.approx(0.26 - 0.11 * np.exp(-0.3 / 0.4), rel=1e-12)
+    assert m.tan_phi_ss == pytest.approx(0.40 - 0.30 * np.exp(-0.3 / 0.15), rel=1e-12)
+    for q in ("nu_c", "a0", "tan_phi_ss"):
+        assert p.provenance(q) == "derived" and p.derived[q].startswith("derived from granmix DEM, law")
+
+
+@pytest.mark.parametrize(
+    "mu, e_n, match",
+    [
+        (1.5, 0.7, "outside the frictions"),
+        (-0.1, 0.7, "outside the frictions"),
+        (0.3, 0.9, "e_n = 0.7 only"),
+        (float("nan"), 0.7, "not a finite number"),
+        ("0.3", 0.7, "not a finite number"),
+    ],
+)
+def test_for_friction_refuses_what_the_laws_do_not_cover(mu, e_n, match):
+    from granmix.presets import for_friction
+
+    with pytest.raises(ValueError, match=match):
+        for_friction(mu, e_n, laws=_laws_from_eq1())
+
+
+def test_friction_laws_recover_eq_1_from_a_series_built_on_it():
+    import pandas as pd
+
+    from granmix.fitting.friction import friction_laws
+
+    mu = np.array([0.0, 0.1, 0.3, 0.5, 0.7, 1.0])
+    nu = 0.582 + 0.058 * np.exp(-5 * mu)
+    s = pd.DataFrame(
+        {
+            "mu": mu,
+            "nu_J": nu,
+            "nu_J_low": nu - 1e-4,
+            "nu_J_high": nu + 1e-4,
+            "a0": 0.2 + 0 * mu,
+            "a0_low": 0.19 + 0 * mu,
+            "a0_high": 0.21 + 0 * mu,
+            "tan_phi_ss": 0.38 + 0 * mu,
+            "tan_phi_ss_sem": 0.01 + 0 * mu,
+        }
+    )
+    laws = friction_laws(s)
+    assert laws["nu_J"]["y_inf"] == pytest.approx(0.582, abs=1e-6)
+    assert laws["nu_J"]["mu_s"] == pytest.approx(0.2, rel=1e-4)
+    assert laws["nu_J"]["dof"] == 3 and laws["nu_J"]["mu_range"] == [0.0, 1.0]
+    few = friction_laws(s.iloc[:2])
+    assert few["a0"] is None and "needs 3" in few["a0_note"]

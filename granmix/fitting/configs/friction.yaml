@@ -1,0 +1,35 @@
+# Friction series (issue 14): one a0 per friction from granmix's own dry DEM (kind: simulated,
+# protocol of granmix-dem-dry, e_n = 0.7, 1000 spheres, diameters 1 +- 5 %), each dataset's
+# nu_c at the jamming point MEASURED on its own low-rate pressure (friction_series in its
+# metadata) and its tan_phi_ss the measured quasi-static stress ratio. Points above nu_c at
+# gammadot* < 1e-2, as in the default config. Written by scripts/build_friction_datasets.py
+# (frictions whose nu_J is not measured yet are left out). Table 1's a0 = 0.20 (mu = 0.5,
+# monodisperse, Chialvo et al. 2012) is like for like; its 0.25 at mu = 1 is for Ness & Sun's
+# bidisperse 1 : 1.4 packing and is NOT a reference for a0_mu1 here (see the default config's
+# a0_mu1 for that packing).
+name: friction
+datasets:
+- id: granmix-dem-dry
+  parameters:
+    a0: a0_mu0p5
+  discrepancy: sigma_mu0p5
+  nu_above_nu_c: true
+  shear_rate_star_max: 0.0099
+parameters:
+  a0_mu0p5:
+    value: 0.2
+    min: 0.001
+    max: 2.0
+    reference: 0.2
+    reference_source: Table 1, mu = 0.5, monodisperse dry (Chialvo et al. 2012)
+  sigma_mu0p5:
+    value: 0.1
+    min: 0.001
+    max: 3.0
+    prior: log-uniform
+sampling:
+  walkers: 32
+  steps: 3000
+  until_converged: true
+  max_steps: 40000
+  seed: 20261213

@@ -1,0 +1,122 @@
+"""``a0``, ``nu_J`` and ``tan_phi_ss`` against friction, and smooth laws through them (issue 14).
+
+:func:`friction_series` reads a calibration of one ``a0`` per friction (the shipped
+``friction.yaml``): for every dry DEM dataset of the calibration whose ``a0`` is a parameter of
+its own, the ``a0`` posterior (median, 95 % HDI), and the jamming point ``nu_J`` and
+quasi-static stress ratio ``tan_phi_ss`` measured on the same data
+(:func:`granmix.data.dem.friction.friction_point`), beside eq (1) and the appendix formula.
+
+:func:`friction_laws` fits the form of eq (1), ``y(mu) = y_inf + (y_0 - y_inf) exp(-mu / mu_s)``,
+to each of the three (weighted least squares, :func:`granmix.data.dem.friction.fit_saturating_law`).
+Why this form: eq (1) uses it for ``nu_c``; the quasi-static friction of frictional spheres rises
+from its frictionless value and saturates at large ``mu``, and so, with the jamming point, does
+the scale of the quasi-static pressure. It has three constants: with fewer than four frictions
+the fit is exact (``dof = 0``) and its band says nothing about misfit, which the law records.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from granmix.data import load
+from granmix.data.dem.friction import fit_saturating_law, friction_point, in_friction_series
+from granmix.model import nu_c_from_friction
+from granmix.model.friction import appendix_tan_phi_ss
+
+__all__ = ["friction_series", "friction_laws", "LAW_FORM"]
+
+LAW_FORM = "y(mu) = y_inf + (y_0 - y_inf) exp(-mu / mu_s)  (the form of eq (1))"
+#: a 95 % interval is +-1.96 sd for a normal posterior: how an HDI becomes a weight
+_Z95 = 1.959964
+
+
+def _measured(ds) -> dict | None:
+    block = ds.metadata.get("friction_series") or {}
+    if block.get("measured"):
+        return block["measured"]
+    try:
+        return friction_point(ds)
+    except ValueError:
+        return None
+
+
+def friction_series(res) -> pd.DataFrame:
+    """One row per friction of a calibration ``res`` (:class:`CalibrationResults`).
+
+    Columns: ``mu``, ``dataset``, ``a0_parameter``, ``a0`` (posterior median, else the least-squares
+    value), ``a0_low``/``a0_high`` (95 % HDI, else +-1.96 standard errors), ``a0_verdict``,
+    ``nu_J``/``nu_J_low``/``nu_J_high``, ``nu_c_eq1``, ``tan_phi_ss``/``tan_phi_ss_sem``,
+    ``tan_phi_ss_appendix`` (with ``nu_c`` from eq (1), ``e_n`` of the data), ``n_points_above``.
+    Only the dry DEM of the series' packing enters (:func:`granmix.data.dem.friction.in_friction_series`).
+    """
+    ident = res.identifiability.set_index("parameter") if res.identifiability is not None else None
+    rows = []
+    for entry in res.config.get("datasets") or []:
+        name = (entry.get("parameters") or {}).get("a0")
+        if name is None or entry.get("quantity", "tau_star") != "tau_star":
+            continue
+        ds = load(entry["id"])
+        m = ds.material
+        if m is None or not in_friction_series(ds):
+            continue
+        meas = _measured(ds)
+        if ident is not None and name in ident.index:
+            r = ident.loc[name]
+            a0, lo, hi, verdict = r["median"], r["hdi95_low"], r["hdi95_high"], r["verdict"]
+        else:
+            a0 = res.best[name]
+            se = res.summary["least_squares"].get("stderr", {}).get(name) or float("nan")
+            lo, hi, verdict = a0 - _Z95 * se, a0 + _Z95 * se, "least squares only"
+        eq1 = nu_c_from_friction(m.mu)
+        rows.append(
+            {
+                "mu": m.mu,
+                "e_n": m.e_n,
+                "dataset": ds.id,
+                "a0_parameter": name,
+                "a0": float(a0),
+                "a0_low": float(lo),
+                "a0_high": float(hi),
+                "a0_verdict": verdict,
+                "nu_c_used": m.nu_c,
+                "nu_J": meas["nu_J"] if meas else np.nan,
+                "nu_J_low": meas["nu_J_low"] if meas else np.nan,
+                "nu_J_high": meas["nu_J_high"] if meas else np.nan,
+                "nu_c_eq1": eq1,
+                "tan_phi_ss": meas["tan_phi_ss"] if meas else np.nan,
+                "tan_phi_ss_sem": meas["tan_phi_ss_sem"] if meas else np.nan,
+                "tan_phi_ss_appendix": appendix_tan_phi_ss(m.with_params(nu_c=eq1)),
+                "n_points_above": meas["n_points"] if meas else 0,
+            }
+        )
+    return pd.DataFrame(rows).sort_values("mu").reset_index(drop=True) if rows else pd.DataFrame()
+
+
+def friction_laws(series: pd.DataFrame) -> dict:
+    """The three laws fitted to :func:`friction_series` rows; ``{quantity: fit}`` plus ``form`` and ``frictions``.
+
+    Weights: ``a0`` by its HDI (half-width / 1.96), ``nu_J`` by its interval (half-width), ``tan_phi_ss``
+    by its standard error. A quantity with fewer than three frictions has ``None`` and says why.
+    """
+    out = {"form": LAW_FORM, "frictions": series["mu"].tolist() if len(series) else []}
+    specs = {
+        "a0": ("a0", (series.get("a0_high") - series.get("a0_low")) / (2 * _Z95) if len(series) else None),
+        "nu_J": ("nu_J", (series.get("nu_J_high") - series.get("nu_J_low")) / 2 if len(series) else None),
+        "tan_phi_ss": ("tan_phi_ss", series.get("tan_phi_ss_sem") if len(series) else None),
+    }
+    for q, (col, err) in specs.items():
+        if not len(series):
+            out[q] = None
+            continue
+        ok = np.isfinite(series[col]) & np.isfinite(err) & (err > 0)
+        if ok.sum() < 3:
+            out[q] = None
+            out[f"{q}_note"] = f"{int(ok.sum())} friction(s) with a measured {q}: a three-constant law needs 3"
+            continue
+        fit = fit_saturating_law(series.loc[ok, "mu"], series.loc[ok, col], err[ok])
+        fit["mu_range"] = [float(series.loc[ok, "mu"].min()), float(series.loc[ok, "mu"].max())]
+        fit["n_frictions"] = int(ok.sum())
+        fit["weights"] = {"a0": "95 % HDI / 3.92", "nu_J": "interval half-width", "tan_phi_ss": "standard error"}[q]
+        out[q] = fit
+    return out

@@ -1,0 +1,129 @@
+"""Ship the dry friction campaign of issue 14 as datasets (run from the repository root).
+
+``python scripts/build_friction_datasets.py [--campaign campaigns/friction] [--out granmix/data/datasets]``
+
+Writes ``granmix-dem-dry-mu<mu>`` (kind ``simulated``) for every friction of the campaign that
+has finished points, each with its provenance, its pending points and, in ``friction_series``,
+the measured jamming point (``granmix.data.dem.friction.friction_point``). Where that
+measurement exists, the dataset's material takes ``nu_c = nu_J`` and ``tan_phi_ss`` = the
+measured quasi-static stress ratio (so that a calibration of ``a0`` uses them); eq (1) and the
+appendix formula stay in ``friction_series`` for comparison. ``mu = 0.5`` is
+``granmix-dem-dry`` (another campaign) and is not rewritten.
+
+It then writes ``granmix/fitting/configs/friction.yaml``: one ``a0`` per friction (each with
+its own discrepancy scale) for every friction whose jamming point is measured, ``mu = 0.5``
+included; ``granmix run --config friction`` calibrates it and the report draws the laws.
+
+Re-running it replaces what it wrote before (each dataset folder atomically) and nothing else.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+from pathlib import Path
+
+from granmix.data.dataset import read_dataset, write_dataset
+from granmix.data.dem.campaign import campaign_status, load_plan
+from granmix.data.dem.collect import collect_dataset
+from granmix.data.dem.friction import FRICTION_METHOD, friction_point
+from granmix.data.dem.protocols import PROTOCOLS
+from granmix.model import nu_c_from_friction
+
+
+def dataset_id(mu: float) -> str:
+    return f"granmix-dem-dry-mu{mu:g}"
+
+
+CONFIG = Path("granmix/fitting/configs/friction.yaml")
+HEADER = """\
+# Friction series (issue 14): one a0 per friction from granmix's own dry DEM (kind: simulated,
+# protocol of granmix-dem-dry, e_n = 0.7, 1000 spheres, diameters 1 +- 5 %), each dataset's
+# nu_c at the jamming point MEASURED on its own low-rate pressure (friction_series in its
+# metadata) and its tan_phi_ss the measured quasi-static stress ratio. Points above nu_c at
+# gammadot* < 1e-2, as in the default config. Written by scripts/build_friction_datasets.py
+# (frictions whose nu_J is not measured yet are left out). Table 1's a0 = 0.20 (mu = 0.5,
+# monodisperse, Chialvo et al. 2012) is like for like; its 0.25 at mu = 1 is for Ness & Sun's
+# bidisperse 1 : 1.4 packing and is NOT a reference for a0_dry_mu1 here (see the default config's
+# a0_mu1 for that packing).
+"""
+
+
+def parameter_name(mu: float) -> str:
+    """``a0_dry_mu0p3`` for ``mu = 0.3``: a Python identifier, as lmfit requires."""
+    return "a0_dry_mu" + f"{mu:g}".replace(".", "p")
+
+
+def write_config(entries) -> None:
+    import yaml
+
+    cfg = {"name": "friction", "datasets": [], "parameters": {}}
+    for mu, did in sorted(entries):
+        a0, sig = parameter_name(mu), parameter_name(mu).replace("a0_", "sigma_")
+        cfg["datasets"].append(
+            {
+                "id": did,
+                "parameters": {"a0": a0},
+                "discrepancy": sig,
+                "nu_above_nu_c": True,
+                "shear_rate_star_max": 0.0099,
+            }
+        )
+        spec = {"value": 0.2, "min": 0.001, "max": 2.0}
+        if mu == 0.5:
+            spec.update(reference=0.20, reference_source="Table 1, mu = 0.5, monodisperse dry (Chialvo et al. 2012)")
+        cfg["parameters"][a0] = spec
+        cfg["parameters"][sig] = {"value": 0.1, "min": 0.001, "max": 3.0, "prior": "log-uniform"}
+    cfg["sampling"] = {"walkers": 32, "steps": 3000, "until_converged": True, "max_steps": 40000, "seed": 20261213}
+    tmp = CONFIG.with_name(CONFIG.name + ".tmp")
+    tmp.write_text(HEADER + yaml.safe_dump(cfg, sort_keys=False, width=120))
+    os.replace(tmp, CONFIG)
+    print(f"{CONFIG}: {len(entries)} frictions")
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--campaign", default="campaigns/friction")
+    ap.add_argument("--out", default="granmix/data/datasets")
+    args = ap.parse_args(argv)
+    folder, out = Path(args.campaign), Path(args.out)
+    load_plan(folder)  # registers the campaign's custom protocols
+    st = campaign_status(folder)
+    entries = [(0.5, "granmix-dem-dry")]
+    for proto in sorted({r["point"]["protocol"] for r in st["done"]}):
+        mu = PROTOCOLS[proto].mu
+        did = dataset_id(mu)
+        path = collect_dataset(folder, dataset_id=did, out_root=out, protocol=proto)
+        ds = read_dataset(path)
+        block = {"method": FRICTION_METHOD, "nu_c_eq1": nu_c_from_friction(mu)}
+        block["material_before"] = ds.metadata["material"]
+        meta = dict(ds.metadata)
+        try:
+            fp = friction_point(ds)
+        except ValueError as exc:
+            block["measured"] = None
+            block["note"] = f"not measured yet: {exc}"
+            print(f"{did}: {len(ds.table)} points; {exc}")
+        else:
+            block["measured"] = fp
+            meta["material"] = dict(meta["material"], nu_c=round(fp["nu_J"], 4), tan_phi_ss=round(fp["tan_phi_ss"], 4))
+            meta["material_note"] = (
+                "micro-parameters (mu, e_n) are those of the runs; nu_c is the jamming point and tan_phi_ss the "
+                "quasi-static stress ratio MEASURED on these data (friction_series.measured); a0 and C_eta are "
+                "placeholders for a calibration"
+            )
+            print(
+                f"{did}: {len(ds.table)} points; nu_J = {fp['nu_J']:.4f} [{fp['nu_J_low']:.4f}, {fp['nu_J_high']:.4f}] "
+                f"(bracket {fp['bracket_low']} .. {fp['bracket_high']}; eq (1): {block['nu_c_eq1']:.4f}), "
+                f"a0 = {fp['a0']:.3f} at gammadot* = {fp['shear_rate_star']:g}, "
+                f"tan_phi_ss = {fp['tan_phi_ss']:.4f} +- {fp['tan_phi_ss_sem']:.4f} ({fp['n_points']} points)"
+            )
+        meta["friction_series"] = block
+        write_dataset(path, meta, ds.table)
+        if block["measured"] and block["measured"]["n_points"] >= 3:
+            entries.append((mu, did))
+    write_config(entries)
+
+
+if __name__ == "__main__":
+    main()

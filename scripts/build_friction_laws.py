@@ -1,0 +1,55 @@
+"""Fit and ship the friction laws of issue 14 from a calibration of the ``friction`` config.
+
+``granmix calibrate friction --out friction-results`` (or ``granmix run --config friction``), then
+``python scripts/build_friction_laws.py friction-results``: writes
+``granmix/data/friction_laws.json`` (the series, the three laws with their covariances, and
+where they came from), which ``granmix.presets.for_friction`` reads.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+from pathlib import Path
+
+from granmix.data.friction_laws import LAWS_FILE
+from granmix.fitting.friction import friction_laws, friction_series
+from granmix.fitting.results import load_results
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("results", help="results folder of a calibration of the friction config")
+    ap.add_argument("--out", default=str(LAWS_FILE))
+    args = ap.parse_args(argv)
+    res = load_results(args.results)
+    series = friction_series(res)
+    laws = friction_laws(series)
+    doc = {
+        "e_n": float(series["e_n"].iloc[0]) if "e_n" in series else 0.7,
+        "source": f"calibration '{res.summary.get('name')}' (granmix {res.summary['versions']['granmix']}), "
+        "granmix/fitting/configs/friction.yaml; scripts/build_friction_laws.py",
+        "form": laws.pop("form"),
+        "frictions": laws.pop("frictions"),
+        "laws": laws,
+        "series": json.loads(series.to_json(orient="records")),
+    }
+    out = Path(args.out)
+    tmp = out.with_name(out.name + ".tmp")
+    tmp.write_text(json.dumps(doc, indent=1) + "\n")
+    os.replace(tmp, out)
+    for q in ("nu_J", "a0", "tan_phi_ss"):
+        fit = laws.get(q)
+        if fit is None:
+            print(f"{q}: {laws.get(q + '_note')}")
+        else:
+            print(
+                f"{q}(mu) = {fit['y_inf']:.4g} + ({fit['y_0']:.4g} - {fit['y_inf']:.4g}) exp(-mu / {fit['mu_s']:.3g}); "
+                f"chi2 = {fit['chi2']:.2f} on {fit['dof']} dof, {fit['n_frictions']} frictions"
+            )
+    print(f"{out}: written")
+
+
+if __name__ == "__main__":
+    main()
