@@ -31,6 +31,13 @@ from granmix.data.dem.protocols import PROTOCOLS
 from granmix.model import nu_c_from_friction
 
 
+NO_MATERIAL = (
+    "no model material: the jamming point of these spheres (eq (1) for mu = 0: 0.640) is at or above 0.64, where "
+    "the correlation length of Table 2 (its 1 / (0.64 - nu)) diverges; the data are shipped, a0 is not calibrated "
+    "on them, and nu_J and tan_phi_ss are measured without the model (friction_series)"
+)
+
+
 def dataset_id(mu: float) -> str:
     return f"granmix-dem-dry-mu{mu:g}"
 
@@ -106,18 +113,30 @@ def main(argv=None):
             print(f"{did}: {len(ds.table)} points; {exc}")
         else:
             block["measured"] = fp
-            meta["material"] = dict(meta["material"], nu_c=round(fp["nu_J"], 4), tan_phi_ss=round(fp["tan_phi_ss"], 4))
-            meta["material_note"] = (
-                "micro-parameters (mu, e_n) are those of the runs; nu_c is the jamming point and tan_phi_ss the "
-                "quasi-static stress ratio MEASURED on these data (friction_series.measured); a0 and C_eta are "
-                "placeholders for a calibration"
-            )
+            if fp["nu_J"] < 0.64:
+                base = meta["material"] or {
+                    "preset": "chialvo-2012-dry",
+                    "mu": mu,
+                    "e_n": PROTOCOLS[proto].e_n,
+                    "eta0": 0.0,
+                }
+                meta["material"] = dict(base, nu_c=round(fp["nu_J"], 4), tan_phi_ss=round(fp["tan_phi_ss"], 4))
+                meta["material_note"] = (
+                    "micro-parameters (mu, e_n) are those of the runs; nu_c is the jamming point and tan_phi_ss the "
+                    "quasi-static stress ratio MEASURED on these data (friction_series.measured); a0 and C_eta are "
+                    "placeholders for a calibration"
+                )
+            else:
+                meta["material"] = None
+                meta["material_note"] = NO_MATERIAL
             print(
                 f"{did}: {len(ds.table)} points; nu_J = {fp['nu_J']:.4f} [{fp['nu_J_low']:.4f}, {fp['nu_J_high']:.4f}] "
                 f"(bracket {fp['bracket_low']} .. {fp['bracket_high']}; eq (1): {block['nu_c_eq1']:.4f}), "
                 f"a0 = {fp['a0']:.3f} at gammadot* = {fp['shear_rate_star']:g}, "
                 f"tan_phi_ss = {fp['tan_phi_ss']:.4f} +- {fp['tan_phi_ss_sem']:.4f} ({fp['n_points']} points)"
             )
+        if meta["material"] is None and not block["measured"]:
+            meta["material_note"] = NO_MATERIAL
         meta["friction_series"] = block
         write_dataset(path, meta, ds.table)
         if block["measured"] and block["measured"]["n_points"] >= 3:

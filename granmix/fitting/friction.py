@@ -90,6 +90,38 @@ def friction_series(res) -> pd.DataFrame:
                 "n_points_above": meas["n_points"] if meas else 0,
             }
         )
+    if rows:  # the series' frictions with no model material (mu = 0): measured, not calibrated
+        from granmix.data import list_datasets
+
+        seen = {r["dataset"] for r in rows}
+        for rec in list_datasets():
+            if rec["id"] in seen or not rec["id"].startswith("granmix-dem-dry-mu"):
+                continue
+            ds = load(rec["id"])
+            meas = (ds.metadata.get("friction_series") or {}).get("measured")
+            if ds.material is not None or not meas or not in_friction_series(ds):
+                continue
+            rows.append(
+                {
+                    "mu": meas["mu"],
+                    "e_n": meas["e_n"],
+                    "dataset": ds.id,
+                    "a0_parameter": None,
+                    "a0": np.nan,
+                    "a0_low": np.nan,
+                    "a0_high": np.nan,
+                    "a0_verdict": "not calibrated: " + ds.metadata.get("material_note", "no model material"),
+                    "nu_c_used": np.nan,
+                    "nu_J": meas["nu_J"],
+                    "nu_J_low": meas["nu_J_low"],
+                    "nu_J_high": meas["nu_J_high"],
+                    "nu_c_eq1": nu_c_from_friction(meas["mu"]),
+                    "tan_phi_ss": meas["tan_phi_ss"],
+                    "tan_phi_ss_sem": meas["tan_phi_ss_sem"],
+                    "tan_phi_ss_appendix": np.nan,  # eq (1) gives 0.640 there: the formula's L diverges
+                    "n_points_above": meas["n_points"],
+                }
+            )
     return pd.DataFrame(rows).sort_values("mu").reset_index(drop=True) if rows else pd.DataFrame()
 
 

@@ -64,6 +64,8 @@ _RANGES = {
     "e_n": (0.0, 1.0, False, True, "-", "normal restitution"),
     "mu": (0.0, math.inf, True, False, "-", "friction coefficient"),
     "eta0": (0.0, math.inf, True, False, "Pa s", "liquid viscosity"),
+    # below 0.64: Table 2's correlation length has (0.64 - nu) in a denominator and diverges there, so the
+    # model has no material with nu_c >= 0.64 (eq (1) reaches 0.640 only for frictionless spheres)
     "nu_c": (0.4, 0.64, False, False, "-", "critical concentration"),
     "tan_phi_ss": (0.0, math.inf, False, False, "-", "tan of friction angle"),
     "a0": (0.0, math.inf, True, False, "-", "quasi-static coefficient"),

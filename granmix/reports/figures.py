@@ -578,8 +578,10 @@ def fig_friction(series, laws=None, ax=None):
         if q == "nu_J":
             axis.plot(mus, nu_c_from_friction(mus), "k--", lw=1, label="eq (1)")
         if q == "tan_phi_ss":
-            app = [appendix_tan_phi_ss(base.with_params(mu=float(m), nu_c=float(nu_c_from_friction(m)))) for m in mus]
-            axis.plot(mus, app, "k:", lw=1, label="appendix formula (nu_c from eq (1))")
+            # from mu = 0.01: at mu = 0 eq (1) gives nu_c = 0.640, where Table 2's correlation length diverges
+            m_app = mus[1:]
+            app = [appendix_tan_phi_ss(base.with_params(mu=float(m), nu_c=float(nu_c_from_friction(m)))) for m in m_app]
+            axis.plot(m_app, app, "k:", lw=1, label="appendix formula (nu_c from eq (1); mu > 0)")
         for mu, val, ours in _TABLE1[q]:
             axis.plot([mu], [val], "s", ms=7, color="C3", mfc="C3" if ours else "none",
                       label="Table 1" + (" (same packing)" if ours else " (bidisperse: other packing)"))

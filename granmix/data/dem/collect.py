@@ -127,6 +127,7 @@ def _material_spec(proto: str) -> dict:
 
     For a changed friction, ``nu_c`` follows eq (1) and ``tan_phi_ss`` the appendix formula
     (the paper: both follow from ``mu``); ``a0`` and ``C_eta`` stay the preset's (to be calibrated).
+    ``None`` (no model material) where eq (1) gives ``nu_c >= 0.64`` (frictionless spheres).
     """
     from granmix.model import nu_c_from_friction, presets
     from granmix.model.friction import appendix_tan_phi_ss
@@ -142,6 +143,8 @@ def _material_spec(proto: str) -> dict:
     spec.update(mu=p.mu, e_n=p.e_n, eta0=p.eta0_star)
     if p.mu != m.mu:
         spec["nu_c"] = nu_c_from_friction(p.mu)
+        if not spec["nu_c"] < 0.64:  # Table 2's correlation length diverges at 0.64: the model has no such material
+            return None
         spec["tan_phi_ss"] = appendix_tan_phi_ss(m.with_params(mu=p.mu, e_n=p.e_n, nu_c=spec["nu_c"]))
     return spec
 

@@ -102,6 +102,13 @@ def jamming_bracket(table) -> dict:
     }
 
 
+def _micro(ds, name: str) -> float:
+    """A micro-parameter of the runs: the material's, else the protocol's (a dataset with no model material)."""
+    if ds.material is not None:
+        return getattr(ds.material, name)
+    return float(((ds.metadata.get("provenance") or {}).get("protocol") or {})[name])
+
+
 def friction_point(ds, *, nu_min_above=None) -> dict:
     """``nu_J``, ``a0`` and ``tan_phi_ss`` (with errors) of one dry DEM dataset.
 
@@ -137,8 +144,8 @@ def friction_point(ds, *, nu_min_above=None) -> dict:
     lo, hi = bracket["nu_below"], bracket["nu_above"]
     return {
         "dataset": ds.id,
-        "mu": ds.material.mu,
-        "e_n": ds.material.e_n,
+        "mu": _micro(ds, "mu"),
+        "e_n": _micro(ds, "e_n"),
         "shear_rate_star": rate,
         "nu_J": jam["nu_J"],
         "nu_J_low": jam["nu_J_low"],

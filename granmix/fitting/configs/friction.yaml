@@ -5,24 +5,24 @@
 # gammadot* < 1e-2, as in the default config. Written by scripts/build_friction_datasets.py
 # (frictions whose nu_J is not measured yet are left out). Table 1's a0 = 0.20 (mu = 0.5,
 # monodisperse, Chialvo et al. 2012) is like for like; its 0.25 at mu = 1 is for Ness & Sun's
-# bidisperse 1 : 1.4 packing and is NOT a reference for a0_mu1 here (see the default config's
+# bidisperse 1 : 1.4 packing and is NOT a reference for a0_dry_mu1 here (see the default config's
 # a0_mu1 for that packing).
 name: friction
 datasets:
 - id: granmix-dem-dry
   parameters:
-    a0: a0_mu0p5
-  discrepancy: sigma_mu0p5
+    a0: a0_dry_mu0p5
+  discrepancy: sigma_dry_mu0p5
   nu_above_nu_c: true
   shear_rate_star_max: 0.0099
 parameters:
-  a0_mu0p5:
+  a0_dry_mu0p5:
     value: 0.2
     min: 0.001
     max: 2.0
     reference: 0.2
     reference_source: Table 1, mu = 0.5, monodisperse dry (Chialvo et al. 2012)
-  sigma_mu0p5:
+  sigma_dry_mu0p5:
     value: 0.1
     min: 0.001
     max: 3.0
