@@ -177,7 +177,7 @@ def build_parser():
 def _extra_commands():
     """Subcommands of the other parts, registered lazily so a missing optional part never breaks ``eval``."""
     regs = []
-    for modname in ("granmix.data.cli", "granmix.data.dem.cli", "granmix.fitting.cli", "granmix.reports.cli"):
+    for modname in ("granmix.data.cli", "granmix.dem.cli", "granmix.fitting.cli", "granmix.reports.cli"):
         try:
             mod = __import__(modname, fromlist=["register"])
         except ImportError:

@@ -13,8 +13,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from granmix.data.dem.campaign import _measure_strain, plan_campaign, write_json_atomic
-from granmix.data.dem.protocols import StatePoint, custom_protocol
+from granmix.dem.plan import measure_strain, plan_campaign, write_json_atomic
+from granmix.dem.protocols import StatePoint, custom_protocol
 from granmix.model import nu_c_from_friction
 
 FOLDER = Path("campaigns/friction")
@@ -39,7 +39,7 @@ def main():
                         r,
                         n_particles=1000,
                         transient_strain=2.0 if r < 1e-2 else 5.0,
-                        measure_strain=_measure_strain(r),
+                        measure_strain=measure_strain(r),
                         protocol_version=4,
                     )
                 )

@@ -17,15 +17,15 @@ Design (the numbers are in ``docs/dem.md``):
   ``bidisperse-dry`` partner (same packing, seed and time step, no liquid) of each ``ns2015``
   point at ``gammadot* = 1e-3``, for ``eta0*`` = 2.15e-3 (and 4.3e-3 above ``nu_c``);
 * the time step is ``t_c / 50`` unless the squeeze damping at the minimum gap needs less
-  (:func:`granmix.data.dem.protocols.lubrication_damping_per_step`).
+  (:func:`granmix.dem.protocols.lubrication_damping_per_step`).
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from granmix.data.dem.campaign import plan_campaign
-from granmix.data.dem.protocols import PROTOCOLS, StatePoint, custom_protocol, stable_dt_fraction
+from granmix.dem.plan import plan_campaign
+from granmix.dem.protocols import PROTOCOLS, StatePoint, custom_protocol, stable_dt_fraction
 
 FOLDER = Path("campaigns/suspension")
 N = 500
@@ -108,7 +108,7 @@ def main():
     plan_campaign(FOLDER, order, name="suspension", time_limit_s=14400.0)
     import json
 
-    from granmix.data.dem.campaign import write_json_atomic
+    from granmix.dem.plan import write_json_atomic
 
     plan_path = FOLDER / "campaign.json"
     plan = json.loads(plan_path.read_text())

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 import granmix.data as gd
-from granmix.data.dem.suspension import suspension_frame
+from granmix.dem.suspension import suspension_frame
 from granmix.reports.report import markdown_table
 
 

@@ -1,4 +1,4 @@
-"""The parts depend one way: model <- data (with dem) <- fitting, validation <- reports <- cli."""
+"""The parts depend one way: model <- data <- dem <- fitting, validation <- reports <- cli."""
 
 import ast
 from pathlib import Path
@@ -8,9 +8,10 @@ ROOT = Path(__file__).resolve().parents[1] / "granmix"
 ALLOWED = {
     "model": set(),
     "data": {"model"},
-    "fitting": {"model", "data"},
-    "validation": {"model", "data"},
-    "reports": {"model", "data", "fitting", "validation"},
+    "dem": {"model", "data"},
+    "fitting": {"model", "data", "dem"},
+    "validation": {"model", "data", "dem"},
+    "reports": {"model", "data", "dem", "fitting", "validation"},
 }
 
 

@@ -1,4 +1,6 @@
-"""granmix.data: datasets with provenance, the registry, the digitiser importer and the DEM reference runs.
+"""granmix.data: datasets with provenance, the registry, the digitiser importer and the shipped laws.
+
+The DEM reference runs that make the ``simulated`` datasets are in :mod:`granmix.dem`.
 
 ``granmix.data.list()`` and ``granmix.data.load(id)``; ``add_path(folder)`` adds a
 user's folder of datasets (or set ``GRANMIX_DATA_PATH``).

@@ -14,7 +14,15 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["LAWS_FILE", "load_friction_laws", "friction_law_values", "for_friction"]
+__all__ = [
+    "LAWS_FILE",
+    "load_friction_laws",
+    "friction_law_values",
+    "for_friction",
+    "saturating_law",
+    "fit_saturating_law",
+    "law_band",
+]
 
 LAWS_FILE = Path(__file__).parent / "friction_laws.json"
 _QUANTITIES = {"nu_c": "nu_J", "tan_phi_ss": "tan_phi_ss", "a0": "a0"}
@@ -35,8 +43,6 @@ def load_friction_laws(path=None) -> dict:
 
 
 def _value(fit: dict, mu: float) -> tuple[float, float]:
-    from granmix.data.dem.friction import law_band
-
     v, sd = law_band(fit, np.array([mu]))
     return float(v[0]), float(sd[0])
 
@@ -121,3 +127,46 @@ def for_friction(mu: float, e_n: float = 0.7, *, laws: dict | None = None):
         assumed={"C_eta": "unused for a dry material (tau_l = 0); set to the paper's 247"},
         units="dimensionless",
     )
+
+
+def saturating_law(mu, y_inf, y_0, mu_s):
+    """``y_inf + (y_0 - y_inf) exp(-mu / mu_s)``: eq (1)'s form (``nu_c``: 0.582, 0.640, 0.2)."""
+    return y_inf + (y_0 - y_inf) * np.exp(-np.asarray(mu, dtype=float) / mu_s)
+
+
+def fit_saturating_law(mu, y, y_err, p0=None) -> dict:
+    """Weighted least-squares fit of :func:`saturating_law`; ``{y_inf, y_0, mu_s, covariance, chi2, dof}``."""
+    from scipy.optimize import curve_fit
+
+    mu, y, e = (np.asarray(v, dtype=float) for v in (mu, y, y_err))
+    if mu.size < 3:
+        raise ValueError(f"a three-constant law needs at least 3 frictions, got {mu.size}")
+    p0 = p0 or (float(y[np.argmax(mu)]), float(y[np.argmin(mu)]), 0.2)
+    popt, pcov = curve_fit(
+        saturating_law,
+        mu,
+        y,
+        p0=p0,
+        sigma=e,
+        absolute_sigma=True,
+        bounds=([-np.inf, -np.inf, 1e-3], [np.inf, np.inf, 10.0]),
+    )
+    chi2 = float(np.sum(((y - saturating_law(mu, *popt)) / e) ** 2))
+    return {
+        "y_inf": float(popt[0]),
+        "y_0": float(popt[1]),
+        "mu_s": float(popt[2]),
+        "covariance": pcov.tolist(),
+        "chi2": chi2,
+        "dof": int(mu.size - 3),
+    }
+
+
+def law_band(fit: dict, mu) -> tuple:
+    """``(y, y_sd)`` of a fitted law at ``mu``, the sd by linear propagation of its covariance."""
+    mu = np.asarray(mu, dtype=float)
+    p = np.array([fit["y_inf"], fit["y_0"], fit["mu_s"]])
+    cov = np.asarray(fit["covariance"], dtype=float)
+    ex = np.exp(-mu / p[2])
+    jac = np.stack([1.0 - ex, ex, (p[1] - p[0]) * ex * mu / p[2] ** 2], axis=-1)
+    return saturating_law(mu, *p), np.sqrt(np.einsum("...i,ij,...j->...", jac, cov, jac))

@@ -4,10 +4,10 @@
 ``friction.yaml``): for every dry DEM dataset of the calibration whose ``a0`` is a parameter of
 its own, the ``a0`` posterior (median, 95 % HDI), and the jamming point ``nu_J`` and
 quasi-static stress ratio ``tan_phi_ss`` measured on the same data
-(:func:`granmix.data.dem.friction.friction_point`), beside eq (1) and the appendix formula.
+(:func:`granmix.dem.friction.friction_point`), beside eq (1) and the appendix formula.
 
 :func:`friction_laws` fits the form of eq (1), ``y(mu) = y_inf + (y_0 - y_inf) exp(-mu / mu_s)``,
-to each of the three (weighted least squares, :func:`granmix.data.dem.friction.fit_saturating_law`).
+to each of the three (weighted least squares, :func:`granmix.data.friction_laws.fit_saturating_law`).
 Why this form: eq (1) uses it for ``nu_c``; the quasi-static friction of frictional spheres rises
 from its frictionless value and saturates at large ``mu``, and so, with the jamming point, does
 the scale of the quasi-static pressure. It has three constants: with fewer than four frictions
@@ -20,7 +20,8 @@ import numpy as np
 import pandas as pd
 
 from granmix.data import load
-from granmix.data.dem.friction import fit_saturating_law, friction_point, in_friction_series
+from granmix.data.friction_laws import fit_saturating_law
+from granmix.dem.friction import friction_point, in_friction_series
 from granmix.model import nu_c_from_friction
 from granmix.model.friction import appendix_tan_phi_ss
 
@@ -48,7 +49,7 @@ def friction_series(res) -> pd.DataFrame:
     value), ``a0_low``/``a0_high`` (95 % HDI, else +-1.96 standard errors), ``a0_verdict``,
     ``nu_J``/``nu_J_low``/``nu_J_high``, ``nu_c_eq1``, ``tan_phi_ss``/``tan_phi_ss_sem``,
     ``tan_phi_ss_appendix`` (with ``nu_c`` from eq (1), ``e_n`` of the data), ``n_points_above``.
-    Only the dry DEM of the series' packing enters (:func:`granmix.data.dem.friction.in_friction_series`).
+    Only the dry DEM of the series' packing enters (:func:`granmix.dem.friction.in_friction_series`).
     """
     ident = res.identifiability.set_index("parameter") if res.identifiability is not None else None
     rows = []

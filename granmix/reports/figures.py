@@ -351,7 +351,7 @@ _VARIANT_STYLE = {"ns2015": dict(marker="s", mfc=None, ls="-"), "ns2015-drag": d
 def fig_suspension_acceptance(frames, nu_J=None, ax=None):
     """Relative viscosity and agitation against St for each liquid variant (issue 11 acceptance).
 
-    ``frames`` maps a variant name to its :func:`granmix.data.dem.suspension.suspension_frame`.
+    ``frames`` maps a variant name to its :func:`granmix.dem.suspension.suspension_frame`.
     Left: ``eta_r = tau*/(eta0* gammadot*)`` with standard errors, one colour per ``nu``, one
     marker per variant; Boyer et al.'s (2011) ``eta_s`` at the same distance from the measured
     jamming point ``nu_J`` drawn as a dotted level at the left edge. Right: ``T / (d gammadot)^2``.
@@ -549,7 +549,7 @@ def fig_friction(series, laws=None, ax=None):
     filled where the packing is ours (``mu = 0.5``, Chialvo et al. 2012) and hollow where it is
     not (``mu = 1``: Ness & Sun's bidisperse packing, not like for like).
     """
-    from granmix.data.dem.friction import law_band
+    from granmix.data.friction_laws import law_band
     from granmix.model import nu_c_from_friction, presets
     from granmix.model.friction import appendix_tan_phi_ss
 

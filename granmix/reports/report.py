@@ -294,7 +294,7 @@ def suspension_references(all_datasets) -> dict:
     with the checks), ``nu_J`` (the measured jamming point, if any) and ``paired`` (paired-run
     datasets).
     """
-    from granmix.data.dem.suspension import suspension_frame
+    from granmix.dem.suspension import suspension_frame
 
     groups, blocks = {}, {}
     paired = []

@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 
 import granmix.data as gd
-from granmix.data.dem.campaign import campaign_status, plan_campaign, run_campaign
-from granmix.data.dem.collect import collect_dataset
-from granmix.data.dem.protocols import StatePoint
-from granmix.data.dem.reduce import block_statistics, integrated_autocorrelation_time
+from granmix.dem.campaign import campaign_status, plan_campaign, run_campaign
+from granmix.dem.collect import collect_dataset
+from granmix.dem.protocols import StatePoint
+from granmix.dem.reduce import block_statistics, integrated_autocorrelation_time
 
 
 def test_autocorrelation_time_of_ar1_series_matches_its_closed_form():
@@ -174,7 +174,7 @@ def test_same_job_list_runs_on_a_local_dask_cluster(tmp_path):
 
 
 def test_missing_lammps_says_how_to_install(tmp_path, monkeypatch):
-    from granmix.data.dem.campaign import LammpsNotFound, lammps_binary
+    from granmix.dem.campaign import LammpsNotFound, lammps_binary
 
     monkeypatch.setenv("PATH", str(tmp_path))
     monkeypatch.delenv("GRANMIX_LMP", raising=False)
@@ -216,8 +216,8 @@ def test_one_job_can_use_two_mpi_ranks(tmp_path):
 def test_point_stopped_after_a_segment_resumes_from_its_restart_file(tmp_path, monkeypatch):
     import subprocess
 
-    from granmix.data.dem import protocols
-    from granmix.data.dem.campaign import lammps_binary, run_point
+    from granmix.dem import protocols
+    from granmix.dem.campaign import lammps_binary, run_point
 
     monkeypatch.setattr(protocols, "SEGMENT_STEPS", 300)
     pt = StatePoint("dry", 0.6, 1e-1, n_particles=150, transient_strain=1, measure_strain=3)
@@ -289,7 +289,7 @@ def test_user_material_protocol_runs_and_collects_with_its_own_material(tmp_path
 
 
 def test_drifting_series_is_flagged_non_stationary_and_a_steady_one_is_not():
-    from granmix.data.dem.reduce import stationarity
+    from granmix.dem.reduce import stationarity
 
     rng = np.random.default_rng(1)
     steady = 1.0 + 0.05 * rng.standard_normal(2000)
@@ -351,7 +351,7 @@ def test_protocol_version_2_measures_temperature_about_the_mean_velocity(tmp_pat
 
 
 def test_withdrawn_protocol_version_3_is_refused_with_its_reason(tmp_path):
-    from granmix.data.dem import protocols
+    from granmix.dem import protocols
 
     with pytest.raises(ValueError, match="dry_nu0.600.*version 3 is withdrawn"):
         plan_campaign(tmp_path / "c", [StatePoint("dry", 0.6, 1e-4, protocol_version=3)])
@@ -369,7 +369,7 @@ def test_stress_is_measured_afresh_in_every_measurement_segment(tmp_path, monkey
     # Regression for the withdrawn version 3: after 'run N pre no' LAMMPS no longer tallied the
     # virial, and P_xy in later segments was a stale copy whose block-to-block changes collapsed.
     # In a steady flow the row-to-row fluctuation of P_xy is the same in every segment.
-    from granmix.data.dem import protocols
+    from granmix.dem import protocols
 
     monkeypatch.setattr(protocols, "SEGMENT_STEPS", 300)
     pt = StatePoint("dry", 0.6, 1e-1, n_particles=150, transient_strain=1, measure_strain=3, protocol_version=2)
@@ -385,7 +385,7 @@ def test_stress_is_measured_afresh_in_every_measurement_segment(tmp_path, monkey
 def test_a_point_locked_by_a_live_runner_is_left_alone(tmp_path):
     import os
 
-    from granmix.data.dem.campaign import run_point
+    from granmix.dem.campaign import run_point
 
     pt = StatePoint("dry", 0.55, 1e-1, n_particles=150)
     work = tmp_path / "c" / "work" / pt.key
@@ -399,7 +399,7 @@ def test_a_point_locked_by_a_live_runner_is_left_alone(tmp_path):
 
 
 def test_a_stress_within_two_errors_of_zero_is_an_upper_bound_not_a_point(tmp_path):
-    from granmix.data.dem.campaign import result_path, write_json_atomic
+    from granmix.dem.campaign import result_path, write_json_atomic
 
     pts = [StatePoint("dry", 0.55, 1e-1, n_particles=150, seed=s) for s in (1, 2)]
     plan_campaign(tmp_path / "c", pts)
@@ -438,7 +438,7 @@ def test_a_stress_within_two_errors_of_zero_is_an_upper_bound_not_a_point(tmp_pa
 def test_two_seeds_scatter_is_reported_as_reduced_chi2_with_each_seeds_flags(tmp_path):
     # two independent packings, x1 +- e1 and x2 +- e2: the weighted-mean reduced chi2 is
     # (x1 - x2)^2 / (e1^2 + e2^2) (one degree of freedom)
-    from granmix.data.dem.campaign import result_path, write_json_atomic
+    from granmix.dem.campaign import result_path, write_json_atomic
 
     pts = [StatePoint("dry", 0.55, 1e-1, n_particles=150, seed=s) for s in (1, 2)]
     plan_campaign(tmp_path / "c", pts)
@@ -476,9 +476,9 @@ def test_two_seeds_scatter_is_reported_as_reduced_chi2_with_each_seeds_flags(tmp
 
 
 def test_cost_still_to_run_uses_the_nearest_finished_points_speed_and_skips_checkpointed_steps(tmp_path):
-    from granmix.data.dem.campaign import result_path, write_json_atomic
-    from granmix.data.dem.collect import estimated_cost_s, measured_speeds
-    from granmix.data.dem.protocols import measurement_plan, transient_segments
+    from granmix.dem.campaign import result_path, write_json_atomic
+    from granmix.dem.collect import estimated_cost_s, measured_speeds
+    from granmix.dem.protocols import measurement_plan, transient_segments
 
     def pt(rate, seed):
         return StatePoint("lubricated", 0.55, rate, seed=seed, protocol_version=4)
@@ -512,7 +512,7 @@ def test_cost_still_to_run_uses_the_nearest_finished_points_speed_and_skips_chec
 def test_machine_time_of_a_point_is_never_less_than_its_lammps_loop_times(tmp_path):
     # a runner killed before its LAMMPS child loses the wall time of the runs before the stop;
     # the loop times of the finished segments stay in the result and bound it from below
-    from granmix.data.dem.campaign import result_path, write_json_atomic
+    from granmix.dem.campaign import result_path, write_json_atomic
 
     pt = StatePoint("dry", 0.55, 1e-1, n_particles=150)
     plan_campaign(tmp_path / "c", [pt])
@@ -541,7 +541,7 @@ def test_machine_time_of_a_point_is_never_less_than_its_lammps_loop_times(tmp_pa
 
 
 def test_run_first_points_are_queued_in_the_listed_order_before_the_rest(tmp_path):
-    from granmix.data.dem.campaign import _queue
+    from granmix.dem.runner import _queue
 
     pts = [StatePoint("dry", nu, 1e-1, n_particles=150, measure_strain=1) for nu in (0.5, 0.55, 0.6)]
     plan_campaign(tmp_path / "c", pts)
@@ -556,8 +556,8 @@ def test_run_first_points_are_queued_in_the_listed_order_before_the_rest(tmp_pat
 def test_version_4_point_stopped_in_its_transient_resumes_from_the_transient_checkpoint(tmp_path, monkeypatch):
     import subprocess
 
-    from granmix.data.dem import protocols
-    from granmix.data.dem.campaign import lammps_binary, run_point
+    from granmix.dem import protocols
+    from granmix.dem.campaign import lammps_binary, run_point
 
     monkeypatch.setattr(protocols, "SEGMENT_STEPS", 150)
     pt = StatePoint("dry", 0.6, 1e-1, n_particles=150, transient_strain=1, measure_strain=1, protocol_version=4)
@@ -588,7 +588,7 @@ def test_version_4_point_stopped_in_its_transient_resumes_from_the_transient_che
 
 @pytest.mark.skipif(shutil.which("lmp") is None, reason="LAMMPS (lmp) not installed: apt-get install -y lammps")
 def test_a_truncated_checkpoint_fails_once_and_the_retry_starts_before_it(tmp_path):
-    from granmix.data.dem import protocols
+    from granmix.dem import protocols
 
     pt = StatePoint("dry", 0.6, 1e-1, n_particles=150, transient_strain=1, measure_strain=1, protocol_version=4)
     plan_campaign(tmp_path / "c", [pt])
@@ -610,7 +610,7 @@ def test_stop_interrupts_the_running_point_keeps_its_wall_time_and_starts_no_oth
     import sys
     import time
 
-    from granmix.data.dem.campaign import STOP_FILE, _children, stop_campaign
+    from granmix.dem.runner import STOP_FILE, _children, stop_campaign
 
     pts = [StatePoint("dry", 0.6, 1e-3, n_particles=150, transient_strain=1, measure_strain=6, seed=s) for s in (1, 2)]
     folder = tmp_path / "c"
@@ -619,7 +619,7 @@ def test_stop_interrupts_the_running_point_keeps_its_wall_time_and_starts_no_oth
         [
             sys.executable,
             "-c",
-            "import sys; from granmix.data.dem.campaign import run_campaign; "
+            "import sys; from granmix.dem.campaign import run_campaign; "
             "run_campaign(sys.argv[1], jobs=1, progress=False)",
             str(folder),
         ]
@@ -656,7 +656,7 @@ def test_stop_interrupts_the_running_point_keeps_its_wall_time_and_starts_no_oth
 
 def test_a_queued_point_is_not_started_while_the_campaign_is_stopped(tmp_path):
     # a Dask task queued before 'granmix dem stop' must not start LAMMPS once it is stopped
-    from granmix.data.dem.campaign import STOP_FILE, run_point
+    from granmix.dem.campaign import STOP_FILE, run_point
 
     pt = StatePoint("dry", 0.55, 1e-1, n_particles=150)
     plan_campaign(tmp_path / "c", [pt])
@@ -668,7 +668,7 @@ def test_a_queued_point_is_not_started_while_the_campaign_is_stopped(tmp_path):
 
 
 def test_extending_a_plan_keeps_its_time_limit_unless_a_new_one_is_given(tmp_path):
-    from granmix.data.dem.campaign import load_plan
+    from granmix.dem.campaign import load_plan
 
     a, b, c = (StatePoint("dry", 0.55, 1e-1, n_particles=150, seed=s) for s in (1, 2, 3))
     plan_campaign(tmp_path / "c", [a], time_limit_s=14400.0)

@@ -10,13 +10,13 @@ import shutil
 import numpy as np
 import pytest
 
-from granmix.data.dem.lubrication_checks import (
+from granmix.dem.lubrication_checks import (
     ball_melrose_squeeze_force,
     stokes_drag_force,
     stress_split,
     two_sphere_forces,
 )
-from granmix.data.dem.protocols import (
+from granmix.dem.protocols import (
     MAX_DAMPING_PER_STEP,
     PROTOCOLS,
     StatePoint,

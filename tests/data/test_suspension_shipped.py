@@ -5,7 +5,7 @@ import pytest
 
 import granmix.data as gd
 from granmix.data.dataset import flagged
-from granmix.data.dem.suspension import suspension_frame
+from granmix.dem.suspension import suspension_frame
 
 PAIRED = "granmix-dem-paired-ns2015-eta0.00215"
 

@@ -9,8 +9,9 @@ import time
 
 import pytest
 
-from granmix.data.dem.campaign import _acquire, _previous_wall_time, plan_campaign, run_campaign
-from granmix.data.dem.protocols import StatePoint
+from granmix.dem.plan import plan_campaign, previous_wall_time
+from granmix.dem.runner import _acquire, run_campaign
+from granmix.dem.protocols import StatePoint
 
 needs_lammps = pytest.mark.skipif(
     shutil.which("lmp") is None, reason="LAMMPS (lmp) not installed: apt-get install -y lammps"
@@ -54,10 +55,10 @@ def test_a_time_limit_that_is_not_a_positive_number_is_refused(tmp_path, limit):
 def test_an_empty_or_garbled_wall_time_file_is_reported_and_counts_as_zero(tmp_path, capsys):
     f = tmp_path / "wall_time_previous_s.txt"
     f.write_text("")
-    assert _previous_wall_time(f) == 0.0
+    assert previous_wall_time(f) == 0.0
     assert str(f) in capsys.readouterr().err
     f.write_text("12.5")
-    assert _previous_wall_time(f) == 12.5
+    assert previous_wall_time(f) == 12.5
 
 
 def test_a_lock_of_a_reused_pid_or_an_old_empty_lock_is_stale(tmp_path):

@@ -26,8 +26,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ..dataset import flagged
-from ..laws import BOYER_2011, boyer_relative_viscosity
+from ..data.dataset import flagged
+from ..data.laws import BOYER_2011, boyer_relative_viscosity
 
 __all__ = [
     "suspension_frame",

@@ -80,7 +80,7 @@ def register(sub):
 def cmd_plan(args):
     from dataclasses import replace
 
-    from .campaign import default_points, plan_campaign
+    from .plan import default_points, plan_campaign
     from .protocols import StatePoint, custom_protocol
 
     pts = default_points(args.protocol, n_particles=args.n_particles, seeds=tuple(args.seeds))
@@ -127,7 +127,7 @@ def cmd_plan(args):
 
 
 def cmd_run(args):
-    from .campaign import run_campaign
+    from .runner import run_campaign
 
     st = run_campaign(
         args.folder,
@@ -143,7 +143,7 @@ def cmd_run(args):
 
 
 def cmd_stop(args):
-    from .campaign import stop_campaign
+    from .runner import stop_campaign
 
     keys = stop_campaign(args.folder)
     print(
@@ -156,7 +156,7 @@ def cmd_stop(args):
 
 
 def cmd_status(args):
-    from .campaign import campaign_status
+    from .plan import campaign_status
 
     st = campaign_status(args.folder)
     print(
@@ -165,13 +165,14 @@ def cmd_status(args):
     )
     for r in st["failed"]:
         print(f"  failed {r['key']}: {r.get('reason')}")
-    from .campaign import _progress, machine_time_s
+    from .logs import point_progress
+    from .records import machine_time_s
     from .collect import estimated_cost_s, measured_speeds
     from .protocols import measurement_plan, transient_segments
 
     for pt in st["pending"]:
         work = Path(args.folder) / "work" / pt.key
-        k, kt = _progress(work) if work.exists() else (0, 0)
+        k, kt = point_progress(work) if work.exists() else (0, 0)
         if k:
             print(f"  in progress {pt.key}: segment {k} of {measurement_plan(pt)[5]} done (resumes from there)")
         elif kt:
@@ -198,7 +199,7 @@ def cmd_collect(args):
 
 
 def cmd_collect_paired(args):
-    from .campaign import load_plan
+    from .plan import load_plan
     from .paired import collect_paired_dataset
 
     load_plan(args.folder)  # registers the plan's custom protocols
@@ -210,7 +211,7 @@ def cmd_collect_paired(args):
 
 
 def cmd_reduce(args):
-    from .campaign import rereduce_campaign
+    from .runner import rereduce_campaign
 
     keys = rereduce_campaign(args.folder)
     print(f"{len(keys)} points reduced again")

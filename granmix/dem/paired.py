@@ -18,8 +18,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..dataset import write_dataset
-from .campaign import campaign_status, machine_time_s
+from ..data.dataset import write_dataset
+from .plan import campaign_status
+from .records import machine_time_s
 from .collect import _material_spec
 from .protocols import PROTOCOLS
 
@@ -132,8 +133,7 @@ def collect_paired_dataset(
             "delta_tau_star": {
                 "column": "delta_tau_star_sem",
                 "kind": "standard error",
-                "source": "block-average standard errors of the two runs, combined "
-                "in quadrature (granmix.data.dem.reduce)",
+                "source": "block-average standard errors of the two runs, combined in quadrature (granmix.dem.reduce)",
             }
         },
         "licence": "CC-BY-4.0 (granmix reproduction data)",
@@ -167,7 +167,7 @@ def direct_C_eta(table: pd.DataFrame, eta0_star: float, nu_c: float) -> dict:
     pairs scatter more than their errors: eq (36)'s constant ``C_eta`` does not hold point to point).
     Flagged pairs are left out. Independent of the calibration machinery: a cross-check of it.
     """
-    from ..dataset import flagged
+    from ..data.dataset import flagged
 
     ok = (table["nu"].to_numpy(float) > nu_c) & ~flagged(table, "tau_star")
     x = eta0_star * table["shear_rate_star"].to_numpy(float)[ok]

@@ -8,8 +8,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..dataset import write_dataset
-from .campaign import _loop_time, campaign_status, machine_time_s, point_to_record
+from ..data.dataset import write_dataset
+from .logs import loop_time, point_progress
+from .plan import campaign_status
+from .records import machine_time_s, point_to_record
 from .protocols import PREPARATION_STEPS, PROTOCOLS, WITHDRAWN_VERSIONS
 
 __all__ = ["collect_dataset", "estimated_cost_s", "measured_speeds", "point_steps", "steps_done"]
@@ -28,13 +30,12 @@ def point_steps(pt) -> int:
 
 def steps_done(pt, work) -> int:
     """MD steps of ``pt`` already kept in checkpoints in its work folder (0 if none)."""
-    from .campaign import _progress
     from .protocols import measurement_plan, transient_segments
 
     work = Path(work)
     if not work.exists():
         return 0
-    k, kt = _progress(work)
+    k, kt = point_progress(work)
     segs = transient_segments(pt)
     if k:
         return sum(PREPARATION_STEPS) + sum(segs) + k * measurement_plan(pt)[4]
@@ -296,7 +297,7 @@ def collect_dataset(
             "journal": "this repository",
             "note": "OUR data, made by following the authors' protocol; NOT the points of the cited paper",
         },
-        "source": f"protocol '{proto}' of granmix.data.dem.protocols ({p.reference})",
+        "source": f"protocol '{proto}' of granmix.dem.protocols ({p.reference})",
         "material": _material_spec(proto),
         "material_note": "micro-parameters of the preset (mu, e_n, eta0*) are those of the runs; nu_c, tan_phi_ss, a0 "
         "and C_eta are the paper's and are what a calibration tests against these data",
@@ -311,7 +312,7 @@ def collect_dataset(
                 "column": f"{q}_sem",
                 "kind": "standard error of the mean",
                 "source": "block averages of the measured time series, blocks >= 2 integrated "
-                "autocorrelation times (granmix.data.dem.reduce)",
+                "autocorrelation times (granmix.dem.reduce)",
             }
             for q in ("tau_star", "p_star", "stress_ratio", "T_star", "T_scaled")
         },
@@ -354,7 +355,7 @@ def collect_dataset(
             "withdrawn_runs": withdrawn,
             "machine_time_withdrawn_core_hours": round(sum(w["wall_time_s"] for w in withdrawn) / 3600, 3),
             "machine_time_core_hours": round(
-                sum(max(machine_time_s(r), _loop_time(Path(folder) / "work" / r["key"])) for r in done) / 3600, 3
+                sum(max(machine_time_s(r), loop_time(Path(folder) / "work" / r["key"])) for r in done) / 3600, 3
             ),
         },
     }

@@ -1,21 +1,13 @@
-"""DEM campaigns: a grid of state points run with LAMMPS, resumable, one job per core.
+"""Running a campaign's points with LAMMPS: one process group per point, locks, stops, executors.
 
-A campaign folder holds ``campaign.json`` (the plan: the list of state
-points), ``points/<key>.json`` (one finished result per point, written to a
-temporary file and renamed, so a stop at any moment loses nothing that was
-finished) and ``work/<key>/`` (inputs and raw logs, never committed).  A point
-whose result file exists is skipped; a failed point gets a result file with
-``status: failed`` and the reason, and the campaign goes on.
-
-Executors: ``local`` (a process pool, one LAMMPS process per worker) and
-``dask`` (the same job list on a ``dask.distributed`` cluster).  One job can use
-MPI ranks with ``mpi_ranks > 1`` (``mpirun -np K lmp``).
+A point whose result file exists is skipped; a failed point gets a result file with ``status:
+failed`` and the reason, and the campaign goes on. Executors: ``local`` (a process pool, one
+LAMMPS process per worker) and ``dask`` (the same job list on a ``dask.distributed`` cluster).
+One job can use MPI ranks with ``mpi_ranks > 1`` (``mpirun -np K lmp``).
 """
 
 from __future__ import annotations
 
-import json
-import math
 import os
 import platform
 import shutil
@@ -23,31 +15,39 @@ import signal
 import socket
 import subprocess
 import sys
-import tempfile
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
 
-from .protocols import PROTOCOLS, StatePoint, input_hash, refuse_withdrawn, write_input, write_resume_input
-from .reduce import read_series, reduce_series
+from .protocols import PROTOCOLS, StatePoint, input_hash, write_input, write_resume_input
+from .reduce import reduce_series
+
+from .logs import loop_time, merged_series, point_progress, progress_text
+from .plan import (
+    campaign_status,
+    load_plan,
+    point_cost,
+    previous_wall_time,
+    result_path,
+    write_json_atomic,
+    write_text_atomic,
+)
 
 __all__ = [
+    "STOP_FILE",
+    "INSTALL_HINT",
     "LammpsNotFound",
     "lammps_binary",
     "lammps_version",
-    "plan_campaign",
-    "load_plan",
     "run_point",
-    "run_campaign",
-    "campaign_status",
-    "DEFAULT_GRIDS",
-    "write_json_atomic",
     "rereduce_campaign",
+    "run_campaign",
     "stop_campaign",
 ]
 
 #: a file in the campaign folder that tells runners to start no more points (``granmix dem stop``)
 STOP_FILE = "STOP"
+
 
 INSTALL_HINT = "install LAMMPS with: apt-get update && apt-get install -y lammps (Debian; binary 'lmp')"
 
@@ -69,246 +69,6 @@ def lammps_version(exe: str) -> str:
         if "Large-scale Atomic/Molecular" in line:
             return "LAMMPS " + line.split(" - ", 1)[1].strip()
     return "unknown"
-
-
-def write_text_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` via a temporary file in the same folder and a rename."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
-def _previous_wall_time(path: Path) -> float:
-    """The wall time carried over from earlier runs of a point; 0 (with a warning naming the file)
-    if the file is missing, empty or not a number (a stop while it was written)."""
-    try:
-        v = float(path.read_text().strip())
-    except FileNotFoundError:
-        return 0.0
-    except (OSError, ValueError):
-        sys.stderr.write(
-            f"granmix dem: {path} does not hold a number; the earlier runs' wall time is not carried "
-            "over (the LAMMPS loop times in the logs still count)\n"
-        )
-        return 0.0
-    return v if math.isfinite(v) and v >= 0 else 0.0
-
-
-def write_json_atomic(path: Path, obj) -> None:
-    """Write JSON to ``path`` via a temporary file in the same folder and a rename."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    write_text_atomic(path, json.dumps(obj, indent=1, sort_keys=True))
-
-
-#: The grids of issue 4 (measure strain grows at high rate, where strain is cheap).
-DEFAULT_GRIDS = {
-    "dry": {
-        "nu": [0.50, 0.54, 0.56, 0.57, 0.58, 0.59, 0.60, 0.61, 0.62, 0.64],
-        "shear_rate_star": [1e-4, 1e-3, 1e-2, 1e-1, 1.0],
-    },
-    "lubricated": {
-        "nu": [0.50, 0.55, 0.57, 0.58, 0.59, 0.60, 0.62],
-        "shear_rate_star": [1e-4, 1e-3, 1e-2, 1e-1],
-        "extra": [(0.50, 1e-5), (0.55, 1e-5), (0.58, 1e-5)],
-    },
-    # issue 11: the suspension references (the hand-made plan of the shipped campaign, with the Stokes
-    # number set through eta0*, is scripts/plan_suspension_campaign.py)
-    "ns2015": {"nu": [0.50, 0.55, 0.57, 0.58, 0.59, 0.60, 0.62], "shear_rate_star": [1e-4, 1e-3]},
-    "ns2015-drag": {"nu": [0.50, 0.55, 0.57, 0.58], "shear_rate_star": [1e-4, 1e-3]},
-    "bidisperse-dry": {"nu": [0.58, 0.59, 0.60, 0.62], "shear_rate_star": [1e-3]},
-}
-
-
-def _measure_strain(rate):
-    # at least 10 strain units after the transient at the low rates (issue 4);
-    # cheaper rates get more strain
-    return 10.0 if rate <= 1e-4 else (20.0 if rate <= 1e-3 else 50.0)
-
-
-def default_points(protocol: str, n_particles=1000, seeds=(1,)):
-    from .protocols import BASES, stable_dt_fraction
-
-    g = DEFAULT_GRIDS[BASES.get(protocol, protocol)]
-    dt = stable_dt_fraction(protocol)
-    pairs = [(nu, r) for nu in g["nu"] for r in g["shear_rate_star"]] + list(g.get("extra", []))
-    pts = []
-    for seed in seeds:
-        for nu, r in pairs:
-            meas = _measure_strain(r)
-            if r <= 1e-5:
-                meas = 3.0  # 1e-5 costs ten times 1e-4 per unit strain
-            pts.append(
-                StatePoint(
-                    protocol,
-                    nu,
-                    r,
-                    seed=seed,
-                    n_particles=n_particles,
-                    transient_strain=2.0 if r < 1e-2 else 5.0,
-                    measure_strain=meas,
-                    protocol_version=4,
-                    dt_fraction=dt,
-                )
-            )
-    return pts
-
-
-def _cost(point: StatePoint) -> float:
-    """Relative cost estimate (atom-steps), to order jobs cheap-first."""
-    steps = (point.transient_strain + point.measure_strain) / point.shear_rate_star / 0.03
-    return point.n_particles * steps * (2.2 if point.protocol == "lubricated" else 1.0)
-
-
-def plan_campaign(folder, points, *, name=None, time_limit_s=None) -> Path:
-    """Write (or extend) ``campaign.json`` in ``folder`` with ``points``; returns its path.
-
-    Custom protocols used by the points (see ``protocols.custom_protocol``) are stored in the plan.
-    ``time_limit_s`` is the per-job limit; ``None`` keeps an existing plan's (3600 s for a new one).
-    """
-    from .protocols import BASES
-
-    folder = Path(folder)
-    plan_path = folder / "campaign.json"
-    existing = load_plan(folder) if plan_path.exists() else {"name": name or folder.name, "points": []}
-    for pt in points:
-        refuse_withdrawn(pt)
-        if pt.protocol not in ("dry", "lubricated"):
-            existing.setdefault("protocols", {})[pt.protocol] = dict(
-                PROTOCOLS[pt.protocol].as_dict(), base=BASES[pt.protocol]
-            )
-    by_key = {StatePoint(**p).key: StatePoint(**p) for p in existing["points"]}
-    for pt in points:
-        old = by_key.get(pt.key)
-        if old is not None and old != pt:
-            diff = [
-                f"{k} {getattr(old, k)!r} -> {getattr(pt, k)!r}"
-                for k in pt.as_dict()
-                if getattr(old, k) != getattr(pt, k)
-            ]
-            raise ValueError(
-                f"{plan_path}: point {pt.key} is already planned differently ({', '.join(diff)}); two "
-                "points with one key would share a result file. Plan the other one in another campaign "
-                "folder, or with values that differ in the key (nu to 3 decimals, the rate to 1 "
-                "significant digit, seed, N, measure strain)"
-            )
-        if old is None:
-            existing["points"].append(pt.as_dict())
-            by_key[pt.key] = pt
-    limit = time_limit_s if time_limit_s is not None else existing.get("time_limit_s", 3600.0)
-    if isinstance(limit, bool) or not isinstance(limit, (int, float)) or not (math.isfinite(limit) and limit > 0):
-        raise ValueError(f"{plan_path}: per-job time limit {limit!r} s must be a positive number")
-    existing["time_limit_s"] = float(limit)
-    write_json_atomic(plan_path, existing)
-    return plan_path
-
-
-def load_plan(folder) -> dict:
-    path = Path(folder) / "campaign.json"
-    try:
-        with open(path) as fh:
-            plan = json.load(fh)
-    except FileNotFoundError:
-        raise FileNotFoundError(f"{path}: no campaign plan here; create one with 'granmix dem plan'") from None
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"{path}:{exc.lineno}: corrupted campaign plan ({exc.msg})") from None
-    _register_plan_protocols(plan)
-    for p in plan.get("points", []):
-        StatePoint(**p)  # validates
-    return plan
-
-
-def _register_plan_protocols(plan):
-    from .protocols import Protocol, register_protocol
-
-    for spec in (plan.get("protocols") or {}).values():
-        spec = dict(spec)
-        base = spec.pop("base")
-        spec["diameters"] = tuple(spec["diameters"])
-        register_protocol(Protocol(**spec), base)
-
-
-def result_path(folder, point: StatePoint) -> Path:
-    return Path(folder) / "points" / f"{point.key}.json"
-
-
-def read_result(path: Path):
-    """Read one point's result; a corrupted file is reported and treated as missing."""
-    try:
-        with open(path) as fh:
-            return json.load(fh)
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        sys.stderr.write(f"granmix dem: {path} is corrupted ({exc}); the point will be re-run\n")
-        return None
-
-
-def _segments_done(work: Path) -> int:
-    """Largest k with ``restart.k`` (0 if none); segment k's series rows are written before it."""
-    ks = [int(f.suffix[1:]) for f in work.glob("restart.*") if f.suffix[1:].isdigit()]
-    return max(ks, default=0)
-
-
-def _progress_text(work: Path) -> str:
-    seg, tr = _progress(work)
-    return f"segment {seg}" if seg else (f"transient segment {tr}" if tr else "nothing (starts again)")
-
-
-def _transient_segments_done(work: Path) -> int:
-    """Largest k with ``restart.t<k>`` (version 4 checkpoints of the transient; 0 if none)."""
-    ks = [int(f.suffix[2:]) for f in work.glob("restart.t*") if f.suffix[2:].isdigit()]
-    return max(ks, default=0)
-
-
-def _progress(work: Path) -> tuple:
-    """``(measurement segments, transient segments)`` done: compares in the order of the run."""
-    return _segments_done(work), _transient_segments_done(work)
-
-
-def _merged_series(work: Path):
-    """All ``series.k.txt`` in order; a later file's row replaces an earlier one of the same step.
-
-    Runs made before the measurement was segmented wrote one ``series.txt``; it is used when the
-    point's ``in.lmp`` writes that file.
-    """
-    import numpy as np
-
-    single = (work / "in.lmp").exists() and "file series.txt" in (work / "in.lmp").read_text()
-    files = (
-        [work / "series.txt"] if single else sorted(work.glob("series.*.txt"), key=lambda f: int(f.name.split(".")[1]))
-    )
-    if not files:
-        raise ValueError(f"{work}: no measurement series written (the run did not reach the measurement)")
-    rows, cols = {}, None
-    for f in files:
-        try:
-            c, arr = read_series(f)
-        except ValueError:
-            continue  # a file cut by a stop before its first row
-        cols = c
-        for r in arr:
-            rows[int(r[0])] = r
-    if not rows:
-        raise ValueError(f"{work}: the measurement series hold no rows")
-    return cols, np.array([rows[k] for k in sorted(rows)])
-
-
-def _loop_time(work: Path) -> float:
-    """Sum of LAMMPS 'Loop time' over every log of the point (all runs, resumed ones included)."""
-    total = 0.0
-    for f in work.glob("log*.lammps"):
-        for ln in f.read_text(errors="replace").splitlines():
-            if ln.startswith("Loop time of "):
-                total += float(ln.split()[3])
-    return total
 
 
 def run_point(point_dict: dict, folder: str, exe: str, time_limit_s: float, mpi_ranks: int = 1) -> dict:
@@ -405,7 +165,7 @@ def _run_point_locked(point, folder, work, exe, time_limit_s, mpi_ranks):
     text = write_input(point)
     done_before, transient_before = 0, 0
     if (work / "in.lmp").exists() and input_hash((work / "in.lmp").read_text()) == input_hash(text):
-        done_before, transient_before = _progress(work)
+        done_before, transient_before = point_progress(work)
     if done_before:
         (work / f"in.resume.{done_before}.lmp").write_text(write_resume_input(point, done_before))
         inp, log_name = f"in.resume.{done_before}.lmp", f"log.resume.{done_before}.lammps"
@@ -438,7 +198,7 @@ def _run_point_locked(point, folder, work, exe, time_limit_s, mpi_ranks):
         result["resumed_after_transient_segment"] = transient_before
     t0 = time.perf_counter()
     prev = work / "wall_time_previous_s.txt"
-    wall_before = _previous_wall_time(prev) if (done_before or transient_before) else 0.0
+    wall_before = previous_wall_time(prev) if (done_before or transient_before) else 0.0
     try:
         proc = _run_lammps(cmd, work, time_limit_s)
         result["wall_time_s"] = wall_before + time.perf_counter() - t0
@@ -449,7 +209,7 @@ def _run_point_locked(point, folder, work, exe, time_limit_s, mpi_ranks):
                 "key": point.key,
                 "status": "interrupted",
                 "point": point.as_dict(),
-                "reason": f"LAMMPS stopped by signal {-proc.returncode}; resumes after {_progress_text(work)}",
+                "reason": f"LAMMPS stopped by signal {-proc.returncode}; resumes after {progress_text(work)}",
                 "wall_time_s": time.perf_counter() - t0,
             }
         if proc.returncode != 0 or "GRANMIX_DONE" not in log:
@@ -457,14 +217,14 @@ def _run_point_locked(point, folder, work, exe, time_limit_s, mpi_ranks):
             raise RuntimeError(err[-1] if err else f"LAMMPS exited with status {proc.returncode}")
         done = [ln for ln in log.splitlines() if ln.startswith("GRANMIX_DONE")][-1]
         meta = dict(kv.split("=") for kv in done.split()[1:])
-        cols, arr = _merged_series(work)
+        cols, arr = merged_series(work)
         rows_per_strain = 1.0 / (int(meta["block"]) * float(meta["dt"]) * point.shear_rate_star)
         expected_rows = int(meta["steps"]) // int(meta["block"])
         if arr.shape[0] != expected_rows:
             raise RuntimeError(f"measurement has {arr.shape[0]} block rows, expected {expected_rows}")
         red = reduce_series(cols, arr, rows_per_strain)
         result.update(red)
-        result["lammps_loop_time_s"] = _loop_time(work)
+        result["lammps_loop_time_s"] = loop_time(work)
         result.update(
             status="done",
             steps_measured=int(meta["steps"]),
@@ -476,14 +236,14 @@ def _run_point_locked(point, folder, work, exe, time_limit_s, mpi_ranks):
             if not f.name.endswith(".failed"):  # a checkpoint that failed stays, as evidence
                 f.unlink()  # the point is finished: its checkpoints are no longer needed
     except subprocess.TimeoutExpired:
-        now = _progress(work)
+        now = point_progress(work)
         write_text_atomic(work / "wall_time_previous_s.txt", str(wall_before + time.perf_counter() - t0))
         if now > (done_before, transient_before):  # progress was made: leave the point pending, to resume
             return {
                 "key": point.key,
                 "status": "paused",
                 "point": point.as_dict(),
-                "reason": f"time limit of {time_limit_s:.0f} s; resumable after {_progress_text(work)}",
+                "reason": f"time limit of {time_limit_s:.0f} s; resumable after {progress_text(work)}",
                 "wall_time_s": time.perf_counter() - t0,
             }
         result.update(
@@ -571,7 +331,7 @@ def rereduce_campaign(folder) -> list:
             continue
         meta = dict(kv.split("=") for kv in done_lines[-1].split()[1:])
         try:
-            cols, arr = _merged_series(work)
+            cols, arr = merged_series(work)
         except ValueError:
             continue
         pt = StatePoint(**res["point"])
@@ -583,22 +343,6 @@ def rereduce_campaign(folder) -> list:
     return redone
 
 
-def campaign_status(folder) -> dict:
-    plan = load_plan(folder)
-    pts = [StatePoint(**p) for p in plan["points"]]
-    done, failed, pending = [], [], []
-    for pt in pts:
-        rp = result_path(folder, pt)
-        res = read_result(rp) if rp.exists() else None
-        if res is None:
-            pending.append(pt)
-        elif res.get("status") == "done":
-            done.append(res)
-        else:
-            failed.append(res)
-    return {"plan": plan, "points": pts, "done": done, "failed": failed, "pending": pending}
-
-
 def _queue(folder, exclude, retry_failed):
     """Pending points, re-read from disk: the plan's ``run_first`` keys in their order, then cheapest
     first, densest first."""
@@ -607,7 +351,7 @@ def _queue(folder, exclude, retry_failed):
     if retry_failed:
         todo += [StatePoint(**r["point"]) for r in st["failed"] if r["key"] not in exclude]
     first = {k: i for i, k in enumerate(st["plan"].get("run_first", []))}  # e.g. what a calibration needs
-    todo.sort(key=lambda p: (first.get(p.key, len(first)), round(_cost(p), -3), -p.nu))
+    todo.sort(key=lambda p: (first.get(p.key, len(first)), round(point_cost(p), -3), -p.nu))
     return todo, st
 
 
@@ -744,43 +488,3 @@ def stop_campaign(folder, *, wait_s: float = 60.0) -> list:
     while time.time() < deadline and any(lk.exists() for lk in locks):
         time.sleep(0.2)
     return stopped
-
-
-def _flag(warning: str) -> str:
-    """Short flag for a reducer warning: '<q> non-stationary' or '<q> few blocks'."""
-    name = warning.split(":")[0].split(" ")[0]
-    return f"{name} non-stationary" if "non-stationary" in warning else f"{name} few blocks"
-
-
-def machine_time_s(res: dict) -> float:
-    """Core-seconds a point took: its recorded wall time, or the sum of its LAMMPS loop times if larger.
-
-    The wall time of runs before a stop is carried over in ``wall_time_previous_s.txt`` when the
-    runner sees LAMMPS stop; if the runner itself was killed first it is lost, but the loop time
-    of every finished segment stays in the logs (a lower bound: set-up and the unfinished
-    segment of a stopped run are not in it).
-    """
-    return max(float(res.get("wall_time_s") or 0.0), float(res.get("lammps_loop_time_s") or 0.0))
-
-
-def point_to_record(res: dict) -> dict:
-    """Flatten a result into one row of the simulated dataset."""
-    p = res["point"]
-    row = {
-        "nu": p["nu"],
-        "shear_rate_star": p["shear_rate_star"],
-        "seed": p["seed"],
-        "n_particles": p["n_particles"],
-        "dt_fraction": p.get("dt_fraction", 0.02),
-    }
-    for q in ("tau_star", "p_star", "stress_ratio", "T_star"):
-        row[q] = res[q]
-        row[f"{q}_sem"] = res[f"{q}_sem"]
-    row["tau_star_tau_int_strain"] = res["tau_star_tau_int_strain"]
-    row["tau_star_n_blocks"] = res["tau_star_n_blocks"]
-    row["strain_transient"] = res["strain_window"][0]
-    row["strain_end"] = res["strain_window"][1]
-    row["wall_time_s"] = machine_time_s(res)
-    row["flags"] = "; ".join(sorted({_flag(w) for w in res.get("warnings", [])}))
-    row["input_sha256_16"] = res["input_sha256_16"]
-    return row

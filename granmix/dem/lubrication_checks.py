@@ -5,7 +5,7 @@ measured, so that a test can compare it with a stated law:
 
 * :func:`two_sphere_forces`: two spheres at a set gap, one moving at a set velocity (and spin);
   the force and torque on each from ``pair lubricate/poly`` (as a protocol sets it up, the split
-  of :func:`~granmix.data.dem.protocols.lubrication_pair_style` included), and the pair virial
+  of :func:`~granmix.dem.protocols.lubrication_pair_style` included), and the pair virial
   that ``compute pressure`` tallies;
 * :func:`ball_melrose_squeeze_force`: the analytic squeeze force of Ball & Melrose (1997),
   ``F = 6 pi eta (a_i a_j / (a_i + a_j))^2 v_n / h``;
@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .campaign import lammps_binary
+from .runner import lammps_binary
 from .protocols import PROTOCOLS, Protocol, StatePoint, _lubricated_pair_coeffs, _split_log_terms, write_input
 from .reduce import read_series
 
@@ -152,7 +152,7 @@ def two_sphere_forces(
 def stress_split(point: StatePoint, *, lmp: str | None = None, timeout_s: float = 7200.0) -> dict:
     """Shear stress of the contacts and of the lubrication apart, for ``point`` of a lubricated protocol.
 
-    Runs the point's own input (:func:`~granmix.data.dem.protocols.write_input`: the same packing,
+    Runs the point's own input (:func:`~granmix.dem.protocols.write_input`: the same packing,
     transient and measurement) with ``compute pressure NULL pair/hybrid`` of each pair style added
     to the measured series. Returns the means over the measurement of ``tau_star`` (the total,
     kinetic part included), ``tau_contacts``, ``tau_lubrication`` (all pair styles less the

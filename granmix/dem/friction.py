@@ -3,16 +3,12 @@
 For one friction, :func:`friction_point` takes the dry DEM dataset of that material and returns
 
 * ``nu_J`` and ``a0`` from the quasi-static pressure above jamming at the lowest rate,
-  ``p* = a0 (nu - nu_J)^(2/3)`` (eqs (17), (19); :func:`granmix.data.dem.suspension.jamming_point`);
+  ``p* = a0 (nu - nu_J)^(2/3)`` (eqs (17), (19); :func:`granmix.dem.suspension.jamming_point`);
 * ``tan_phi_ss``, the mean stress ratio ``tau*/p*`` of the steady points above jamming at the
   lowest rate (eq (18)), with the standard error of that mean.
 
-:func:`fit_saturating_law` fits the form of eq (1), ``y(mu) = y_inf + (y_0 - y_inf) exp(-mu / mu_s)``,
-to such values with their errors (weighted least squares, ``scipy.optimize.curve_fit``) and
-returns the constants with their covariance; :func:`law_band` evaluates it with a 1-sigma band
-from that covariance (linear propagation). Why that form: eq (1) is one for ``nu_c``, and the
-quasi-static friction of frictional spheres rises from its frictionless value and saturates at
-large friction in the same way.
+The laws through such values (:func:`granmix.data.friction_laws.fit_saturating_law`) live in
+``granmix.data.friction_laws``, beside the shipped laws they produce.
 """
 
 from __future__ import annotations
@@ -20,18 +16,15 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ..dataset import flagged
+from ..data.dataset import flagged
 from .suspension import jamming_point
 
 __all__ = [
     "FRICTION_METHOD",
     "friction_point",
     "in_friction_series",
-    "fit_saturating_law",
     "jamming_bracket",
-    "law_band",
     "rate_exponents",
-    "saturating_law",
 ]
 
 
@@ -117,7 +110,7 @@ def friction_point(ds, *, nu_min_above=None) -> dict:
     are taken at the lowest rate that has at least two of them (normally ``gammadot* = 1e-4``;
     ``1e-3`` where the campaign has not reached the lowest rate yet; which one is returned).
     ``nu_J`` and ``a0`` come from ``p* = a0 (nu - nu_J)^(2/3)`` fitted to them (eqs (17), (19),
-    :func:`granmix.data.dem.suspension.jamming_point`), ``tan_phi_ss`` is the mean of their
+    :func:`granmix.dem.suspension.jamming_point`), ``tan_phi_ss`` is the mean of their
     ``tau*/p*`` (eq (18)) with the standard error of that mean, and ``nu_J`` is checked against
     the model-free bracket of :func:`jamming_bracket`.
     """
@@ -160,46 +153,3 @@ def friction_point(ds, *, nu_min_above=None) -> dict:
         "n_points": int(len(above)),
         "nu_above": sorted(float(v) for v in above["nu"].unique()),
     }
-
-
-def saturating_law(mu, y_inf, y_0, mu_s):
-    """``y_inf + (y_0 - y_inf) exp(-mu / mu_s)``: eq (1)'s form (``nu_c``: 0.582, 0.640, 0.2)."""
-    return y_inf + (y_0 - y_inf) * np.exp(-np.asarray(mu, dtype=float) / mu_s)
-
-
-def fit_saturating_law(mu, y, y_err, p0=None) -> dict:
-    """Weighted least-squares fit of :func:`saturating_law`; ``{y_inf, y_0, mu_s, covariance, chi2, dof}``."""
-    from scipy.optimize import curve_fit
-
-    mu, y, e = (np.asarray(v, dtype=float) for v in (mu, y, y_err))
-    if mu.size < 3:
-        raise ValueError(f"a three-constant law needs at least 3 frictions, got {mu.size}")
-    p0 = p0 or (float(y[np.argmax(mu)]), float(y[np.argmin(mu)]), 0.2)
-    popt, pcov = curve_fit(
-        saturating_law,
-        mu,
-        y,
-        p0=p0,
-        sigma=e,
-        absolute_sigma=True,
-        bounds=([-np.inf, -np.inf, 1e-3], [np.inf, np.inf, 10.0]),
-    )
-    chi2 = float(np.sum(((y - saturating_law(mu, *popt)) / e) ** 2))
-    return {
-        "y_inf": float(popt[0]),
-        "y_0": float(popt[1]),
-        "mu_s": float(popt[2]),
-        "covariance": pcov.tolist(),
-        "chi2": chi2,
-        "dof": int(mu.size - 3),
-    }
-
-
-def law_band(fit: dict, mu) -> tuple:
-    """``(y, y_sd)`` of a fitted law at ``mu``, the sd by linear propagation of its covariance."""
-    mu = np.asarray(mu, dtype=float)
-    p = np.array([fit["y_inf"], fit["y_0"], fit["mu_s"]])
-    cov = np.asarray(fit["covariance"], dtype=float)
-    ex = np.exp(-mu / p[2])
-    jac = np.stack([1.0 - ex, ex, (p[1] - p[0]) * ex * mu / p[2] ** 2], axis=-1)
-    return saturating_law(mu, *p), np.sqrt(np.einsum("...i,ij,...j->...", jac, cov, jac))

@@ -1,1 +1,0 @@
-"""Reference DEM data made with LAMMPS, following the published protocols (see protocols.py)."""

@@ -1,0 +1,229 @@
+"""Campaign plans and their files: ``campaign.json``, one result per point, written atomically.
+
+A campaign folder holds ``campaign.json`` (the plan: the list of state points), ``points/<key>.json``
+(one finished result per point, written to a temporary file and renamed, so a stop at any moment
+loses nothing that was finished) and ``work/<key>/`` (inputs and raw logs, never committed).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+from .protocols import PROTOCOLS, StatePoint, refuse_withdrawn
+
+
+__all__ = [
+    "write_text_atomic",
+    "previous_wall_time",
+    "write_json_atomic",
+    "DEFAULT_GRIDS",
+    "measure_strain",
+    "default_points",
+    "point_cost",
+    "plan_campaign",
+    "load_plan",
+    "result_path",
+    "read_result",
+    "campaign_status",
+]
+
+
+def write_text_atomic(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` via a temporary file in the same folder and a rename."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def previous_wall_time(path: Path) -> float:
+    """The wall time carried over from earlier runs of a point; 0 (with a warning naming the file)
+    if the file is missing, empty or not a number (a stop while it was written)."""
+    try:
+        v = float(path.read_text().strip())
+    except FileNotFoundError:
+        return 0.0
+    except (OSError, ValueError):
+        sys.stderr.write(
+            f"granmix dem: {path} does not hold a number; the earlier runs' wall time is not carried "
+            "over (the LAMMPS loop times in the logs still count)\n"
+        )
+        return 0.0
+    return v if math.isfinite(v) and v >= 0 else 0.0
+
+
+def write_json_atomic(path: Path, obj) -> None:
+    """Write JSON to ``path`` via a temporary file in the same folder and a rename."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    write_text_atomic(path, json.dumps(obj, indent=1, sort_keys=True))
+
+
+#: The grids of issue 4 (measure strain grows at high rate, where strain is cheap).
+DEFAULT_GRIDS = {
+    "dry": {
+        "nu": [0.50, 0.54, 0.56, 0.57, 0.58, 0.59, 0.60, 0.61, 0.62, 0.64],
+        "shear_rate_star": [1e-4, 1e-3, 1e-2, 1e-1, 1.0],
+    },
+    "lubricated": {
+        "nu": [0.50, 0.55, 0.57, 0.58, 0.59, 0.60, 0.62],
+        "shear_rate_star": [1e-4, 1e-3, 1e-2, 1e-1],
+        "extra": [(0.50, 1e-5), (0.55, 1e-5), (0.58, 1e-5)],
+    },
+    # issue 11: the suspension references (the hand-made plan of the shipped campaign, with the Stokes
+    # number set through eta0*, is scripts/plan_suspension_campaign.py)
+    "ns2015": {"nu": [0.50, 0.55, 0.57, 0.58, 0.59, 0.60, 0.62], "shear_rate_star": [1e-4, 1e-3]},
+    "ns2015-drag": {"nu": [0.50, 0.55, 0.57, 0.58], "shear_rate_star": [1e-4, 1e-3]},
+    "bidisperse-dry": {"nu": [0.58, 0.59, 0.60, 0.62], "shear_rate_star": [1e-3]},
+}
+
+
+def measure_strain(rate):
+    # at least 10 strain units after the transient at the low rates (issue 4);
+    # cheaper rates get more strain
+    return 10.0 if rate <= 1e-4 else (20.0 if rate <= 1e-3 else 50.0)
+
+
+def default_points(protocol: str, n_particles=1000, seeds=(1,)):
+    from .protocols import BASES, stable_dt_fraction
+
+    g = DEFAULT_GRIDS[BASES.get(protocol, protocol)]
+    dt = stable_dt_fraction(protocol)
+    pairs = [(nu, r) for nu in g["nu"] for r in g["shear_rate_star"]] + list(g.get("extra", []))
+    pts = []
+    for seed in seeds:
+        for nu, r in pairs:
+            meas = measure_strain(r)
+            if r <= 1e-5:
+                meas = 3.0  # 1e-5 costs ten times 1e-4 per unit strain
+            pts.append(
+                StatePoint(
+                    protocol,
+                    nu,
+                    r,
+                    seed=seed,
+                    n_particles=n_particles,
+                    transient_strain=2.0 if r < 1e-2 else 5.0,
+                    measure_strain=meas,
+                    protocol_version=4,
+                    dt_fraction=dt,
+                )
+            )
+    return pts
+
+
+def point_cost(point: StatePoint) -> float:
+    """Relative cost estimate (atom-steps), to order jobs cheap-first."""
+    steps = (point.transient_strain + point.measure_strain) / point.shear_rate_star / 0.03
+    return point.n_particles * steps * (2.2 if point.protocol == "lubricated" else 1.0)
+
+
+def plan_campaign(folder, points, *, name=None, time_limit_s=None) -> Path:
+    """Write (or extend) ``campaign.json`` in ``folder`` with ``points``; returns its path.
+
+    Custom protocols used by the points (see ``protocols.custom_protocol``) are stored in the plan.
+    ``time_limit_s`` is the per-job limit; ``None`` keeps an existing plan's (3600 s for a new one).
+    """
+    from .protocols import BASES
+
+    folder = Path(folder)
+    plan_path = folder / "campaign.json"
+    existing = load_plan(folder) if plan_path.exists() else {"name": name or folder.name, "points": []}
+    for pt in points:
+        refuse_withdrawn(pt)
+        if pt.protocol not in ("dry", "lubricated"):
+            existing.setdefault("protocols", {})[pt.protocol] = dict(
+                PROTOCOLS[pt.protocol].as_dict(), base=BASES[pt.protocol]
+            )
+    by_key = {StatePoint(**p).key: StatePoint(**p) for p in existing["points"]}
+    for pt in points:
+        old = by_key.get(pt.key)
+        if old is not None and old != pt:
+            diff = [
+                f"{k} {getattr(old, k)!r} -> {getattr(pt, k)!r}"
+                for k in pt.as_dict()
+                if getattr(old, k) != getattr(pt, k)
+            ]
+            raise ValueError(
+                f"{plan_path}: point {pt.key} is already planned differently ({', '.join(diff)}); two "
+                "points with one key would share a result file. Plan the other one in another campaign "
+                "folder, or with values that differ in the key (nu to 3 decimals, the rate to 1 "
+                "significant digit, seed, N, measure strain)"
+            )
+        if old is None:
+            existing["points"].append(pt.as_dict())
+            by_key[pt.key] = pt
+    limit = time_limit_s if time_limit_s is not None else existing.get("time_limit_s", 3600.0)
+    if isinstance(limit, bool) or not isinstance(limit, (int, float)) or not (math.isfinite(limit) and limit > 0):
+        raise ValueError(f"{plan_path}: per-job time limit {limit!r} s must be a positive number")
+    existing["time_limit_s"] = float(limit)
+    write_json_atomic(plan_path, existing)
+    return plan_path
+
+
+def load_plan(folder) -> dict:
+    path = Path(folder) / "campaign.json"
+    try:
+        with open(path) as fh:
+            plan = json.load(fh)
+    except FileNotFoundError:
+        raise FileNotFoundError(f"{path}: no campaign plan here; create one with 'granmix dem plan'") from None
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{path}:{exc.lineno}: corrupted campaign plan ({exc.msg})") from None
+    _register_plan_protocols(plan)
+    for p in plan.get("points", []):
+        StatePoint(**p)  # validates
+    return plan
+
+
+def _register_plan_protocols(plan):
+    from .protocols import Protocol, register_protocol
+
+    for spec in (plan.get("protocols") or {}).values():
+        spec = dict(spec)
+        base = spec.pop("base")
+        spec["diameters"] = tuple(spec["diameters"])
+        register_protocol(Protocol(**spec), base)
+
+
+def result_path(folder, point: StatePoint) -> Path:
+    return Path(folder) / "points" / f"{point.key}.json"
+
+
+def read_result(path: Path):
+    """Read one point's result; a corrupted file is reported and treated as missing."""
+    try:
+        with open(path) as fh:
+            return json.load(fh)
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        sys.stderr.write(f"granmix dem: {path} is corrupted ({exc}); the point will be re-run\n")
+        return None
+
+
+def campaign_status(folder) -> dict:
+    plan = load_plan(folder)
+    pts = [StatePoint(**p) for p in plan["points"]]
+    done, failed, pending = [], [], []
+    for pt in pts:
+        rp = result_path(folder, pt)
+        res = read_result(rp) if rp.exists() else None
+        if res is None:
+            pending.append(pt)
+        elif res.get("status") == "done":
+            done.append(res)
+        else:
+            failed.append(res)
+    return {"plan": plan, "points": pts, "done": done, "failed": failed, "pending": pending}
