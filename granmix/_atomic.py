@@ -10,6 +10,8 @@ copy beside the output path, never nothing.
 
 from __future__ import annotations
 
+from granmix._errors import GranmixError
+
 import json
 import os
 import shutil
@@ -22,7 +24,7 @@ __all__ = ["MARKER", "OutputExistsError", "replace_folder", "is_granmix_output",
 MARKER = ".granmix-output"
 
 
-class OutputExistsError(ValueError):
+class OutputExistsError(GranmixError):
     """An output path exists and was not written by granmix: it is not replaced."""
 
 

@@ -109,6 +109,14 @@ def _ds(meta=None, csv=CSV):
     return {"ds1/metadata.json": meta if meta is not None else META, "ds1/data.csv": csv}
 
 
+def _linear_x(_out: str, root: Path):
+    """Pixel x = 300 between calibration pixels 100 (1e-4) and 500 (1e-2): 5.05e-3 linear, 1e-3 on a log axis."""
+    import pandas as pd
+
+    x = pd.read_csv(root / "out" / "mine" / "data.csv")["shear_rate_star"].iloc[0]
+    return None if abs(x - 5.05e-3) < 1e-9 else f"x = {x:g}: read as a log axis"
+
+
 def _no_nan_json(out: str, _root: Path):
     try:
         json.loads(out, parse_constant=lambda c: (_ for _ in ()).throw(ValueError(c)))
@@ -284,7 +292,7 @@ def _cases() -> list:
     c.append(Case("calibrate a config that does not exist", 8, ["calibrate", "nope.yaml", "--out", "res"], "nope.yaml"))
     # 9: imports that lose or change data
     for what, wpd, extra, token in (
-        ("isLogX a string", _wpd(axes={"isLogX": "false"}), [], "islogx"),
+        ("isLogX a string that is not true or false", _wpd(axes={"isLogX": "no"}), [], "islogx"),
         ("--x equal to --y", WPD, ["--y", "shear_rate_star"], "--y"),
         ("--series-param equal to --y", WPD, ["--series-param", "tau_star"], "series"),
         ("an id with a slash", WPD, ["--id", "a/b"], "dataset id"),
@@ -323,6 +331,16 @@ def _cases() -> list:
             else:
                 argv += extra[i : i + 2]
         c.append(Case(f"import-wpd with {what}", 9, argv, token, {"p.json": wpd}))
+    c.append(
+        Case(
+            "import-wpd with isLogX the string false reads a linear axis",
+            9,
+            IMPORT,
+            "",
+            {"p.json": _wpd(axes={"isLogX": "false"})},
+            check=_linear_x,
+        )
+    )
     for what, content in (
         ("a list", []),
         ("a string", "x"),

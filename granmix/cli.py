@@ -6,6 +6,8 @@ one line ``granmix: error: ...`` and exit with status 2.
 
 from __future__ import annotations
 
+from granmix._errors import GranmixError
+
 import argparse
 import json
 import sys
@@ -17,7 +19,7 @@ import numpy as np
 __all__ = ["main"]
 
 
-class UserError(Exception):
+class UserError(GranmixError):
     """An error in the user's input; printed as one line, exit status 2."""
 
 
@@ -186,16 +188,25 @@ def _extra_commands():
     return regs
 
 
+#: a path the user named that cannot be read or written: their error, not a bug
+_USER_OS_ERRORS = (FileNotFoundError, IsADirectoryError, NotADirectoryError, PermissionError, FileExistsError)
+
+
+def _user_message(exc: BaseException) -> str:
+    if isinstance(exc, OSError) and exc.filename and exc.strerror:
+        return f"{exc.filename}: {exc.strerror}"
+    return str(exc)
+
+
 def main(argv=None):
     ap = build_parser()
     args = ap.parse_args(argv)
     try:
         return args.func(args) or 0
-    except (ValueError, UserError, FileNotFoundError, KeyError) as exc:
+    except (GranmixError, *_USER_OS_ERRORS) as exc:  # the user's input: one line, exit 2
         if args.debug:
             raise
-        msg = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
-        print(f"granmix: error: {' '.join(str(msg).split())}", file=sys.stderr)  # one line
+        print(f"granmix: error: {' '.join(_user_message(exc).split())}", file=sys.stderr)  # one line
         return 2
     except KeyboardInterrupt:
         print("granmix: interrupted; outputs are written atomically, nothing half-written was left", file=sys.stderr)

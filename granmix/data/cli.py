@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import json
 import sys
 from pathlib import Path
@@ -129,11 +131,17 @@ def cmd_validate(args):
     from .dataset import validate_dataset_folder
 
     path = Path(args.path)
+    if not path.exists():
+        raise FileNotFoundError(f"{path}: no such dataset folder")
     folders = (
         [path]
         if (path / "metadata.json").exists() or not path.is_dir()
         else [d for d in sorted(path.iterdir()) if (d / "metadata.json").exists()]
     )
+    if not folders:  # neither a dataset nor a folder of them: nothing checked is not a pass
+        print(f"{path / 'metadata.json'}: missing; {path} is not a dataset folder and holds none")
+        print("0 dataset(s) checked, 1 problem(s)")
+        return 1
     problems = []
     for f in folders:
         problems += validate_dataset_folder(f)
@@ -144,12 +152,19 @@ def cmd_validate(args):
 
 
 def cmd_import(args):
-    from .dataset import write_dataset
+    from .dataset import check_dataset_id, write_dataset
     from .wpd import WPDError, read_wpd_csv, read_wpd_project, to_dataset
 
     f = Path(args.file)
+    check_dataset_id(args.id)  # before any reading: an id that would hide or escape its folder
+    if args.rel_error is not None and not (math.isfinite(args.rel_error) and 0 < args.rel_error < 1):
+        raise WPDError(f"--rel-error {args.rel_error:g}: a relative uncertainty is a number between 0 and 1")
     if not f.exists():
         raise FileNotFoundError(f"{f}: no such file")
+    if args.rel_error is not None and f.suffix.lower() != ".csv":
+        raise WPDError(
+            f"{f}: --rel-error is for CSV exports; a project file's uncertainties come from its axis calibration"
+        )
     if f.suffix.lower() == ".csv":
         if args.rel_error is None:
             raise WPDError(f"{f}: a CSV export has no axis calibration; give its uncertainty with --rel-error")

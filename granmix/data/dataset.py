@@ -23,6 +23,8 @@ A dataset slot has ``"empty": true`` and a table with a header and no rows.
 
 from __future__ import annotations
 
+from granmix._errors import GranmixError
+
 import csv
 import hashlib
 import io
@@ -85,7 +87,7 @@ REQUIRED_KEYS = (
 )
 
 
-class DatasetError(ValueError):
+class DatasetError(GranmixError):
     """A dataset file is malformed; the message names the file (and line where it applies)."""
 
 

@@ -13,6 +13,7 @@ import math
 from pathlib import Path
 
 import numpy as np
+from granmix._errors import GranmixError
 
 __all__ = [
     "LAWS_FILE",
@@ -34,11 +35,11 @@ def load_friction_laws(path=None) -> dict:
     try:
         laws = json.loads(path.read_text())
     except FileNotFoundError:
-        raise ValueError(f"{path}: no friction laws shipped (run scripts/build_friction_laws.py)") from None
+        raise GranmixError(f"{path}: no friction laws shipped (run scripts/build_friction_laws.py)") from None
     except json.JSONDecodeError as exc:
-        raise ValueError(f"{path}:{exc.lineno}: not valid JSON ({exc.msg})") from None
+        raise GranmixError(f"{path}:{exc.lineno}: not valid JSON ({exc.msg})") from None
     if not isinstance(laws, dict) or not isinstance(laws.get("laws"), dict):
-        raise ValueError(f"{path}: a friction-laws file is a JSON object with a 'laws' object")
+        raise GranmixError(f"{path}: a friction-laws file is a JSON object with a 'laws' object")
     return laws
 
 
@@ -56,15 +57,15 @@ def friction_law_values(mu: float, laws: dict | None = None) -> dict:
     """
     laws = laws or load_friction_laws()
     if isinstance(mu, bool) or not isinstance(mu, (int, float)) or not math.isfinite(mu):
-        raise ValueError(f"mu = {mu!r} is not a finite number")
+        raise GranmixError(f"mu = {mu!r} is not a finite number")
     out = {}
     for param, q in _QUANTITIES.items():
         fit = laws["laws"].get(q)
         if fit is None:
-            raise ValueError(f"the {q} law is not fitted: {laws['laws'].get(q + '_note', 'too few frictions')}")
+            raise GranmixError(f"the {q} law is not fitted: {laws['laws'].get(q + '_note', 'too few frictions')}")
         lo, hi = fit["mu_range"]
         if not lo - 1e-12 <= mu <= hi + 1e-12:
-            raise ValueError(f"mu = {mu:g} is outside the frictions the {q} law was fitted over, [{lo:g}, {hi:g}]")
+            raise GranmixError(f"mu = {mu:g} is outside the frictions the {q} law was fitted over, [{lo:g}, {hi:g}]")
         out[param] = _value(fit, float(mu))
     return out
 
@@ -95,7 +96,7 @@ def for_friction(mu: float, e_n: float = 0.7, *, laws: dict | None = None):
     laws = laws or load_friction_laws()
     e_law = laws.get("e_n", 0.7)
     if isinstance(e_n, bool) or not isinstance(e_n, (int, float)) or not abs(e_n - e_law) < 1e-12:
-        raise ValueError(f"e_n = {e_n!r}: the friction laws were measured at e_n = {e_law:g} only")
+        raise GranmixError(f"e_n = {e_n!r}: the friction laws were measured at e_n = {e_law:g} only")
     vals = friction_law_values(mu, laws)
     src = laws.get("source", "scripts/build_friction_laws.py")
     derived = {}
@@ -140,7 +141,7 @@ def fit_saturating_law(mu, y, y_err, p0=None) -> dict:
 
     mu, y, e = (np.asarray(v, dtype=float) for v in (mu, y, y_err))
     if mu.size < 3:
-        raise ValueError(f"a three-constant law needs at least 3 frictions, got {mu.size}")
+        raise GranmixError(f"a three-constant law needs at least 3 frictions, got {mu.size}")
     p0 = p0 or (float(y[np.argmax(mu)]), float(y[np.argmin(mu)]), 0.2)
     popt, pcov = curve_fit(
         saturating_law,

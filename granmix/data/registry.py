@@ -9,6 +9,8 @@ exactly like a shipped one.  The first folder that has an id wins.
 
 from __future__ import annotations
 
+from granmix._errors import GranmixError
+
 import os
 from pathlib import Path
 
@@ -18,6 +20,13 @@ __all__ = ["SHIPPED", "add_path", "search_path", "list_datasets", "load", "find"
 
 SHIPPED = Path(__file__).parent / "datasets"
 _extra_paths: list[Path] = []
+
+
+class UnknownDatasetError(GranmixError, KeyError):
+    """No dataset of that id on the search path (a ``KeyError`` too, as before)."""
+
+    def __str__(self) -> str:  # KeyError would quote the message
+        return str(self.args[0]) if self.args else ""
 
 
 def add_path(path) -> None:
@@ -50,7 +59,7 @@ def find(dataset_id: str) -> Path:
         if d.name == dataset_id:
             return d
     known = [d.name for d in _candidates()]
-    raise KeyError(f"unknown dataset {dataset_id!r}; known: {', '.join(known)}")
+    raise UnknownDatasetError(f"unknown dataset {dataset_id!r}; known: {', '.join(known)}")
 
 
 def load(dataset_id: str) -> Dataset:

@@ -25,6 +25,8 @@ none, and a calibration on them must say so (``error_model: discrepancy-only``).
 
 from __future__ import annotations
 
+from granmix._errors import GranmixError
+
 import math
 import re
 from dataclasses import dataclass, field
@@ -54,7 +56,7 @@ NU_C_MAX = 0.64
 NU_C_MAX_USED = 0.639
 
 
-class TableError(ValueError):
+class TableError(GranmixError):
     """A table file is malformed; the message names the file and line."""
 
 

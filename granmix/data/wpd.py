@@ -27,6 +27,8 @@ the x error as its own column.
 
 from __future__ import annotations
 
+from granmix._errors import GranmixError
+
 import csv
 import io
 import json
@@ -39,7 +41,7 @@ import numpy as np
 __all__ = ["WPDError", "read_wpd_project", "read_wpd_csv", "parse_series_label", "to_dataset"]
 
 
-class WPDError(ValueError):
+class WPDError(GranmixError):
     pass
 
 
@@ -164,6 +166,10 @@ def read_wpd_project(path) -> list[dict]:
         doc = json.loads(path.read_text())
     except json.JSONDecodeError as exc:
         raise WPDError(f"{path}:{exc.lineno}: not valid JSON ({exc.msg})") from None
+    except UnicodeDecodeError:
+        raise WPDError(f"{path}: not a text file (a WebPlotDigitizer project is JSON)") from None
+    except IsADirectoryError:
+        raise WPDError(f"{path}: is a folder, not a WebPlotDigitizer project file") from None
     if not isinstance(doc, dict):
         raise WPDError(f"{path}: a WebPlotDigitizer project is a JSON object, found a {type(doc).__name__}")
     if "wpd" in doc and isinstance(doc["wpd"], dict):  # the 3.x layout

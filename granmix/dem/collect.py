@@ -13,6 +13,7 @@ from .logs import loop_time, point_progress
 from .plan import campaign_status
 from .records import machine_time_s, point_to_record
 from .protocols import PREPARATION_STEPS, PROTOCOLS, WITHDRAWN_VERSIONS
+from granmix._errors import GranmixError
 
 __all__ = ["collect_dataset", "estimated_cost_s", "measured_speeds", "point_steps", "steps_done"]
 
@@ -178,7 +179,7 @@ def _status_of_protocol(folder, protocol: str | None) -> dict:
     if protocol is None:
         return st
     if protocol not in {p.protocol for p in st["points"]}:
-        raise ValueError(
+        raise GranmixError(
             f"{folder}: the plan has no points of protocol {protocol!r}; it has "
             f"{', '.join(sorted({p.protocol for p in st['points']}))}"
         )
@@ -203,12 +204,12 @@ def collect_dataset(
     st = _status_of_protocol(folder, protocol)
     done = st["done"]
     if not done:
-        raise ValueError(
+        raise GranmixError(
             f"{folder}: no finished points to collect" + (f" of protocol {protocol!r}" if protocol else "")
         )
     protos = {r["point"]["protocol"] for r in done}
     if len(protos) != 1:
-        raise ValueError(
+        raise GranmixError(
             f"{folder}: points of several protocols {sorted(protos)}; collect one protocol per dataset (--protocol)"
         )
     proto = protos.pop()

@@ -18,6 +18,7 @@ import pandas as pd
 
 from ..data.dataset import flagged
 from .suspension import jamming_point
+from granmix._errors import GranmixError
 
 __all__ = [
     "FRICTION_METHOD",
@@ -128,7 +129,7 @@ def friction_point(ds, *, nu_min_above=None) -> dict:
             above, rate = cand, float(r)
             break
     if above is None:
-        raise ValueError(
+        raise GranmixError(
             f"{ds.id}: fewer than 2 concentrations with a quasi-static pressure at any one rate; "
             "at least 2 are needed for nu_J"
         )

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from .reduce import read_series
+from granmix._errors import GranmixError
 
 
 __all__ = ["segments_done", "progress_text", "transient_segments_done", "point_progress", "merged_series", "loop_time"]
@@ -45,7 +46,7 @@ def merged_series(work: Path):
         [work / "series.txt"] if single else sorted(work.glob("series.*.txt"), key=lambda f: int(f.name.split(".")[1]))
     )
     if not files:
-        raise ValueError(f"{work}: no measurement series written (the run did not reach the measurement)")
+        raise GranmixError(f"{work}: no measurement series written (the run did not reach the measurement)")
     rows, cols = {}, None
     for f in files:
         try:
@@ -56,7 +57,7 @@ def merged_series(work: Path):
         for r in arr:
             rows[int(r[0])] = r
     if not rows:
-        raise ValueError(f"{work}: the measurement series hold no rows")
+        raise GranmixError(f"{work}: the measurement series hold no rows")
     return cols, np.array([rows[k] for k in sorted(rows)])
 
 

@@ -29,6 +29,7 @@ import numpy as np
 from .runner import lammps_binary
 from .protocols import PROTOCOLS, Protocol, StatePoint, _lubricated_pair_coeffs, _split_log_terms, write_input
 from .reduce import read_series
+from granmix._errors import GranmixError
 
 __all__ = ["ball_melrose_squeeze_force", "two_sphere_forces", "TwoSphereForces", "stress_split", "stokes_drag_force"]
 
@@ -80,7 +81,7 @@ def two_sphere_forces(
     show why the protocols do not (default: as the protocol does).
     """
     if protocol.eta0_star <= 0:
-        raise ValueError(f"protocol {protocol.name!r} has no liquid")
+        raise GranmixError(f"protocol {protocol.name!r} has no liquid")
     types = list(dict.fromkeys(protocol.diameters))
     t1, t2 = (types.index(d) + 1 for d in diameters)
     r = 0.5 * (diameters[0] + diameters[1]) + gap
@@ -162,7 +163,7 @@ def stress_split(point: StatePoint, *, lmp: str | None = None, timeout_s: float 
     """
     p = PROTOCOLS[point.protocol]
     if p.eta0_star <= 0:
-        raise ValueError(f"{point.key}: protocol {p.name!r} has no liquid to split the stress with")
+        raise GranmixError(f"{point.key}: protocol {p.name!r} has no liquid to split the stress with")
     # the contacts by their own style; the lubrication as all pair styles less the contacts
     # (this LAMMPS build cannot name one of two instances of a style in compute pressure: it never
     # reads the instance number of 'pair/hybrid lubricate/poly 1')

@@ -23,6 +23,7 @@ from .plan import campaign_status
 from .records import machine_time_s
 from .collect import _material_spec
 from .protocols import PROTOCOLS
+from granmix._errors import GranmixError
 
 __all__ = ["pair_results", "collect_paired_dataset", "PAIR_FIELDS", "direct_C_eta"]
 
@@ -80,7 +81,7 @@ def collect_paired_dataset(
     """Write the finished pairs of ``lubricated`` and ``dry`` in ``folder`` as a dataset of kind ``simulated``."""
     pairs = pair_results(folder, lubricated, dry)
     if not pairs:
-        raise ValueError(f"{folder}: no finished pairs of protocols {lubricated!r} and {dry!r}")
+        raise GranmixError(f"{folder}: no finished pairs of protocols {lubricated!r} and {dry!r}")
     rows = []
     for lub, d in pairs:
         delta = lub["tau_star"] - d["tau_star"]

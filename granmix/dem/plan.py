@@ -15,6 +15,7 @@ import tempfile
 from pathlib import Path
 
 from .protocols import PROTOCOLS, StatePoint, refuse_withdrawn
+from granmix._errors import GranmixError
 
 
 __all__ = [
@@ -157,7 +158,7 @@ def plan_campaign(folder, points, *, name=None, time_limit_s=None) -> Path:
                 for k in pt.as_dict()
                 if getattr(old, k) != getattr(pt, k)
             ]
-            raise ValueError(
+            raise GranmixError(
                 f"{plan_path}: point {pt.key} is already planned differently ({', '.join(diff)}); two "
                 "points with one key would share a result file. Plan the other one in another campaign "
                 "folder, or with values that differ in the key (nu to 3 decimals, the rate to 1 "
@@ -168,7 +169,7 @@ def plan_campaign(folder, points, *, name=None, time_limit_s=None) -> Path:
             by_key[pt.key] = pt
     limit = time_limit_s if time_limit_s is not None else existing.get("time_limit_s", 3600.0)
     if isinstance(limit, bool) or not isinstance(limit, (int, float)) or not (math.isfinite(limit) and limit > 0):
-        raise ValueError(f"{plan_path}: per-job time limit {limit!r} s must be a positive number")
+        raise GranmixError(f"{plan_path}: per-job time limit {limit!r} s must be a positive number")
     existing["time_limit_s"] = float(limit)
     write_json_atomic(plan_path, existing)
     return plan_path
@@ -182,10 +183,30 @@ def load_plan(folder) -> dict:
     except FileNotFoundError:
         raise FileNotFoundError(f"{path}: no campaign plan here; create one with 'granmix dem plan'") from None
     except json.JSONDecodeError as exc:
-        raise ValueError(f"{path}:{exc.lineno}: corrupted campaign plan ({exc.msg})") from None
-    _register_plan_protocols(plan)
-    for p in plan.get("points", []):
-        StatePoint(**p)  # validates
+        raise GranmixError(f"{path}:{exc.lineno}: corrupted campaign plan ({exc.msg})") from None
+    except UnicodeDecodeError:
+        raise GranmixError(f"{path}: not a text file (a campaign plan is JSON)") from None
+    if not isinstance(plan, dict):
+        raise GranmixError(f"{path}: a campaign plan is a JSON object with 'points', found {type(plan).__name__}")
+    if not isinstance(plan.get("points", []), list):
+        raise GranmixError(f"{path}: 'points' must be a list of state points, found {type(plan['points']).__name__}")
+    if not isinstance(plan.get("protocols") or {}, dict):
+        raise GranmixError(f"{path}: 'protocols' must be an object of protocol definitions")
+    if not isinstance(plan.get("run_first", []), list):
+        raise GranmixError(f"{path}: 'run_first' must be a list of point keys")
+    try:
+        _register_plan_protocols(plan)
+    except (TypeError, KeyError, AttributeError) as exc:
+        raise GranmixError(f"{path}: a custom protocol is malformed ({type(exc).__name__}: {exc})") from None
+    for i, p in enumerate(plan.get("points", [])):
+        if not isinstance(p, dict):
+            raise GranmixError(f"{path}: points[{i}] must be an object, found {type(p).__name__}")
+        try:
+            StatePoint(**p)  # validates
+        except TypeError as exc:  # a missing or unknown field
+            raise GranmixError(f"{path}: points[{i}]: {exc}") from None
+        except GranmixError as exc:
+            raise GranmixError(f"{path}: points[{i}]: {exc}") from None
     return plan
 
 
@@ -207,10 +228,14 @@ def read_result(path: Path):
     """Read one point's result; a corrupted file is reported and treated as missing."""
     try:
         with open(path) as fh:
-            return json.load(fh)
+            res = json.load(fh)
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         sys.stderr.write(f"granmix dem: {path} is corrupted ({exc}); the point will be re-run\n")
         return None
+    if not isinstance(res, dict) or not isinstance(res.get("point"), dict) or "status" not in res:
+        sys.stderr.write(f"granmix dem: {path} is not a point result (no status and point); the point will be re-run\n")
+        return None
+    return res
 
 
 def campaign_status(folder) -> dict:

@@ -37,6 +37,7 @@ from __future__ import annotations
 import hashlib
 import math
 from dataclasses import asdict, dataclass, field, replace
+from granmix._errors import GranmixError
 
 __all__ = [
     "StatePoint",
@@ -141,18 +142,18 @@ def custom_protocol(base: str, *, name=None, mu=None, e_n=None, eta0_star=None) 
     state points can refer to it; campaign plans store its definition and register it on load.
     """
     if base not in BASE_NAMES:
-        raise ValueError(f"base protocol must be one of {', '.join(BASE_NAMES)}, got {base!r}")
+        raise GranmixError(f"base protocol must be one of {', '.join(BASE_NAMES)}, got {base!r}")
     b = PROTOCOLS[base]
     mu = b.mu if mu is None else float(mu)
     e_n = b.e_n if e_n is None else float(e_n)
     eta0_star = b.eta0_star if eta0_star is None else float(eta0_star)
     if not (0 <= mu < 10):
-        raise ValueError(f"friction mu = {mu} outside [0, 10)")
+        raise GranmixError(f"friction mu = {mu} outside [0, 10)")
     if not (0 < e_n <= 1):
-        raise ValueError(f"restitution e_n = {e_n} outside (0, 1]")
+        raise GranmixError(f"restitution e_n = {e_n} outside (0, 1]")
     wet = b.eta0_star > 0
     if not math.isfinite(eta0_star) or eta0_star < 0 or (not wet and eta0_star > 0) or (wet and eta0_star == 0):
-        raise ValueError(f"eta0* = {eta0_star} does not fit the base protocol {base!r}")
+        raise GranmixError(f"eta0* = {eta0_star} does not fit the base protocol {base!r}")
     name = name or f"{base}-mu{mu:g}-e{e_n:g}" + (f"-eta{eta0_star:g}" if wet else "")
     proto = Protocol(
         name=name,
@@ -179,7 +180,7 @@ BASES: dict = {b: b for b in BASE_NAMES}
 def register_protocol(proto: Protocol, base: str):
     """Make ``proto`` known by name (an existing different definition under that name is an error)."""
     if proto.name in PROTOCOLS and PROTOCOLS[proto.name] != proto:
-        raise ValueError(f"protocol name {proto.name!r} is already defined differently")
+        raise GranmixError(f"protocol name {proto.name!r} is already defined differently")
     PROTOCOLS[proto.name] = proto
     BASES[proto.name] = base
 
@@ -215,27 +216,41 @@ class StatePoint:
     extra: dict = field(default_factory=dict, compare=False)
 
     def __post_init__(self):
+        if not isinstance(self.protocol, str):
+            raise GranmixError(f"DEM protocol {self.protocol!r} is not a name")
+        for name in ("nu", "shear_rate_star", "transient_strain", "measure_strain", "dt_fraction"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)):
+                raise GranmixError(f"DEM state point {name} = {v!r} is not a number")
+        for name in ("seed", "n_particles", "samples_per_strain", "protocol_version"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int):
+                raise GranmixError(f"DEM state point {name} = {v!r} is not a whole number")
+        if self.seed < 1:  # LAMMPS's random seeds are positive integers
+            raise GranmixError(f"DEM seed {self.seed}: seeds are whole numbers from 1")
+        if self.samples_per_strain < 1:
+            raise GranmixError(f"samples_per_strain = {self.samples_per_strain}: at least 1 per unit strain")
         if self.protocol not in PROTOCOLS:
-            raise ValueError(f"unknown DEM protocol {self.protocol!r}; known: {', '.join(PROTOCOLS)}")
+            raise GranmixError(f"unknown DEM protocol {self.protocol!r}; known: {', '.join(PROTOCOLS)}")
         if not (0.05 <= self.nu <= 0.70):
-            raise ValueError(f"DEM state point nu = {self.nu} is outside the range 0.05..0.70 this protocol supports")
+            raise GranmixError(f"DEM state point nu = {self.nu} is outside the range 0.05..0.70 this protocol supports")
         if not (0 < self.shear_rate_star <= 10 and math.isfinite(self.shear_rate_star)):
-            raise ValueError(f"DEM shear rate gammadot* = {self.shear_rate_star} must be in (0, 10]")
+            raise GranmixError(f"DEM shear rate gammadot* = {self.shear_rate_star} must be in (0, 10]")
         if self.n_particles < 50:
-            raise ValueError(f"n_particles = {self.n_particles}: at least 50 are needed")
+            raise GranmixError(f"n_particles = {self.n_particles}: at least 50 are needed")
         if self.protocol_version not in (1, 2, 3, 4):
-            raise ValueError(f"protocol_version {self.protocol_version} not 1, 2, 3 or 4")
+            raise GranmixError(f"protocol_version {self.protocol_version} not 1, 2, 3 or 4")
         if (
             not (math.isfinite(self.transient_strain) and math.isfinite(self.measure_strain))
             or self.transient_strain < 0
             or self.measure_strain <= 0
         ):
-            raise ValueError(
+            raise GranmixError(
                 f"strains must be finite, the transient >= 0 and the measurement > 0: got transient "
                 f"{self.transient_strain}, measurement {self.measure_strain}"
             )
         if not (0 < self.dt_fraction <= 0.1 and math.isfinite(self.dt_fraction)):
-            raise ValueError(
+            raise GranmixError(
                 f"dt_fraction = {self.dt_fraction}: the time step must be a fraction in (0, 0.1] of the contact time"
             )
 
@@ -442,7 +457,9 @@ def stable_dt_fraction(protocol: str, candidates=(0.02, 0.016, 0.008, 0.004, 0.0
     for frac in candidates:
         if lubrication_damping_per_step(p, _contact_constants(p, frac)[1]) <= MAX_DAMPING_PER_STEP:
             return frac
-    raise ValueError(f"protocol {protocol!r}: eta0* = {p.eta0_star:g} needs a time step below t_c * {candidates[-1]:g}")
+    raise GranmixError(
+        f"protocol {protocol!r}: eta0* = {p.eta0_star:g} needs a time step below t_c * {candidates[-1]:g}"
+    )
 
 
 def write_resume_input(point: StatePoint, from_segment: int, *, from_transient_segment: int = 0) -> str:
@@ -464,7 +481,7 @@ def write_resume_input(point: StatePoint, from_segment: int, *, from_transient_s
         where = f"after transient segment {from_transient_segment} of {len(transient_segments(point))}"
         restart = f"restart.t{from_transient_segment}"
     else:
-        raise ValueError("nothing to resume from: give from_segment or from_transient_segment")
+        raise GranmixError("nothing to resume from: give from_segment or from_transient_segment")
     lines = [
         f"# granmix DEM protocol '{p.name}': resume {point.key} {where}",
         "newton off",  # not stored in the restart file; lubricate/poly needs it
@@ -494,7 +511,7 @@ def write_resume_input(point: StatePoint, from_segment: int, *, from_transient_s
 def refuse_withdrawn(point: StatePoint):
     """Raise ``ValueError`` naming the point and the reason if its protocol version is withdrawn."""
     if point.protocol_version in WITHDRAWN_VERSIONS:
-        raise ValueError(
+        raise GranmixError(
             f"{point.key}: DEM protocol version {point.protocol_version} is withdrawn: "
             f"{WITHDRAWN_VERSIONS[point.protocol_version]}; plan the point with protocol_version=4 (or 2)"
         )
@@ -507,7 +524,7 @@ def write_input(point: StatePoint) -> str:
     gamma_n, dt, t_c = _contact_constants(p, point.dt_fraction)
     damping = lubrication_damping_per_step(p, dt)
     if damping > MAX_DAMPING_PER_STEP:
-        raise ValueError(
+        raise GranmixError(
             f"{point.key}: time step t_c * {point.dt_fraction:g} is too long for the lubrication of "
             f"eta0* = {p.eta0_star:g} (squeeze damping {damping:.2f} per step at the minimum gap, "
             f"at most {MAX_DAMPING_PER_STEP}); use dt_fraction <= "

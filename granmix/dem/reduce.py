@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from granmix._errors import GranmixError
 
 __all__ = ["read_series", "integrated_autocorrelation_time", "block_statistics", "reduce_series", "stationarity"]
 
@@ -34,16 +35,16 @@ def read_series(path):
             try:
                 vals = [float(v) for v in parts]
             except ValueError:
-                raise ValueError(f"{path}:{lineno}: not a number in {s!r}") from None
+                raise GranmixError(f"{path}:{lineno}: not a number in {s!r}") from None
             if header is not None and len(vals) != len(header):
-                raise ValueError(f"{path}:{lineno}: {len(vals)} values, header has {len(header)}")
+                raise GranmixError(f"{path}:{lineno}: {len(vals)} values, header has {len(header)}")
             rows.append(vals)
     if header is None or not rows:
-        raise ValueError(f"{path}: no header or no data rows (the run did not reach the measurement)")
+        raise GranmixError(f"{path}: no header or no data rows (the run did not reach the measurement)")
     arr = np.array(rows)
     if not np.all(np.isfinite(arr)):
         bad = int(np.argmax(~np.all(np.isfinite(arr), axis=1)))
-        raise ValueError(f"{path}: non-finite value in data row {bad + 1} (the run diverged)")
+        raise GranmixError(f"{path}: non-finite value in data row {bad + 1} (the run diverged)")
     return header, arr
 
 

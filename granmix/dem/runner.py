@@ -32,6 +32,7 @@ from .plan import (
     write_json_atomic,
     write_text_atomic,
 )
+from granmix._errors import GranmixError
 
 __all__ = [
     "STOP_FILE",
@@ -52,7 +53,7 @@ STOP_FILE = "STOP"
 INSTALL_HINT = "install LAMMPS with: apt-get update && apt-get install -y lammps (Debian; binary 'lmp')"
 
 
-class LammpsNotFound(RuntimeError):
+class LammpsNotFound(GranmixError, RuntimeError):
     pass
 
 
@@ -434,7 +435,7 @@ def run_campaign(
                         report(f.result())
                     inflight |= {pool.submit(run_point, *a) for a in next_args(jobs - len(inflight))}
     else:
-        raise ValueError(f"unknown executor {executor!r}; use 'local' or 'dask'")
+        raise GranmixError(f"unknown executor {executor!r}; use 'local' or 'dask'")
     return campaign_status(folder)
 
 

@@ -28,6 +28,7 @@ import pandas as pd
 
 from ..data.dataset import flagged
 from ..data.laws import BOYER_2011, boyer_relative_viscosity
+from granmix._errors import GranmixError
 
 __all__ = [
     "suspension_frame",
@@ -57,7 +58,7 @@ def suspension_frame(datasets) -> pd.DataFrame:
     for ds in datasets:
         eta = ds.material.eta0_star
         if not eta > 0:
-            raise ValueError(f"dataset {ds.id!r} has no liquid (eta0* = {eta}): not a suspension reference")
+            raise GranmixError(f"dataset {ds.id!r} has no liquid (eta0* = {eta}): not a suspension reference")
         t = ds.table
         rate = t["shear_rate_star"].to_numpy(float)
         T = t["T_scaled"].to_numpy(float) if "T_scaled" in t else t["T_star"].to_numpy(float) / rate**2
@@ -79,7 +80,7 @@ def suspension_frame(datasets) -> pd.DataFrame:
             )
         )
     if not frames:
-        raise ValueError("no datasets given")
+        raise GranmixError("no datasets given")
     return pd.concat(frames, ignore_index=True).sort_values(["nu", "St"]).reset_index(drop=True)
 
 
@@ -95,7 +96,7 @@ def jamming_point(nu, p_star, p_sem, *, exponent=2.0 / 3.0, nu_min=0.50) -> dict
     """
     nu, y, s = (np.asarray(v, dtype=float) for v in (nu, p_star, p_sem))
     if nu.size < 2:
-        raise ValueError(f"jamming point: {nu.size} point(s) above jamming; at least 2 are needed")
+        raise GranmixError(f"jamming point: {nu.size} point(s) above jamming; at least 2 are needed")
     grid = np.linspace(nu_min, nu.min() - 1e-5, 4000)
     x = np.clip(nu[None, :] - grid[:, None], 0.0, None) ** exponent
     w = 1.0 / s**2

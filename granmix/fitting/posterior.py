@@ -21,6 +21,7 @@ import emcee
 import numpy as np
 
 from .problem import CalibrationProblem
+from granmix._errors import GranmixError
 
 __all__ = [
     "prior_sensitivity",
@@ -272,7 +273,7 @@ def _pool(kind):
             pool.wait()
             sys.exit(0)
         return pool
-    raise ValueError(f"unknown pool {kind!r}; use none, processes or mpi")
+    raise GranmixError(f"unknown pool {kind!r}; use none, processes or mpi")
 
 
 class _LogProb:
@@ -320,7 +321,9 @@ def sample_posterior(
     names = problem.varying
     ndim = len(names)
     if int(walkers) != walkers or walkers < 2 * ndim:
-        raise ValueError(f"walkers = {walkers!r}: emcee needs a whole number of at least 2 x {ndim} varying parameters")
+        raise GranmixError(
+            f"walkers = {walkers!r}: emcee needs a whole number of at least 2 x {ndim} varying parameters"
+        )
     walkers = int(walkers)
     rng = np.random.default_rng(seed)
     log_idx = [k for k, n in enumerate(names) if problem.parameters[n].prior == "log-uniform"]
@@ -338,7 +341,7 @@ def sample_posterior(
         margin = 1e-6 * (hi - lo)
         p0[:, k] = np.clip(c + width * rng.standard_normal(walkers), lo + margin, hi - margin)
     if not np.all(np.isfinite(fn(p0))):
-        raise ValueError("some starting walkers have zero prior probability; check the bounds and the start values")
+        raise GranmixError("some starting walkers have zero prior probability; check the bounds and the start values")
     backend = None
     if chain_file:
         from pathlib import Path

@@ -40,6 +40,8 @@ because ``a0`` depends on the friction of the material (paper: 0.20 for
 
 from __future__ import annotations
 
+from granmix._errors import GranmixError
+
 import copy
 import math
 from dataclasses import dataclass, field
@@ -58,7 +60,7 @@ QUANTITIES = ("tau_star", "relative_viscosity", "paired_difference")
 PRIOR_KINDS = ("uniform", "log-uniform", "normal")
 
 
-class ConfigError(ValueError):
+class ConfigError(GranmixError):
     """A calibration config or problem is invalid; raised before any work is done."""
 
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from granmix._errors import GranmixError
+
 import json
 import platform
 import shutil
@@ -126,8 +128,13 @@ def write_results(
     return out
 
 
-class ResultsError(ValueError):
+class ResultsError(GranmixError):
     """A results folder is damaged or incomplete; the message names the file."""
+
+
+#: what a results folder's summary.json must hold, and the columns of its points.csv
+_SUMMARY_SHAPE = {"name": str, "versions": dict, "datasets": dict, "least_squares": dict}
+_POINTS_COLUMNS = ("dataset", "nu", "shear_rate_star", "model")
 
 
 def load_results(path) -> CalibrationResults:
@@ -159,11 +166,22 @@ def load_results(path) -> CalibrationResults:
     config = read("config.yaml", lambda p: yaml.safe_load(p.read_text()))
     if not isinstance(summary, dict) or not isinstance(config, dict):
         raise ResultsError(f"{path}: summary.json or config.yaml is not a mapping")
+    for key, kind in _SUMMARY_SHAPE.items():
+        if not isinstance(summary.get(key), kind):
+            raise ResultsError(
+                f"{path / 'summary.json'}: {key!r} must be a {kind.__name__}, found {type(summary.get(key)).__name__}"
+            )
+    if not isinstance(summary["least_squares"].get("best"), dict):
+        raise ResultsError(f"{path / 'summary.json'}: least_squares.best must be a mapping of parameter values")
+    points = read("points.csv", pd.read_csv)
+    missing = [c for c in _POINTS_COLUMNS if points is not None and c not in points]
+    if missing:
+        raise ResultsError(f"{path / 'points.csv'}: missing column(s) {missing}; run the calibration again")
     return CalibrationResults(
         path=path,
         summary=summary,
         config=config,
-        points=read("points.csv", pd.read_csv),
+        points=points,
         posterior=read("posterior_summary.csv", pd.read_csv, required=False),
         credibility=read("credibility.csv", pd.read_csv, required=False),
         ppc=read("ppc.csv", pd.read_csv, required=False),

@@ -16,6 +16,7 @@ import pandas as pd
 
 from .config import problem_from_config
 from .least_squares import fit_least_squares
+from granmix._errors import GranmixError
 
 __all__ = ["nu_c_sensitivity", "loo_comparison"]
 
@@ -34,7 +35,7 @@ def nu_c_sensitivity(config: dict, dataset_id: str, nu_c_values, parameter: str 
         cfg.pop("_path", None)
         entry = next((d for d in cfg["datasets"] if d["id"] == dataset_id), None)
         if entry is None:
-            raise ValueError(f"dataset {dataset_id!r} is not in the config")
+            raise GranmixError(f"dataset {dataset_id!r} is not in the config")
         entry.setdefault("parameters", {})["nu_c"] = "nu_c_held"
         cfg["parameters"]["nu_c_held"] = {"value": float(v), "vary": False, "min": 0.4, "max": 0.64}
         prob = problem_from_config(cfg)
@@ -68,5 +69,5 @@ def loo_comparison(inference_data: dict, var_name: str) -> pd.DataFrame:
         raise ImportError("the comparison needs ArviZ: pip install 'granmix[arviz]'") from None
     sizes = {k: int(np.prod(v.log_likelihood[var_name].shape[2:])) for k, v in inference_data.items()}
     if len(set(sizes.values())) != 1:
-        raise ValueError(f"the calibrations hold different numbers of points of {var_name!r}: {sizes}")
+        raise GranmixError(f"the calibrations hold different numbers of points of {var_name!r}: {sizes}")
     return az.compare(inference_data, var_name=var_name)

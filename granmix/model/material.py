@@ -32,6 +32,7 @@ import math
 
 import numpy as np
 from dataclasses import dataclass, field
+from granmix._errors import GranmixError
 
 __all__ = ["Material", "nu_c_from_friction", "effective_restitution", "E_P_DIMENSIONLESS"]
 
@@ -78,12 +79,12 @@ def _check(name: str, value) -> float:
     try:
         v = float(value)
     except (TypeError, ValueError):
-        raise ValueError(f"material parameter {name} ({what}) must be a number, got {value!r}") from None
+        raise GranmixError(f"material parameter {name} ({what}) must be a number, got {value!r}") from None
     ok = math.isfinite(v) and (v >= lo if lo_inc else v > lo) and (v <= hi if hi_inc else v < hi)
     if not ok:
         lb = "[" if lo_inc else "("
         rb = "]" if hi_inc else ")"
-        raise ValueError(
+        raise GranmixError(
             f"material parameter {name} ({what}, {unit}) = {value!r} is outside its allowed range "
             f"{lb}{lo:g}, {hi:g}{rb}"
         )
@@ -125,13 +126,13 @@ class Material:
                 scales["rate scale"] = math.inf
         bad = [k for k, v in scales.items() if not (math.isfinite(v) and v > 0)]
         if bad:
-            raise ValueError(
+            raise GranmixError(
                 f"material parameters d = {self.d!r}, rho_p = {self.rho_p!r}, E_p = {self.E_p!r} give a "
                 f"{bad[0]} that is zero or not finite in double precision"
             )
         eps = effective_restitution(self.e_n, self.mu)
         if not (-1.0 < eps < 1.0):
-            raise ValueError(
+            raise GranmixError(
                 f"effective restitution eps = e_n - mu exp(-3 mu/2) = {eps:.4g} must lie in (-1, 1) "
                 f"(e_n = {self.e_n}, mu = {self.mu})"
             )
@@ -176,7 +177,7 @@ class Material:
         """Copy with some parameters changed (validated).  ``m.with_params(a0=0.3)``."""
         unknown = set(changes) - set(_RANGES) - {"name"}
         if unknown:
-            raise ValueError(f"unknown material parameter(s): {sorted(unknown)}; known: {sorted(_RANGES)}")
+            raise GranmixError(f"unknown material parameter(s): {sorted(unknown)}; known: {sorted(_RANGES)}")
         return dataclasses.replace(self, **changes)
 
     def as_dict(self) -> dict:

@@ -12,6 +12,7 @@ import difflib
 from dataclasses import dataclass, field
 
 from .material import E_P_DIMENSIONLESS, Material
+from granmix._errors import GranmixError
 
 __all__ = ["Preset", "get", "describe", "names", "SEED_PAPER"]
 
@@ -153,7 +154,7 @@ def describe(name: str) -> Preset:
     except KeyError:
         close = difflib.get_close_matches(str(name), _PRESETS, n=1)
         hint = f"; did you mean {close[0]!r}?" if close else ""
-        raise ValueError(f"unknown preset {name!r}{hint} Known presets: {', '.join(_PRESETS)}") from None
+        raise GranmixError(f"unknown preset {name!r}{hint} Known presets: {', '.join(_PRESETS)}") from None
 
 
 def get(name: str) -> Material:

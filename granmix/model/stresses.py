@@ -22,6 +22,7 @@ import numpy as np
 from .kinetic_theory import CollisionalCoefficients, harmonic_F, viscosity_function
 from .material import Material
 from .temperature import solve_sqrt_temperature
+from granmix._errors import GranmixError
 
 __all__ = [
     "steady_shear",
@@ -43,7 +44,7 @@ def check_concentration(nu, name="nu"):
     bad = ~(np.isfinite(arr) & (arr > 0.0) & (arr < 1.0))
     if bad.any():
         idx = np.flatnonzero(bad.ravel())[0]
-        raise ValueError(
+        raise GranmixError(
             f"concentration {name} must lie strictly between 0 and 1 and be finite; "
             f"got {float(arr.ravel()[idx])!r} at index {idx}"
         )
@@ -56,7 +57,7 @@ def check_shear_rate(shear_rate, name="shear rate"):
     bad = ~(np.isfinite(arr) & (arr > 0.0))
     if bad.any():
         idx = np.flatnonzero(bad.ravel())[0]
-        raise ValueError(f"{name} must be positive and finite; got {float(arr.ravel()[idx])!r} at index {idx}")
+        raise GranmixError(f"{name} must be positive and finite; got {float(arr.ravel()[idx])!r} at index {idx}")
     return arr
 
 
@@ -148,7 +149,7 @@ class SteadyShearResult:
     def relative_viscosity(self):
         """``(tau / gammadot) / eta0`` (Fig 4); NaN-free only for a saturated material."""
         if self.material.eta0 == 0:
-            raise ValueError("relative viscosity needs eta0 > 0; the material is dry")
+            raise GranmixError("relative viscosity needs eta0 > 0; the material is dry")
         return self.tau / self.shear_rate / self.material.eta0
 
     @property
@@ -248,7 +249,7 @@ def _check_representable(res):
     if not ok.all():
         i = np.unravel_index(int(np.argmin(ok)), ok.shape)
         rate = float(res.shear_rate[i])
-        raise ValueError(
+        raise GranmixError(
             f"the model cannot be evaluated in double precision at nu = {float(res.nu[i]):g}, shear rate = "
             f"{rate:g} 1/s (gammadot* = {rate / res.material.rate_scale:g}): the granular temperature under- or "
             "overflows; dimensionless rates from about 1e-12 to 1e2 are supported"

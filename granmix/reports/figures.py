@@ -19,6 +19,25 @@ __all__ = ["fig_flow_curves", "fig_apparent_viscosity", "fig_newtonian_viscosity
            "fig_validation_map", "fig_tabulated_apparent_viscosity", "fig_dem_vs_literature", "fig_friction"]
 
 
+def _axes(ax, figsize, n=1, rows=False, **kw):
+    """``(fig, ax)`` (``n = 1``) or ``(fig, axes)``: the given axes and their figure, or new ones of ``figsize``.
+
+    Every figure function takes ``ax=`` (one axes, or a sequence of ``n``) to draw into a user's
+    own figure, and returns the figure it drew in.
+    """
+    if ax is None:
+        if n == 1:
+            return plt.subplots(figsize=figsize, **kw)
+        fig, axes = plt.subplots(n, 1, figsize=figsize, **kw) if rows else plt.subplots(1, n, figsize=figsize, **kw)
+        return fig, list(np.atleast_1d(axes))
+    if n == 1:
+        return ax.figure, ax
+    axes = list(np.atleast_1d(ax))
+    if len(axes) != n:
+        raise ValueError(f"this figure draws {n} panels; ax= gave {len(axes)}")
+    return axes[0].figure, axes
+
+
 def _label(ds):
     return f"{ds.id} [{ds.kind}]"
 
@@ -38,14 +57,14 @@ def predictive_band(draws, nu, rates, seed=0):
     return np.exp(lo), np.exp(hi)
 
 
-def fig_flow_curves(ds, material, ppc=None, draws=None):
+def fig_flow_curves(ds, material, ppc=None, draws=None, ax=None):
     """tau* vs gammadot* at each nu: data (symbols) and model (lines) -- paper Figs 1, 7a, 8a.
 
     With ``draws`` (posterior draws, see :func:`predictive_band`), each line gets its 95 % predictive band.
     """
     df = ds.with_dimensionless()
     u = ds.uncertainty("tau_star")
-    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    fig, ax = _axes(ax, (6.4, 4.8))
     nus = sorted(df["nu"].unique())
     cmap = plt.get_cmap("viridis")
     rs = np.logspace(np.log10(df["shear_rate_star"].min()) - 0.5, np.log10(df["shear_rate_star"].max()) + 0.3, 120)
@@ -77,10 +96,11 @@ def fig_flow_curves(ds, material, ppc=None, draws=None):
     return fig
 
 
-def fig_apparent_viscosity(ds, material):
-    """tau*/gammadot* vs nu at each rate -- paper Figs 2, 7b, 8b."""
+def fig_apparent_viscosity(ds, material, ax=None):
+    """tau*/gammadot* vs nu at each rate, with the data's standard errors -- paper Figs 2, 7b, 8b."""
     df = ds.with_dimensionless()
-    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    u = ds.uncertainty("tau_star") if "tau_star" in (ds.metadata.get("uncertainty") or {}) else np.zeros(len(df))
+    fig, ax = _axes(ax, (6.4, 4.8))
     rates = sorted(df["shear_rate_star"].unique())
     bad = flagged(df, "tau_star")
     nu_line = np.linspace(max(0.3, df["nu"].min() - 0.05), min(0.66, df["nu"].max() + 0.02), 200)
@@ -88,10 +108,12 @@ def fig_apparent_viscosity(ds, material):
     for i, r in enumerate(rates):
         c = cmap(i / max(1, len(rates) - 1))
         g = df[(df["shear_rate_star"] == r) & ~bad]
-        ax.plot(g["nu"], g["tau_star"] / r, "o", color=c, ms=4, label=f"gammadot* = {r:g}")
+        ax.errorbar(g["nu"], g["tau_star"] / r, yerr=u[g.index.to_numpy()] / r, fmt="o", color=c, ms=4, capsize=2,
+                    label=f"gammadot* = {r:g}")
         gf = df[(df["shear_rate_star"] == r) & bad]
         if len(gf):  # hollow: flagged non-stationary
-            ax.plot(gf["nu"], gf["tau_star"] / r, "o", color=c, ms=5, mfc="none")
+            ax.errorbar(gf["nu"], gf["tau_star"] / r, yerr=u[gf.index.to_numpy()] / r, fmt="o", color=c, ms=5,
+                        mfc="none", capsize=2)
         ax.plot(nu_line, steady_shear_star(material, nu_line, r).apparent_viscosity, "-", color=c, lw=1)
     ax.axvline(material.nu_c, color="0.5", ls=":", lw=1)
     ax.set(yscale="log", xlabel="nu", ylabel="tau*/gammadot*", title=_label(ds))
@@ -101,9 +123,9 @@ def fig_apparent_viscosity(ds, material):
     return fig
 
 
-def fig_newtonian_viscosity(boyer_pts, material):
+def fig_newtonian_viscosity(boyer_pts, material, ax=None):
     """Relative viscosity vs nu: Boyer et al. (2011) law and the model's St -> 0 limit F_eta(nu)."""
-    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    fig, ax = _axes(ax, (6.4, 4.8))
     ax.errorbar(boyer_pts["nu"], boyer_pts["law"], yerr=boyer_pts["law_err"], fmt="s", ms=4,
                 label="Boyer et al. 2011 law [published-law], phi_m = 0.585")
     nu = np.linspace(0.3, material.nu_c - 1e-3, 200)
@@ -117,9 +139,9 @@ def fig_newtonian_viscosity(boyer_pts, material):
     return fig
 
 
-def fig_viscosity_functions(material):
+def fig_viscosity_functions(material, ax=None):
     """F_eta/C_eta and f_eta/C_eta vs nu -- paper Fig 5."""
-    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    fig, ax = _axes(ax, (6.4, 4.8))
     nu = np.linspace(0.0, 0.7, 400)
     ax.plot(nu, viscosity_function(nu, material.nu_c, material.C_eta) / material.C_eta, "-", label="F_eta / C_eta (eq (30))")
     with np.errstate(invalid="ignore"):
@@ -136,9 +158,9 @@ def fig_viscosity_functions(material):
     return fig
 
 
-def fig_eq40_lines(lines, datasets):
-    """The eq (40) straight lines per nu -- paper Fig 6."""
-    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+def fig_eq40_lines(lines, datasets, ax=None):
+    """The eq (40) straight lines per nu, over the data with their standard errors -- paper Fig 6."""
+    fig, ax = _axes(ax, (6.4, 4.8))
     if lines is None or len(lines) == 0:
         ax.text(0.5, 0.5, "no nu > nu_c with two or more rates below 1e-2:\nthe eq (40) method cannot run on these data",
                 ha="center", va="center", transform=ax.transAxes)
@@ -148,7 +170,9 @@ def fig_eq40_lines(lines, datasets):
         df = ds.with_dimensionless()
         top = ln.get("shear_rate_star_max", 1e-2)
         g = df[np.isclose(df["nu"], ln["nu"]) & (df["shear_rate_star"] <= top * (1 + 1e-9))]
-        pts, = ax.plot(g["shear_rate_star"], g["tau_star"], "o", ms=4)
+        stated = "tau_star" in (ds.metadata.get("uncertainty") or {})
+        err = ds.uncertainty("tau_star")[g.index.to_numpy()] if stated else None
+        pts = ax.errorbar(g["shear_rate_star"], g["tau_star"], yerr=err, fmt="o", ms=4, capsize=2).lines[0]
         x = np.linspace(0, g["shear_rate_star"].max() * 1.1, 20)
         ax.plot(x, ln["intercept"] + ln["slope"] * x, "--", lw=1, color=pts.get_color(),
                 label=f"{ln['dataset']}, nu = {ln['nu']:g}: C_eta = {ln['C_eta']:.3g}" if np.isfinite(ln["C_eta"])
@@ -158,11 +182,11 @@ def fig_eq40_lines(lines, datasets):
     return fig
 
 
-def fig_temperature(dem=None, mats=None):
+def fig_temperature(dem=None, mats=None, ax=None):
     """T/(d gammadot)^2 vs nu -- paper Fig 9 (left, saturated soil) and against the DEM T (right)."""
     from granmix.model import presets
 
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.6))
+    fig, (ax, bx) = _axes(ax, (11, 4.6), n=2)
     soil = presets.get("saturated-soil")
     nu = np.linspace(0.3, 0.66, 300)
     for r, ls in ((1e-7, "-"), (1e-6, "-."), (1e-5, "--")):
@@ -196,9 +220,9 @@ def fig_temperature(dem=None, mats=None):
     return fig
 
 
-def fig_stress_parts(material, rate=1e-6):
+def fig_stress_parts(material, rate=1e-6, ax=None):
     """tau* vs nu, dry and saturated, at several rates (Fig 10a); granular and liquid parts (Fig 10b)."""
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.6))
+    fig, (ax, bx) = _axes(ax, (11, 4.6), n=2)
     nu = np.linspace(0.3, 0.66, 300)
     dry = material.with_params(eta0=0.0)
     for r, ls in ((1e-7, "-"), (1e-6, "-."), (1e-5, "--")):
@@ -217,9 +241,9 @@ def fig_stress_parts(material, rate=1e-6):
     return fig
 
 
-def fig_eta0_effect(material, nu=0.58, rate=1e-6):
+def fig_eta0_effect(material, nu=0.58, rate=1e-6, ax=None):
     """Effect of eta0 on tau* vs gammadot* at nu (Fig 11a) and on tau* vs nu at one rate (Fig 11b)."""
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.6))
+    fig, (ax, bx) = _axes(ax, (11, 4.6), n=2)
     rs = np.logspace(-9, -1, 200)
     nus = np.linspace(0.3, 0.66, 300)
     for f in (0.1, 1.0, 10.0):
@@ -236,14 +260,14 @@ def fig_eta0_effect(material, nu=0.58, rate=1e-6):
     return fig
 
 
-def fig_stokes(material, dem=None, dem_material=None, draws=None):
+def fig_stokes(material, dem=None, dem_material=None, draws=None, ax=None):
     """Relative viscosity vs Stokes number -- paper Fig 4.
 
     The model for the Fall et al. material and, where given, lubricated DEM data converted as
     ``(tau/gammadot)/eta0 = tau* / (gammadot* eta0*)``, ``St = gammadot* / eta0*``, with the
     calibrated model of that material (and its 95 % predictive band from posterior draws).
     """
-    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    fig, ax = _axes(ax, (6.4, 4.8))
     St = np.logspace(-4, 3, 200)
     cmap = plt.get_cmap("viridis")
     nus = (0.5, 0.55, 0.58, 0.6)
@@ -281,7 +305,7 @@ def fig_stokes(material, dem=None, dem_material=None, draws=None):
     return fig
 
 
-def fig_corner(samples, names, truths=None, log_parameters=()):
+def fig_corner(samples, names, truths=None, log_parameters=(), fig=None):
     """Posterior corner plot (the ``corner`` package): 1-D and 2-D marginals with 16/50/84 % quantiles.
 
     ``truths`` maps names to reference values (Table 1), drawn as lines; parameters in
@@ -305,7 +329,7 @@ def fig_corner(samples, names, truths=None, log_parameters=()):
             lo, hi = min(lo, tv[j]), max(hi, tv[j])
         pad = 0.05 * (hi - lo or abs(hi) or 1.0)
         ranges.append((lo - pad, hi + pad))
-    fig = plt.figure(figsize=(max(6.0, 1.9 * k), max(6.0, 1.9 * k)))
+    fig = fig or plt.figure(figsize=(max(6.0, 1.9 * k), max(6.0, 1.9 * k)))
     corner.corner(data, labels=labels, truths=tv, truth_color="C3", quantiles=[0.16, 0.5, 0.84], show_titles=True,
                   range=ranges,
                   title_fmt=".3g", title_kwargs={"fontsize": 8}, label_kwargs={"fontsize": 9}, fig=fig,
@@ -317,13 +341,13 @@ def fig_corner(samples, names, truths=None, log_parameters=()):
     return fig
 
 
-def fig_autocorr(chain, names):
+def fig_autocorr(chain, names, ax=None):
     """Integrated autocorrelation time estimated on the first N steps, against N, with N / 50."""
     import emcee
 
     n = chain.shape[0]
     Ns = np.unique(np.geomspace(min(100, n), n, 12).astype(int))
-    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    fig, ax = _axes(ax, (6.4, 4.0))
     for k, name in enumerate(names):
         taus = [emcee.autocorr.integrated_time(chain[:N, :, k:k + 1], quiet=True, tol=0)[0] for N in Ns]
         ax.loglog(Ns, taus, "o-", ms=3, label=name)
@@ -333,10 +357,9 @@ def fig_autocorr(chain, names):
     return fig
 
 
-def fig_traces(chain, names):
+def fig_traces(chain, names, ax=None):
     k = len(names)
-    fig, axes = plt.subplots(k, 1, figsize=(6.4, 1.3 * k), sharex=True)
-    axes = np.atleast_1d(axes)
+    fig, axes = _axes(ax, (6.4, 1.3 * k), n=k, rows=True, sharex=True)
     for i, ax in enumerate(axes):
         ax.plot(chain[:, :, i], lw=0.3, alpha=0.4)
         ax.set_ylabel(names[i], fontsize=7)
@@ -412,7 +435,7 @@ def fig_paired_differences(datasets, C_eta=None, C_eta_band=None, C_eta_referenc
     (``C_eta``, with its 95 % interval ``C_eta_band`` shaded) and the paper's 247.
     """
     if ax is None:
-        fig, ax = plt.subplots(figsize=(5.8, 4.4))
+        fig, ax = _axes(ax, (5.8, 4.4))
     else:
         fig = ax.figure
     markers = "osD^v"
@@ -516,7 +539,7 @@ def fig_tabulated_apparent_viscosity(datasets, ax=None):
 def fig_dem_vs_literature(comparison, ax=None):
     """Our dry DEM against the literature table of the same material: ``tau*`` and ``T`` ratios against ``nu``."""
     if ax is None:
-        fig, ax = plt.subplots(figsize=(5.2, 3.8))
+        fig, ax = _axes(ax, (5.2, 3.8))
     else:
         fig = ax.figure
     ax.errorbar(comparison["nu"], comparison["tau_ratio"], yerr=comparison["tau_ratio_sem"], fmt="s-", ms=4,

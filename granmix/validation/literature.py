@@ -6,6 +6,7 @@ import numpy as np
 import pandas as pd
 
 from granmix.data.dataset import flagged
+from granmix._errors import GranmixError
 
 __all__ = ["compare_with_table"]
 
@@ -20,7 +21,7 @@ def compare_with_table(dem, table, *, shear_rate_star=1e-4, nu_min=0.50, nu_max=
     for k in ("mu", "e_n"):
         a, b = getattr(dem.material, k), getattr(table.material, k)
         if abs(a - b) > 1e-9:
-            raise ValueError(
+            raise GranmixError(
                 f"{dem.id} and {table.id} are different materials ({k} = {a:g} and {b:g}): no like-for-like comparison"
             )
     d = dem.table

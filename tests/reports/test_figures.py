@@ -1,0 +1,65 @@
+"""Every figure function draws into axes the user gives (``ax=``) and returns that figure (issue 16)."""
+
+import inspect
+
+import matplotlib
+
+matplotlib.use("Agg")  # the tests' own choice; importing granmix never switches the backend
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+import granmix.data as gd  # noqa: E402
+from granmix.model import presets  # noqa: E402
+from granmix.reports import figures as F  # noqa: E402
+
+
+def test_every_figure_function_takes_ax_or_fig():
+    for name in F.__all__:
+        params = inspect.signature(getattr(F, name)).parameters
+        assert "ax" in params or "fig" in params, f"{name} takes neither ax= nor fig="
+
+
+def _user_axes(n):
+    fig, axes = plt.subplots(1, n, figsize=(4 * n, 3))
+    return fig, (axes if n > 1 else axes)
+
+
+@pytest.mark.parametrize(
+    "name, n, args",
+    [
+        ("fig_viscosity_functions", 1, lambda: (presets.get("ness-sun-2015"),)),
+        ("fig_stress_parts", 2, lambda: (presets.get("saturated-soil"),)),
+        ("fig_eta0_effect", 2, lambda: (presets.get("saturated-soil"),)),
+        ("fig_apparent_viscosity", 1, lambda: (gd.load("granmix-dem-dry"), gd.load("granmix-dem-dry").material)),
+        ("fig_flow_curves", 1, lambda: (gd.load("granmix-dem-dry"), gd.load("granmix-dem-dry").material)),
+        ("fig_temperature", 2, lambda: ([gd.load("granmix-dem-dry")], None)),
+        ("fig_stokes", 1, lambda: (presets.get("fall-2010"),)),
+        ("fig_traces", 2, lambda: (np.random.default_rng(1).normal(size=(50, 4, 2)), ["a", "b"])),
+        ("fig_autocorr", 1, lambda: (np.random.default_rng(1).normal(size=(200, 4, 2)), ["a", "b"])),
+    ],
+)
+def test_a_figure_drawn_into_user_axes_is_the_users_figure(name, n, args):
+    fig, ax = _user_axes(n)
+    out = getattr(F, name)(*args(), ax=ax)
+    assert out is fig
+    axes = list(np.atleast_1d(ax))
+    assert all(a.has_data() for a in axes), f"{name}: a panel was left empty"
+    plt.close(fig)
+
+
+def test_the_apparent_viscosity_figure_carries_the_datas_error_bars():
+    ds = gd.load("granmix-dem-dry")
+    fig, ax = plt.subplots()
+    F.fig_apparent_viscosity(ds, ds.material, ax=ax)
+    bars = [c for c in ax.containers if isinstance(c, matplotlib.container.ErrorbarContainer)]
+    assert bars and all(c.has_yerr for c in bars)
+    plt.close(fig)
+
+
+def test_a_wrong_number_of_user_axes_is_refused():
+    fig, ax = plt.subplots()
+    with pytest.raises(ValueError, match="draws 2 panels"):
+        F.fig_stress_parts(presets.get("saturated-soil"), ax=[ax])
+    plt.close(fig)
