@@ -10,6 +10,7 @@ from granmix._errors import GranmixError
 
 import argparse
 import json
+import logging
 import sys
 
 from granmix._table import print_table
@@ -150,6 +151,7 @@ def build_parser():
 
     ap.add_argument("--version", action="version", version=f"granmix {__version__}")
     ap.add_argument("--debug", action="store_true", help="show the full traceback of an error (for bug reports)")
+    ap.add_argument("--quiet", action="store_true", help="no progress lines on stderr; warnings and errors only")
     sub = ap.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("presets", help="list the named parameter sets with their citations")
@@ -198,9 +200,32 @@ def _user_message(exc: BaseException) -> str:
     return str(exc)
 
 
+def _log_handler(args) -> logging.Handler:
+    """Progress and warnings of the library, one line each on stderr (``--quiet``: warnings only)."""
+    h = logging.StreamHandler(sys.stderr)
+    h.setFormatter(logging.Formatter("%(message)s"))
+    logger = logging.getLogger("granmix")
+    logger.addHandler(h)
+    logger.setLevel(logging.DEBUG if args.debug else logging.WARNING if args.quiet else logging.INFO)
+    logger.propagate = False
+    return h
+
+
 def main(argv=None):
     ap = build_parser()
     args = ap.parse_args(argv)
+    logger = logging.getLogger("granmix")
+    before = (logger.level, logger.propagate)
+    handler = _log_handler(args)
+    try:
+        return _run(args)
+    finally:  # a library user's logging is left as it was
+        logger.removeHandler(handler)
+        logger.setLevel(before[0])
+        logger.propagate = before[1]
+
+
+def _run(args):
     try:
         return args.func(args) or 0
     except (GranmixError, *_USER_OS_ERRORS) as exc:  # the user's input: one line, exit 2

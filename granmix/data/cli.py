@@ -17,7 +17,9 @@ def register(sub):
     q.set_defaults(func=cmd_list)
     q = dsub.add_parser("show", help="show one dataset's metadata and table")
     q.add_argument("id", help="dataset id (granmix data list)")
-    q.add_argument("--csv", action="store_true", help="print the table as CSV")
+    g = q.add_mutually_exclusive_group()
+    g.add_argument("--csv", action="store_true", help="print the table as CSV")
+    g.add_argument("--json", action="store_true", help="print the metadata and the rows as JSON")
     q.set_defaults(func=cmd_show)
     q = dsub.add_parser("validate", help="check a dataset folder and report every problem")
     q.add_argument("path", help="a dataset folder, or a folder of dataset folders")
@@ -90,6 +92,10 @@ def cmd_show(args):
     d = load(args.id)
     if args.csv:
         d.table.to_csv(sys.stdout, index=False)
+        return 0
+    if getattr(args, "json", False):
+        rows = json.loads(d.table.to_json(orient="records")) if not d.is_empty else []
+        print(json.dumps({"metadata": d.metadata, "rows": rows}, indent=1, default=str))
         return 0
     m = d.metadata
     print(f"{d.id}: {m['title']}")

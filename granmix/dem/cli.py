@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 
@@ -58,6 +59,7 @@ def register(sub):
     q.set_defaults(func=cmd_stop)
     q = dsub.add_parser("status", help="progress of a campaign")
     q.add_argument("folder", help="the campaign folder (holds campaign.json)")
+    q.add_argument("--json", action="store_true", help="print the status as JSON")
     q.set_defaults(func=cmd_status)
     q = dsub.add_parser("reduce", help="reduce the finished points again from their kept series")
     q.add_argument("folder", help="the campaign folder (holds campaign.json)")
@@ -159,30 +161,53 @@ def cmd_status(args):
     from .plan import campaign_status
 
     st = campaign_status(args.folder)
+    from .collect import estimated_cost_s, measured_speeds
+    from .logs import point_progress
+    from .protocols import measurement_plan, transient_segments
+    from .records import machine_time_s
+
+    lines = []
+    progress = []
+    for pt in st["pending"]:
+        work = Path(args.folder) / "work" / pt.key
+        k, kt = point_progress(work) if work.exists() else (0, 0)
+        if k:
+            lines.append(f"  in progress {pt.key}: segment {k} of {measurement_plan(pt)[5]} done (resumes from there)")
+            progress.append({"key": pt.key, "stage": "measurement", "done": k, "of": measurement_plan(pt)[5]})
+        elif kt:
+            lines.append(
+                f"  in progress {pt.key}: transient segment {kt} of {len(transient_segments(pt))} done "
+                "(resumes from there)"
+            )
+            progress.append({"key": pt.key, "stage": "transient", "done": kt, "of": len(transient_segments(pt))})
+    speeds = measured_speeds(st["done"])
+    left = sum(estimated_cost_s(pt, Path(args.folder) / "work" / pt.key, speeds) for pt in st["pending"]) / 3600
+    hours = sum(machine_time_s(r) for r in st["done"] + st["failed"]) / 3600
+    if getattr(args, "json", False):
+        print(
+            json.dumps(
+                {
+                    "folder": str(args.folder),
+                    "points": len(st["points"]),
+                    "done": len(st["done"]),
+                    "failed": [{"key": r["key"], "reason": r.get("reason")} for r in st["failed"]],
+                    "pending": len(st["pending"]),
+                    "in_progress": progress,
+                    "machine_time_core_hours": round(hours, 3),
+                    "remaining_core_hours_estimate": round(left, 2),
+                },
+                indent=1,
+            )
+        )
+        return 0
     print(
         f"{args.folder}: {len(st['done'])} done, {len(st['failed'])} failed, {len(st['pending'])} pending "
         f"of {len(st['points'])}"
     )
     for r in st["failed"]:
         print(f"  failed {r['key']}: {r.get('reason')}")
-    from .logs import point_progress
-    from .records import machine_time_s
-    from .collect import estimated_cost_s, measured_speeds
-    from .protocols import measurement_plan, transient_segments
-
-    for pt in st["pending"]:
-        work = Path(args.folder) / "work" / pt.key
-        k, kt = point_progress(work) if work.exists() else (0, 0)
-        if k:
-            print(f"  in progress {pt.key}: segment {k} of {measurement_plan(pt)[5]} done (resumes from there)")
-        elif kt:
-            print(
-                f"  in progress {pt.key}: transient segment {kt} of {len(transient_segments(pt))} done "
-                "(resumes from there)"
-            )
-    speeds = measured_speeds(st["done"])
-    left = sum(estimated_cost_s(pt, Path(args.folder) / "work" / pt.key, speeds) for pt in st["pending"]) / 3600
-    hours = sum(machine_time_s(r) for r in st["done"] + st["failed"]) / 3600
+    for ln in lines:
+        print(ln)
     print(
         f"machine time so far: {hours:.2f} core-hours; still to run: about {left:.1f} core-hours"
         + (" (speed measured on this campaign's finished points)" if speeds else "")

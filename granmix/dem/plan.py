@@ -7,10 +7,11 @@ loses nothing that was finished) and ``work/<key>/`` (inputs and raw logs, never
 
 from __future__ import annotations
 
+import logging
+
 import json
 import math
 import os
-import sys
 import tempfile
 from pathlib import Path
 
@@ -32,6 +33,9 @@ __all__ = [
     "read_result",
     "campaign_status",
 ]
+
+
+_log = logging.getLogger(__name__)
 
 
 def write_text_atomic(path: Path, text: str) -> None:
@@ -58,9 +62,9 @@ def previous_wall_time(path: Path) -> float:
     except FileNotFoundError:
         return 0.0
     except (OSError, ValueError):
-        sys.stderr.write(
+        _log.warning(
             f"granmix dem: {path} does not hold a number; the earlier runs' wall time is not carried "
-            "over (the LAMMPS loop times in the logs still count)\n"
+            "over (the LAMMPS loop times in the logs still count)"
         )
         return 0.0
     return v if math.isfinite(v) and v >= 0 else 0.0
@@ -230,10 +234,10 @@ def read_result(path: Path):
         with open(path) as fh:
             res = json.load(fh)
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        sys.stderr.write(f"granmix dem: {path} is corrupted ({exc}); the point will be re-run\n")
+        _log.warning(f"granmix dem: {path} is corrupted ({exc}); the point will be re-run")
         return None
     if not isinstance(res, dict) or not isinstance(res.get("point"), dict) or "status" not in res:
-        sys.stderr.write(f"granmix dem: {path} is not a point result (no status and point); the point will be re-run\n")
+        _log.warning(f"granmix dem: {path} is not a point result (no status and point); the point will be re-run")
         return None
     return res
 

@@ -8,13 +8,14 @@ One job can use MPI ranks with ``mpi_ranks > 1`` (``mpirun -np K lmp``).
 
 from __future__ import annotations
 
+import logging
+
 import os
 import platform
 import shutil
 import signal
 import socket
 import subprocess
-import sys
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
@@ -51,6 +52,9 @@ STOP_FILE = "STOP"
 
 
 INSTALL_HINT = "install LAMMPS with: apt-get update && apt-get install -y lammps (Debian; binary 'lmp')"
+
+
+_log = logging.getLogger(__name__)
 
 
 class LammpsNotFound(GranmixError, RuntimeError):
@@ -390,11 +394,10 @@ def run_campaign(
                 if res["status"] != "done"
                 else f"tau*={res['tau_star']:.3e}±{res['tau_star_sem']:.1e}"
             )
-            sys.stderr.write(
+            _log.info(
                 f"[{len(st['done'])}/{len(st['points'])} done] {res['key']}: {res['status']} "
-                f"({res.get('wall_time_s', 0):.0f} s) {msg}  elapsed {time.time() - t0:.0f} s\n"
+                f"({res.get('wall_time_s', 0):.0f} s) {msg}  elapsed {time.time() - t0:.0f} s"
             )
-            sys.stderr.flush()
 
     def next_args(n_free):
         if (Path(folder) / STOP_FILE).exists():

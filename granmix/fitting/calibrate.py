@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+import logging
+
 import shutil
-import sys
 import tempfile
 from pathlib import Path
 
@@ -20,6 +21,9 @@ __all__ = ["calibrate", "write_chain_parameters", "check_chain_parameters"]
 
 #: attributes granmix writes on the emcee group of a chain file
 CHAIN_ATTRS = ("granmix_parameters", "granmix_log_parameters")
+
+
+_log = logging.getLogger(__name__)
 
 
 def write_chain_parameters(chain_file, samp) -> None:
@@ -96,7 +100,7 @@ def calibrate(
 
     _check_sampling(samp_cfg, "command line", len(problem.varying))  # overrides too, before any work
     problem.check(sampling=sample).prepare()  # every config error surfaces here, before any work
-    log = (lambda s: sys.stderr.write(s + "\n")) if progress else (lambda s: None)
+    log = _log.info if progress else (lambda s: None)
     log(f"[calibrate] {problem.n_points} points from {len(problem.terms)} datasets; varying {problem.varying}")
     lsq = fit_least_squares(problem)
     log(

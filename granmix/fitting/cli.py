@@ -36,6 +36,7 @@ def register(sub):
         action="store_true",
         help="sample again with each physical parameter's prior widened tenfold and report how far it moves",
     )
+    p.add_argument("--json", action="store_true", help="print the results path, summary and posterior as JSON")
     p.set_defaults(func=cmd_calibrate)
 
 
@@ -68,7 +69,14 @@ def cmd_calibrate(args):
     res = load_results(path)
     import pandas as pd
 
-    for ln in summary_lines(res, pd.DataFrame()):
+    lines = summary_lines(res, pd.DataFrame())
+    if args.json:
+        import json
+
+        ident = [] if res.identifiability is None else json.loads(res.identifiability.to_json(orient="records"))
+        print(json.dumps({"results": str(path), "summary": lines, "best": res.best, "posterior": ident}, indent=1))
+        return 0
+    for ln in lines:
         print(ln)
     print(f"results: {path}")
     return 0

@@ -12,6 +12,8 @@ emcee's HDF5 backend so a run resumes.
 
 from __future__ import annotations
 
+import logging
+
 import math
 import sys
 import warnings
@@ -38,6 +40,9 @@ __all__ = [
     "to_inference_data",
     "pointwise_log_likelihood",
 ]
+
+
+_log = logging.getLogger(__name__)
 
 
 @dataclass
@@ -366,9 +371,9 @@ def sample_posterior(
         while until_converged and sampler.iteration < 50 * np.max(tau) and sampler.iteration < max_steps:
             more = int(min(max_steps - sampler.iteration, max(1000, 50 * np.max(tau) - sampler.iteration + 500)))
             if progress:
-                sys.stderr.write(
+                _log.info(
                     f"  chain {sampler.iteration} steps, N/tau = {sampler.iteration / np.max(tau):.1f}; "
-                    f"extending by {more}\n"
+                    f"extending by {more}"
                 )
             sampler.run_mcmc(None, more, progress=show)
             _flush(backend)

@@ -34,8 +34,10 @@ __all__ = [
     "REGIMES",
 ]
 
-#: Names of the dominant stress contribution, in the order of ``tau_qs, tau_col, tau_l``.
-REGIMES = ("quasi-static", "collisional", "viscous")
+#: The flow regime named by the dominant stress contribution, in the order of ``tau_qs, tau_col, tau_l``:
+#: quasi-static (solid-like), collisional (Bagnoldian), viscous (Newtonian). The same words as the
+#: validation's regimes (which add soft/high-rate, a rate limit, not a stress contribution).
+REGIMES = ("solid-like", "Bagnoldian", "Newtonian")
 
 
 def check_concentration(nu, name="nu"):
@@ -159,7 +161,8 @@ class SteadyShearResult:
 
     @property
     def regime(self):
-        """Dominant contribution to ``tau``: ``quasi-static``, ``collisional`` or ``viscous``."""
+        """The regime of the dominant contribution to ``tau``: ``solid-like`` (quasi-static), ``Bagnoldian``
+        (collisional) or ``Newtonian`` (viscous)."""
         idx = np.argmax(np.stack([self.tau_qs, self.tau_col, self.tau_l]), axis=0)
         return np.asarray(REGIMES, dtype=object)[idx]
 

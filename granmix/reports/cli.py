@@ -2,19 +2,30 @@
 
 from __future__ import annotations
 
-import sys
+import logging
+
 import time
 from pathlib import Path
 
 
+_log = logging.getLogger(__name__)
+
+
 def register(sub):
     p = sub.add_parser("run", help="the main job: calibrate on the shipped data, validate, write the report")
-    p.add_argument("--config", default=None, help="YAML config, or a shipped one by name: default, friction, boyer-newtonian (default: default)")
+    p.add_argument(
+        "--config",
+        default=None,
+        help="YAML config, or a shipped one by name: default, friction, boyer-newtonian (default: default)",
+    )
     p.add_argument("--out", default="reports/default", help="report folder")
     p.add_argument("--results", default=None, help="results folder (default: OUT-results beside OUT)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
-    p.add_argument("--force", action="store_true",
-                   help="replace OUT and the results folder even if granmix did not write them (default: refuse)")
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help="replace OUT and the results folder even if granmix did not write them (default: refuse)",
+    )
     p.add_argument("--svg", action="store_true", help="also write an SVG copy of each figure")
     p.set_defaults(func=cmd_run)
     p = sub.add_parser("validate", help="score a results folder by regime")
@@ -28,6 +39,7 @@ def register(sub):
     p.add_argument("--out", default=None, help="report folder (default: RESULTS-report beside it)")
     p.add_argument("--force", action="store_true", help="replace OUT even if granmix did not write it")
     p.add_argument("--svg", action="store_true", help="also write an SVG copy of each figure")
+    p.add_argument("--json", action="store_true", help="print the paths written as JSON")
     p.set_defaults(func=cmd_report)
 
 
@@ -42,22 +54,35 @@ def cmd_run(args):
     from granmix._atomic import OutputExistsError, is_granmix_output
 
     if out.exists() and not args.force and not is_granmix_output(out):  # checked before any work
-        raise OutputExistsError(f"{out}: the folder exists and was not written by granmix; nothing was changed. "
-                                "Choose another --out, or pass --force to replace it")
-    sys.stderr.write("[run] 1/3 calibrating\n")
+        raise OutputExistsError(
+            f"{out}: the folder exists and was not written by granmix; nothing was changed. "
+            "Choose another --out, or pass --force to replace it"
+        )
+    _log.info("[run] 1/3 calibrating")
     calibrate(args.config, out=results, force=args.force)
-    sys.stderr.write("[run] 2/3 validating\n")
+    _log.info("[run] 2/3 validating")
     scores, *_ = validate_results(results)
-    sys.stderr.write("[run] 3/3 writing the report\n")
+    _log.info("[run] 3/3 writing the report")
     html = make_report(results, out, force=args.force, svg=args.svg, progress=True)
     res = load_results(results)
     if args.json:
         import json
 
-        print(json.dumps({"summary": summary_lines(res, scores), "report": str(html), "results": str(results),
-                          "best": res.summary["least_squares"]["best"],
-                          "credibility": [] if res.credibility is None else res.credibility.to_dict("records"),
-                          "scores": scores.to_dict("records"), "wall_time_s": time.time() - t0}, indent=1, default=str))
+        print(
+            json.dumps(
+                {
+                    "summary": summary_lines(res, scores),
+                    "report": str(html),
+                    "results": str(results),
+                    "best": res.summary["least_squares"]["best"],
+                    "credibility": [] if res.credibility is None else res.credibility.to_dict("records"),
+                    "scores": scores.to_dict("records"),
+                    "wall_time_s": time.time() - t0,
+                },
+                indent=1,
+                default=str,
+            )
+        )
         return 0
     print("\n".join(summary_lines(res, scores)))
     print(f"report: {html}  (results: {results}; {time.time() - t0:.0f} s)")
@@ -81,5 +106,12 @@ def cmd_report(args):
     from .report import make_report
 
     out = args.out or str(Path(args.results).with_name(Path(args.results).name + "-report"))
-    print(f"report: {make_report(args.results, out, force=args.force, svg=args.svg, progress=True)}")
+    html = make_report(args.results, out, force=args.force, svg=args.svg, progress=True)
+    if args.json:
+        import json
+
+        files = sorted(str(p) for p in Path(out).rglob("*") if p.is_file())
+        print(json.dumps({"report": str(html), "summary": str(Path(out) / "summary.md"), "files": files}, indent=1))
+        return 0
+    print(f"report: {html}")
     return 0

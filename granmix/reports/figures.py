@@ -13,10 +13,26 @@ from granmix.data.dataset import flagged
 from granmix.model import steady_shear_star
 from granmix.model.kinetic_theory import f_eta, viscosity_function
 
-__all__ = ["fig_flow_curves", "fig_apparent_viscosity", "fig_newtonian_viscosity", "fig_viscosity_functions",
-           "fig_eq40_lines", "fig_temperature", "fig_stress_parts", "fig_eta0_effect", "fig_corner", "fig_traces",
-           "fig_stokes", "fig_autocorr", "fig_suspension_acceptance", "fig_paired_differences",
-           "fig_validation_map", "fig_tabulated_apparent_viscosity", "fig_dem_vs_literature", "fig_friction"]
+__all__ = [
+    "fig_flow_curves",
+    "fig_apparent_viscosity",
+    "fig_newtonian_viscosity",
+    "fig_viscosity_functions",
+    "fig_eq40_lines",
+    "fig_temperature",
+    "fig_stress_parts",
+    "fig_eta0_effect",
+    "fig_corner",
+    "fig_traces",
+    "fig_stokes",
+    "fig_autocorr",
+    "fig_suspension_acceptance",
+    "fig_paired_differences",
+    "fig_validation_map",
+    "fig_tabulated_apparent_viscosity",
+    "fig_dem_vs_literature",
+    "fig_friction",
+]
 
 
 def _axes(ax, figsize, n=1, rows=False, **kw):
@@ -51,8 +67,9 @@ def predictive_band(draws, nu, rates, seed=0):
     rng = np.random.default_rng(seed)
     # one normal deviate per draw, shared across rates: the marginal distribution at each rate is the
     # predictive one, and the band edges come out smooth
-    curves = np.array([np.log(steady_shear_star(m, nu, rates).tau_star) + sig * rng.standard_normal()
-                       for m, sig in draws])
+    curves = np.array(
+        [np.log(steady_shear_star(m, nu, rates).tau_star) + sig * rng.standard_normal() for m, sig in draws]
+    )
     lo, hi = np.percentile(curves, [2.5, 97.5], axis=0)
     return np.exp(lo), np.exp(hi)
 
@@ -72,12 +89,20 @@ def fig_flow_curves(ds, material, ppc=None, draws=None, ax=None):
     for i, nu in enumerate(nus):
         c = cmap(i / max(1, len(nus) - 1))
         g = df[(df["nu"] == nu) & ~bad]
-        ax.errorbar(g["shear_rate_star"], g["tau_star"], yerr=u[g.index.to_numpy()], fmt="o", ms=4, color=c,
-                    label=f"nu = {nu:g}")
+        ax.errorbar(
+            g["shear_rate_star"],
+            g["tau_star"],
+            yerr=u[g.index.to_numpy()],
+            fmt="o",
+            ms=4,
+            color=c,
+            label=f"nu = {nu:g}",
+        )
         gf = df[(df["nu"] == nu) & bad]
         if len(gf):  # hollow: not a steady state, left out of the fit and the scores
-            ax.errorbar(gf["shear_rate_star"], gf["tau_star"], yerr=u[gf.index.to_numpy()], fmt="o", ms=5,
-                        color=c, mfc="none")
+            ax.errorbar(
+                gf["shear_rate_star"], gf["tau_star"], yerr=u[gf.index.to_numpy()], fmt="o", ms=5, color=c, mfc="none"
+            )
         ax.plot(rs, steady_shear_star(material, nu, rs).tau_star, "-", color=c, lw=1)
         if draws:
             lo, hi = predictive_band(draws, nu, rs)
@@ -90,9 +115,16 @@ def fig_flow_curves(ds, material, ppc=None, draws=None, ax=None):
     ax.set(xscale="log", yscale="log", xlabel="gammadot*", ylabel="tau*", title=_label(ds))
     ax.legend(fontsize=7, ncol=2)
     fig.subplots_adjust(bottom=0.17)
-    fig.text(0.01, 0.01, "symbols: data with stated uncertainty" + ("; hollow: flagged non-stationary, not used in the "
-             "fit" if bad.any() else "") + "; lines: calibrated model (least squares); bands: 95% posterior predictive "
-             "(parameters and discrepancy); dotted: gammadot* = 1e-2", fontsize=6, wrap=True)
+    fig.text(
+        0.01,
+        0.01,
+        "symbols: data with stated uncertainty"
+        + ("; hollow: flagged non-stationary, not used in the fit" if bad.any() else "")
+        + "; lines: calibrated model (least squares); bands: 95% posterior predictive "
+        "(parameters and discrepancy); dotted: gammadot* = 1e-2",
+        fontsize=6,
+        wrap=True,
+    )
     return fig
 
 
@@ -108,12 +140,28 @@ def fig_apparent_viscosity(ds, material, ax=None):
     for i, r in enumerate(rates):
         c = cmap(i / max(1, len(rates) - 1))
         g = df[(df["shear_rate_star"] == r) & ~bad]
-        ax.errorbar(g["nu"], g["tau_star"] / r, yerr=u[g.index.to_numpy()] / r, fmt="o", color=c, ms=4, capsize=2,
-                    label=f"gammadot* = {r:g}")
+        ax.errorbar(
+            g["nu"],
+            g["tau_star"] / r,
+            yerr=u[g.index.to_numpy()] / r,
+            fmt="o",
+            color=c,
+            ms=4,
+            capsize=2,
+            label=f"gammadot* = {r:g}",
+        )
         gf = df[(df["shear_rate_star"] == r) & bad]
         if len(gf):  # hollow: flagged non-stationary
-            ax.errorbar(gf["nu"], gf["tau_star"] / r, yerr=u[gf.index.to_numpy()] / r, fmt="o", color=c, ms=5,
-                        mfc="none", capsize=2)
+            ax.errorbar(
+                gf["nu"],
+                gf["tau_star"] / r,
+                yerr=u[gf.index.to_numpy()] / r,
+                fmt="o",
+                color=c,
+                ms=5,
+                mfc="none",
+                capsize=2,
+            )
         ax.plot(nu_line, steady_shear_star(material, nu_line, r).apparent_viscosity, "-", color=c, lw=1)
     ax.axvline(material.nu_c, color="0.5", ls=":", lw=1)
     ax.set(yscale="log", xlabel="nu", ylabel="tau*/gammadot*", title=_label(ds))
@@ -126,15 +174,27 @@ def fig_apparent_viscosity(ds, material, ax=None):
 def fig_newtonian_viscosity(boyer_pts, material, ax=None):
     """Relative viscosity vs nu: Boyer et al. (2011) law and the model's St -> 0 limit F_eta(nu)."""
     fig, ax = _axes(ax, (6.4, 4.8))
-    ax.errorbar(boyer_pts["nu"], boyer_pts["law"], yerr=boyer_pts["law_err"], fmt="s", ms=4,
-                label="Boyer et al. 2011 law [published-law], phi_m = 0.585")
+    ax.errorbar(
+        boyer_pts["nu"],
+        boyer_pts["law"],
+        yerr=boyer_pts["law_err"],
+        fmt="s",
+        ms=4,
+        label="Boyer et al. 2011 law [published-law], phi_m = 0.585",
+    )
     nu = np.linspace(0.3, material.nu_c - 1e-3, 200)
-    ax.plot(nu, viscosity_function(nu, material.nu_c, material.C_eta), "-", label=f"model F_eta, calibrated C_eta = {material.C_eta:.4g}")
+    ax.plot(
+        nu,
+        viscosity_function(nu, material.nu_c, material.C_eta),
+        "-",
+        label=f"model F_eta, calibrated C_eta = {material.C_eta:.4g}",
+    )
     if abs(material.C_eta - 247.0) > 1e-9:
         ax.plot(nu, viscosity_function(nu, material.nu_c, 247.0), "--", label="model F_eta, paper's C_eta = 247")
     ax.plot(nu, f_eta(nu, material.nu_c), ":", color="0.4", label="f_eta (eq (35), C_eta -> inf)")
-    ax.set(yscale="log", xlabel="nu", ylabel="(tau/gammadot)/eta0 as St -> 0",
-           title="Newtonian regime: relative viscosity")
+    ax.set(
+        yscale="log", xlabel="nu", ylabel="(tau/gammadot)/eta0 as St -> 0", title="Newtonian regime: relative viscosity"
+    )
     ax.legend(fontsize=7)
     return fig
 
@@ -143,7 +203,9 @@ def fig_viscosity_functions(material, ax=None):
     """F_eta/C_eta and f_eta/C_eta vs nu -- paper Fig 5."""
     fig, ax = _axes(ax, (6.4, 4.8))
     nu = np.linspace(0.0, 0.7, 400)
-    ax.plot(nu, viscosity_function(nu, material.nu_c, material.C_eta) / material.C_eta, "-", label="F_eta / C_eta (eq (30))")
+    ax.plot(
+        nu, viscosity_function(nu, material.nu_c, material.C_eta) / material.C_eta, "-", label="F_eta / C_eta (eq (30))"
+    )
     with np.errstate(invalid="ignore"):
         fe = f_eta(nu, material.nu_c) / material.C_eta
     ax.plot(nu[np.isfinite(fe)], fe[np.isfinite(fe)], "--", label="f_eta / C_eta (eq (35))")
@@ -162,8 +224,14 @@ def fig_eq40_lines(lines, datasets, ax=None):
     """The eq (40) straight lines per nu, over the data with their standard errors -- paper Fig 6."""
     fig, ax = _axes(ax, (6.4, 4.8))
     if lines is None or len(lines) == 0:
-        ax.text(0.5, 0.5, "no nu > nu_c with two or more rates below 1e-2:\nthe eq (40) method cannot run on these data",
-                ha="center", va="center", transform=ax.transAxes)
+        ax.text(
+            0.5,
+            0.5,
+            "no nu > nu_c with two or more rates below 1e-2:\nthe eq (40) method cannot run on these data",
+            ha="center",
+            va="center",
+            transform=ax.transAxes,
+        )
         return fig
     for _, ln in lines.iterrows():
         ds = datasets[ln["dataset"]]
@@ -174,9 +242,16 @@ def fig_eq40_lines(lines, datasets, ax=None):
         err = ds.uncertainty("tau_star")[g.index.to_numpy()] if stated else None
         pts = ax.errorbar(g["shear_rate_star"], g["tau_star"], yerr=err, fmt="o", ms=4, capsize=2).lines[0]
         x = np.linspace(0, g["shear_rate_star"].max() * 1.1, 20)
-        ax.plot(x, ln["intercept"] + ln["slope"] * x, "--", lw=1, color=pts.get_color(),
-                label=f"{ln['dataset']}, nu = {ln['nu']:g}: C_eta = {ln['C_eta']:.3g}" if np.isfinite(ln["C_eta"])
-                else f"{ln['dataset']}, nu = {ln['nu']:g}: a0 = {ln['a0']:.3g}")
+        ax.plot(
+            x,
+            ln["intercept"] + ln["slope"] * x,
+            "--",
+            lw=1,
+            color=pts.get_color(),
+            label=f"{ln['dataset']}, nu = {ln['nu']:g}: C_eta = {ln['C_eta']:.3g}"
+            if np.isfinite(ln["C_eta"])
+            else f"{ln['dataset']}, nu = {ln['nu']:g}: a0 = {ln['a0']:.3g}",
+        )
     ax.set(xlabel="gammadot*", ylabel="tau*", title="eq (40) lines, nu > nu_c")
     ax.legend(fontsize=6)
     return fig
@@ -191,7 +266,9 @@ def fig_temperature(dem=None, mats=None, ax=None):
     nu = np.linspace(0.3, 0.66, 300)
     for r, ls in ((1e-7, "-"), (1e-6, "-."), (1e-5, "--")):
         ax.plot(nu, steady_shear_star(soil, nu, r).T_scaled, ls, label=f"saturated, gammadot* = {r:g}")
-    ax.plot(nu, steady_shear_star(soil.with_params(eta0=0.0), nu, 1e-5).T_scaled, ":", color="k", label="dry (any rate)")
+    ax.plot(
+        nu, steady_shear_star(soil.with_params(eta0=0.0), nu, 1e-5).T_scaled, ":", color="k", label="dry (any rate)"
+    )
     ax.set(yscale="log", xlabel="nu", ylabel="T / (d gammadot)^2", title="saturated soil preset (Fig 9 analogue)")
     ax.legend(fontsize=8)
     markers = {"dry": "o", "lubricated": "s"}
@@ -208,11 +285,23 @@ def fig_temperature(dem=None, mats=None, ax=None):
         for r in rates:
             c = cmap(min(1.0, max(0.0, (np.log10(r) + 5.0) / 5.0)))  # one colour per rate across datasets
             g = t[t["shear_rate_star"] == r]
-            bx.errorbar(g["nu"], g["T_scaled"], yerr=g["T_scaled_sem"], fmt=markers[kind], ms=4, color=c,
-                        mfc="none" if kind == "lubricated" else c, label=f"{ds.id}, gammadot* = {r:g}")
+            bx.errorbar(
+                g["nu"],
+                g["T_scaled"],
+                yerr=g["T_scaled_sem"],
+                fmt=markers[kind],
+                ms=4,
+                color=c,
+                mfc="none" if kind == "lubricated" else c,
+                label=f"{ds.id}, gammadot* = {r:g}",
+            )
             bx.plot(nu, steady_shear_star(m, nu, r).T_scaled, "-" if kind == "dry" else "--", color=c, lw=0.8)
-    bx.set(yscale="log", xlabel="nu", ylabel="T / (d gammadot)^2",
-           title="DEM reproductions [simulated] (symbols) vs model (lines)")
+    bx.set(
+        yscale="log",
+        xlabel="nu",
+        ylabel="T / (d gammadot)^2",
+        title="DEM reproductions [simulated] (symbols) vs model (lines)",
+    )
     if bx.get_legend_handles_labels()[0]:  # beside the panel: inside it, it covered the points
         bx.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), frameon=False)
     else:
@@ -226,8 +315,10 @@ def fig_stress_parts(material, rate=1e-6, ax=None):
     nu = np.linspace(0.3, 0.66, 300)
     dry = material.with_params(eta0=0.0)
     for r, ls in ((1e-7, "-"), (1e-6, "-."), (1e-5, "--")):
-        line, = ax.plot(nu, steady_shear_star(material, nu, r).tau_star, ls, label=f"saturated, gammadot* = {r:g}")
-        ax.plot(nu, steady_shear_star(dry, nu, r).tau_star, ":", color=line.get_color(), label=f"dry, gammadot* = {r:g}")
+        (line,) = ax.plot(nu, steady_shear_star(material, nu, r).tau_star, ls, label=f"saturated, gammadot* = {r:g}")
+        ax.plot(
+            nu, steady_shear_star(dry, nu, r).tau_star, ":", color=line.get_color(), label=f"dry, gammadot* = {r:g}"
+        )
     ax.set(yscale="log", xlabel="nu", ylabel="tau*", title=f"{material.name} (Fig 10a analogue)")
     ax.legend(fontsize=6)
     r = steady_shear_star(material, nu, rate)
@@ -283,15 +374,26 @@ def fig_stokes(material, dem=None, dem_material=None, draws=None, ax=None):
         for j, nu in enumerate(dn):
             c = cm2(j / max(1, len(dn) - 1))
             g = t[t["nu"] == nu]
-            ax.plot(g["shear_rate_star"] / e, g["tau_star"] / (g["shear_rate_star"] * e), "s", color=c, ms=4,
-                    label=f"{dem.id} [{dem.kind}], nu = {nu:g}")
+            ax.plot(
+                g["shear_rate_star"] / e,
+                g["tau_star"] / (g["shear_rate_star"] * e),
+                "s",
+                color=c,
+                ms=4,
+                label=f"{dem.id} [{dem.kind}], nu = {nu:g}",
+            )
             rs = np.logspace(-2, 3, 100) * e
             ax.plot(rs / e, steady_shear_star(dem_material, nu, rs).tau_star / (rs * e), "--", color=c, lw=0.8)
             if draws:
                 lo, hi = predictive_band(draws, nu, rs)
                 ax.fill_between(rs / e, lo / (rs * e), hi / (rs * e), color=c, alpha=0.12, lw=0)
-    ax.set(xscale="log", yscale="log", xlabel="St = rho_p gammadot d^2 / eta0", ylabel="(tau/gammadot)/eta0",
-           title="relative viscosity vs Stokes number (Fig 4 analogue)")
+    ax.set(
+        xscale="log",
+        yscale="log",
+        xlabel="St = rho_p gammadot d^2 / eta0",
+        ylabel="(tau/gammadot)/eta0",
+        title="relative viscosity vs Stokes number (Fig 4 analogue)",
+    )
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
@@ -330,10 +432,21 @@ def fig_corner(samples, names, truths=None, log_parameters=(), fig=None):
         pad = 0.05 * (hi - lo or abs(hi) or 1.0)
         ranges.append((lo - pad, hi + pad))
     fig = fig or plt.figure(figsize=(max(6.0, 1.9 * k), max(6.0, 1.9 * k)))
-    corner.corner(data, labels=labels, truths=tv, truth_color="C3", quantiles=[0.16, 0.5, 0.84], show_titles=True,
-                  range=ranges,
-                  title_fmt=".3g", title_kwargs={"fontsize": 8}, label_kwargs={"fontsize": 9}, fig=fig,
-                  max_n_ticks=4, plot_datapoints=len(data) < 3000)
+    corner.corner(
+        data,
+        labels=labels,
+        truths=tv,
+        truth_color="C3",
+        quantiles=[0.16, 0.5, 0.84],
+        show_titles=True,
+        range=ranges,
+        title_fmt=".3g",
+        title_kwargs={"fontsize": 8},
+        label_kwargs={"fontsize": 9},
+        fig=fig,
+        max_n_ticks=4,
+        plot_datapoints=len(data) < 3000,
+    )
     for ax in fig.get_axes():
         ax.tick_params(labelsize=7)
     if truths:
@@ -349,7 +462,7 @@ def fig_autocorr(chain, names, ax=None):
     Ns = np.unique(np.geomspace(min(100, n), n, 12).astype(int))
     fig, ax = _axes(ax, (6.4, 4.0))
     for k, name in enumerate(names):
-        taus = [emcee.autocorr.integrated_time(chain[:N, :, k:k + 1], quiet=True, tol=0)[0] for N in Ns]
+        taus = [emcee.autocorr.integrated_time(chain[:N, :, k : k + 1], quiet=True, tol=0)[0] for N in Ns]
         ax.loglog(Ns, taus, "o-", ms=3, label=name)
     ax.loglog(Ns, Ns / 50.0, "k--", label="N / 50 (converged below this line)")
     ax.set(xlabel="steps N", ylabel="tau estimate", title="autocorrelation time vs chain length")
@@ -400,8 +513,17 @@ def fig_suspension_acceptance(frames, nu_J=None, ax=None):
                 axis.plot(g["St"], g[y], st["ls"], color=c, lw=0.8)
                 for _, r in g.iterrows():
                     hollow = st["mfc"] == "none" or not r["steady"]
-                    axis.errorbar(r["St"], r[y], yerr=r[e], marker=st["marker"], color=c, ms=5, capsize=2,
-                                  mfc="none" if hollow else c, mec="0.5" if not r["steady"] else c)
+                    axis.errorbar(
+                        r["St"],
+                        r[y],
+                        yerr=r[e],
+                        marker=st["marker"],
+                        color=c,
+                        ms=5,
+                        capsize=2,
+                        mfc="none" if hollow else c,
+                        mec="0.5" if not r["steady"] else c,
+                    )
     for nu in nus:
         if nu_J is not None and nu < nu_J:
             phi = BOYER_2011["phi_m"] - (nu_J - nu)
@@ -410,9 +532,18 @@ def fig_suspension_acceptance(frames, nu_J=None, ax=None):
     from matplotlib.lines import Line2D
 
     handles = [Line2D([], [], color=colours[nu], lw=2, label=f"nu = {nu:g}") for nu in nus]
-    handles += [Line2D([], [], color="k", marker=_VARIANT_STYLE.get(v, {}).get("marker", "^"),
-                       mfc="none" if _VARIANT_STYLE.get(v, {}).get("mfc") == "none" else "k",
-                       ls=_VARIANT_STYLE.get(v, {}).get("ls", ":"), label=v) for v in frames]
+    handles += [
+        Line2D(
+            [],
+            [],
+            color="k",
+            marker=_VARIANT_STYLE.get(v, {}).get("marker", "^"),
+            mfc="none" if _VARIANT_STYLE.get(v, {}).get("mfc") == "none" else "k",
+            ls=_VARIANT_STYLE.get(v, {}).get("ls", ":"),
+            label=v,
+        )
+        for v in frames
+    ]
     if nu_J is not None:
         handles.append(Line2D([], [], color="k", ls=":", label=f"Boyer 2011 at nu_J - nu (nu_J = {nu_J:.3f})"))
     for axis, lab in ((a1, "relative viscosity eta_r = tau*/(eta0* gammadot*)"), (a2, "T / (d gammadot)^2")):
@@ -449,9 +580,17 @@ def fig_paired_differences(datasets, C_eta=None, C_eta_band=None, C_eta_referenc
             c = plt.cm.plasma(0.1 + 0.8 * (nu - 0.57) / 0.06)
             for s_ok, face in ((ok & sel, c), (~ok & sel, "none")):
                 if s_ok.any():
-                    ax.errorbar(x[s_ok], t["delta_tau_star"][s_ok], yerr=t["delta_tau_star_sem"][s_ok],
-                                marker=markers[k % len(markers)], ls="none", color=c, mfc=face, capsize=2,
-                                label=f"nu = {nu:g}, eta0* = {ds.material.eta0_star:.3g}")
+                    ax.errorbar(
+                        x[s_ok],
+                        t["delta_tau_star"][s_ok],
+                        yerr=t["delta_tau_star_sem"][s_ok],
+                        marker=markers[k % len(markers)],
+                        ls="none",
+                        color=c,
+                        mfc=face,
+                        capsize=2,
+                        label=f"nu = {nu:g}, eta0* = {ds.material.eta0_star:.3g}",
+                    )
         xmax = max(xmax, float(x.max()))
     xs = np.linspace(0, 1.1 * xmax, 50)
     if C_eta_band is not None:
@@ -500,8 +639,15 @@ def fig_validation_map(datasets, quantity="tau_star", ax=None):
             t = ds.table
             res = steady_shear_star(ds.material, t["nu"].to_numpy(float), t["shear_rate_star"].to_numpy(float))
             ratio = getattr(res, model_of) / t[quantity].to_numpy(float)
-            axis.plot(t["nu"], ratio, "o-", ms=3.5, lw=0.8, color=colours[round(ds.material.e_n, 3)],
-                      label=f"e = {ds.material.e_n:g}")
+            axis.plot(
+                t["nu"],
+                ratio,
+                "o-",
+                ms=3.5,
+                lw=0.8,
+                color=colours[round(ds.material.e_n, 3)],
+                label=f"e = {ds.material.e_n:g}",
+            )
         axis.axhspan(0.5, 2.0, color="0.9", zorder=0)
         axis.axhline(1.0, color="k", lw=0.6)
         axis.axvline(dss[0].material.nu_c, color="0.4", ls=":", lw=0.8)
@@ -523,7 +669,9 @@ def fig_tabulated_apparent_viscosity(datasets, ax=None):
             t = ds.table
             c = colours[round(ds.material.e_n, 3)]
             rate = float(t["shear_rate_star"].iloc[0])
-            axis.plot(t["nu"], t["tau_star"] / t["shear_rate_star"], "o", ms=3.5, color=c, label=f"e = {ds.material.e_n:g}")
+            axis.plot(
+                t["nu"], t["tau_star"] / t["shear_rate_star"], "o", ms=3.5, color=c, label=f"e = {ds.material.e_n:g}"
+            )
             nu = np.linspace(0.02, 0.99 * ds.material.nu_c + 0.01 * 0.4, 200)
             axis.plot(nu, steady_shear_star(ds.material, nu, rate).tau_star / rate, "-", lw=0.8, color=c)
         axis.set_yscale("log")
@@ -531,7 +679,9 @@ def fig_tabulated_apparent_viscosity(datasets, ax=None):
         axis.set_title(f"mu_p = {mu:g}", fontsize=9)
     axes[0].set_ylabel("apparent viscosity tau* / gammadot*")
     axes[0].legend(fontsize=7, loc="upper left")
-    fig.suptitle("Chialvo & Sundaresan (2013) [tabulated] (symbols) and the model (lines), gammadot* = 1e-4", fontsize=9)
+    fig.suptitle(
+        "Chialvo & Sundaresan (2013) [tabulated] (symbols) and the model (lines), gammadot* = 1e-4", fontsize=9
+    )
     fig.tight_layout()
     return fig
 
@@ -542,10 +692,24 @@ def fig_dem_vs_literature(comparison, ax=None):
         fig, ax = _axes(ax, (5.2, 3.8))
     else:
         fig = ax.figure
-    ax.errorbar(comparison["nu"], comparison["tau_ratio"], yerr=comparison["tau_ratio_sem"], fmt="s-", ms=4,
-                capsize=2, label="tau*: granmix / Chialvo & Sundaresan")
-    ax.errorbar(comparison["nu"], comparison["T_ratio"], yerr=comparison["T_ratio_sem"], fmt="o--", ms=4,
-                capsize=2, label="T/(d gammadot)^2: granmix / Chialvo & Sundaresan")
+    ax.errorbar(
+        comparison["nu"],
+        comparison["tau_ratio"],
+        yerr=comparison["tau_ratio_sem"],
+        fmt="s-",
+        ms=4,
+        capsize=2,
+        label="tau*: granmix / Chialvo & Sundaresan",
+    )
+    ax.errorbar(
+        comparison["nu"],
+        comparison["T_ratio"],
+        yerr=comparison["T_ratio_sem"],
+        fmt="o--",
+        ms=4,
+        capsize=2,
+        label="T/(d gammadot)^2: granmix / Chialvo & Sundaresan",
+    )
     ax.axhline(1.0, color="k", lw=0.6)
     ax.set_xlabel("nu")
     ax.set_ylabel("ratio (error bars: granmix's standard error only)")
@@ -564,7 +728,7 @@ _TABLE1 = {
 
 
 def fig_friction(series, laws=None, ax=None):
-    """``nu_J``, ``a0`` and ``tan_phi_ss`` against friction: our DEM series, the fitted laws, eq (1), the appendix, Table 1.
+    """``nu_J``, ``a0``, ``tan_phi_ss`` against friction: our DEM, the laws, eq (1), the appendix and Table 1.
 
     ``series``: :func:`granmix.fitting.friction.friction_series` rows; ``laws``: the
     :func:`granmix.fitting.friction.friction_laws` dict (each law drawn with its 1-sigma band
@@ -584,20 +748,34 @@ def fig_friction(series, laws=None, ax=None):
     mus = np.linspace(0.0, 1.0, 101)
     base = presets.get("chialvo-2012-dry")
     cols = {
-        "nu_J": ("nu_J", series["nu_J"] - series["nu_J_low"], series["nu_J_high"] - series["nu_J"], "jamming point nu_J"),
+        "nu_J": (
+            "nu_J",
+            series["nu_J"] - series["nu_J_low"],
+            series["nu_J_high"] - series["nu_J"],
+            "jamming point nu_J",
+        ),
         "a0": ("a0", series["a0"] - series["a0_low"], series["a0_high"] - series["a0"], "a0 (eq (19))"),
         "tan_phi_ss": ("tan_phi_ss", series["tan_phi_ss_sem"], series["tan_phi_ss_sem"], "tan phi_ss (eq (18))"),
     }
     for axis, (q, (col, lo, hi, ylabel)) in zip(axes, cols.items()):
         ok = np.isfinite(series[col])
-        axis.errorbar(series["mu"][ok], series[col][ok], yerr=[lo[ok], hi[ok]], fmt="o", color="C0", capsize=3,
-                      label="granmix DEM [simulated]" + (" (95 % HDI)" if q == "a0" else ""))
+        axis.errorbar(
+            series["mu"][ok],
+            series[col][ok],
+            yerr=[lo[ok], hi[ok]],
+            fmt="o",
+            color="C0",
+            capsize=3,
+            label="granmix DEM [simulated]" + (" (95 % HDI)" if q == "a0" else ""),
+        )
         fit = (laws or {}).get(q)
         if fit is not None:
             m = np.linspace(*fit["mu_range"], 80)
             v, sd = law_band(fit, m)
             axis.fill_between(m, v - sd, v + sd, color="C0", alpha=0.2, lw=0, label="law, 1-sigma band")
-            axis.plot(m, v, "-", color="C0", lw=1, label=f"law (eq (1) form), chi2/dof = {fit['chi2']:.2g}/{fit['dof']}")
+            axis.plot(
+                m, v, "-", color="C0", lw=1, label=f"law (eq (1) form), chi2/dof = {fit['chi2']:.2g}/{fit['dof']}"
+            )
         if q == "nu_J":
             axis.plot(mus, nu_c_from_friction(mus), "k--", lw=1, label="eq (1)")
         if q == "tan_phi_ss":
@@ -606,8 +784,15 @@ def fig_friction(series, laws=None, ax=None):
             app = [appendix_tan_phi_ss(base.with_params(mu=float(m), nu_c=float(nu_c_from_friction(m)))) for m in m_app]
             axis.plot(m_app, app, "k:", lw=1, label="appendix formula (nu_c from eq (1); mu > 0)")
         for mu, val, ours in _TABLE1[q]:
-            axis.plot([mu], [val], "s", ms=7, color="C3", mfc="C3" if ours else "none",
-                      label="Table 1" + (" (same packing)" if ours else " (bidisperse: other packing)"))
+            axis.plot(
+                [mu],
+                [val],
+                "s",
+                ms=7,
+                color="C3",
+                mfc="C3" if ours else "none",
+                label="Table 1" + (" (same packing)" if ours else " (bidisperse: other packing)"),
+            )
         axis.set_xlabel("inter-particle friction mu")
         axis.set_ylabel(ylabel)
         axis.set_xlim(-0.05, 1.05)

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
+import logging
+
 import base64
 import html
 import io
 import json
 import shutil
-import sys
-import tempfile
 from pathlib import Path
 
 from granmix._atomic import replace_folder, temporary_sibling
@@ -25,6 +25,9 @@ from granmix.validation import score_all
 from . import figures as F
 
 __all__ = ["make_report", "validate_results"]
+
+
+_log = logging.getLogger(__name__)
 
 
 def validate_results(results_path):
@@ -52,8 +55,12 @@ def _posterior_draws(res, mats, n=200, seed=0):
         for _, r in rows.iterrows():
             disc = d.get("discrepancy")  # a validation-only dataset has none: its band is the parameters' alone
             vals = {g: (r[g] if g in r else best[g]) for g in list(pmap.values()) + ([disc] if disc else [])}
-            lst.append((mats[d["id"]].with_params(**{mp: float(vals[g]) for mp, g in pmap.items()}),
-                        float(vals[disc]) if disc else 0.0))
+            lst.append(
+                (
+                    mats[d["id"]].with_params(**{mp: float(vals[g]) for mp, g in pmap.items()}),
+                    float(vals[disc]) if disc else 0.0,
+                )
+            )
         out[d["id"]] = lst
     return out
 
@@ -94,7 +101,7 @@ def make_report(results_path, out_dir, *, force=False, svg=False, progress=False
             if svg:
                 fig.savefig(tmp / "figures" / f"{name}.svg", bbox_inches="tight")
             if progress:
-                sys.stderr.write(f"[report] figure {len(figs) + 1}: {name}\n")
+                _log.info(f"[report] figure {len(figs) + 1}: {name}")
             plt.close(fig)
             figs.append((name, caption, base64.b64encode(png).decode()))
 
@@ -102,80 +109,139 @@ def make_report(results_path, out_dir, *, force=False, svg=False, progress=False
         for did, ds in datasets.items():
             if ds.kind == "tabulated":  # other authors' tables: shown together in the validation maps below
                 continue
-            add(f"flow_curves_{did}", f"tau* vs gammadot* at each nu ({did}); paper Figs 1, 7a, 8a",
-                F.fig_flow_curves(ds, mats[did], res.ppc, draws.get(did)))
-            add(f"apparent_viscosity_{did}", f"apparent viscosity vs nu ({did}); paper Figs 2, 7b, 8b",
-                F.fig_apparent_viscosity(ds, mats[did]))
+            add(
+                f"flow_curves_{did}",
+                f"tau* vs gammadot* at each nu ({did}); paper Figs 1, 7a, 8a",
+                F.fig_flow_curves(ds, mats[did], res.ppc, draws.get(did)),
+            )
+            add(
+                f"apparent_viscosity_{did}",
+                f"apparent viscosity vs nu ({did}); paper Figs 2, 7b, 8b",
+                F.fig_apparent_viscosity(ds, mats[did]),
+            )
         wet = next((m for m in mats.values() if m.eta0 > 0), None)
         if wet is None:  # no saturated flow-curve data: the C_eta of a Newtonian-limit fit, if any
             best = res.summary["least_squares"]["best"]
             wet = presets.get("ness-sun-2015").with_params(C_eta=best.get("C_eta", 247.0))
         if boyer is not None:
-            add("newtonian_relative_viscosity", "relative viscosity vs nu, Newtonian limit, against the Boyer et al. "
-                "(2011) law", F.fig_newtonian_viscosity(boyer, wet))
+            add(
+                "newtonian_relative_viscosity",
+                "relative viscosity vs nu, Newtonian limit, against the Boyer et al. (2011) law",
+                F.fig_newtonian_viscosity(boyer, wet),
+            )
         lub = next((did for did, m in mats.items() if m.eta0 > 0), None)
-        add("stokes", "relative viscosity vs Stokes number (paper Fig 4): the model for the Fall et al. material "
+        add(
+            "stokes",
+            "relative viscosity vs Stokes number (paper Fig 4): the model for the Fall et al. material "
             "(no digitised experimental points shipped) and the lubricated DEM reproduction with its calibrated model",
-            F.fig_stokes(presets.get("fall-2010").with_params(C_eta=wet.C_eta), datasets.get(lub) if lub else None,
-                         mats.get(lub), draws.get(lub) if lub else None))
+            F.fig_stokes(
+                presets.get("fall-2010").with_params(C_eta=wet.C_eta),
+                datasets.get(lub) if lub else None,
+                mats.get(lub),
+                draws.get(lub) if lub else None,
+            ),
+        )
         susp = suspension_references(all_datasets)
         if susp["frames"]:
-            add("suspension_acceptance", "Does the saturated DEM reference behave like a suspension? Relative "
+            add(
+                "suspension_acceptance",
+                "Does the saturated DEM reference behave like a suspension? Relative "
                 "viscosity and agitation against the Stokes number for each liquid variant (issue 11 acceptance "
                 "checks; hollow squares on grey edge: flagged points; dotted: Boyer et al. 2011 at the same distance "
-                "from the measured jamming point)", F.fig_suspension_acceptance(susp["frames"], susp["nu_J"]))
+                "from the measured jamming point)",
+                F.fig_suspension_acceptance(susp["frames"], susp["nu_J"]),
+            )
         if susp["paired"]:
             c = _parameter_value(res, "C_eta")
-            add("paired_differences", "The liquid's stress from paired runs (lubricated less dry on the same "
+            add(
+                "paired_differences",
+                "The liquid's stress from paired runs (lubricated less dry on the same "
                 "packing) against eta0* gammadot*: eq (36) makes it a line of slope C_eta above nu_c",
-                F.fig_paired_differences(susp["paired"], *(c if c else (None, None))))
+                F.fig_paired_differences(susp["paired"], *(c if c else (None, None))),
+            )
         tables = [d for d, _ in all_datasets.values() if d is not None and d.kind == "tabulated" and not d.is_empty]
         literature = None
         if tables:
-            for q, what in (("tau_star", "shear stress"), ("p_star", "pressure against the model's sigma_g"),
-                            ("T_scaled", "granular temperature")):
-                add(f"validation_map_{q}", f"Validation map, {what}: model over data against nu for the Chialvo & "
+            for q, what in (
+                ("tau_star", "shear stress"),
+                ("p_star", "pressure against the model's sigma_g"),
+                ("T_scaled", "granular temperature"),
+            ):
+                add(
+                    f"validation_map_{q}",
+                    f"Validation map, {what}: model over data against nu for the Chialvo & "
                     "Sundaresan (2013) tables (other authors' DEM, kind tabulated), one panel per friction, coloured "
-                    "by restitution; grey: within a factor 2", F.fig_validation_map(tables, q))
-            add("tabulated_apparent_viscosity", "Apparent viscosity against nu (the paper's Fig 7b) with the Chialvo "
-                "& Sundaresan (2013) tables and the model", F.fig_tabulated_apparent_viscosity(tables))
+                    "by restitution; grey: within a factor 2",
+                    F.fig_validation_map(tables, q),
+                )
+            add(
+                "tabulated_apparent_viscosity",
+                "Apparent viscosity against nu (the paper's Fig 7b) with the Chialvo "
+                "& Sundaresan (2013) tables and the model",
+                F.fig_tabulated_apparent_viscosity(tables),
+            )
             literature = _dem_vs_literature(all_datasets)
             if literature is not None and len(literature):
-                add("dem_vs_literature", "Our dry DEM reproduction against the literature table of the same material "
-                    "(mu = 0.5, e_n = 0.7) at gammadot* = 1e-4", F.fig_dem_vs_literature(literature))
+                add(
+                    "dem_vs_literature",
+                    "Our dry DEM reproduction against the literature table of the same material "
+                    "(mu = 0.5, e_n = 0.7) at gammadot* = 1e-4",
+                    F.fig_dem_vs_literature(literature),
+                )
         fric = friction_section(res)
         if fric is not None:
-            add("friction", "nu_J, a0 and tan_phi_ss against friction: granmix's dry DEM series (one a0 per friction, "
+            add(
+                "friction",
+                "nu_J, a0 and tan_phi_ss against friction: granmix's dry DEM series (one a0 per friction, "
                 "posterior median and 95 % HDI; nu_J and tan_phi_ss measured on the same data), the fitted laws with "
                 "their 1-sigma bands, eq (1), the appendix formula and Table 1 (hollow: another packing)",
-                F.fig_friction(fric["series"], fric["laws"]))
+                F.fig_friction(fric["series"], fric["laws"]),
+            )
         add("viscosity_functions", "F_eta/C_eta and f_eta/C_eta vs nu (paper Fig 5)", F.fig_viscosity_functions(wet))
         add("eq40_lines", "the eq (40) calibration lines (paper Fig 6)", F.fig_eq40_lines(res.paper_method, datasets))
         soil = presets.get("saturated-soil")
-        add("temperature", "T/(d gammadot)^2 vs nu: the model for the saturated soil (paper Fig 9), and the "
+        add(
+            "temperature",
+            "T/(d gammadot)^2 vs nu: the model for the saturated soil (paper Fig 9), and the "
             "model against the granular temperature measured in the DEM reproductions",
-            F.fig_temperature([ds for ds in datasets.values() if "T_scaled" in ds.table and ds.kind != "tabulated"],
-                              mats))
-        add("stress_parts", "tau* vs nu dry and saturated, and the granular and liquid parts of tau, saturated soil "
-            "(paper Fig 10)", F.fig_stress_parts(soil))
+            F.fig_temperature(
+                [ds for ds in datasets.values() if "T_scaled" in ds.table and ds.kind != "tabulated"], mats
+            ),
+        )
+        add(
+            "stress_parts",
+            "tau* vs nu dry and saturated, and the granular and liquid parts of tau, saturated soil (paper Fig 10)",
+            F.fig_stress_parts(soil),
+        )
         add("eta0_effect", "effect of eta0 on tau* (paper Fig 11)", F.fig_eta0_effect(soil))
         if res.samples is not None:
             names = list(res.samples.columns)
             refs = {n: r.get("value") for n, r in res.summary.get("references", {}).items()}
-            add("corner", "posterior corner plot (16, 50, 84 % quantiles; log-uniform parameters in log10; red: the "
-                "paper's Table 1 values)", F.fig_corner(res.samples.to_numpy(), names, refs,
-                                                        res.summary.get("sampling", {}).get("log_parameters", [])))
+            add(
+                "corner",
+                "posterior corner plot (16, 50, 84 % quantiles; log-uniform parameters in log10; red: the "
+                "paper's Table 1 values)",
+                F.fig_corner(
+                    res.samples.to_numpy(), names, refs, res.summary.get("sampling", {}).get("log_parameters", [])
+                ),
+            )
             chain_file = Path(results_path) / "chain.h5"
             if chain_file.exists():
                 import emcee
 
                 from granmix.fitting.posterior import chain_in_parameters
 
-                chain = chain_in_parameters(emcee.backends.HDFBackend(str(chain_file), read_only=True).get_chain(),
-                                            names, res.summary["sampling"].get("log_parameters", []))
+                chain = chain_in_parameters(
+                    emcee.backends.HDFBackend(str(chain_file), read_only=True).get_chain(),
+                    names,
+                    res.summary["sampling"].get("log_parameters", []),
+                )
                 add("traces", "walker traces (convergence)", F.fig_traces(chain, names))
-                add("autocorrelation", "autocorrelation time against chain length (convergence: N > 50 tau)",
-                    F.fig_autocorr(chain, names))
+                add(
+                    "autocorrelation",
+                    "autocorrelation time against chain length (convergence: N > 50 tau)",
+                    F.fig_autocorr(chain, names),
+                )
         html_text = _html(res, scores, figs, all_datasets, susp, literature, fric)
         (tmp / "report.html").write_text(html_text)
         (tmp / "summary.md").write_text(_markdown(res, scores, all_datasets, susp, fric))
@@ -209,27 +275,48 @@ def _law_lines(laws) -> list:
             f"{q}(mu) = {fit['y_inf']:.4g} (+-{sd[0]:.2g}) + ({fit['y_0']:.4g} (+-{sd[1]:.2g}) - y_inf) "
             f"exp(-mu / {fit['mu_s']:.3g} (+-{sd[2]:.2g})); chi2 = {fit['chi2']:.2f} on {fit['dof']} dof over "
             f"{fit['n_frictions']} frictions, mu in [{fit['mu_range'][0]:g}, {fit['mu_range'][1]:g}]"
-            + ("; dof = 0: the law passes through the points and its band does not test the form" if fit["dof"] == 0
-               else "")
+            + (
+                "; dof = 0: the law passes through the points and its band does not test the form"
+                if fit["dof"] == 0
+                else ""
+            )
         )
     return out
 
 
-_FRICTION_COLUMNS = ["mu", "dataset", "a0", "a0_low", "a0_high", "a0_verdict", "nu_J", "nu_J_low", "nu_J_high",
-                     "nu_c_eq1", "tan_phi_ss", "tan_phi_ss_sem", "tan_phi_ss_appendix", "n_points_above"]
+_FRICTION_COLUMNS = [
+    "mu",
+    "dataset",
+    "a0",
+    "a0_low",
+    "a0_high",
+    "a0_verdict",
+    "nu_J",
+    "nu_J_low",
+    "nu_J_high",
+    "nu_c_eq1",
+    "tan_phi_ss",
+    "tan_phi_ss_sem",
+    "tan_phi_ss_appendix",
+    "n_points_above",
+]
 
 
 def _friction_html(fric) -> str:
     if fric is None:
         return ""
     esc = html.escape
-    return ("<h2>Friction</h2><p>One a0 per friction, calibrated on granmix's own dry DEM (kind simulated, "
-            "e_n = 0.7, the packing of granmix-dem-dry) with nu_c held at the jamming point measured on the same "
-            "data; nu_J and tan_phi_ss are measured directly (quasi-static points at the lowest rate). Laws of the "
-            "form of eq (1), weighted by the errors shown:</p><ul id='friction_laws'>"
-            + "".join(f"<li>{esc(t)}</li>" for t in _law_lines(fric["laws"])) + "</ul>"
-            + fric["series"][_FRICTION_COLUMNS].to_html(index=False, float_format=lambda v: f"{v:.4g}",
-                                                         table_id="friction", na_rep="-"))
+    return (
+        "<h2>Friction</h2><p>One a0 per friction, calibrated on granmix's own dry DEM (kind simulated, "
+        "e_n = 0.7, the packing of granmix-dem-dry) with nu_c held at the jamming point measured on the same "
+        "data; nu_J and tan_phi_ss are measured directly (quasi-static points at the lowest rate). Laws of the "
+        "form of eq (1), weighted by the errors shown:</p><ul id='friction_laws'>"
+        + "".join(f"<li>{esc(t)}</li>" for t in _law_lines(fric["laws"]))
+        + "</ul>"
+        + fric["series"][_FRICTION_COLUMNS].to_html(
+            index=False, float_format=lambda v: f"{v:.4g}", table_id="friction", na_rep="-"
+        )
+    )
 
 
 def _all_datasets(res) -> dict:
@@ -252,11 +339,14 @@ def _all_datasets(res) -> dict:
     return out
 
 
-KIND_TEXT = {"simulated": "OUR reproduction DEM (granmix, LAMMPS) following the cited protocol; NOT the authors' data",
-             "published-law": "a published closed-form law evaluated with its stated constants",
-             "digitised": "points digitised from a published figure", "experiment": "experimental data",
-             "tabulated": "OTHER AUTHORS' numbers copied from a table they published (not granmix's); see the "
-                          "dataset's access route and attribution"}
+KIND_TEXT = {
+    "simulated": "OUR reproduction DEM (granmix, LAMMPS) following the cited protocol; NOT the authors' data",
+    "published-law": "a published closed-form law evaluated with its stated constants",
+    "digitised": "points digitised from a published figure",
+    "experiment": "experimental data",
+    "tabulated": "OTHER AUTHORS' numbers copied from a table they published (not granmix's); see the "
+    "dataset's access route and attribution",
+}
 
 
 def _count(n: int, noun: str) -> str:
@@ -336,8 +426,15 @@ def acceptance_table(susp) -> pd.DataFrame:
     rows = []
     for v, b in susp["blocks"].items():
         for name, c in b["acceptance"].items():
-            rows.append({"variant": v, "role": b.get("role", ""), "check": name.replace("_", " "),
-                         "passed": {True: "yes", False: "NO", None: "not reached"}[c["passed"]], "numbers": c["text"]})
+            rows.append(
+                {
+                    "variant": v,
+                    "role": b.get("role", ""),
+                    "check": name.replace("_", " "),
+                    "passed": {True: "yes", False: "NO", None: "not reached"}[c["passed"]],
+                    "numbers": c["text"],
+                }
+            )
     return pd.DataFrame(rows)
 
 
@@ -360,9 +457,13 @@ def _param_table(res):
         ref = s.get("references", {}).get(n, {})
         row = {"parameter": n}
         if post is not None and n in post.index:
-            row.update({"posterior median": post.loc[n, "median"],
-                        "68% HDI": f"[{post.loc[n, 'hdi68_low']:.4g}, {post.loc[n, 'hdi68_high']:.4g}]",
-                        "95% HDI": f"[{post.loc[n, 'hdi95_low']:.4g}, {post.loc[n, 'hdi95_high']:.4g}]"})
+            row.update(
+                {
+                    "posterior median": post.loc[n, "median"],
+                    "68% HDI": f"[{post.loc[n, 'hdi68_low']:.4g}, {post.loc[n, 'hdi68_high']:.4g}]",
+                    "95% HDI": f"[{post.loc[n, 'hdi95_low']:.4g}, {post.loc[n, 'hdi95_high']:.4g}]",
+                }
+            )
         if ident is not None and n in ident.index:
             row["what the data say"] = ident.loc[n, "verdict"]
         if post is not None and n in post.index:
@@ -381,32 +482,50 @@ def findings(res, scores):
     """Plain statements drawn from the scores and the posterior, for the report's first section."""
     out = []
     if res.identifiability is not None:
-        out += [f"{h}." for p, h in zip(res.identifiability["parameter"], res.identifiability["headline"])
-                if not p.startswith("sigma")]
+        out += [
+            f"{h}."
+            for p, h in zip(res.identifiability["parameter"], res.identifiability["headline"])
+            if not p.startswith("sigma")
+        ]
     if res.credibility is not None:
         for _, c in res.credibility.iterrows():
             if isinstance(c.get("statement"), str):
                 out.append(f"The paper's {c['parameter']} = {c['reference']:g}: {c['statement']}.")
                 continue
-            where = ("inside the 68 % HDI" if c["in_hdi68"] else "inside the 95 % but outside the 68 % HDI"
-                     if c["in_hdi95"] else "outside the 95 % HDI")
-            out.append(f"The paper's {c['parameter']} = {c['reference']:g} lies {where} of the posterior "
-                       f"(percentile {c['posterior_percentile']:.0f}).")
+            where = (
+                "inside the 68 % HDI"
+                if c["in_hdi68"]
+                else "inside the 95 % but outside the 68 % HDI"
+                if c["in_hdi95"]
+                else "outside the 95 % HDI"
+            )
+            out.append(
+                f"The paper's {c['parameter']} = {c['reference']:g} lies {where} of the posterior "
+                f"(percentile {c['posterior_percentile']:.0f})."
+            )
     # the largest misses of tau* on our own and digitised data (the literature tables are summarised
     # below, every other score is in the table)
     misses = scores[(scores.get("quantity", "tau_star") == "tau_star") & (scores["kind"] != "tabulated")]
     misses = misses[misses["rmse_log10"] > 0.15].sort_values("rmse_log10", ascending=False)
     for _, r in misses.head(MAX_MISS_FINDINGS).iterrows():
-        out.append(f"{r['dataset']} ({r['kind']}), {r['regime']}: the model misses tau* by {r['rmse_log10']:.2f} "
-                   f"decades RMS (bias {r['bias_log10']:+.2f}; n = {int(r['n_points'])}).")
+        out.append(
+            f"{r['dataset']} ({r['kind']}), {r['regime']}: the model misses tau* by {r['rmse_log10']:.2f} "
+            f"decades RMS (bias {r['bias_log10']:+.2f}; n = {int(r['n_points'])})."
+        )
     if len(misses) > MAX_MISS_FINDINGS:
-        out.append(f"{len(misses) - MAX_MISS_FINDINGS} more dataset-regime pairs miss tau* by over 0.15 decades, and "
-                   "the p* and T scores are beside them: see 'Scores by regime'.")
-    disagree = scores[(scores.get("quantity", "tau_star") == "tau_star") & (scores.get("n_regime_disagreements", 0) > 0)]
+        out.append(
+            f"{len(misses) - MAX_MISS_FINDINGS} more dataset-regime pairs miss tau* by over 0.15 decades, and "
+            "the p* and T scores are beside them: see 'Scores by regime'."
+        )
+    disagree = scores[
+        (scores.get("quantity", "tau_star") == "tau_star") & (scores.get("n_regime_disagreements", 0) > 0)
+    ]
     if len(disagree):
         n = int(disagree["n_regime_disagreements"].sum())
-        out.append(f"For {n} points the data's local slope puts them in another regime than the model's dominant "
-                   f"stress ({', '.join(sorted(set(disagree['dataset'])))}).")
+        out.append(
+            f"For {n} points the data's local slope puts them in another regime than the model's dominant "
+            f"stress ({', '.join(sorted(set(disagree['dataset'])))})."
+        )
     out += literature_findings(res)
     d = res.summary.get("sampling")
     if d and not d.get("converged_N_gt_50_tau"):
@@ -438,8 +557,9 @@ def literature_findings(res) -> list:
         best = res.summary["least_squares"]["best"]
         m = ds.material.with_params(**{mp: best[g] for mp, g in (v.get("parameters") or {}).items()})
         t = ds.table.sort_values("nu")
-        ratio = steady_shear_star(m, t["nu"].to_numpy(float), t["shear_rate_star"].to_numpy(float)).tau_star \
-            / t["tau_star"].to_numpy(float)
+        ratio = steady_shear_star(m, t["nu"].to_numpy(float), t["shear_rate_star"].to_numpy(float)).tau_star / t[
+            "tau_star"
+        ].to_numpy(float)
         g = groups.setdefault(round(m.mu, 3), {"dense": [], "dilute": [], "nu_dense": [], "nu_dilute": []})
         g["dense"].append(ratio[-1])
         g["dilute"].append(ratio[0])
@@ -447,11 +567,13 @@ def literature_findings(res) -> list:
         g["nu_dilute"].append(float(t["nu"].iloc[0]))
     out = []
     for mu, g in sorted(groups.items()):
-        out.append(f"Chialvo & Sundaresan (2013) tables, mu_p = {mu:g} ({len(g['dense'])} restitutions, tabulated, "
-                   f"no error bars): model / data of tau* is {min(g['dense']):.2g} to {max(g['dense']):.2g} at the "
-                   f"densest point (nu = {_span(g['nu_dense'])}, just below jamming) and "
-                   f"{min(g['dilute']):.2g} to {max(g['dilute']):.2g} at the most dilute (nu = {_span(g['nu_dilute'])}); "
-                   "a limitation shown, not fitted away.")
+        out.append(
+            f"Chialvo & Sundaresan (2013) tables, mu_p = {mu:g} ({len(g['dense'])} restitutions, tabulated, "
+            f"no error bars): model / data of tau* is {min(g['dense']):.2g} to {max(g['dense']):.2g} at the "
+            f"densest point (nu = {_span(g['nu_dense'])}, just below jamming) and "
+            f"{min(g['dilute']):.2g} to {max(g['dilute']):.2g} at the most dilute (nu = {_span(g['nu_dilute'])}); "
+            "a limitation shown, not fitted away."
+        )
     return out
 
 
@@ -461,11 +583,15 @@ def _html(res, scores, figs, datasets, susp=None, literature=None, fric=None):
         f"<tr><td>{esc(i)}</td><td>{esc(role)}</td><td><b>{esc(d.kind)}</b>: {esc(KIND_TEXT.get(d.kind, ''))}</td>"
         f"<td>{esc(d.citation_text)}</td><td>{d.n_points}</td><td>{esc(data_status(d.metadata, d.table))}</td>"
         f"<td>{esc(_superseded(d))}</td><td>{esc(res.summary['datasets'].get(i, {}).get('hash', ''))}</td></tr>"
-        if d is not None else f"<tr><td>{esc(i)}</td><td colspan='7'>{esc(role)}</td></tr>"
-        for i, (d, role) in datasets.items())
+        if d is not None
+        else f"<tr><td>{esc(i)}</td><td colspan='7'>{esc(role)}</td></tr>"
+        for i, (d, role) in datasets.items()
+    )
     pm = res.paper_method
     parts = [
-        "<!DOCTYPE html><html><head><meta charset='utf-8'><title>granmix report: " + esc(res.summary["name"]) + "</title>",
+        "<!DOCTYPE html><html><head><meta charset='utf-8'><title>granmix report: "
+        + esc(res.summary["name"])
+        + "</title>",
         "<style>body{font-family:sans-serif;max-width:1100px;margin:auto;padding:1em}table{border-collapse:collapse;"
         "font-size:12px}td,th{border:1px solid #bbb;padding:3px 6px}figure{display:inline-block;width:48%;margin:0.5%}"
         "figure img{width:100%}figcaption{font-size:12px}.warn{background:#fff3cd;padding:0.5em}</style></head><body>",
@@ -481,27 +607,42 @@ def _html(res, scores, figs, datasets, susp=None, literature=None, fric=None):
         "<table id='provenance'><tr><th>dataset</th><th>role</th><th>kind</th><th>citation</th><th>points</th>"
         "<th>not yet in the data</th><th>superseded</th><th>hash</th></tr>" + prov + "</table>",
         _suspension_html(susp),
-        ("<h2>Our DEM against the literature's own table</h2><p>granmix-dem-dry (ours, simulated) over "
-         "chialvo-sundaresan-2013-mu0.5-e0.7 (Chialvo &amp; Sundaresan 2013, tabulated; attributed by file name) at "
-         "equal nu, gammadot* = 1e-4; the errors are ours alone (the table states none).</p>"
-         + literature.to_html(index=False, float_format=lambda v: f"{v:.4g}", table_id="dem_vs_literature")
-         if literature is not None and len(literature) else ""),
+        (
+            "<h2>Our DEM against the literature's own table</h2><p>granmix-dem-dry (ours, simulated) over "
+            "chialvo-sundaresan-2013-mu0.5-e0.7 (Chialvo &amp; Sundaresan 2013, tabulated; attributed by file name) at "
+            "equal nu, gammadot* = 1e-4; the errors are ours alone (the table states none).</p>"
+            + literature.to_html(index=False, float_format=lambda v: f"{v:.4g}", table_id="dem_vs_literature")
+            if literature is not None and len(literature)
+            else ""
+        ),
         _friction_html(fric),
-        "<h2>Calibrated parameters</h2>", _param_table(res).to_html(index=False, float_format=lambda v: f"{v:.4g}",
-                                                                    table_id="parameters", na_rep="-"),
+        "<h2>Calibrated parameters</h2>",
+        _param_table(res).to_html(index=False, float_format=lambda v: f"{v:.4g}", table_id="parameters", na_rep="-"),
         "<h2>Credibility of the paper's values</h2>",
-        (res.credibility.to_html(index=False, float_format=lambda v: f"{v:.4g}", table_id="credibility")
-         if res.credibility is not None else "<p>no posterior</p>"),
+        (
+            res.credibility.to_html(index=False, float_format=lambda v: f"{v:.4g}", table_id="credibility")
+            if res.credibility is not None
+            else "<p>no posterior</p>"
+        ),
         "<h2>The paper's method, eq (40)</h2>",
-        (pm.to_html(index=False, float_format=lambda v: f"{v:.4g}", table_id="paper_method") if pm is not None and len(pm)
-         else "<p id='paper_method'>Not applicable: no nu &gt; nu_c has two or more rates below 1e-2 in these data.</p>"),
-        "<h2>Convergence</h2><pre id='convergence'>" + esc(json.dumps(res.summary.get("sampling", {}), indent=1)) + "</pre>",
+        (
+            pm.to_html(index=False, float_format=lambda v: f"{v:.4g}", table_id="paper_method")
+            if pm is not None and len(pm)
+            else "<p id='paper_method'>Not applicable: no nu &gt; nu_c has two or more rates below 1e-2 in "
+            "these data.</p>"
+        ),
+        "<h2>Convergence</h2><pre id='convergence'>"
+        + esc(json.dumps(res.summary.get("sampling", {}), indent=1))
+        + "</pre>",
         "<h2>Scores by regime</h2>",
         scores.to_html(index=False, float_format=lambda v: f"{v:.3g}", table_id="scores", na_rep="-"),
         "<h2>Figures</h2>",
     ]
-    parts += [f"<figure id='fig-{esc(n)}'><img alt='{esc(c)}' src='data:image/png;base64,{b}'><figcaption>{esc(c)}"
-              f"</figcaption></figure>" for n, c, b in figs]
+    parts += [
+        f"<figure id='fig-{esc(n)}'><img alt='{esc(c)}' src='data:image/png;base64,{b}'><figcaption>{esc(c)}"
+        f"</figcaption></figure>"
+        for n, c, b in figs
+    ]
     parts.append("<h2>Config</h2><pre>" + esc(json.dumps(res.config, indent=1, default=str)) + "</pre>")
     parts.append("<h2>Software</h2><pre>" + esc(json.dumps(res.summary["versions"], indent=1)) + "</pre></body></html>")
     return "\n".join(parts)
@@ -512,13 +653,18 @@ def _suspension_html(susp) -> str:
     if not susp or not susp["blocks"]:
         return ""
     jam = next((b["jamming_point"] for b in susp["blocks"].values() if b.get("jamming_point")), {})
-    jtxt = (f"nu_J = {jam['nu_J']:.4f} (interval {jam['nu_J_low']:.4f} to {jam['nu_J_high']:.4f}) and a0 = {jam['a']:.3g}"
-            f" for this packing, from {jam['n']} dry partner points" if jam.get("nu_J") is not None
-            else esc(jam.get("note", "no jamming point measured")))
-    return ("<h2>Saturated reference: does it behave like a suspension?</h2><p>The acceptance checks of each "
-            "liquid variant of the saturated DEM reference (granmix's own runs, kind simulated). The measured "
-            f"jamming point of the packing: {jtxt}. A variant that misses a check is shown with the miss.</p>"
-            + acceptance_table(susp).to_html(index=False, table_id="acceptance"))
+    jtxt = (
+        f"nu_J = {jam['nu_J']:.4f} (interval {jam['nu_J_low']:.4f} to {jam['nu_J_high']:.4f}) and a0 = {jam['a']:.3g}"
+        f" for this packing, from {jam['n']} dry partner points"
+        if jam.get("nu_J") is not None
+        else esc(jam.get("note", "no jamming point measured"))
+    )
+    return (
+        "<h2>Saturated reference: does it behave like a suspension?</h2><p>The acceptance checks of each "
+        "liquid variant of the saturated DEM reference (granmix's own runs, kind simulated). The measured "
+        f"jamming point of the packing: {jtxt}. A variant that misses a check is shown with the miss.</p>"
+        + acceptance_table(susp).to_html(index=False, table_id="acceptance")
+    )
 
 
 def _markdown(res, scores, datasets, susp=None, fric=None):
@@ -529,19 +675,23 @@ def _markdown(res, scores, datasets, susp=None, fric=None):
             continue
         status = data_status(d.metadata, d.table)
         sup = _superseded(d)
-        out.append(f"- `{i}` ({role}; {d.kind}: {KIND_TEXT.get(d.kind, '')}), {d.n_points} points; {d.citation_text}"
-                   + (f". Not yet in the data: {status}" if status != "-" else "")
-                   + (f". Superseded: {sup}" if sup != "-" else ""))
+        out.append(
+            f"- `{i}` ({role}; {d.kind}: {KIND_TEXT.get(d.kind, '')}), {d.n_points} points; {d.citation_text}"
+            + (f". Not yet in the data: {status}" if status != "-" else "")
+            + (f". Superseded: {sup}" if sup != "-" else "")
+        )
     if susp and susp["blocks"]:
         out += ["", "## Saturated reference: acceptance checks", ""]
-        out += [f"- {r['variant']}, {r['check']}: {r['passed']} ({r['numbers']})" for _, r in acceptance_table(susp).iterrows()]
+        out += [
+            f"- {r['variant']}, {r['check']}: {r['passed']} ({r['numbers']})"
+            for _, r in acceptance_table(susp).iterrows()
+        ]
     if fric is not None:
         out += ["", "## Friction", ""] + [f"- {ln}" for ln in _law_lines(fric["laws"])]
         out += ["", markdown_table(fric["series"][_FRICTION_COLUMNS])]
     out += ["", "## Summary", ""] + [f"- {ln}" for ln in summary_lines(res, scores)]
     out += ["", "## Findings", ""] + [f"- {ln}" for ln in findings(res, scores)]
-    out += ["", "## Parameters", "", markdown_table(_param_table(res)), "", "## Scores", "",
-            markdown_table(scores), ""]
+    out += ["", "## Parameters", "", markdown_table(_param_table(res)), "", "## Scores", "", markdown_table(scores), ""]
     return "\n".join(out)
 
 

@@ -40,8 +40,7 @@ HIGH_RATE = 1e-2
 
 
 def classify_model_regime(res):
-    dom = res.regime  # quasi-static / collisional / viscous
-    lab = np.where(dom == "quasi-static", "solid-like", np.where(dom == "viscous", "Newtonian", "Bagnoldian"))
+    lab = np.asarray(res.regime, dtype=object)  # solid-like / Bagnoldian / Newtonian: the dominant stress
     return np.where(res.shear_rate_star > HIGH_RATE, "soft/high-rate", lab).astype(object)
 
 

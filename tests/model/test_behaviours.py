@@ -70,7 +70,7 @@ def test_saturated_and_dry_temperatures_coincide_above_nu_c_or_at_large_rate():
 
 def test_liquid_stress_dominates_below_nu_c_at_rate_1e_6_for_saturated_soil():
     r = granmix.steady_shear_star(granmix.presets.get("saturated-soil"), np.array([0.3, 0.5, 0.58]), 1e-6)
-    assert np.all(r.tau_l > r.tau_col) and np.all(r.regime == "viscous")
+    assert np.all(r.tau_l > r.tau_col) and np.all(r.regime == "Newtonian")
 
 
 def test_larger_eta0_widens_the_newtonian_range():
@@ -92,7 +92,7 @@ def test_newtonian_to_bagnold_transition_as_rate_grows_below_nu_c():
     r = granmix.steady_shear_star(m, 0.45, rs)
     assert log_slope(r.tau_star[0], r.tau_star[1], rs[0], rs[1]) == pytest.approx(1.0, abs=1e-3)
     assert log_slope(r.tau_star[2], r.tau_star[3], rs[2], rs[3]) > 1.75
-    assert r.regime[0] == "viscous" and r.regime[-1] == "collisional"
+    assert r.regime[0] == "Newtonian" and r.regime[-1] == "Bagnoldian"
 
 
 def test_dry_material_is_the_limit_of_saturated_as_eta0_tends_to_zero():

@@ -99,8 +99,8 @@ def test_eval_json_has_required_records(capsys):
     }
     assert need <= set(recs[0])
     by = {(r["nu"], r["shear_rate_star"]): r for r in recs}
-    assert by[(0.6, 1e-5)]["regime"] == "quasi-static"
-    assert by[(0.5, 1e-5)]["regime"] == "viscous"
+    assert by[(0.6, 1e-5)]["regime"] == "solid-like"
+    assert by[(0.5, 1e-5)]["regime"] == "Newtonian"
     r = by[(0.5, 1e-2)]
     assert r["tau_star"] == pytest.approx(r["tau_qs_star"] + r["tau_col_star"] + r["tau_l_star"], rel=1e-12)
 

@@ -28,7 +28,8 @@ def test_report_embeds_all_figures_and_tables(synthetic_root, tmp_path):  # noqa
 
     rows = {r.split("</td>")[0]: r for r in _html.unescape(text).split("<tr><td>")[1:]}
     assert "NOT the authors' data" in rows["syn-dry"] and "fitted" in rows["syn-dry"]
-    assert (tmp_path / "rep" / "summary.md").exists() and len(list((tmp_path / "rep" / "figures").glob("*.svg"))) == len(figs)
+    assert (tmp_path / "rep" / "summary.md").exists()
+    assert len(list((tmp_path / "rep" / "figures").glob("*.svg"))) == len(figs)
 
 
 def test_main_job_runs_on_the_shipped_data_and_writes_the_report(tmp_path, capsys):
@@ -49,8 +50,13 @@ def test_main_job_runs_on_the_shipped_data_and_writes_the_report(tmp_path, capsy
     # C_eta comes from the paired term, with its identifiability in the headline
     assert any(line.startswith("C_eta") and ("HDI" in line or "bound" in line) for line in out["summary"])
     text = (tmp_path / "rep" / "report.html").read_text()
-    for fig in ("validation_map_tau_star", "tabulated_apparent_viscosity", "dem_vs_literature", "suspension_acceptance",
-                "paired_differences"):
+    for fig in (
+        "validation_map_tau_star",
+        "tabulated_apparent_viscosity",
+        "dem_vs_literature",
+        "suspension_acceptance",
+        "paired_differences",
+    ):
         assert f"id='fig-{fig}'" in text, fig
     for table in ("acceptance", "dem_vs_literature"):
         assert f"id='{table}'" in text or f'id="{table}"' in text, table
@@ -62,10 +68,13 @@ def test_report_data_status_names_pending_unresolved_withdrawn_and_flagged_point
 
     from granmix.reports.report import data_status
 
-    meta = {"provenance": {"pending_points": [{"key": "a", "estimated_core_hours": 1.25},
-                                              {"key": "b", "estimated_core_hours": 0.5}],
-                           "unresolved_points": [{"key": "c"}],
-                           "withdrawn_runs": [{"key": "d"}, {"key": "e"}]}}
+    meta = {
+        "provenance": {
+            "pending_points": [{"key": "a", "estimated_core_hours": 1.25}, {"key": "b", "estimated_core_hours": 0.5}],
+            "unresolved_points": [{"key": "c"}],
+            "withdrawn_runs": [{"key": "d"}, {"key": "e"}],
+        }
+    }
     table = pd.DataFrame({"flags": ["", "tau_star non-stationary", None]})
     text = data_status(meta, table)
     assert "2 planned points not yet run (about 1.8 core-h)" in text
@@ -82,12 +91,28 @@ def test_flagged_points_are_drawn_hollow_in_the_data_figures(tmp_path):
     from granmix.model import presets
     from granmix.reports.figures import fig_apparent_viscosity, fig_flow_curves
 
-    df = pd.DataFrame({"nu": [0.6, 0.6, 0.6], "shear_rate_star": [1e-4, 1e-3, 1e-2], "tau_star": [4e-3, 5e-3, 7e-3],
-                       "tau_star_sem": [1e-4] * 3, "flags": ["", "tau_star non-stationary", ""]})
-    meta = {"id": "hollow-dem", "title": "t", "kind": "simulated", "citation": {"authors": "t", "year": 1},
-            "source": "t", "material": "chialvo-2012-dry",
-            "columns": {c: {"unit": "text" if c == "flags" else "-"} for c in df.columns}, "dimensionless": {},
-            "uncertainty": {"tau_star": {"column": "tau_star_sem", "source": "t"}}, "licence": "CC0", "provenance": {}}
+    df = pd.DataFrame(
+        {
+            "nu": [0.6, 0.6, 0.6],
+            "shear_rate_star": [1e-4, 1e-3, 1e-2],
+            "tau_star": [4e-3, 5e-3, 7e-3],
+            "tau_star_sem": [1e-4] * 3,
+            "flags": ["", "tau_star non-stationary", ""],
+        }
+    )
+    meta = {
+        "id": "hollow-dem",
+        "title": "t",
+        "kind": "simulated",
+        "citation": {"authors": "t", "year": 1},
+        "source": "t",
+        "material": "chialvo-2012-dry",
+        "columns": {c: {"unit": "text" if c == "flags" else "-"} for c in df.columns},
+        "dimensionless": {},
+        "uncertainty": {"tau_star": {"column": "tau_star_sem", "source": "t"}},
+        "licence": "CC0",
+        "provenance": {},
+    }
     ds = gd.read_dataset(write_dataset(tmp_path / "hollow-dem", meta, df))
     mat = presets.get("chialvo-2012-dry")
     for fig, x_of in ((fig_flow_curves(ds, mat), lambda r: r), (fig_apparent_viscosity(ds, mat), lambda r: 0.6)):
@@ -103,8 +128,10 @@ def test_importing_the_figures_does_not_switch_the_users_backend():
     import subprocess
     import sys
 
-    code = ("import matplotlib; matplotlib.use('svg'); import granmix.reports.figures; "
-            "assert matplotlib.get_backend() == 'svg', matplotlib.get_backend()")
+    code = (
+        "import matplotlib; matplotlib.use('svg'); import granmix.reports.figures; "
+        "assert matplotlib.get_backend() == 'svg', matplotlib.get_backend()"
+    )
     assert subprocess.run([sys.executable, "-c", code]).returncode == 0
 
 

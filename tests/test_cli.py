@@ -1,0 +1,75 @@
+"""The command line as a whole (issue 16): JSON on every command that prints results, --quiet, one
+regime vocabulary, and the line between a user's error (exit 2, one line) and a bug (a traceback)."""
+
+import json
+
+import pytest
+
+from granmix.cli import main
+
+CONFIG = """\
+name: t
+datasets:
+  - id: granmix-dem-dry
+    parameters: {a0: a0}
+    discrepancy: sigma
+    nu_above_nu_c: true
+parameters:
+  a0: {value: 0.2, min: 0.001, max: 2.0}
+  sigma: {value: 0.1, min: 0.001, max: 3.0, prior: log-uniform}
+"""
+
+
+def test_calibrate_and_report_print_json_that_names_what_they_wrote(tmp_path, capsys):
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text(CONFIG)
+    assert main(["--quiet", "calibrate", str(cfg), "--out", str(tmp_path / "r"), "--no-sampling", "--json"]) == 0
+    out, err = capsys.readouterr()
+    doc = json.loads(out)
+    assert doc["results"] == str(tmp_path / "r") and 0.1 < doc["best"]["a0"] < 0.4
+    assert err == ""  # --quiet: no progress lines
+    assert main(["--quiet", "report", str(tmp_path / "r"), "--out", str(tmp_path / "rep"), "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["report"].endswith("report.html") and str(tmp_path / "rep" / "summary.md") in doc["files"]
+
+
+def test_progress_lines_go_to_stderr_unless_quiet(tmp_path, capsys):
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text(CONFIG)
+    assert main(["calibrate", str(cfg), "--out", str(tmp_path / "r"), "--no-sampling"]) == 0
+    assert "[calibrate] least squares" in capsys.readouterr().err
+
+
+def test_data_show_and_dem_status_print_json(tmp_path, capsys):
+    assert main(["data", "show", "boyer-2011-law", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["metadata"]["kind"] == "published-law" and len(doc["rows"]) == 29
+    assert (
+        main(["dem", "plan", str(tmp_path / "c"), "--protocol", "dry", "--nu", "0.6", "--shear-rate-star", "1e-2"]) == 0
+    )
+    capsys.readouterr()
+    assert main(["dem", "status", str(tmp_path / "c"), "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["points"] == 1 and doc["pending"] == 1 and doc["done"] == 0
+
+
+def test_eval_names_regimes_with_the_validations_words(capsys):
+    assert (
+        main(["eval", "--preset", "ness-sun-2015", "--nu", "0.5", "0.62", "--shear-rate-star", "1e-6", "--json"]) == 0
+    )
+    regimes = {r["regime"] for r in json.loads(capsys.readouterr().out)}
+    assert regimes <= {"solid-like", "Newtonian", "Bagnoldian"} and "solid-like" in regimes
+
+
+def test_a_bug_keeps_its_traceback_and_a_user_error_is_one_line(monkeypatch, capsys):
+    import granmix.cli as cli
+
+    def broken(args):
+        raise ValueError("an internal inconsistency")  # not a GranmixError: a bug
+
+    monkeypatch.setattr(cli, "cmd_presets", broken)
+    with pytest.raises(ValueError, match="internal inconsistency"):
+        cli.main(["presets"])
+    assert cli.main(["eval", "--preset", "nope", "--nu", "0.5", "--shear-rate-star", "1e-3"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("granmix: error:") and "nope" in err[0]
