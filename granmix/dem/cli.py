@@ -50,7 +50,13 @@ def register(sub):
         "--executor", choices=["local", "dask"], default="local", help="local process pool or a Dask cluster"
     )
     q.add_argument("--scheduler", default=None, help="dask scheduler address (default: a local cluster)")
-    q.add_argument("--mpi-ranks", type=int, default=1, help="MPI ranks per LAMMPS job (mpirun)")
+    q.add_argument("--mpi-ranks", type=int, default=1, help="MPI ranks per LAMMPS job (default 1: no launcher)")
+    q.add_argument(
+        "--launcher",
+        default=None,
+        help="MPI launcher for --mpi-ranks > 1: mpirun (default, or $GRANMIX_LAUNCHER), mpiexec, srun, "
+        "or a template with {n}, e.g. 'mpirun -np {n} --bind-to core'",
+    )
     q.add_argument("--retry-failed", action="store_true", help="run failed points again")
     q.add_argument("--lmp", default=None, help="LAMMPS binary (default: lmp on PATH or $GRANMIX_LMP)")
     q.set_defaults(func=cmd_run)
@@ -139,6 +145,7 @@ def cmd_run(args):
         lmp=args.lmp,
         retry_failed=args.retry_failed,
         mpi_ranks=args.mpi_ranks,
+        launcher=args.launcher,
     )
     print(f"{len(st['done'])} done, {len(st['failed'])} failed, {len(st['pending'])} pending")
     return 0 if not st["failed"] else 1

@@ -3,7 +3,8 @@
 A point whose result file exists is skipped; a failed point gets a result file with ``status:
 failed`` and the reason, and the campaign goes on. Executors: ``local`` (a process pool, one
 LAMMPS process per worker) and ``dask`` (the same job list on a ``dask.distributed`` cluster).
-One job can use MPI ranks with ``mpi_ranks > 1`` (``mpirun -np K lmp``).
+One job can use MPI ranks with ``mpi_ranks > 1`` under a launcher (``mpirun``, ``mpiexec``, ``srun`` or a
+template: :func:`launch_command`).
 """
 
 from __future__ import annotations
@@ -76,7 +77,38 @@ def lammps_version(exe: str) -> str:
     return "unknown"
 
 
-def run_point(point_dict: dict, folder: str, exe: str, time_limit_s: float, mpi_ranks: int = 1) -> dict:
+#: how each MPI launcher is told the number of ranks; ``{n}`` is replaced (a custom template may be given)
+LAUNCHERS = {"mpirun": "mpirun -np {n}", "mpiexec": "mpiexec -n {n}", "srun": "srun --ntasks {n}"}
+
+
+def launch_command(cmd: list, ranks: int, launcher: str | None = None) -> list:
+    """``cmd`` (the LAMMPS command line) under an MPI launcher with ``ranks`` ranks; ``cmd`` itself for one rank.
+
+    ``launcher``: ``mpirun`` (the default, or ``$GRANMIX_LAUNCHER``), ``mpiexec``, ``srun`` (inside a
+    SLURM allocation), or a template with ``{n}``, e.g. ``"mpirun -np {n} --bind-to core"``. Open MPI's
+    ``mpirun`` refuses to run as root without ``--allow-run-as-root``, which is added for root only.
+    """
+    import shlex
+
+    if isinstance(ranks, bool) or not isinstance(ranks, int) or ranks < 1:
+        raise GranmixError(f"MPI ranks = {ranks!r}: a whole number from 1")
+    if ranks == 1:
+        return list(cmd)
+    launcher = launcher or os.environ.get("GRANMIX_LAUNCHER") or "mpirun"
+    template = LAUNCHERS.get(launcher, launcher)
+    if "{n}" not in template:
+        raise GranmixError(
+            f"launcher {launcher!r}: not one of {', '.join(LAUNCHERS)}, nor a template with {{n}} for the rank count"
+        )
+    words = shlex.split(template.replace("{n}", str(ranks)))
+    if words[0] == "mpirun" and hasattr(os, "geteuid") and os.geteuid() == 0 and "--allow-run-as-root" not in words:
+        words.insert(1, "--allow-run-as-root")
+    return words + list(cmd)
+
+
+def run_point(
+    point_dict: dict, folder: str, exe: str, time_limit_s: float, mpi_ranks: int = 1, launcher: str | None = None
+) -> dict:
     """Run one state point with LAMMPS and write its result atomically; returns the result.
 
     The measurement writes a restart file after every segment; a point stopped
@@ -107,7 +139,7 @@ def run_point(point_dict: dict, folder: str, exe: str, time_limit_s: float, mpi_
             "wall_time_s": 0.0,
         }
     try:
-        return _run_point_locked(point, folder, work, exe, time_limit_s, mpi_ranks)
+        return _run_point_locked(point, folder, work, exe, time_limit_s, mpi_ranks, launcher)
     finally:
         lock.unlink(missing_ok=True)
 
@@ -166,7 +198,7 @@ def _acquire(work: Path):
     return None
 
 
-def _run_point_locked(point, folder, work, exe, time_limit_s, mpi_ranks):
+def _run_point_locked(point, folder, work, exe, time_limit_s, mpi_ranks, launcher=None):
     text = write_input(point)
     done_before, transient_before = 0, 0
     if (work / "in.lmp").exists() and input_hash((work / "in.lmp").read_text()) == input_hash(text):
@@ -184,9 +216,7 @@ def _run_point_locked(point, folder, work, exe, time_limit_s, mpi_ranks):
             stale.unlink()
         (work / "in.lmp").write_text(text)
         inp, log_name = "in.lmp", "log.lammps"
-    cmd = [exe, "-in", inp, "-log", log_name, "-screen", "none", "-nocite"]
-    if mpi_ranks > 1:
-        cmd = ["mpirun", "--allow-run-as-root", "-np", str(mpi_ranks)] + cmd
+    cmd = launch_command([exe, "-in", inp, "-log", log_name, "-screen", "none", "-nocite"], mpi_ranks, launcher)
     result = {
         "point": point.as_dict(),
         "key": point.key,
@@ -196,6 +226,7 @@ def _run_point_locked(point, folder, work, exe, time_limit_s, mpi_ranks):
         "host": socket.gethostname(),
         "platform": platform.platform(),
         "mpi_ranks": mpi_ranks,
+        "launcher": cmd[0] if mpi_ranks > 1 else None,
         "started_unix": time.time(),
         "resumed_after_segment": done_before,
     }
@@ -369,16 +400,22 @@ def run_campaign(
     lmp=None,
     retry_failed=False,
     mpi_ranks=1,
+    launcher=None,
     progress=True,
     max_points=None,
 ) -> dict:
     """Run every pending point of the campaign in ``folder``; returns the final status.
+
+    ``scheduler`` (``executor="dask"``): a scheduler address, or a Dask cluster object such as a
+    ``dask_jobqueue.SLURMCluster`` (each point then runs as a task on a worker of a batch job);
+    default: a local cluster of ``jobs`` workers.
 
     With the local executor the plan is re-read whenever a job slot frees, so
     points added to (or removed from) ``campaign.json`` while a campaign runs
     are picked up without a restart.  Each point is started at most once per call.
     """
     exe = lammps_binary(lmp)
+    launch_command([exe], mpi_ranks, launcher)  # a bad launcher or rank count is refused before any point
     (Path(folder) / STOP_FILE).unlink(missing_ok=True)  # a new run clears an earlier stop
     jobs = jobs or max(1, (os.cpu_count() or 1) // max(1, mpi_ranks))
     t0 = time.time()
@@ -409,7 +446,7 @@ def run_campaign(
         out = []
         for p in todo[:n_free]:
             started.add(p.key)
-            out.append((p.as_dict(), str(folder), exe, limit, mpi_ranks))
+            out.append((p.as_dict(), str(folder), exe, limit, mpi_ranks, launcher))
         return out
 
     if executor == "dask":

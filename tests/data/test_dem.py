@@ -36,7 +36,7 @@ def test_state_point_outside_physical_range_is_refused():
         StatePoint("wet", 0.5, 1e-3)
 
 
-@pytest.mark.skipif(shutil.which("lmp") is None, reason="LAMMPS (lmp) not installed: apt-get install -y lammps")
+@pytest.mark.lammps
 def test_tiny_real_lammps_job_runs_through_plan_run_collect(tmp_path):
     pts = [
         StatePoint("dry", 0.6, 1e-1, n_particles=200, transient_strain=1, measure_strain=3),
@@ -164,13 +164,24 @@ def test_shipped_dem_relative_errors_are_below_10_percent_or_the_point_is_flagge
         assert np.all(steady | (t["flags"] != "")), did
 
 
-@pytest.mark.skipif(shutil.which("lmp") is None, reason="LAMMPS (lmp) not installed: apt-get install -y lammps")
+@pytest.mark.lammps
 def test_same_job_list_runs_on_a_local_dask_cluster(tmp_path):
     pytest.importorskip("distributed")
     pts = [StatePoint("dry", 0.55, 1e-1, n_particles=150, transient_strain=1, measure_strain=2, seed=s) for s in (1, 2)]
     plan_campaign(tmp_path / "c", pts)
     st = run_campaign(tmp_path / "c", jobs=2, executor="dask", progress=False)
     assert len(st["done"]) == 2 and not st["pending"], st["failed"]
+
+
+@pytest.mark.lammps
+def test_a_campaign_runs_on_a_dask_cluster_object_as_a_slurm_cluster_would_be_passed(tmp_path):
+    """The cluster route of docs/dem.md: run_campaign(scheduler=cluster) with a LocalCluster in place of SLURMCluster."""
+    distributed = pytest.importorskip("distributed")
+    pts = [StatePoint("dry", 0.55, 1e-1, n_particles=150, transient_strain=1, measure_strain=2, seed=s) for s in (3, 4)]
+    plan_campaign(tmp_path / "c", pts)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cl:
+        st = run_campaign(tmp_path / "c", executor="dask", scheduler=cl, progress=False)
+    assert len(st["done"]) == 2 and not st["pending"] and not st["failed"]
 
 
 def test_missing_lammps_says_how_to_install(tmp_path, monkeypatch):
@@ -212,7 +223,7 @@ def test_one_job_can_use_two_mpi_ranks(tmp_path):
     assert st["done"][0]["mpi_ranks"] == 2
 
 
-@pytest.mark.skipif(shutil.which("lmp") is None, reason="LAMMPS (lmp) not installed: apt-get install -y lammps")
+@pytest.mark.lammps
 def test_point_stopped_after_a_segment_resumes_from_its_restart_file(tmp_path, monkeypatch):
     import subprocess
 
@@ -250,7 +261,7 @@ def test_a_run_killed_by_a_signal_stays_pending(tmp_path):
     assert not st["failed"] and len(st["pending"]) == 1
 
 
-@pytest.mark.skipif(shutil.which("lmp") is None, reason="LAMMPS (lmp) not installed: apt-get install -y lammps")
+@pytest.mark.lammps
 def test_user_material_protocol_runs_and_collects_with_its_own_material(tmp_path, capsys):
     from granmix.cli import main
 
@@ -339,7 +350,7 @@ def test_flagged_rows_are_left_out_of_the_fit(tmp_path):
     np.testing.assert_allclose(prob.terms[0].nu, [0.6, 0.62])
 
 
-@pytest.mark.skipif(shutil.which("lmp") is None, reason="LAMMPS (lmp) not installed: apt-get install -y lammps")
+@pytest.mark.lammps
 def test_protocol_version_2_measures_temperature_about_the_mean_velocity(tmp_path):
     pt = StatePoint("dry", 0.55, 1e-1, n_particles=150, transient_strain=1, measure_strain=2, protocol_version=2)
     plan_campaign(tmp_path / "c", [pt])
@@ -364,7 +375,7 @@ def test_withdrawn_protocol_version_3_is_refused_with_its_reason(tmp_path):
     assert "pre no" not in protocols.write_input(StatePoint("dry", 0.6, 1e-4, protocol_version=2))
 
 
-@pytest.mark.skipif(shutil.which("lmp") is None, reason="LAMMPS (lmp) not installed: apt-get install -y lammps")
+@pytest.mark.lammps
 def test_stress_is_measured_afresh_in_every_measurement_segment(tmp_path, monkeypatch):
     # Regression for the withdrawn version 3: after 'run N pre no' LAMMPS no longer tallied the
     # virial, and P_xy in later segments was a stale copy whose block-to-block changes collapsed.
@@ -552,7 +563,7 @@ def test_run_first_points_are_queued_in_the_listed_order_before_the_rest(tmp_pat
     assert [p.key for p in todo] == [pts[0].key, pts[1].key, pts[2].key]
 
 
-@pytest.mark.skipif(shutil.which("lmp") is None, reason="LAMMPS (lmp) not installed: apt-get install -y lammps")
+@pytest.mark.lammps
 def test_version_4_point_stopped_in_its_transient_resumes_from_the_transient_checkpoint(tmp_path, monkeypatch):
     import subprocess
 
@@ -586,7 +597,7 @@ def test_version_4_point_stopped_in_its_transient_resumes_from_the_transient_che
     assert not list(work.glob("restart.*"))
 
 
-@pytest.mark.skipif(shutil.which("lmp") is None, reason="LAMMPS (lmp) not installed: apt-get install -y lammps")
+@pytest.mark.lammps
 def test_a_truncated_checkpoint_fails_once_and_the_retry_starts_before_it(tmp_path):
     from granmix.dem import protocols
 
@@ -604,7 +615,7 @@ def test_a_truncated_checkpoint_fails_once_and_the_retry_starts_before_it(tmp_pa
     assert "resumed_after_transient_segment" not in st["done"][0]
 
 
-@pytest.mark.skipif(shutil.which("lmp") is None, reason="LAMMPS (lmp) not installed: apt-get install -y lammps")
+@pytest.mark.lammps
 def test_stop_interrupts_the_running_point_keeps_its_wall_time_and_starts_no_other(tmp_path):
     import subprocess
     import sys
@@ -677,3 +688,38 @@ def test_extending_a_plan_keeps_its_time_limit_unless_a_new_one_is_given(tmp_pat
     plan_campaign(tmp_path / "c", [c], time_limit_s=600.0)
     plan = load_plan(tmp_path / "c")
     assert plan["time_limit_s"] == 600.0 and len(plan["points"]) == 3
+
+
+@pytest.mark.parametrize(
+    "launcher, expected",
+    [
+        ("mpiexec", ["mpiexec", "-n", "4", "lmp", "-in", "x"]),
+        ("srun", ["srun", "--ntasks", "4", "lmp", "-in", "x"]),
+        ("mpirun -np {n} --bind-to core", ["mpirun", "-np", "4", "--bind-to", "core", "lmp", "-in", "x"]),
+    ],
+)
+def test_the_mpi_launcher_is_configurable(launcher, expected, monkeypatch):
+    from granmix.dem.runner import launch_command
+
+    monkeypatch.setattr("os.geteuid", lambda: 1000)  # not root: no --allow-run-as-root
+    assert launch_command(["lmp", "-in", "x"], 4, launcher) == expected
+    assert launch_command(["lmp", "-in", "x"], 1, launcher) == ["lmp", "-in", "x"]  # one rank: no launcher
+
+
+def test_mpirun_as_root_gets_allow_run_as_root_and_the_environment_names_the_default(monkeypatch):
+    from granmix.dem.runner import launch_command
+
+    monkeypatch.setattr("os.geteuid", lambda: 0)
+    assert launch_command(["lmp"], 2) == ["mpirun", "--allow-run-as-root", "-np", "2", "lmp"]
+    monkeypatch.setenv("GRANMIX_LAUNCHER", "srun")
+    assert launch_command(["lmp"], 2) == ["srun", "--ntasks", "2", "lmp"]
+
+
+@pytest.mark.parametrize(
+    "launcher, ranks, match", [("qsub", 2, "qsub"), ("mpirun", 0, "ranks"), ("mpirun", 1.5, "ranks")]
+)
+def test_a_bad_launcher_or_rank_count_is_refused_by_name(launcher, ranks, match):
+    from granmix.dem.runner import launch_command
+
+    with pytest.raises(ValueError, match=match):
+        launch_command(["lmp"], ranks, launcher)
