@@ -175,7 +175,7 @@ def test_same_job_list_runs_on_a_local_dask_cluster(tmp_path):
 
 @pytest.mark.lammps
 def test_a_campaign_runs_on_a_dask_cluster_object_as_a_slurm_cluster_would_be_passed(tmp_path):
-    """The cluster route of docs/dem.md: run_campaign(scheduler=cluster) with a LocalCluster in place of SLURMCluster."""
+    """The cluster route of docs/dem.md: run_campaign(scheduler=cluster), a LocalCluster in place of SLURMCluster."""
     distributed = pytest.importorskip("distributed")
     pts = [StatePoint("dry", 0.55, 1e-1, n_particles=150, transient_strain=1, measure_strain=2, seed=s) for s in (3, 4)]
     plan_campaign(tmp_path / "c", pts)
