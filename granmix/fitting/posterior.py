@@ -267,6 +267,10 @@ def _pool(kind):
     if kind == "processes":
         import multiprocessing
 
+        _log.warning(
+            "pool processes: one walker per call across processes; at this problem size the default vectorised "
+            "sampler (all walkers in one call) is many times faster (benchmarks/bench_calibration.py measures it)"
+        )
         return multiprocessing.get_context("fork").Pool()
     if kind == "mpi":
         try:

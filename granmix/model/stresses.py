@@ -319,8 +319,19 @@ class StressBasis:
         self.tau_col_star = res.tau_col_star
         self._qs_per_a0 = np.where(res.nu > m.nu_c, np.abs(res.nu - m.nu_c) ** (2.0 / 3.0), 0.0) * m.tan_phi_ss
         self._eta_rate = m.eta0_star * res.shear_rate_star
+        #: below nu_c F_eta needs eq (30); at and above it F_eta = C_eta, folded in without evaluating eq (30)
+        self._below = res.nu < m.nu_c
+        self._nu_below = res.nu[self._below]
 
     def tau_star(self, a0, C_eta):
-        """``tau*`` at the stored points for the given ``a0`` and ``C_eta``."""
-        F_eta = viscosity_function(self.nu, self.material.nu_c, C_eta)
+        """``tau*`` at the stored points for the given ``a0`` and ``C_eta`` (arrays broadcast: walkers x points)."""
+        C = np.asarray(C_eta, dtype=float)
+        if self._nu_below.size == self.nu.size:  # all below nu_c: eq (30) everywhere
+            F_eta = viscosity_function(self.nu, self.material.nu_c, C)
+        elif not self._nu_below.size:  # all at or above: F_eta = C_eta, no eq (30) at all
+            F_eta = C
+        else:
+            F_eta = np.empty(np.broadcast_shapes(C.shape, self.nu.shape))
+            F_eta[...] = C
+            F_eta[..., self._below] = viscosity_function(self._nu_below, self.material.nu_c, C)
         return a0 * self._qs_per_a0 + self.tau_col_star + self._eta_rate * F_eta

@@ -498,3 +498,14 @@ def test_a_calibration_resumes_from_its_chain_file_with_nothing_lost_or_duplicat
     (path / "config.yaml").write_text(yaml.safe_dump(cfg2))
     with pytest.raises(ConfigError, match="cannot be continued"):
         calibrate(None, resume=path, progress=False)
+
+
+def test_a_process_pool_is_warned_to_be_slower_than_the_vectorised_sampler(caplog):
+    import logging
+
+    from granmix.fitting.posterior import _pool
+
+    with caplog.at_level(logging.WARNING, logger="granmix"):
+        pool = _pool("processes")
+    pool.close()
+    assert any("vectorised" in r.getMessage() and r.levelno == logging.WARNING for r in caplog.records)
