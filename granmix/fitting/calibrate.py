@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
+from granmix._atomic import temporary_sibling
+
 import logging
 
 import shutil
-import tempfile
 from pathlib import Path
 
 import pandas as pd
@@ -112,7 +113,9 @@ def calibrate(
     )
     samp = cred = ppc = ident = sens = None
     chain_tmp = None
-    tmpdir = Path(tempfile.mkdtemp(prefix="granmix-chain-")) if sample else None
+    # beside the output, not in the system temp folder: a run killed outright (SIGKILL) leaves it
+    # there, and the next calibration into the same --out removes it once its writer is gone
+    tmpdir = temporary_sibling(Path(out).with_name(Path(out).name + ".chain")) if sample else None
     try:
         if sample:
             chain_tmp = tmpdir / "chain.h5"

@@ -165,3 +165,19 @@ def test_a_damaged_results_folder_is_named_in_one_line_and_no_report_is_half_wri
     assert len(err) == 1 and target in err[0] and "damaged" in err[0]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r"]  # no report, no temporary left
     shutil.rmtree(res)
+
+
+def test_a_chain_left_by_a_killed_calibration_is_removed_by_the_next_one_into_the_same_out(tmp_path):
+    """Issue 15, case 13: the chain is written beside --out (not in the system temp folder), so a
+    SIGKILLed run's leftover is found and removed once its writer is gone."""
+    import subprocess
+    import sys
+
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
+    pid = int(dead.stdout)
+    stale = tmp_path / f".r.chain.tmp-{pid}-abc"
+    stale.mkdir()
+    (stale / "chain.h5").write_bytes(b"x")
+    assert main(["--quiet", "calibrate", "--out", str(tmp_path / "r"), "--steps", "40", "--seed", "3"]) == 0
+    assert not stale.exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r"]
