@@ -114,7 +114,7 @@ def fig_flow_curves(ds, material, ppc=None, draws=None, ax=None):
     ax.axvline(1e-2, color="0.5", ls=":", lw=1)
     ax.set(xscale="log", yscale="log", xlabel="gammadot*", ylabel="tau*", title=_label(ds))
     ax.legend(fontsize=7, ncol=2)
-    fig.subplots_adjust(bottom=0.17)
+    fig.subplots_adjust(bottom=0.2)
     fig.text(
         0.01,
         0.01,
@@ -122,7 +122,7 @@ def fig_flow_curves(ds, material, ppc=None, draws=None, ax=None):
         + ("; hollow: flagged non-stationary, not used in the fit" if bad.any() else "")
         + "; lines: calibrated model (least squares); bands: 95% posterior predictive "
         "(parameters and discrepancy); dotted: gammadot* = 1e-2",
-        fontsize=6,
+        fontsize=8,
         wrap=True,
     )
     return fig
@@ -167,7 +167,7 @@ def fig_apparent_viscosity(ds, material, ax=None):
     ax.set(yscale="log", xlabel="nu", ylabel="tau*/gammadot*", title=_label(ds))
     ax.legend(fontsize=7)
     if bad.any():
-        fig.text(0.01, 0.01, "hollow: flagged non-stationary, not used in the fit", fontsize=6)
+        fig.text(0.01, 0.01, "hollow: flagged non-stationary, not used in the fit", fontsize=8)
     return fig
 
 
@@ -253,7 +253,7 @@ def fig_eq40_lines(lines, datasets, ax=None):
             else f"{ln['dataset']}, nu = {ln['nu']:g}: a0 = {ln['a0']:.3g}",
         )
     ax.set(xlabel="gammadot*", ylabel="tau*", title="eq (40) lines, nu > nu_c")
-    ax.legend(fontsize=6)
+    ax.legend(fontsize=7)
     return fig
 
 
@@ -372,7 +372,7 @@ def fig_stokes(material, dem=None, dem_material=None, draws=None, ax=None):
         dn = sorted(t["nu"].unique())
         cm2 = plt.get_cmap("autumn")
         for j, nu in enumerate(dn):
-            c = cm2(j / max(1, len(dn) - 1))
+            c = cm2(0.75 * j / max(1, len(dn) - 1))  # the map's yellow end is invisible on white
             g = t[t["nu"] == nu]
             ax.plot(
                 g["shear_rate_star"] / e,
@@ -478,6 +478,8 @@ def fig_traces(chain, names, ax=None):
         ax.set_ylabel(names[i], fontsize=7)
     axes[-1].set_xlabel("step")
     fig.suptitle("walker traces")
+    if ax is None:
+        fig.tight_layout()
     return fig
 
 

@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import os
+
+from functools import partial
+
 import logging
 
 import base64
@@ -71,14 +75,74 @@ def _png(fig):
     return buf.getvalue()
 
 
-def make_report(results_path, out_dir, *, force=False, svg=False, progress=False) -> Path:
+#: the figures being drawn: set before the drawing processes fork, so that they inherit the closures
+_PENDING: list = []
+
+
+def _draw(i: int, svg: bool = False):
+    """PNG (and SVG) bytes of pending figure ``i``."""
+    import matplotlib.pyplot as plt
+
+    fig = _PENDING[i][2]()
+    try:
+        png = _png(fig)
+        svg_bytes = None
+        if svg:
+            buf = io.BytesIO()
+            fig.savefig(buf, format="svg", bbox_inches="tight")
+            svg_bytes = buf.getvalue()
+    finally:
+        plt.close(fig)
+    return png, svg_bytes
+
+
+def _draw_with_svg(i: int):
+    return _draw(i, svg=True)
+
+
+def render_figures(pending, folder: Path, *, svg=False, progress=False, jobs=None) -> list:
+    """Draw ``pending`` ``(name, caption, make)`` figures into ``folder``; ``[(name, caption, base64 PNG)]``.
+
+    The figures are independent, so they are drawn in ``jobs`` forked processes (one per core by
+    default) and written in their order; where ``fork`` is not available, or ``jobs == 1``, here.
+    """
+    import multiprocessing
+
+    jobs = jobs or int(os.environ.get("GRANMIX_REPORT_JOBS", 0)) or (os.cpu_count() or 1)
+    jobs = max(1, min(int(jobs), len(pending)))
+    _PENDING[:] = pending
+    draw = _draw_with_svg if svg else _draw
+    out = []
+    try:
+        if jobs > 1 and "fork" in multiprocessing.get_all_start_methods():
+            with multiprocessing.get_context("fork").Pool(jobs) as pool:
+                drawn = list(_logged(pool.imap(draw, range(len(pending))), pending, progress))
+        else:
+            drawn = list(_logged((draw(i) for i in range(len(pending))), pending, progress))
+    finally:
+        _PENDING.clear()
+    for (name, caption, _), (png, svg_bytes) in zip(pending, drawn):
+        (folder / f"{name}.png").write_bytes(png)
+        if svg_bytes is not None:
+            (folder / f"{name}.svg").write_bytes(svg_bytes)
+        out.append((name, caption, base64.b64encode(png).decode()))
+    return out
+
+
+def _logged(results, pending, progress):
+    for k, r in enumerate(results):
+        if progress:
+            _log.info(f"[report] figure {k + 1} of {len(pending)}: {pending[k][0]}")
+        yield r
+
+
+def make_report(results_path, out_dir, *, force=False, svg=False, progress=False, jobs=None) -> Path:
     """Write the self-contained HTML report of ``results_path`` and its Markdown summary into ``out_dir``.
 
     Figures are embedded as PNG and kept in ``figures/``; ``svg=True`` also writes an SVG copy of
-    each (one more drawing per figure). ``progress`` logs each figure to stderr.
+    each (one more drawing per figure). ``progress`` logs each figure. ``jobs``: processes that
+    draw the figures (default: one per core, or ``$GRANMIX_REPORT_JOBS``; 1 draws in this process).
     """
-    import matplotlib.pyplot as plt
-
     res = load_results(results_path)
     if (Path(results_path) / "chain.h5").exists():  # a damaged chain is refused before any drawing
         from granmix.fitting.results import check_chain_file
@@ -93,17 +157,10 @@ def make_report(results_path, out_dir, *, force=False, svg=False, progress=False
         entries = list(res.config["datasets"]) + list(res.config.get("validation") or [])
         datasets = {d["id"]: load(d["id"]) for d in entries if d["id"] in mats}
         all_datasets = _all_datasets(res)
-        figs = []
+        pending = []
 
-        def add(name, caption, fig):
-            png = _png(fig)
-            (tmp / "figures" / f"{name}.png").write_bytes(png)
-            if svg:
-                fig.savefig(tmp / "figures" / f"{name}.svg", bbox_inches="tight")
-            if progress:
-                _log.info(f"[report] figure {len(figs) + 1}: {name}")
-            plt.close(fig)
-            figs.append((name, caption, base64.b64encode(png).decode()))
+        def add(name, caption, make):  # drawn later, all figures at once, one process per core
+            pending.append((name, caption, make))
 
         draws = _posterior_draws(res, mats)
         for did, ds in datasets.items():
@@ -112,12 +169,12 @@ def make_report(results_path, out_dir, *, force=False, svg=False, progress=False
             add(
                 f"flow_curves_{did}",
                 f"tau* vs gammadot* at each nu ({did}); paper Figs 1, 7a, 8a",
-                F.fig_flow_curves(ds, mats[did], res.ppc, draws.get(did)),
+                partial(F.fig_flow_curves, ds, mats[did], res.ppc, draws.get(did)),
             )
             add(
                 f"apparent_viscosity_{did}",
                 f"apparent viscosity vs nu ({did}); paper Figs 2, 7b, 8b",
-                F.fig_apparent_viscosity(ds, mats[did]),
+                partial(F.fig_apparent_viscosity, ds, mats[did]),
             )
         wet = next((m for m in mats.values() if m.eta0 > 0), None)
         if wet is None:  # no saturated flow-curve data: the C_eta of a Newtonian-limit fit, if any
@@ -127,14 +184,15 @@ def make_report(results_path, out_dir, *, force=False, svg=False, progress=False
             add(
                 "newtonian_relative_viscosity",
                 "relative viscosity vs nu, Newtonian limit, against the Boyer et al. (2011) law",
-                F.fig_newtonian_viscosity(boyer, wet),
+                partial(F.fig_newtonian_viscosity, boyer, wet),
             )
         lub = next((did for did, m in mats.items() if m.eta0 > 0), None)
         add(
             "stokes",
             "relative viscosity vs Stokes number (paper Fig 4): the model for the Fall et al. material "
             "(no digitised experimental points shipped) and the lubricated DEM reproduction with its calibrated model",
-            F.fig_stokes(
+            partial(
+                F.fig_stokes,
                 presets.get("fall-2010").with_params(C_eta=wet.C_eta),
                 datasets.get(lub) if lub else None,
                 mats.get(lub),
@@ -149,7 +207,7 @@ def make_report(results_path, out_dir, *, force=False, svg=False, progress=False
                 "viscosity and agitation against the Stokes number for each liquid variant (issue 11 acceptance "
                 "checks; hollow squares on grey edge: flagged points; dotted: Boyer et al. 2011 at the same distance "
                 "from the measured jamming point)",
-                F.fig_suspension_acceptance(susp["frames"], susp["nu_J"]),
+                partial(F.fig_suspension_acceptance, susp["frames"], susp["nu_J"]),
             )
         if susp["paired"]:
             c = _parameter_value(res, "C_eta")
@@ -157,7 +215,7 @@ def make_report(results_path, out_dir, *, force=False, svg=False, progress=False
                 "paired_differences",
                 "The liquid's stress from paired runs (lubricated less dry on the same "
                 "packing) against eta0* gammadot*: eq (36) makes it a line of slope C_eta above nu_c",
-                F.fig_paired_differences(susp["paired"], *(c if c else (None, None))),
+                partial(F.fig_paired_differences, susp["paired"], *(c if c else (None, None))),
             )
         tables = [d for d, _ in all_datasets.values() if d is not None and d.kind == "tabulated" and not d.is_empty]
         literature = None
@@ -172,13 +230,13 @@ def make_report(results_path, out_dir, *, force=False, svg=False, progress=False
                     f"Validation map, {what}: model over data against nu for the Chialvo & "
                     "Sundaresan (2013) tables (other authors' DEM, kind tabulated), one panel per friction, coloured "
                     "by restitution; grey: within a factor 2",
-                    F.fig_validation_map(tables, q),
+                    partial(F.fig_validation_map, tables, q),
                 )
             add(
                 "tabulated_apparent_viscosity",
                 "Apparent viscosity against nu (the paper's Fig 7b) with the Chialvo "
                 "& Sundaresan (2013) tables and the model",
-                F.fig_tabulated_apparent_viscosity(tables),
+                partial(F.fig_tabulated_apparent_viscosity, tables),
             )
             literature = _dem_vs_literature(all_datasets)
             if literature is not None and len(literature):
@@ -186,7 +244,7 @@ def make_report(results_path, out_dir, *, force=False, svg=False, progress=False
                     "dem_vs_literature",
                     "Our dry DEM reproduction against the literature table of the same material "
                     "(mu = 0.5, e_n = 0.7) at gammadot* = 1e-4",
-                    F.fig_dem_vs_literature(literature),
+                    partial(F.fig_dem_vs_literature, literature),
                 )
         fric = friction_section(res)
         if fric is not None:
@@ -195,25 +253,35 @@ def make_report(results_path, out_dir, *, force=False, svg=False, progress=False
                 "nu_J, a0 and tan_phi_ss against friction: granmix's dry DEM series (one a0 per friction, "
                 "posterior median and 95 % HDI; nu_J and tan_phi_ss measured on the same data), the fitted laws with "
                 "their 1-sigma bands, eq (1), the appendix formula and Table 1 (hollow: another packing)",
-                F.fig_friction(fric["series"], fric["laws"]),
+                partial(F.fig_friction, fric["series"], fric["laws"]),
             )
-        add("viscosity_functions", "F_eta/C_eta and f_eta/C_eta vs nu (paper Fig 5)", F.fig_viscosity_functions(wet))
-        add("eq40_lines", "the eq (40) calibration lines (paper Fig 6)", F.fig_eq40_lines(res.paper_method, datasets))
+        add(
+            "viscosity_functions",
+            "F_eta/C_eta and f_eta/C_eta vs nu (paper Fig 5)",
+            partial(F.fig_viscosity_functions, wet),
+        )
+        add(
+            "eq40_lines",
+            "the eq (40) calibration lines (paper Fig 6)",
+            partial(F.fig_eq40_lines, res.paper_method, datasets),
+        )
         soil = presets.get("saturated-soil")
         add(
             "temperature",
             "T/(d gammadot)^2 vs nu: the model for the saturated soil (paper Fig 9), and the "
             "model against the granular temperature measured in the DEM reproductions",
-            F.fig_temperature(
-                [ds for ds in datasets.values() if "T_scaled" in ds.table and ds.kind != "tabulated"], mats
+            partial(
+                F.fig_temperature,
+                [ds for ds in datasets.values() if "T_scaled" in ds.table and ds.kind != "tabulated"],
+                mats,
             ),
         )
         add(
             "stress_parts",
             "tau* vs nu dry and saturated, and the granular and liquid parts of tau, saturated soil (paper Fig 10)",
-            F.fig_stress_parts(soil),
+            partial(F.fig_stress_parts, soil),
         )
-        add("eta0_effect", "effect of eta0 on tau* (paper Fig 11)", F.fig_eta0_effect(soil))
+        add("eta0_effect", "effect of eta0 on tau* (paper Fig 11)", partial(F.fig_eta0_effect, soil))
         if res.samples is not None:
             names = list(res.samples.columns)
             refs = {n: r.get("value") for n, r in res.summary.get("references", {}).items()}
@@ -221,8 +289,12 @@ def make_report(results_path, out_dir, *, force=False, svg=False, progress=False
                 "corner",
                 "posterior corner plot (16, 50, 84 % quantiles; log-uniform parameters in log10; red: the "
                 "paper's Table 1 values)",
-                F.fig_corner(
-                    res.samples.to_numpy(), names, refs, res.summary.get("sampling", {}).get("log_parameters", [])
+                partial(
+                    F.fig_corner,
+                    res.samples.to_numpy(),
+                    names,
+                    refs,
+                    res.summary.get("sampling", {}).get("log_parameters", []),
                 ),
             )
             chain_file = Path(results_path) / "chain.h5"
@@ -236,12 +308,13 @@ def make_report(results_path, out_dir, *, force=False, svg=False, progress=False
                     names,
                     res.summary["sampling"].get("log_parameters", []),
                 )
-                add("traces", "walker traces (convergence)", F.fig_traces(chain, names))
+                add("traces", "walker traces (convergence)", partial(F.fig_traces, chain, names))
                 add(
                     "autocorrelation",
                     "autocorrelation time against chain length (convergence: N > 50 tau)",
-                    F.fig_autocorr(chain, names),
+                    partial(F.fig_autocorr, chain, names),
                 )
+        figs = render_figures(pending, tmp / "figures", svg=svg, progress=progress, jobs=jobs)
         html_text = _html(res, scores, figs, all_datasets, susp, literature, fric)
         (tmp / "report.html").write_text(html_text)
         (tmp / "summary.md").write_text(_markdown(res, scores, all_datasets, susp, fric))

@@ -58,14 +58,14 @@ def test_tiny_real_lammps_job_runs_through_plan_run_collect(tmp_path):
     assert d.kind == "simulated" and d.n_points == 1 and "LAMMPS" in d.metadata["provenance"]["engine"]
 
 
-def test_corrupted_result_file_is_reported_and_rerun(tmp_path, capsys):
+def test_corrupted_result_file_is_reported_and_rerun(tmp_path, caplog):
     pt = StatePoint("dry", 0.6, 1e-1, n_particles=200)
     plan_campaign(tmp_path / "c", [pt])
     (tmp_path / "c" / "points").mkdir()
     (tmp_path / "c" / "points" / f"{pt.key}.json").write_text("{not json")
     st = campaign_status(tmp_path / "c")
     assert len(st["pending"]) == 1
-    assert "corrupted" in capsys.readouterr().err
+    assert "corrupted" in caplog.text and caplog.records[-1].levelname == "WARNING"
 
 
 def _shipped(did):

@@ -52,11 +52,11 @@ def test_a_time_limit_that_is_not_a_positive_number_is_refused(tmp_path, limit):
         plan_campaign(tmp_path, [StatePoint("dry", 0.5, 1e-3)], time_limit_s=limit)
 
 
-def test_an_empty_or_garbled_wall_time_file_is_reported_and_counts_as_zero(tmp_path, capsys):
+def test_an_empty_or_garbled_wall_time_file_is_reported_and_counts_as_zero(tmp_path, caplog):
     f = tmp_path / "wall_time_previous_s.txt"
     f.write_text("")
     assert previous_wall_time(f) == 0.0
-    assert str(f) in capsys.readouterr().err
+    assert str(f) in caplog.text and caplog.records[-1].levelname == "WARNING"
     f.write_text("12.5")
     assert previous_wall_time(f) == 12.5
 
