@@ -23,6 +23,11 @@ A dataset slot has ``"empty": true`` and a table with a header and no rows.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # annotations only
+    import pandas as pd
+
 from granmix._errors import GranmixError
 
 import csv
@@ -333,7 +338,7 @@ def _read_table(folder: Path, meta: dict):
     return df, problems
 
 
-def validate_dataset_folder(folder) -> list:
+def validate_dataset_folder(folder: str | Path) -> list:
     """All problems found in a dataset folder, each naming its file (and line); empty if valid."""
     folder = Path(folder)
     if not folder.is_dir():
@@ -350,7 +355,7 @@ def validate_dataset_folder(folder) -> list:
     return problems
 
 
-def read_dataset(folder) -> Dataset:
+def read_dataset(folder: str | Path) -> Dataset:
     """Load and validate one dataset folder; ``DatasetError`` listing every problem."""
     folder = Path(folder)
     meta = _read_metadata(folder)
@@ -376,7 +381,9 @@ def check_dataset_id(dataset_id: str) -> str:
     return dataset_id
 
 
-def write_dataset(folder, metadata: dict, table, extra_files: dict | None = None, *, force: bool = False) -> Path:
+def write_dataset(
+    folder: str | Path, metadata: dict, table: pd.DataFrame, extra_files: dict | None = None, *, force: bool = False
+) -> Path:
     """Write a dataset folder atomically (a temporary sibling folder, then a rename).
 
     An existing folder is replaced only if granmix wrote it (``granmix._atomic``), or with ``force``.
@@ -420,7 +427,7 @@ def _json_num(o):
     raise TypeError(f"not JSON serialisable: {type(o).__name__}")
 
 
-def flagged(table, quantity: str):
+def flagged(table: pd.DataFrame, quantity: str) -> np.ndarray:
     """Boolean mask of rows whose ``flags`` column marks ``quantity`` as not a steady state."""
     import numpy as np
 

@@ -8,6 +8,12 @@ they were fitted to. Each has the form of eq (1), ``y_inf + (y_0 - y_inf) exp(-m
 
 from __future__ import annotations
 
+from numpy.typing import ArrayLike
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # annotations only
+    from granmix.model.presets import Preset
+
 import json
 import math
 from pathlib import Path
@@ -29,7 +35,7 @@ LAWS_FILE = Path(__file__).parent / "friction_laws.json"
 _QUANTITIES = {"nu_c": "nu_J", "tan_phi_ss": "tan_phi_ss", "a0": "a0"}
 
 
-def load_friction_laws(path=None) -> dict:
+def load_friction_laws(path: str | Path = None) -> dict:
     """The shipped laws (or those in ``path``)."""
     path = Path(path) if path else LAWS_FILE
     try:
@@ -70,7 +76,7 @@ def friction_law_values(mu: float, laws: dict | None = None) -> dict:
     return out
 
 
-def for_friction(mu: float, e_n: float = 0.7, *, laws: dict | None = None):
+def for_friction(mu: float, e_n: float = 0.7, *, laws: dict | None = None) -> Preset:
     """A dry, dimensionless :class:`~granmix.model.presets.Preset` with ``nu_c``, ``tan_phi_ss``, ``a0`` from the laws.
 
     Parameters
@@ -130,12 +136,12 @@ def for_friction(mu: float, e_n: float = 0.7, *, laws: dict | None = None):
     )
 
 
-def saturating_law(mu, y_inf, y_0, mu_s):
+def saturating_law(mu: ArrayLike, y_inf, y_0, mu_s) -> np.ndarray:
     """``y_inf + (y_0 - y_inf) exp(-mu / mu_s)``: eq (1)'s form (``nu_c``: 0.582, 0.640, 0.2)."""
     return y_inf + (y_0 - y_inf) * np.exp(-np.asarray(mu, dtype=float) / mu_s)
 
 
-def fit_saturating_law(mu, y, y_err, p0=None) -> dict:
+def fit_saturating_law(mu: ArrayLike, y, y_err, p0=None) -> dict:
     """Weighted least-squares fit of :func:`saturating_law`; ``{y_inf, y_0, mu_s, covariance, chi2, dof}``."""
     from scipy.optimize import curve_fit
 
@@ -163,7 +169,7 @@ def fit_saturating_law(mu, y, y_err, p0=None) -> dict:
     }
 
 
-def law_band(fit: dict, mu) -> tuple:
+def law_band(fit: dict, mu: ArrayLike) -> tuple:
     """``(y, y_sd)`` of a fitted law at ``mu``, the sd by linear propagation of its covariance."""
     mu = np.asarray(mu, dtype=float)
     p = np.array([fit["y_inf"], fit["y_0"], fit["mu_s"]])

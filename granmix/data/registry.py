@@ -29,7 +29,7 @@ class UnknownDatasetError(GranmixError, KeyError):
         return str(self.args[0]) if self.args else ""
 
 
-def add_path(path) -> None:
+def add_path(path: str | Path) -> None:
     """Add a folder of datasets (searched before the shipped ones)."""
     p = Path(path)
     if not p.is_dir():

@@ -194,7 +194,12 @@ def _status_of_protocol(folder, protocol: str | None) -> dict:
 
 
 def collect_dataset(
-    folder, *, dataset_id: str, out_root: Path, protocol: str | None = None, extra_metadata: dict | None = None
+    folder: str | Path,
+    *,
+    dataset_id: str,
+    out_root: Path,
+    protocol: str | None = None,
+    extra_metadata: dict | None = None,
 ) -> Path:
     """Write the finished points of a campaign (of one ``protocol``, if the plan has several) as a dataset.
 

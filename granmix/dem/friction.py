@@ -13,6 +13,11 @@ The laws through such values (:func:`granmix.data.friction_laws.fit_saturating_l
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # annotations only
+    from granmix.data.dataset import Dataset
+
 import numpy as np
 import pandas as pd
 
@@ -39,7 +44,7 @@ FRICTION_METHOD = (
 )
 
 
-def in_friction_series(ds) -> bool:
+def in_friction_series(ds: Dataset) -> bool:
     """Whether ``ds`` is dry DEM of the friction series' packing: the one of ``granmix-dem-dry``.
 
     That is protocol ``dry`` or one made from it with another friction (diameters 1 +- 5 %, no
@@ -54,7 +59,7 @@ def in_friction_series(ds) -> bool:
     )
 
 
-def rate_exponents(table) -> pd.DataFrame:
+def rate_exponents(table: pd.DataFrame) -> pd.DataFrame:
     """The local exponent ``n = d ln p* / d ln gammadot*`` at each ``nu``, from its two lowest rates.
 
     Below jamming the stresses are inertial (Bagnold: ``n = 2``); above it the pressure is
@@ -81,7 +86,7 @@ def rate_exponents(table) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=["nu", "rate_low", "rate_high", "n", "n_sd", "regime"])
 
 
-def jamming_bracket(table) -> dict:
+def jamming_bracket(table: pd.DataFrame) -> dict:
     """``nu_J`` bracketed by the rate scaling: above the densest inertial ``nu``, up to the loosest quasi-static one.
 
     Model-free (no form of ``p*(nu)`` assumed); ``None`` where a side has no point.
@@ -103,7 +108,7 @@ def _micro(ds, name: str) -> float:
     return float(((ds.metadata.get("provenance") or {}).get("protocol") or {})[name])
 
 
-def friction_point(ds, *, nu_min_above=None) -> dict:
+def friction_point(ds: Dataset, *, nu_min_above=None) -> dict:
     """``nu_J``, ``a0`` and ``tan_phi_ss`` (with errors) of one dry DEM dataset.
 
     The points above jamming are those whose pressure is quasi-static by the rate scaling of

@@ -7,6 +7,8 @@ loses nothing that was finished) and ``work/<key>/`` (inputs and raw logs, never
 
 from __future__ import annotations
 
+from numpy.typing import ArrayLike
+
 import logging
 
 import json
@@ -96,13 +98,13 @@ DEFAULT_GRIDS = {
 }
 
 
-def measure_strain(rate):
+def measure_strain(rate: ArrayLike) -> float:
     # at least 10 strain units after the transient at the low rates (issue 4);
     # cheaper rates get more strain
     return 10.0 if rate <= 1e-4 else (20.0 if rate <= 1e-3 else 50.0)
 
 
-def default_points(protocol: str, n_particles=1000, seeds=(1,)):
+def default_points(protocol: str, n_particles=1000, seeds=(1,)) -> list:
     from .protocols import BASES, stable_dt_fraction
 
     g = DEFAULT_GRIDS[BASES.get(protocol, protocol)]
@@ -136,7 +138,7 @@ def point_cost(point: StatePoint) -> float:
     return point.n_particles * steps * (2.2 if point.protocol == "lubricated" else 1.0)
 
 
-def plan_campaign(folder, points, *, name=None, time_limit_s=None) -> Path:
+def plan_campaign(folder: str | Path, points: list, *, name: str = None, time_limit_s: float | None = None) -> Path:
     """Write (or extend) ``campaign.json`` in ``folder`` with ``points``; returns its path.
 
     Custom protocols used by the points (see ``protocols.custom_protocol``) are stored in the plan.
@@ -179,7 +181,7 @@ def plan_campaign(folder, points, *, name=None, time_limit_s=None) -> Path:
     return plan_path
 
 
-def load_plan(folder) -> dict:
+def load_plan(folder: str | Path) -> dict:
     path = Path(folder) / "campaign.json"
     try:
         with open(path) as fh:
@@ -224,7 +226,7 @@ def _register_plan_protocols(plan):
         register_protocol(Protocol(**spec), base)
 
 
-def result_path(folder, point: StatePoint) -> Path:
+def result_path(folder: str | Path, point: StatePoint) -> Path:
     return Path(folder) / "points" / f"{point.key}.json"
 
 
@@ -242,7 +244,7 @@ def read_result(path: Path):
     return res
 
 
-def campaign_status(folder) -> dict:
+def campaign_status(folder: str | Path) -> dict:
     plan = load_plan(folder)
     pts = [StatePoint(**p) for p in plan["points"]]
     done, failed, pending = [], [], []

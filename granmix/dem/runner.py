@@ -352,7 +352,7 @@ def _kill_group(pgid: int, sig) -> None:
         pass
 
 
-def rereduce_campaign(folder) -> list:
+def rereduce_campaign(folder: str | Path) -> list:
     """Reduce every finished point again from the series kept in ``work/`` (after a change of the reducer).
 
     Updates the statistics and warnings of each result file atomically; returns the keys redone.
@@ -392,17 +392,17 @@ def _queue(folder, exclude, retry_failed):
 
 
 def run_campaign(
-    folder,
+    folder: str | Path,
     *,
-    jobs=None,
-    executor="local",
-    scheduler=None,
-    lmp=None,
-    retry_failed=False,
-    mpi_ranks=1,
-    launcher=None,
-    progress=True,
-    max_points=None,
+    jobs: int | None = None,
+    executor: str = "local",
+    scheduler: object = None,
+    lmp: str | None = None,
+    retry_failed: bool = False,
+    mpi_ranks: int = 1,
+    launcher: str | None = None,
+    progress: bool = True,
+    max_points: int | None = None,
 ) -> dict:
     """Run every pending point of the campaign in ``folder``; returns the final status.
 
@@ -492,7 +492,7 @@ def _children(pid: int) -> list:
     return out
 
 
-def stop_campaign(folder, *, wait_s: float = 60.0) -> list:
+def stop_campaign(folder: str | Path, *, wait_s: float = 60.0) -> list:
     """Stop a running campaign cleanly; returns the keys of the points that were stopped.
 
     Writes ``STOP`` in the campaign folder, so that its runners start no more points, and sends

@@ -56,16 +56,16 @@ def check_chain_parameters(chain_file, problem) -> None:
 
 
 def calibrate(
-    config=None,
-    out="results/default",
+    config: str | Path | dict | None = None,
+    out: str | Path = "results/default",
     *,
-    sample=True,
-    progress=True,
-    overrides=None,
-    force=False,
-    prior_sensitivity=False,
-    resume=None,
-):
+    sample: bool = True,
+    progress: bool = True,
+    overrides: dict | None = None,
+    force: bool = False,
+    prior_sensitivity: bool = False,
+    resume: str | Path | None = None,
+) -> Path:
     """Run the calibration of ``config`` (path or dict; default config if None); returns the results path.
 
     ``out`` is replaced only if it is granmix's own output (or with ``force``); that is checked

@@ -46,7 +46,7 @@ def _unknown(keys, allowed, where):
         raise ConfigError(f"{where}: unknown key(s) {bad}; allowed: {sorted(allowed)}")
 
 
-def load_config(path=None) -> dict:
+def load_config(path: str | Path = None) -> dict:
     path = Path(path) if path else DEFAULT_CONFIG
     shipped = DEFAULT_CONFIG.parent / f"{path}.yaml"
     if not path.exists() and path.suffix == "" and shipped.exists():  # a shipped config by name: "friction"

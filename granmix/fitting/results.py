@@ -137,7 +137,7 @@ _SUMMARY_SHAPE = {"name": str, "versions": dict, "datasets": dict, "least_square
 _POINTS_COLUMNS = ("dataset", "nu", "shear_rate_star", "model")
 
 
-def load_results(path) -> CalibrationResults:
+def load_results(path: str | Path) -> CalibrationResults:
     """Read a results folder; ``ResultsError`` naming the damaged file (truncated, not JSON/YAML/CSV)."""
     import gzip
     import zlib
@@ -191,7 +191,7 @@ def load_results(path) -> CalibrationResults:
     )
 
 
-def check_chain_file(path) -> None:
+def check_chain_file(path: str | Path) -> None:
     """``ResultsError`` naming ``path`` unless it is a readable emcee chain with steps in it."""
     import emcee
 

@@ -11,6 +11,11 @@ ratio ``d gammadot / T^1/2`` is a constant of the material.  For
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # annotations only
+    from granmix.model.material import Material
+
 import math
 
 import numpy as np
@@ -20,7 +25,7 @@ from .kinetic_theory import CollisionalCoefficients, J_jammed_limit
 __all__ = ["appendix_tan_phi_ss"]
 
 
-def appendix_tan_phi_ss(material) -> float:
+def appendix_tan_phi_ss(material: Material) -> float:
     """``tan phi'_ss`` from the appendix formula for ``material`` (its ``eta0`` is ignored: dry limit)."""
     m = material
     c = CollisionalCoefficients(np.array([min(m.nu_c + 1e-3, 0.99)]), m)

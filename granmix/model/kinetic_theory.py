@@ -17,6 +17,8 @@ Units: ``f_1, f_3`` in kg/m^3, ``f_2`` in kg/m^2, ``g_1, g_3`` in kg/(m^2 s),
 
 from __future__ import annotations
 
+from numpy.typing import ArrayLike
+
 import math
 
 import numpy as np
@@ -34,7 +36,7 @@ __all__ = [
 ]
 
 
-def radial_distribution(nu, nu_c):
+def radial_distribution(nu: ArrayLike, nu_c: ArrayLike) -> np.ndarray:
     """Radial distribution function at contact ``g0(nu)`` (appendix, Table 2).
 
     ``g_CS = (2 - nu) / (2 (1 - nu)^3)`` for ``nu <= 0.4``;
@@ -54,7 +56,7 @@ def _J_denominator(e_n):
     return 24.0 - 6.0 * (1.0 - e_n) ** 2 - 5.0 * (1.0 - e_n**2)
 
 
-def J_jammed_limit(e_n):
+def J_jammed_limit(e_n: ArrayLike) -> float:
     """Limit of ``J`` as ``nu g0 -> inf``, used for ``nu >= nu_c``.
 
     ``J_inf = A4 + pi (1 + e_n)^2 (3 e_n - 1) / (4 [24 - 6 (1 - e_n)^2 - 5 (1 - e_n^2)])``.
@@ -62,7 +64,7 @@ def J_jammed_limit(e_n):
     return (1.0 + e_n) / 2.0 + math.pi * (1.0 + e_n) ** 2 * (3.0 * e_n - 1.0) / (4.0 * _J_denominator(e_n))
 
 
-def J_function(nu, e_n, nu_c, g0=None):
+def J_function(nu: ArrayLike, e_n: ArrayLike, nu_c: ArrayLike, g0: ArrayLike | None = None) -> np.ndarray:
     """``J(nu)`` of Table 2, with ``A4 = (1 + e_n) / 2``; ``J_inf`` for ``nu >= nu_c``.
 
     ``g0`` may be passed when already computed (``radial_distribution(nu, nu_c)``).
@@ -79,7 +81,7 @@ def J_function(nu, e_n, nu_c, g0=None):
     ) / _J_denominator(e_n)
 
 
-def F_function(nu, e_n, nu_c, g0=None):
+def F_function(nu: ArrayLike, e_n: ArrayLike, nu_c: ArrayLike, g0: ArrayLike | None = None) -> np.ndarray:
     """``F(nu) = A4 + 1 / (4 nu g0)`` of Table 2 (``A4`` for ``nu >= nu_c``)."""
     nu = np.asarray(nu, dtype=float)
     if g0 is None:
@@ -88,7 +90,9 @@ def F_function(nu, e_n, nu_c, g0=None):
         return (1.0 + e_n) / 2.0 + 1.0 / (4.0 * nu * g0)
 
 
-def correlation_length(nu, d, e_n, eps, nu_c, J=None):
+def correlation_length(
+    nu: ArrayLike, d: float, e_n: ArrayLike, eps: ArrayLike, nu_c: ArrayLike, J: ArrayLike | None = None
+) -> np.ndarray:
     """Correlation length ``L(nu)`` of Table 2, in m^2.
 
     ``L = d^2 sqrt(4 J / (15 (1 - eps^2))) [1 + 26 (1 - eps) / 15 max(nu - 0.49, 0) / (0.64 - nu)]``
@@ -148,12 +152,12 @@ class CollisionalCoefficients:
         self.jammed = jammed
 
 
-def harmonic_F(f, g, sqrt_T):
+def harmonic_F(f, g, sqrt_T) -> np.ndarray:
     """Eq (23): ``F_j = f_j g_j T^-1/2 / (f_j + g_j T^-1/2) = g_j / (T^1/2 + g_j / f_j)``."""
     return g / (sqrt_T + g / f)
 
 
-def f_eta(nu, nu_c):
+def f_eta(nu: ArrayLike, nu_c: ArrayLike) -> np.ndarray:
     """Krieger-Dougherty-type viscosity function, eq (35): ``(1 - nu / nu_c)^(-2.5 nu_c)``.
 
     Defined for ``nu < nu_c``; ``inf`` at and above ``nu_c``.
@@ -164,7 +168,7 @@ def f_eta(nu, nu_c):
     return np.where(nu >= nu_c, np.inf, out)
 
 
-def viscosity_function(nu, nu_c, C_eta):
+def viscosity_function(nu: ArrayLike, nu_c: ArrayLike, C_eta: ArrayLike) -> np.ndarray:
     """Non-dimensional liquid viscosity ``F_eta(nu)``, eq (30).
 
     ``C_eta f_eta / (f_eta + C_eta)`` for ``nu <= nu_c``, ``C_eta`` above.

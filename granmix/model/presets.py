@@ -142,7 +142,7 @@ _PRESETS = {
 }
 
 
-def names():
+def names() -> list:
     """Names of the presets, in a stable order."""
     return list(_PRESETS)
 

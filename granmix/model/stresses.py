@@ -15,6 +15,8 @@ the granular normal stress ``sigma_g = sigma_qs + sigma_col`` (eq (15)).
 
 from __future__ import annotations
 
+from numpy.typing import ArrayLike
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -40,7 +42,7 @@ __all__ = [
 REGIMES = ("solid-like", "Bagnoldian", "Newtonian")
 
 
-def check_concentration(nu, name="nu"):
+def check_concentration(nu: ArrayLike, name: str = "nu") -> np.ndarray:
     """Return ``nu`` as a float array; ``ValueError`` naming the first value outside (0, 1)."""
     arr = np.asarray(nu, dtype=float)
     bad = ~(np.isfinite(arr) & (arr > 0.0) & (arr < 1.0))
@@ -53,7 +55,7 @@ def check_concentration(nu, name="nu"):
     return arr
 
 
-def check_shear_rate(shear_rate, name="shear rate"):
+def check_shear_rate(shear_rate: ArrayLike, name: str = "shear rate") -> np.ndarray:
     """Return the rate as a float array; ``ValueError`` naming the first non-positive or non-finite value."""
     arr = np.asarray(shear_rate, dtype=float)
     bad = ~(np.isfinite(arr) & (arr > 0.0))
@@ -197,7 +199,7 @@ class SteadyShearResult:
         return pd.DataFrame({k: np.ravel(np.broadcast_to(v, self.T.shape)) for k, v in cols.items()})
 
 
-def steady_shear(material: Material, nu, shear_rate) -> SteadyShearResult:
+def steady_shear(material: Material, nu: ArrayLike, shear_rate: ArrayLike) -> SteadyShearResult:
     """Solve the model at concentrations ``nu`` and shear rates (1/s), broadcast together.
 
     Parameters
@@ -293,7 +295,7 @@ def _assemble(m, coef, nu, rate, x):
     )
 
 
-def steady_shear_star(material: Material, nu, shear_rate_star) -> SteadyShearResult:
+def steady_shear_star(material: Material, nu: ArrayLike, shear_rate_star: ArrayLike) -> SteadyShearResult:
     """As :func:`steady_shear`, with the dimensionless rate ``gammadot* = gammadot d sqrt(rho_p d / k_n)``."""
     _check_material(material)
     rate_star = check_shear_rate(shear_rate_star, name="dimensionless shear rate")

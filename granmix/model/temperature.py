@@ -36,6 +36,12 @@ result agrees with a per-point ``brentq`` on the unreduced ``R(x)`` to about
 
 from __future__ import annotations
 
+from numpy.typing import ArrayLike
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # annotations only
+    from granmix.model.material import Material
+
 import numpy as np
 
 from .kinetic_theory import CollisionalCoefficients
@@ -45,7 +51,7 @@ __all__ = ["solve_sqrt_temperature", "granular_temperature", "cubic_coefficients
 _MAX_ITER = 100
 
 
-def cubic_coefficients(coef: CollisionalCoefficients, material, shear_rate):
+def cubic_coefficients(coef: CollisionalCoefficients, material: Material, shear_rate: ArrayLike) -> tuple:
     """Return ``x_d, alpha, beta`` of the scaled cubic (module docstring), broadcast."""
     rate = np.asarray(shear_rate, dtype=float)
     x_d = np.cbrt(coef.g2 * coef.L / coef.g3) * rate
@@ -77,7 +83,7 @@ def _solve_scaled_cubic(alpha, beta):
     raise RuntimeError(f"temperature solver did not converge for {active.size} points")  # pragma: no cover
 
 
-def solve_sqrt_temperature(coef: CollisionalCoefficients, material, shear_rate):
+def solve_sqrt_temperature(coef: CollisionalCoefficients, material: Material, shear_rate: ArrayLike) -> np.ndarray:
     """Return ``T^1/2`` (m/s) solving eq (27), broadcasting ``coef.nu`` with ``shear_rate``.
 
     Parameters
@@ -99,6 +105,6 @@ def solve_sqrt_temperature(coef: CollisionalCoefficients, material, shear_rate):
     return x_d * s.reshape(x_d.shape)
 
 
-def granular_temperature(coef: CollisionalCoefficients, material, shear_rate):
+def granular_temperature(coef: CollisionalCoefficients, material: Material, shear_rate: ArrayLike) -> np.ndarray:
     """Granular temperature ``T`` (m^2/s^2), eq (27)."""
     return solve_sqrt_temperature(coef, material, shear_rate) ** 2

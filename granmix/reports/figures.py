@@ -6,6 +6,16 @@ without a display matplotlib picks a non-interactive one by itself.
 
 from __future__ import annotations
 
+from numpy.typing import ArrayLike
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # annotations only
+    from matplotlib.axes import Axes
+    from granmix.data.dataset import Dataset
+    from matplotlib.figure import Figure
+    from granmix.model.material import Material
+    import pandas as pd
+
 import matplotlib.pyplot as plt
 import numpy as np
 
@@ -74,7 +84,9 @@ def predictive_band(draws, nu, rates, seed=0):
     return np.exp(lo), np.exp(hi)
 
 
-def fig_flow_curves(ds, material, ppc=None, draws=None, ax=None):
+def fig_flow_curves(
+    ds: Dataset, material: Material, ppc: pd.DataFrame | None = None, draws: list | None = None, ax: Axes | None = None
+) -> Figure:
     """tau* vs gammadot* at each nu: data (symbols) and model (lines) -- paper Figs 1, 7a, 8a.
 
     With ``draws`` (posterior draws, see :func:`predictive_band`), each line gets its 95 % predictive band.
@@ -128,7 +140,7 @@ def fig_flow_curves(ds, material, ppc=None, draws=None, ax=None):
     return fig
 
 
-def fig_apparent_viscosity(ds, material, ax=None):
+def fig_apparent_viscosity(ds: Dataset, material: Material, ax: Axes | None = None) -> Figure:
     """tau*/gammadot* vs nu at each rate, with the data's standard errors -- paper Figs 2, 7b, 8b."""
     df = ds.with_dimensionless()
     u = ds.uncertainty("tau_star") if "tau_star" in (ds.metadata.get("uncertainty") or {}) else np.zeros(len(df))
@@ -171,7 +183,7 @@ def fig_apparent_viscosity(ds, material, ax=None):
     return fig
 
 
-def fig_newtonian_viscosity(boyer_pts, material, ax=None):
+def fig_newtonian_viscosity(boyer_pts: pd.DataFrame, material: Material, ax: Axes | None = None) -> Figure:
     """Relative viscosity vs nu: Boyer et al. (2011) law and the model's St -> 0 limit F_eta(nu)."""
     fig, ax = _axes(ax, (6.4, 4.8))
     ax.errorbar(
@@ -199,7 +211,7 @@ def fig_newtonian_viscosity(boyer_pts, material, ax=None):
     return fig
 
 
-def fig_viscosity_functions(material, ax=None):
+def fig_viscosity_functions(material: Material, ax: Axes | None = None) -> Figure:
     """F_eta/C_eta and f_eta/C_eta vs nu -- paper Fig 5."""
     fig, ax = _axes(ax, (6.4, 4.8))
     nu = np.linspace(0.0, 0.7, 400)
@@ -220,7 +232,7 @@ def fig_viscosity_functions(material, ax=None):
     return fig
 
 
-def fig_eq40_lines(lines, datasets, ax=None):
+def fig_eq40_lines(lines: pd.DataFrame | None, datasets: list, ax: Axes | None = None) -> Figure:
     """The eq (40) straight lines per nu, over the data with their standard errors -- paper Fig 6."""
     fig, ax = _axes(ax, (6.4, 4.8))
     if lines is None or len(lines) == 0:
@@ -257,7 +269,7 @@ def fig_eq40_lines(lines, datasets, ax=None):
     return fig
 
 
-def fig_temperature(dem=None, mats=None, ax=None):
+def fig_temperature(dem: object = None, mats: dict | None = None, ax: Axes | None = None) -> Figure:
     """T/(d gammadot)^2 vs nu -- paper Fig 9 (left, saturated soil) and against the DEM T (right)."""
     from granmix.model import presets
 
@@ -309,7 +321,7 @@ def fig_temperature(dem=None, mats=None, ax=None):
     return fig
 
 
-def fig_stress_parts(material, rate=1e-6, ax=None):
+def fig_stress_parts(material: Material, rate: ArrayLike = 1e-6, ax: Axes | None = None) -> Figure:
     """tau* vs nu, dry and saturated, at several rates (Fig 10a); granular and liquid parts (Fig 10b)."""
     fig, (ax, bx) = _axes(ax, (11, 4.6), n=2)
     nu = np.linspace(0.3, 0.66, 300)
@@ -332,7 +344,7 @@ def fig_stress_parts(material, rate=1e-6, ax=None):
     return fig
 
 
-def fig_eta0_effect(material, nu=0.58, rate=1e-6, ax=None):
+def fig_eta0_effect(material: Material, nu: ArrayLike = 0.58, rate: ArrayLike = 1e-6, ax: Axes | None = None) -> Figure:
     """Effect of eta0 on tau* vs gammadot* at nu (Fig 11a) and on tau* vs nu at one rate (Fig 11b)."""
     fig, (ax, bx) = _axes(ax, (11, 4.6), n=2)
     rs = np.logspace(-9, -1, 200)
@@ -351,7 +363,13 @@ def fig_eta0_effect(material, nu=0.58, rate=1e-6, ax=None):
     return fig
 
 
-def fig_stokes(material, dem=None, dem_material=None, draws=None, ax=None):
+def fig_stokes(
+    material: Material,
+    dem: object = None,
+    dem_material: Material | None = None,
+    draws: list | None = None,
+    ax: Axes | None = None,
+) -> Figure:
     """Relative viscosity vs Stokes number -- paper Fig 4.
 
     The model for the Fall et al. material and, where given, lubricated DEM data converted as
@@ -407,7 +425,13 @@ def fig_stokes(material, dem=None, dem_material=None, draws=None, ax=None):
     return fig
 
 
-def fig_corner(samples, names, truths=None, log_parameters=(), fig=None):
+def fig_corner(
+    samples: ArrayLike,
+    names: list,
+    truths: dict | None = None,
+    log_parameters: tuple | list = (),
+    fig: Figure | None = None,
+) -> Figure:
     """Posterior corner plot (the ``corner`` package): 1-D and 2-D marginals with 16/50/84 % quantiles.
 
     ``truths`` maps names to reference values (Table 1), drawn as lines; parameters in
@@ -454,7 +478,7 @@ def fig_corner(samples, names, truths=None, log_parameters=(), fig=None):
     return fig
 
 
-def fig_autocorr(chain, names, ax=None):
+def fig_autocorr(chain: np.ndarray, names: list, ax: Axes | None = None) -> Figure:
     """Integrated autocorrelation time estimated on the first N steps, against N, with N / 50."""
     import emcee
 
@@ -470,7 +494,7 @@ def fig_autocorr(chain, names, ax=None):
     return fig
 
 
-def fig_traces(chain, names, ax=None):
+def fig_traces(chain: np.ndarray, names: list, ax: Axes | None = None) -> Figure:
     k = len(names)
     fig, axes = _axes(ax, (6.4, 1.3 * k), n=k, rows=True, sharex=True)
     for i, ax in enumerate(axes):
@@ -486,7 +510,7 @@ def fig_traces(chain, names, ax=None):
 _VARIANT_STYLE = {"ns2015": dict(marker="s", mfc=None, ls="-"), "ns2015-drag": dict(marker="o", mfc="none", ls="--")}
 
 
-def fig_suspension_acceptance(frames, nu_J=None, ax=None):
+def fig_suspension_acceptance(frames: dict, nu_J: float | None = None, ax: Axes | None = None) -> Figure:
     """Relative viscosity and agitation against St for each liquid variant (issue 11 acceptance).
 
     ``frames`` maps a variant name to its :func:`granmix.dem.suspension.suspension_frame`.
@@ -560,7 +584,13 @@ def fig_suspension_acceptance(frames, nu_J=None, ax=None):
     return fig
 
 
-def fig_paired_differences(datasets, C_eta=None, C_eta_band=None, C_eta_reference=247.0, ax=None):
+def fig_paired_differences(
+    datasets: list,
+    C_eta: ArrayLike = None,
+    C_eta_band: tuple | None = None,
+    C_eta_reference: float = 247.0,
+    ax: Axes | None = None,
+) -> Figure:
     """The liquid's shear stress of paired runs, ``tau_lub - tau_dry``, against ``eta0* gammadot*``.
 
     Above ``nu_c`` the model says the points lie on a line through the origin of slope ``C_eta``
@@ -626,7 +656,7 @@ def _friction_panels(datasets, ax=None):
     return groups, fig, axes, colours
 
 
-def fig_validation_map(datasets, quantity="tau_star", ax=None):
+def fig_validation_map(datasets: list, quantity: str = "tau_star", ax: Axes | None = None) -> Figure:
     """Model over data against ``nu``, one panel per friction ``mu_p``, coloured by restitution ``e``.
 
     ``datasets``: other authors' tables (kind ``tabulated``), each with its own material. The
@@ -663,7 +693,7 @@ def fig_validation_map(datasets, quantity="tau_star", ax=None):
     return fig
 
 
-def fig_tabulated_apparent_viscosity(datasets, ax=None):
+def fig_tabulated_apparent_viscosity(datasets: list, ax: Axes | None = None) -> Figure:
     """Apparent viscosity ``tau*/gammadot*`` against ``nu`` (the paper's Fig 7b), tables and model, per friction."""
     groups, fig, axes, colours = _friction_panels(datasets, ax)
     for axis, (mu, dss) in zip(axes, groups.items()):
@@ -688,7 +718,7 @@ def fig_tabulated_apparent_viscosity(datasets, ax=None):
     return fig
 
 
-def fig_dem_vs_literature(comparison, ax=None):
+def fig_dem_vs_literature(comparison: pd.DataFrame, ax: Axes | None = None) -> Figure:
     """Our dry DEM against the literature table of the same material: ``tau*`` and ``T`` ratios against ``nu``."""
     if ax is None:
         fig, ax = _axes(ax, (5.2, 3.8))
@@ -729,7 +759,7 @@ _TABLE1 = {
 }
 
 
-def fig_friction(series, laws=None, ax=None):
+def fig_friction(series: pd.DataFrame, laws: dict | None = None, ax: Axes | None = None) -> Figure:
     """``nu_J``, ``a0``, ``tan_phi_ss`` against friction: our DEM, the laws, eq (1), the appendix and Table 1.
 
     ``series``: :func:`granmix.fitting.friction.friction_series` rows; ``laws``: the

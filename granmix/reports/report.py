@@ -34,7 +34,7 @@ __all__ = ["make_report", "validate_results"]
 _log = logging.getLogger(__name__)
 
 
-def validate_results(results_path):
+def validate_results(results_path: str | Path) -> tuple:
     """Scores of a results folder, written to ``scores.csv`` in it; returns (scores, points, boyer, materials)."""
     res = load_results(results_path)
     scores, pts, boyer, mats = score_all(res)
@@ -136,7 +136,15 @@ def _logged(results, pending, progress):
         yield r
 
 
-def make_report(results_path, out_dir, *, force=False, svg=False, progress=False, jobs=None) -> Path:
+def make_report(
+    results_path: str | Path,
+    out_dir: str | Path,
+    *,
+    force: bool = False,
+    svg: bool = False,
+    progress: bool = False,
+    jobs: int | None = None,
+) -> Path:
     """Write the self-contained HTML report of ``results_path`` and its Markdown summary into ``out_dir``.
 
     Figures are embedded as PNG and kept in ``figures/``; ``svg=True`` also writes an SVG copy of
