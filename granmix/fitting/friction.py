@@ -87,7 +87,8 @@ def friction_series(res) -> pd.DataFrame:
                 "nu_c_eq1": eq1,
                 "tan_phi_ss": meas["tan_phi_ss"] if meas else np.nan,
                 "tan_phi_ss_sem": meas["tan_phi_ss_sem"] if meas else np.nan,
-                "tan_phi_ss_appendix": appendix_tan_phi_ss(m.with_params(nu_c=eq1)),
+                # eq (1) gives 0.640 at mu = 0, where Table 2's correlation length diverges: no value there
+                "tan_phi_ss_appendix": appendix_tan_phi_ss(m.with_params(nu_c=eq1)) if eq1 < 0.64 else np.nan,
                 "n_points_above": meas["n_points"] if meas else 0,
             }
         )

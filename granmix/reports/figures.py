@@ -806,10 +806,10 @@ def fig_friction(series: pd.DataFrame, laws: dict | None = None, ax: Axes | None
             v, sd = law_band(fit, m)
             axis.fill_between(m, v - sd, v + sd, color="C0", alpha=0.2, lw=0, label="law, 1-sigma band")
             axis.plot(
-                m, v, "-", color="C0", lw=1, label=f"law (eq (1) form), chi2/dof = {fit['chi2']:.2g}/{fit['dof']}"
+                m, v, "-", color="C0", lw=1, label=f"law (eq (1) form), chi2 = {fit['chi2']:.2f} on {fit['dof']} dof"
             )
         if q == "nu_J":
-            axis.plot(mus, nu_c_from_friction(mus), "k--", lw=1, label="eq (1)")
+            axis.plot(mus, [nu_c_from_friction(float(m)) for m in mus], "k--", lw=1, label="eq (1)")
         if q == "tan_phi_ss":
             # from mu = 0.01: at mu = 0 eq (1) gives nu_c = 0.640, where Table 2's correlation length diverges
             m_app = mus[1:]
