@@ -30,6 +30,7 @@ from .plan import (
     load_plan,
     point_cost,
     previous_wall_time,
+    read_result,
     result_path,
     write_json_atomic,
     write_text_atomic,
@@ -299,7 +300,10 @@ def _run_point_locked(point, folder, work, exe, time_limit_s, mpi_ranks, launche
                 f" (resumed from {used.name}, now {used.name}.failed: a retry starts from the checkpoint before it)"
             )
         result.update(status="failed", reason=reason, wall_time_s=wall_before + time.perf_counter() - t0)
-    write_json_atomic(result_path(folder, point), result)
+    rp = result_path(folder, point)
+    if rp.exists() and read_result(rp) is None:  # a damaged or foreign file is kept as evidence, not overwritten
+        os.replace(rp, rp.with_name(f"{rp.name}.unreadable-{int(time.time())}"))
+    write_json_atomic(rp, result)
     return result
 
 

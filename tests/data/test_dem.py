@@ -723,3 +723,17 @@ def test_a_bad_launcher_or_rank_count_is_refused_by_name(launcher, ranks, match)
 
     with pytest.raises(ValueError, match=match):
         launch_command(["lmp"], ranks, launcher)
+
+
+@pytest.mark.lammps
+def test_an_unreadable_result_is_kept_beside_the_new_one_not_overwritten(tmp_path):
+    """Nothing the program did not write is overwritten: a damaged points/KEY.json is renamed, then the point runs."""
+    pt = StatePoint("dry", 0.55, 1e-1, n_particles=150, transient_strain=1, measure_strain=2)
+    plan_campaign(tmp_path / "c", [pt])
+    f = tmp_path / "c" / "points" / f"{pt.key}.json"
+    f.parent.mkdir()
+    f.write_text("my notes, not a result")
+    st = run_campaign(tmp_path / "c", jobs=1, progress=False)
+    assert len(st["done"]) == 1
+    kept = list(f.parent.glob(f"{pt.key}.json.unreadable-*"))
+    assert len(kept) == 1 and kept[0].read_text() == "my notes, not a result"

@@ -103,3 +103,18 @@ def test_killing_the_runner_takes_lammps_with_it_and_a_new_run_finishes_the_poin
         pytest.fail("LAMMPS outlived its killed runner")
     st = run_campaign(tmp_path / "c", jobs=1, progress=False)
     assert len(st["done"]) == 1
+
+
+@pytest.mark.parametrize("content", ["[]", '"done"', "null", '{"status": "done"}', '{"point": 3, "status": "done"}'])
+def test_a_point_result_of_the_wrong_shape_is_reported_and_the_point_counts_as_pending(tmp_path, caplog, content):
+    """Issue 15, case 12: a points/KEY.json that is JSON but not a result is named, not a traceback."""
+    from granmix.dem.plan import campaign_status, result_path
+
+    pt = StatePoint("dry", 0.6, 1e-1, n_particles=200)
+    plan_campaign(tmp_path / "c", [pt])
+    f = result_path(tmp_path / "c", pt)
+    f.parent.mkdir()
+    f.write_text(content)
+    st = campaign_status(tmp_path / "c")
+    assert [p.key for p in st["pending"]] == [pt.key] and not st["done"]
+    assert str(f) in caplog.text and "not a point result" in caplog.text
