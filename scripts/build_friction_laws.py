@@ -35,7 +35,8 @@ def eq1_sensitivity(res, series) -> list:
         rows = t.to_dict("records")
         out.append({"mu": r["mu"], "dataset": r["dataset"], "fits": rows})
         line = "; ".join(
-            f"nu_c = {x['nu_c']:.4f}: a0 = {x['value']:.4g} +- {x['stderr'] or float('nan'):.2g} ({x['n_points']} points in the fit)"
+            f"nu_c = {x['nu_c']:.4f}: a0 = {x['value']:.4g} +- {x['stderr'] or float('nan'):.2g} "
+            f"({x['n_points']} points in the fit)"
             for x in rows
         )
         print(f"mu = {r['mu']:g}: {line}")
