@@ -159,3 +159,45 @@ def test_friction_laws_recover_eq_1_from_a_series_built_on_it():
     assert laws["nu_J"]["dof"] == 3 and laws["nu_J"]["mu_range"] == [0.0, 1.0]
     few = friction_laws(s.iloc[:2])
     assert few["a0"] is None and "needs 3" in few["a0_note"]
+
+
+def _shipped_laws():
+    from granmix.data.friction_laws import LAWS_FILE, load_friction_laws
+
+    assert LAWS_FILE.exists(), "the friction laws are shipped (scripts/build_friction_laws.py)"
+    return load_friction_laws()
+
+
+@pytest.mark.parametrize(
+    "quantity, column, err",
+    [
+        ("nu_J", "nu_J", lambda r: (r["nu_J_high"] - r["nu_J_low"]) / 2),
+        ("a0", "a0", lambda r: (r["a0_high"] - r["a0_low"]) / 3.92),
+        ("tan_phi_ss", "tan_phi_ss", lambda r: r["tan_phi_ss_sem"]),
+    ],
+)
+def test_each_shipped_law_passes_within_three_sigma_of_every_friction_it_was_fitted_to(quantity, column, err):
+    """The laws against the shipped calibration they came from: point error and law band combined."""
+    laws = _shipped_laws()
+    fit = laws["laws"][quantity]
+    assert fit is not None, laws["laws"].get(quantity + "_note")
+    rows = [r for r in laws["series"] if r[column] is not None and np.isfinite(r[column])]
+    assert len(rows) == fit["n_frictions"] >= 3
+    for r in rows:
+        v, sd = law_band(fit, np.array([r["mu"]]))
+        assert abs(v[0] - r[column]) <= 3 * np.hypot(err(r), sd[0]), (quantity, r["mu"], v[0], r[column])
+
+
+def test_for_friction_gives_the_shipped_calibration_at_its_frictions_and_table_1_nu_c_at_one_half():
+    from granmix.presets import for_friction
+
+    laws = _shipped_laws()
+    lo, hi = laws["laws"]["a0"]["mu_range"]
+    for r in laws["series"]:
+        if r["a0"] is None or not np.isfinite(r["a0"]) or not lo <= r["mu"] <= hi:
+            continue
+        m = for_friction(r["mu"]).material
+        assert r["a0_low"] - 0.02 <= m.a0 <= r["a0_high"] + 0.02, (r["mu"], m.a0)
+    # the same packing as Table 1's mu = 0.5 row (Chialvo et al. 2012): nu_c = 0.587
+    assert for_friction(0.5).material.nu_c == pytest.approx(0.587, abs=0.003)
+    assert for_friction(0.5).material.tan_phi_ss == pytest.approx(0.386, abs=0.02)

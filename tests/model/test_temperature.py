@@ -72,8 +72,7 @@ def test_solver_handles_a_million_points_in_one_call_and_agrees_with_brentq_on_a
         assert res.T[i] == pytest.approx(ref["T"], rel=1e-12)
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("name", PRESETS)
+@pytest.mark.parametrize("name", PRESETS)  # 3 s for the four presets: in the default suite, not behind --run-slow
 def test_temperature_matches_scalar_brentq_on_twenty_thousand_points(name):
     m = granmix.presets.get(name)
     rng = np.random.default_rng(7)

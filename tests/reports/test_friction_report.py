@@ -1,0 +1,18 @@
+"""Issue 14: the report's friction section, from the shipped friction config on the shipped data."""
+
+from granmix.fitting import calibrate, load_results
+from granmix.fitting.friction import friction_series
+from granmix.reports import make_report
+
+
+def test_the_friction_config_calibrates_one_a0_per_friction_and_the_report_shows_the_laws(tmp_path):
+    res = calibrate("friction", out=tmp_path / "res", sample=False, progress=False)
+    series = friction_series(load_results(res))
+    assert len(series) >= 4 and series["mu"].is_monotonic_increasing
+    assert 0.5 in set(series["mu"]) and series["dataset"].str.startswith("granmix-dem-dry").all()
+    html = make_report(res, tmp_path / "rep").read_text()
+    assert "<h2>Friction</h2>" in html and "id='fig-friction'" in html
+    assert 'id="friction"' in html or "id='friction'" in html
+    assert "nu_J(mu) = " in html and "tan_phi_ss(mu) = " in html
+    md = (tmp_path / "rep" / "summary.md").read_text()
+    assert "## Friction" in md
