@@ -166,6 +166,8 @@ def fit_saturating_law(mu: ArrayLike, y, y_err, p0=None) -> dict:
         "covariance": pcov.tolist(),
         "chi2": chi2,
         "dof": int(mu.size - 3),
+        # the decay length at a bound: the data show no saturation (mu_s -> 10: a straight line)
+        "mu_s_at_bound": bool(popt[2] > 0.99 * 10.0 or popt[2] < 1.01e-3),
     }
 
 

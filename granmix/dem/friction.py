@@ -38,7 +38,7 @@ __all__ = [
 FRICTION_METHOD = (
     "nu_J: p* = a0 (nu - nu_J)^(2/3) (eqs (17), (19)) fitted by weighted least squares to the concentrations "
     "whose pressure is quasi-static (local rate exponent d ln p*/d ln gammadot* < 0.5 between the two lowest "
-    "rates), at the lowest rate with two of them; interval where chi2 rises by max(1, chi2/dof); checked "
+    "rates), at the lowest rate with three of them (else two); interval where chi2 rises by max(1, chi2/dof); checked "
     "against the model-free bracket (densest inertial nu, exponent > 1; loosest quasi-static nu). "
     "tan_phi_ss: mean tau*/p* of those points, standard error of the mean (eq (18))"
 )
@@ -113,8 +113,9 @@ def friction_point(ds: Dataset, *, nu_min_above=None) -> dict:
 
     The points above jamming are those whose pressure is quasi-static by the rate scaling of
     :func:`rate_exponents` (``nu_min_above`` instead takes every ``nu > nu_min_above``). They
-    are taken at the lowest rate that has at least two of them (normally ``gammadot* = 1e-4``;
-    ``1e-3`` where the campaign has not reached the lowest rate yet; which one is returned).
+    are taken at the lowest rate that has at least three of them (else two, an exact fit; normally
+    ``gammadot* = 1e-4``, ``1e-3`` where the campaign has not reached the lowest rate yet; which
+    one is returned).
     ``nu_J`` and ``a0`` come from ``p* = a0 (nu - nu_J)^(2/3)`` fitted to them (eqs (17), (19),
     :func:`granmix.dem.suspension.jamming_point`), ``tan_phi_ss`` is the mean of their
     ``tau*/p*`` (eq (18)) with the standard error of that mean, and ``nu_J`` is checked against
@@ -128,10 +129,13 @@ def friction_point(ds: Dataset, *, nu_min_above=None) -> dict:
     else:
         is_above = t["nu"] > nu_min_above
     above, rate = None, None
-    for r in sorted(t["shear_rate_star"].unique()):
-        cand = t[is_above & np.isclose(t["shear_rate_star"], r)]
-        if cand["nu"].nunique() >= 2:
-            above, rate = cand, float(r)
+    for need in (3, 2):  # the lowest rate with three concentrations, else with two (an exact fit)
+        for r in sorted(t["shear_rate_star"].unique()):
+            cand = t[is_above & np.isclose(t["shear_rate_star"], r)]
+            if cand["nu"].nunique() >= need:
+                above, rate = cand, float(r)
+                break
+        if above is not None:
             break
     if above is None:
         raise GranmixError(

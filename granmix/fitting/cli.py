@@ -65,6 +65,7 @@ def cmd_calibrate(args):
         force=args.force,
         prior_sensitivity=args.prior_sensitivity,
         resume=args.resume,
+        progress=not getattr(args, "quiet", False),
     )
     res = load_results(path)
     import pandas as pd

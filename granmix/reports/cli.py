@@ -59,7 +59,7 @@ def cmd_run(args):
             "Choose another --out, or pass --force to replace it"
         )
     _log.info("[run] 1/3 calibrating")
-    calibrate(args.config, out=results, force=args.force)
+    calibrate(args.config, out=results, force=args.force, progress=not getattr(args, "quiet", False))
     _log.info("[run] 2/3 validating")
     scores, *_ = validate_results(results)
     _log.info("[run] 3/3 writing the report")

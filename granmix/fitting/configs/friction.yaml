@@ -9,6 +9,24 @@
 # a0_mu1 for that packing).
 name: friction
 datasets:
+- id: granmix-dem-dry-mu0
+  parameters:
+    a0: a0_dry_mu0
+  discrepancy: sigma_dry_mu0
+  nu_above_nu_c: true
+  shear_rate_star_max: 0.0099
+- id: granmix-dem-dry-mu0.1
+  parameters:
+    a0: a0_dry_mu0p1
+  discrepancy: sigma_dry_mu0p1
+  nu_above_nu_c: true
+  shear_rate_star_max: 0.0099
+- id: granmix-dem-dry-mu0.3
+  parameters:
+    a0: a0_dry_mu0p3
+  discrepancy: sigma_dry_mu0p3
+  nu_above_nu_c: true
+  shear_rate_star_max: 0.0099
 - id: granmix-dem-dry
   parameters:
     a0: a0_dry_mu0p5
@@ -16,6 +34,33 @@ datasets:
   nu_above_nu_c: true
   shear_rate_star_max: 0.0099
 parameters:
+  a0_dry_mu0:
+    value: 0.2
+    min: 0.001
+    max: 2.0
+  sigma_dry_mu0:
+    value: 0.1
+    min: 0.001
+    max: 3.0
+    prior: log-uniform
+  a0_dry_mu0p1:
+    value: 0.2
+    min: 0.001
+    max: 2.0
+  sigma_dry_mu0p1:
+    value: 0.1
+    min: 0.001
+    max: 3.0
+    prior: log-uniform
+  a0_dry_mu0p3:
+    value: 0.2
+    min: 0.001
+    max: 2.0
+  sigma_dry_mu0p3:
+    value: 0.1
+    min: 0.001
+    max: 3.0
+    prior: log-uniform
   a0_dry_mu0p5:
     value: 0.2
     min: 0.001
