@@ -361,6 +361,12 @@ def _law_lines(laws) -> list:
                 if fit["dof"] == 0
                 else ""
             )
+            + (
+                "; mu_s at its bound: the data show no saturation over this range, and the law is in effect a "
+                "straight line"
+                if fit.get("mu_s_at_bound")
+                else ""
+            )
         )
     return out
 
