@@ -1,4 +1,4 @@
-"""Issue 15, cases 2, 3, 5 and 6: DEM plans that cannot collide or poison, runners safe to kill."""
+"""Issue 15, cases 2-7: DEM plans that cannot collide or poison, checkpoints that resume, runners safe to kill."""
 
 import os
 import shutil
@@ -118,3 +118,81 @@ def test_a_point_result_of_the_wrong_shape_is_reported_and_the_point_counts_as_p
     st = campaign_status(tmp_path / "c")
     assert [p.key for p in st["pending"]] == [pt.key] and not st["done"]
     assert str(f) in caplog.text and "not a point result" in caplog.text
+
+
+@pytest.mark.lammps
+def test_a_checkpoint_whose_box_tilt_passed_half_the_box_resumes(tmp_path):
+    """Issue 15, case 4: LAMMPS refuses to read a restart whose tilt exceeds L/2 unless 'box tilt large'
+    comes first; the resume input's own preamble (everything up to read_restart) reads one."""
+    from granmix.dem.protocols import write_resume_input
+
+    make = (
+        "units lj\natom_style sphere\nbox tilt large\nregion b prism 0 10 0 10 0 10 7 0 0\ncreate_box 1 b\n"
+        "create_atoms 1 single 1 1 1\nset type 1 mass 1.0\nwrite_restart restart.1\n"
+    )
+    (tmp_path / "make.in").write_text(make)
+    subprocess.run(["lmp", "-in", "make.in", "-log", "none", "-screen", "none"], cwd=tmp_path, check=True)
+    lines = write_resume_input(StatePoint("dry", 0.6, 1e-2, protocol_version=4), 1).splitlines()
+    upto = next(k for k, ln in enumerate(lines) if ln.startswith("read_restart"))
+    assert lines[upto] == "read_restart restart.1"
+    (tmp_path / "ours.in").write_text("\n".join(lines[: upto + 1] + ["run 0"]) + "\n")
+    (tmp_path / "bare.in").write_text("read_restart restart.1\nrun 0\n")
+    bare = subprocess.run(["lmp", "-in", "bare.in", "-log", "none"], cwd=tmp_path, capture_output=True, text=True)
+    ours = subprocess.run(["lmp", "-in", "ours.in", "-log", "none"], cwd=tmp_path, capture_output=True, text=True)
+    assert "skew is too large" in bare.stdout + bare.stderr  # what the old resume met
+    assert ours.returncode == 0 and "ERROR" not in ours.stdout
+
+
+def test_a_hand_given_grid_is_planned_with_the_current_protocol_version(tmp_path, capsys):
+    """Issue 15, case 7: points from --nu/--shear-rate-star get protocol version 4, as the default grid."""
+    import json
+
+    from granmix.cli import main
+
+    assert (
+        main(["dem", "plan", str(tmp_path / "c"), "--protocol", "dry", "--nu", "0.6", "--shear-rate-star", "1e-3"]) == 0
+    )
+    plan = json.loads((tmp_path / "c" / "campaign.json").read_text())
+    assert [p["protocol_version"] for p in plan["points"]] == [4]
+
+
+@pytest.mark.lammps
+def test_a_campaign_killed_at_random_moments_finishes_each_point_once_with_nothing_lost(tmp_path):
+    """Fault injection, bounded: three SIGKILLs of the runner at seeded random moments, then a run to the end;
+    every point has exactly one result, every result is complete, and no LAMMPS outlives its runner."""
+    import json
+    import random
+
+    rng = random.Random(15)
+    pts = [
+        StatePoint(
+            "dry", 0.55, 1e-2, n_particles=150, transient_strain=0.5, measure_strain=2, seed=s, protocol_version=4
+        )
+        for s in (1, 2, 3)
+    ]
+    plan_campaign(tmp_path / "c", pts)
+    for _ in range(3):
+        runner = subprocess.Popen(
+            [sys.executable, "-m", "granmix.cli", "--quiet", "dem", "run", str(tmp_path / "c"), "--jobs", "2"],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+        time.sleep(rng.uniform(0.5, 4.0))
+        lmps = [int(f.read_text()) for f in (tmp_path / "c" / "work").glob("*/.lmp_pid") if f.read_text().strip()]
+        runner.send_signal(signal.SIGKILL)
+        runner.wait()
+        time.sleep(1.0)
+        for pid in lmps:  # the parent-death signal ends each LAMMPS with its runner
+            try:
+                os.kill(pid, 0)
+            except ProcessLookupError:
+                continue
+            os.kill(pid, signal.SIGKILL)
+            pytest.fail(f"LAMMPS {pid} outlived its killed runner")
+    st = run_campaign(tmp_path / "c", jobs=2, progress=False)
+    assert len(st["done"]) == 3 and not st["failed"] and not st["pending"]
+    results = sorted((tmp_path / "c" / "points").glob("*.json"))
+    assert [f.name for f in results] == sorted(f"{p.key}.json" for p in pts)  # one file per point, no extras
+    for f in results:
+        r = json.loads(f.read_text())
+        assert r["status"] == "done" and r["tau_star"] > 0 and r["steps_measured"] > 0

@@ -181,3 +181,27 @@ def test_a_chain_left_by_a_killed_calibration_is_removed_by_the_next_one_into_th
     assert main(["--quiet", "calibrate", "--out", str(tmp_path / "r"), "--steps", "40", "--seed", "3"]) == 0
     assert not stale.exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r"]
+
+
+def test_ctrl_c_during_a_calibration_exits_130_in_one_line_and_leaves_nothing_behind(tmp_path):
+    """Issue 15, case 12: SIGINT while the chain runs: exit 130, one line, no output and no temporaries."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "granmix.cli", "--quiet", "calibrate", "--out", str(tmp_path / "r"), "--steps", "20000"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    deadline = time.time() + 60
+    while time.time() < deadline and not any(p.name.startswith(".r.chain.tmp-") for p in tmp_path.iterdir()):
+        time.sleep(0.05)  # the chain has started
+    time.sleep(0.5)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=60)
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert proc.returncode == 130 and lines == [lines[-1]] and lines[-1].startswith("granmix: interrupted")
+    assert list(tmp_path.iterdir()) == []
