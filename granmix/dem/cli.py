@@ -179,8 +179,10 @@ def cmd_status(args):
         work = Path(args.folder) / "work" / pt.key
         k, kt = point_progress(work) if work.exists() else (0, 0)
         if k:
-            lines.append(f"  in progress {pt.key}: segment {k} of {measurement_plan(pt)[5]} done (resumes from there)")
-            progress.append({"key": pt.key, "stage": "measurement", "done": k, "of": measurement_plan(pt)[5]})
+            lines.append(
+                f"  in progress {pt.key}: segment {k} of {measurement_plan(pt).n_segments} done (resumes from there)"
+            )
+            progress.append({"key": pt.key, "stage": "measurement", "done": k, "of": measurement_plan(pt).n_segments})
         elif kt:
             lines.append(
                 f"  in progress {pt.key}: transient segment {kt} of {len(transient_segments(pt))} done "

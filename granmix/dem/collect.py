@@ -26,7 +26,7 @@ def point_steps(pt) -> int:
     """MD steps of a whole point: preparation, transient and measurement."""
     from .protocols import measurement_plan, transient_segments
 
-    return sum(PREPARATION_STEPS) + sum(transient_segments(pt)) + measurement_plan(pt)[1]
+    return sum(PREPARATION_STEPS) + sum(transient_segments(pt)) + measurement_plan(pt).n_measure
 
 
 def steps_done(pt, work) -> int:
@@ -39,7 +39,7 @@ def steps_done(pt, work) -> int:
     k, kt = point_progress(work)
     segs = transient_segments(pt)
     if k:
-        return sum(PREPARATION_STEPS) + sum(segs) + k * measurement_plan(pt)[4]
+        return sum(PREPARATION_STEPS) + sum(segs) + k * measurement_plan(pt).segment_steps
     return sum(PREPARATION_STEPS) + sum(segs[:kt]) if kt else 0
 
 
@@ -124,7 +124,7 @@ _COLUMNS = {
 }
 
 
-def _material_spec(proto: str) -> dict:
+def material_spec(proto: str) -> dict:
     """The dataset's material: the base preset, with the micro-parameters of a custom protocol.
 
     For a changed friction, ``nu_c`` follows eq (1) and ``tan_phi_ss`` the appendix formula
@@ -304,7 +304,7 @@ def collect_dataset(
             "note": "OUR data, made by following the authors' protocol; NOT the points of the cited paper",
         },
         "source": f"protocol '{proto}' of granmix.dem.protocols ({p.reference})",
-        "material": _material_spec(proto),
+        "material": material_spec(proto),
         "material_note": "micro-parameters of the preset (mu, e_n, eta0*) are those of the runs; nu_c, tan_phi_ss, a0 "
         "and C_eta are the paper's and are what a calibration tests against these data",
         "columns": cols,

@@ -21,7 +21,7 @@ import pandas as pd
 from ..data.dataset import write_dataset
 from .plan import campaign_status
 from .records import machine_time_s
-from .collect import _material_spec
+from .collect import material_spec
 from .protocols import PROTOCOLS
 from granmix._errors import GranmixError
 
@@ -122,7 +122,7 @@ def collect_paired_dataset(
             "note": "OUR data; NOT the points of any cited paper",
         },
         "source": f"campaign {Path(folder).name}: protocols '{lubricated}' ({p.reference}) and '{dry}'",
-        "material": _material_spec(lubricated),
+        "material": material_spec(lubricated),
         "material_note": "the lubricated run's material; its dry partner is the same with eta0 = 0",
         "columns": {k: {"unit": u, "description": t} for k, (u, t) in _COLUMNS.items()},
         "dimensionless": {

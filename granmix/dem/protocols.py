@@ -34,12 +34,15 @@ Provenance choices that are ours, not the authors' (stated in every dataset):
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import hashlib
 import math
 from dataclasses import asdict, dataclass, field, replace
 from granmix._errors import GranmixError
 
 __all__ = [
+    "MeasurementPlan",
     "StatePoint",
     "Protocol",
     "PROTOCOLS",
@@ -291,8 +294,21 @@ SEGMENT_STEPS = 400_000
 PREPARATION_STEPS = (2000, 20000, 5000)
 
 
-def measurement_plan(point: StatePoint):
-    """``(n_transient, n_measure, block, sample_every, seg_steps, n_segments, dt, L)`` of a point."""
+class MeasurementPlan(NamedTuple):
+    """How a point's run is cut: steps, block averages, restart segments, time step and box."""
+
+    n_transient: int  #: transient steps
+    n_measure: int  #: measured steps (whole segments of whole blocks)
+    block: int  #: steps per block-averaged output row
+    sample_every: int  #: steps between samples within a block
+    segment_steps: int  #: measured steps between restart files
+    n_segments: int  #: restart segments of the measurement
+    dt: float  #: time step
+    box_length: float  #: edge of the cubic box before shear
+
+
+def measurement_plan(point: StatePoint) -> MeasurementPlan:
+    """The :class:`MeasurementPlan` of a point (a named tuple: it also unpacks in that order)."""
     p = PROTOCOLS[point.protocol]
     _, dt, _ = _contact_constants(p, point.dt_fraction)
     L_target = _box_length(point)
@@ -308,7 +324,9 @@ def measurement_plan(point: StatePoint):
     n_segments = -(-n_blocks // blocks_per_seg)
     blocks_per_seg = -(-n_blocks // n_segments)  # even segments
     n_measure = blocks_per_seg * n_segments * block
-    return n_transient, n_measure, block, sample_every, blocks_per_seg * block, n_segments, dt, L_target
+    return MeasurementPlan(
+        n_transient, n_measure, block, sample_every, blocks_per_seg * block, n_segments, dt, L_target
+    )
 
 
 def _box_length(point: StatePoint) -> float:
@@ -368,7 +386,7 @@ def _measurement(point, block, sample_every, seg_steps, n_segments, first_segmen
 def transient_segments(point: StatePoint) -> list:
     """Step counts of the transient's runs: one run up to version 3, segments of at most
     :data:`SEGMENT_STEPS` (as even as possible) from version 4."""
-    n_transient = measurement_plan(point)[0]
+    n_transient = measurement_plan(point).n_transient
     if point.protocol_version < 4:
         return [n_transient]
     n = -(-n_transient // SEGMENT_STEPS)

@@ -97,9 +97,9 @@ def calibrate(
     problem = problem_from_config(cfg)
     samp_cfg = dict(problem.config["sampling"])
     samp_cfg.update(overrides or {})
-    from .config import _check_sampling
+    from .config import check_sampling
 
-    _check_sampling(samp_cfg, "command line", len(problem.varying))  # overrides too, before any work
+    check_sampling(samp_cfg, "command line", len(problem.varying))  # overrides too, before any work
     problem.check(sampling=sample).prepare()  # every config error surfaces here, before any work
     log = _log.info if progress else (lambda s: None)
     log(f"[calibrate] {problem.n_points} points from {len(problem.terms)} datasets; varying {problem.varying}")

@@ -86,7 +86,7 @@ def _int(v, where, minimum=None):
     return v
 
 
-def _check_sampling(samp: dict, where: str, n_varying: int) -> None:
+def check_sampling(samp: dict, where: str, n_varying: int) -> None:
     """Every sampling value of the right type and range, before any work."""
     _int(samp["walkers"], f"{where}: sampling.walkers", minimum=max(2 * n_varying, 4))
     if samp["walkers"] % 2:
@@ -164,7 +164,7 @@ def problem_from_config(cfg: dict) -> CalibrationProblem:
     samp = dict(SAMPLING_DEFAULTS)
     _unknown(cfg.get("sampling") or {}, set(SAMPLING_DEFAULTS), f"{where}: sampling")
     samp.update(cfg.get("sampling") or {})
-    _check_sampling(samp, where, sum(1 for p in params if p.vary))
+    check_sampling(samp, where, sum(1 for p in params if p.vary))
     clean = copy.deepcopy({k: v for k, v in cfg.items() if k != "_path"})
     clean["sampling"] = samp
     return CalibrationProblem(terms, params, name=cfg.get("name", "calibration"), config=clean)
