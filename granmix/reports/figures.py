@@ -719,33 +719,34 @@ def fig_tabulated_apparent_viscosity(datasets: list, ax: Axes | None = None) -> 
 
 
 def fig_dem_vs_literature(comparison: pd.DataFrame, ax: Axes | None = None) -> Figure:
-    """Our dry DEM against the literature table of the same material: ``tau*`` and ``T`` ratios against ``nu``."""
-    if ax is None:
-        fig, ax = _axes(ax, (5.2, 3.8))
-    else:
-        fig = ax.figure
-    ax.errorbar(
-        comparison["nu"],
-        comparison["tau_ratio"],
-        yerr=comparison["tau_ratio_sem"],
-        fmt="s-",
-        ms=4,
-        capsize=2,
-        label="tau*: granmix / Chialvo & Sundaresan",
-    )
-    ax.errorbar(
-        comparison["nu"],
-        comparison["T_ratio"],
-        yerr=comparison["T_ratio_sem"],
-        fmt="o--",
-        ms=4,
-        capsize=2,
-        label="T/(d gammadot)^2: granmix / Chialvo & Sundaresan",
-    )
+    """Our dry DEM against the literature table of the same material: ``tau*`` and ``T`` ratios against ``nu``.
+
+    ``comparison``: :func:`granmix.validation.literature.compare_with_table` rows, with a ``mu``
+    column when several frictions are compared (one colour each).
+    """
+    fig, ax = _axes(ax, (5.6, 4.0))
+    groups = comparison.groupby("mu") if "mu" in comparison else [(None, comparison)]
+    for k, (mu, g) in enumerate(groups):
+        c = f"C{k}"
+        tag = "" if mu is None else f", mu = {mu:g}"
+        ax.errorbar(
+            g["nu"], g["tau_ratio"], yerr=g["tau_ratio_sem"], fmt="s-", ms=4, capsize=2, color=c, label=f"tau*{tag}"
+        )
+        ax.errorbar(
+            g["nu"],
+            g["T_ratio"],
+            yerr=g["T_ratio_sem"],
+            fmt="o--",
+            ms=4,
+            capsize=2,
+            color=c,
+            mfc="none",
+            label=f"T/(d gammadot)^2{tag}",
+        )
     ax.axhline(1.0, color="k", lw=0.6)
     ax.set_xlabel("nu")
-    ax.set_ylabel("ratio (error bars: granmix's standard error only)")
-    ax.set_title("mu = 0.5, e_n = 0.7, gammadot* = 1e-4: granmix DEM [simulated] vs the table [tabulated]", fontsize=8)
+    ax.set_ylabel("granmix / Chialvo & Sundaresan (errors: ours only)")
+    ax.set_title("e_n = 0.7, gammadot* = 1e-4: granmix DEM [simulated] over the tables [tabulated]", fontsize=8)
     ax.legend(fontsize=7)
     fig.tight_layout()
     return fig

@@ -250,8 +250,8 @@ def make_report(
             if literature is not None and len(literature):
                 add(
                     "dem_vs_literature",
-                    "Our dry DEM reproduction against the literature table of the same material "
-                    "(mu = 0.5, e_n = 0.7) at gammadot* = 1e-4",
+                    "Our dry DEM against the literature table of the same material (e_n = 0.7; mu = 0.5, and "
+                    "the friction series where the table has the same nu) at gammadot* = 1e-4",
                     partial(F.fig_dem_vs_literature, literature),
                 )
         fric = friction_section(res)
@@ -489,15 +489,34 @@ def suspension_references(all_datasets) -> dict:
     return {"frames": frames, "blocks": blocks, "nu_J": nu_J, "paired": paired}
 
 
+#: our dry DEM and the Chialvo & Sundaresan (2013) table of the same friction and restitution (e_n = 0.7)
+_LIKE_FOR_LIKE = (
+    (0.5, "granmix-dem-dry", "chialvo-sundaresan-2013-mu0.5-e0.7", 0.57),
+    (0.0, "granmix-dem-dry-mu0", "chialvo-sundaresan-2013-mu0-e0.7", 0.632),
+    (0.1, "granmix-dem-dry-mu0.1", "chialvo-sundaresan-2013-mu0.1-e0.7", 0.61),
+)
+
+
 def _dem_vs_literature(all_datasets):
-    """Our dry DEM over the Chialvo & Sundaresan table of the same material, or ``None`` if either is missing."""
+    """Our dry DEM over the Chialvo & Sundaresan table of the same material, per friction; ``None`` if none pair.
+
+    Only concentrations below jamming that both have (the tables stop short of it): up to 0.57 at
+    ``mu = 0.5``, 0.632 at 0, 0.61 at 0.1; at ``gammadot* = 1e-4``.
+    """
     from granmix.validation.literature import compare_with_table
 
-    dem = all_datasets.get("granmix-dem-dry", (None, ""))[0]
-    table = all_datasets.get("chialvo-sundaresan-2013-mu0.5-e0.7", (None, ""))[0]
-    if dem is None or table is None:
-        return None
-    return compare_with_table(dem, table)
+    frames = []
+    for mu, dem_id, table_id, nu_max in _LIKE_FOR_LIKE:
+        dem = all_datasets.get(dem_id, (None, ""))[0]
+        table = all_datasets.get(table_id, (None, ""))[0]
+        if dem is None or table is None or dem.material is None:
+            continue
+        c = compare_with_table(dem, table, nu_max=nu_max)
+        if len(c):
+            c.insert(0, "mu", mu)
+            c.insert(1, "dataset", dem_id)
+            frames.append(c)
+    return pd.concat(frames, ignore_index=True) if frames else None
 
 
 def _parameter_value(res, name):
@@ -695,9 +714,10 @@ def _html(res, scores, figs, datasets, susp=None, literature=None, fric=None):
         "<th>not yet in the data</th><th>superseded</th><th>hash</th></tr>" + prov + "</table>",
         _suspension_html(susp),
         (
-            "<h2>Our DEM against the literature's own table</h2><p>granmix-dem-dry (ours, simulated) over "
-            "chialvo-sundaresan-2013-mu0.5-e0.7 (Chialvo &amp; Sundaresan 2013, tabulated; attributed by file name) at "
-            "equal nu, gammadot* = 1e-4; the errors are ours alone (the table states none).</p>"
+            "<h2>Our DEM against the literature's own table</h2><p>granmix's dry DEM (ours, simulated: "
+            "granmix-dem-dry at mu = 0.5 and the friction series at mu = 0 and 0.1) over the Chialvo &amp; "
+            "Sundaresan (2013) table of the same friction at e_n = 0.7 (tabulated; attributed by file name), at "
+            "equal nu below jamming, gammadot* = 1e-4; the errors are ours alone (the table states none).</p>"
             + literature.to_html(index=False, float_format=lambda v: f"{v:.4g}", table_id="dem_vs_literature")
             if literature is not None and len(literature)
             else ""
