@@ -99,7 +99,7 @@ def fig_flow_curves(
     rs = np.logspace(np.log10(df["shear_rate_star"].min()) - 0.5, np.log10(df["shear_rate_star"].max()) + 0.3, 120)
     bad = flagged(df, "tau_star")
     for i, nu in enumerate(nus):
-        c = cmap(i / max(1, len(nus) - 1))
+        c = cmap(0.9 * i / max(1, len(nus) - 1))  # viridis's last tenth is too pale on white
         g = df[(df["nu"] == nu) & ~bad]
         ax.errorbar(
             g["shear_rate_star"],
