@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import argparse
+
 import math
 
 import json
@@ -9,7 +11,7 @@ import sys
 from pathlib import Path
 
 
-def register(sub):
+def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("data", help="datasets: list, show, validate, import digitised curves")
     dsub = p.add_subparsers(dest="data_command", required=True)
     q = dsub.add_parser("list", help="list datasets (shipped and on GRANMIX_DATA_PATH)")
@@ -70,7 +72,7 @@ def register(sub):
     q.set_defaults(func=cmd_import_table)
 
 
-def cmd_list(args):
+def cmd_list(args: argparse.Namespace) -> int:
     from . import list_datasets
 
     rows = list_datasets()
@@ -86,7 +88,7 @@ def cmd_list(args):
     return 0
 
 
-def cmd_show(args):
+def cmd_show(args: argparse.Namespace) -> int:
     from . import load
 
     d = load(args.id)
@@ -133,7 +135,7 @@ def cmd_show(args):
     return 0
 
 
-def cmd_validate(args):
+def cmd_validate(args: argparse.Namespace) -> int:
     from .dataset import validate_dataset_folder
 
     path = Path(args.path)
@@ -157,7 +159,7 @@ def cmd_validate(args):
     return 1 if problems else 0
 
 
-def cmd_import(args):
+def cmd_import(args: argparse.Namespace) -> int:
     from .dataset import check_dataset_id, write_dataset
     from .wpd import WPDError, read_wpd_csv, read_wpd_project, to_dataset
 
@@ -212,7 +214,7 @@ def cmd_import(args):
     return 0
 
 
-def cmd_import_table(args):
+def cmd_import_table(args: argparse.Namespace) -> int:
     from .dataset import write_dataset
     from .tables import block_to_dataset, read_table_blocks
 

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import argparse
+
 import json
 from pathlib import Path
 
 
-def register(sub):
+def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("dem", help="reference DEM campaigns with LAMMPS")
     dsub = p.add_subparsers(dest="dem_command", required=True)
     q = dsub.add_parser("plan", help="write a campaign plan (the issue's grid by default)")
@@ -85,7 +87,7 @@ def register(sub):
     q.set_defaults(func=cmd_collect_paired)
 
 
-def cmd_plan(args):
+def cmd_plan(args: argparse.Namespace) -> int:
     from dataclasses import replace
 
     from .plan import default_points, plan_campaign
@@ -134,7 +136,7 @@ def cmd_plan(args):
     return 0
 
 
-def cmd_run(args):
+def cmd_run(args: argparse.Namespace) -> int:
     from .runner import run_campaign
 
     st = run_campaign(
@@ -151,7 +153,7 @@ def cmd_run(args):
     return 0 if not st["failed"] else 1
 
 
-def cmd_stop(args):
+def cmd_stop(args: argparse.Namespace) -> int:
     from .runner import stop_campaign
 
     keys = stop_campaign(args.folder)
@@ -164,7 +166,7 @@ def cmd_stop(args):
     return 0
 
 
-def cmd_status(args):
+def cmd_status(args: argparse.Namespace) -> int:
     from .plan import campaign_status
 
     st = campaign_status(args.folder)
@@ -224,7 +226,7 @@ def cmd_status(args):
     return 0
 
 
-def cmd_collect(args):
+def cmd_collect(args: argparse.Namespace) -> int:
     from .collect import collect_dataset
 
     out = collect_dataset(args.folder, dataset_id=args.id, out_root=Path(args.out), protocol=args.protocol)
@@ -232,7 +234,7 @@ def cmd_collect(args):
     return 0
 
 
-def cmd_collect_paired(args):
+def cmd_collect_paired(args: argparse.Namespace) -> int:
     from .plan import load_plan
     from .paired import collect_paired_dataset
 
@@ -244,7 +246,7 @@ def cmd_collect_paired(args):
     return 0
 
 
-def cmd_reduce(args):
+def cmd_reduce(args: argparse.Namespace) -> int:
     from .runner import rereduce_campaign
 
     keys = rereduce_campaign(args.folder)

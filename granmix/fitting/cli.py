@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import argparse
 
-def register(sub):
+
+def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("calibrate", help="calibrate a0 and C_eta (least squares + posterior) from a YAML config")
     p.add_argument(
         "config",
@@ -53,7 +55,7 @@ def overrides_from(args):
     return o
 
 
-def cmd_calibrate(args):
+def cmd_calibrate(args: argparse.Namespace) -> int:
     from granmix.fitting import calibrate, load_results
     from granmix.fitting.summary import summary_lines
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import argparse
+
 import logging
 
 import time
@@ -11,7 +13,7 @@ from pathlib import Path
 _log = logging.getLogger(__name__)
 
 
-def register(sub):
+def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("run", help="the main job: calibrate on the shipped data, validate, write the report")
     p.add_argument(
         "--config",
@@ -43,7 +45,7 @@ def register(sub):
     p.set_defaults(func=cmd_report)
 
 
-def cmd_run(args):
+def cmd_run(args: argparse.Namespace) -> int:
     from granmix.fitting import calibrate, load_results
 
     from .report import make_report, summary_lines, validate_results
@@ -89,7 +91,7 @@ def cmd_run(args):
     return 0
 
 
-def cmd_validate(args):
+def cmd_validate(args: argparse.Namespace) -> int:
     from .report import validate_results
 
     scores, *_ = validate_results(args.results)
@@ -102,7 +104,7 @@ def cmd_validate(args):
     return 0
 
 
-def cmd_report(args):
+def cmd_report(args: argparse.Namespace) -> int:
     from .report import make_report
 
     out = args.out or str(Path(args.results).with_name(Path(args.results).name + "-report"))
