@@ -150,7 +150,7 @@ def fig_apparent_viscosity(ds: Dataset, material: Material, ax: Axes | None = No
     nu_line = np.linspace(max(0.3, df["nu"].min() - 0.05), min(0.66, df["nu"].max() + 0.02), 200)
     cmap = plt.get_cmap("plasma")
     for i, r in enumerate(rates):
-        c = cmap(i / max(1, len(rates) - 1))
+        c = cmap(0.85 * i / max(1, len(rates) - 1))  # plasma's yellow end is too pale on white
         g = df[(df["shear_rate_star"] == r) & ~bad]
         ax.errorbar(
             g["nu"],
