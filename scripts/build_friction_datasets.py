@@ -139,7 +139,7 @@ def main(argv=None):
             meta["material_note"] = NO_MATERIAL
         meta["friction_series"] = block
         write_dataset(path, meta, ds.table)
-        if block["measured"] and block["measured"]["n_points"] >= 3:
+        if block["measured"] and meta["material"] is not None:  # two points make an exact fit: still a measurement
             entries.append((mu, did))
     write_config(entries)
 

@@ -108,7 +108,7 @@ def _micro(ds, name: str) -> float:
     return float(((ds.metadata.get("provenance") or {}).get("protocol") or {})[name])
 
 
-def friction_point(ds: Dataset, *, nu_min_above=None) -> dict:
+def friction_point(ds: Dataset, *, nu_min_above=None, rate_max: float = 1e-3) -> dict:
     """``nu_J``, ``a0`` and ``tan_phi_ss`` (with errors) of one dry DEM dataset.
 
     The points above jamming are those whose pressure is quasi-static by the rate scaling of
@@ -116,6 +116,9 @@ def friction_point(ds: Dataset, *, nu_min_above=None) -> dict:
     are taken at the lowest rate that has at least three of them (else two, an exact fit; normally
     ``gammadot* = 1e-4``, ``1e-3`` where the campaign has not reached the lowest rate yet; which
     one is returned).
+    A concentration denser than a quasi-static one is above jamming too (jamming is a threshold
+    in ``nu``), so a point whose other rates are flagged still counts. Rates above ``rate_max``
+    are not used for the fit: near jamming the pressure there is not yet quasi-static.
     ``nu_J`` and ``a0`` come from ``p* = a0 (nu - nu_J)^(2/3)`` fitted to them (eqs (17), (19),
     :func:`granmix.dem.suspension.jamming_point`), ``tan_phi_ss`` is the mean of their
     ``tau*/p*`` (eq (18)) with the standard error of that mean, and ``nu_J`` is checked against
@@ -124,13 +127,13 @@ def friction_point(ds: Dataset, *, nu_min_above=None) -> dict:
     t = ds.table[~flagged(ds.table, "p_star") & ~flagged(ds.table, "tau_star")]
     bracket = jamming_bracket(t)
     if nu_min_above is None:
-        qs = {r["nu"] for r in bracket["exponents"] if r["regime"] == "quasi-static"}
-        is_above = t["nu"].isin(qs)
+        qs = [r["nu"] for r in bracket["exponents"] if r["regime"] == "quasi-static"]
+        is_above = t["nu"] >= min(qs) - 1e-12 if qs else np.zeros(len(t), dtype=bool)
     else:
         is_above = t["nu"] > nu_min_above
     above, rate = None, None
     for need in (3, 2):  # the lowest rate with three concentrations, else with two (an exact fit)
-        for r in sorted(t["shear_rate_star"].unique()):
+        for r in sorted(v for v in t["shear_rate_star"].unique() if v <= rate_max * (1 + 1e-9)):
             cand = t[is_above & np.isclose(t["shear_rate_star"], r)]
             if cand["nu"].nunique() >= need:
                 above, rate = cand, float(r)

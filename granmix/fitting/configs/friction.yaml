@@ -33,6 +33,18 @@ datasets:
   discrepancy: sigma_dry_mu0p5
   nu_above_nu_c: true
   shear_rate_star_max: 0.0099
+- id: granmix-dem-dry-mu0.7
+  parameters:
+    a0: a0_dry_mu0p7
+  discrepancy: sigma_dry_mu0p7
+  nu_above_nu_c: true
+  shear_rate_star_max: 0.0099
+- id: granmix-dem-dry-mu1
+  parameters:
+    a0: a0_dry_mu1
+  discrepancy: sigma_dry_mu1
+  nu_above_nu_c: true
+  shear_rate_star_max: 0.0099
 parameters:
   a0_dry_mu0:
     value: 0.2
@@ -68,6 +80,24 @@ parameters:
     reference: 0.2
     reference_source: Table 1, mu = 0.5, monodisperse dry (Chialvo et al. 2012)
   sigma_dry_mu0p5:
+    value: 0.1
+    min: 0.001
+    max: 3.0
+    prior: log-uniform
+  a0_dry_mu0p7:
+    value: 0.2
+    min: 0.001
+    max: 2.0
+  sigma_dry_mu0p7:
+    value: 0.1
+    min: 0.001
+    max: 3.0
+    prior: log-uniform
+  a0_dry_mu1:
+    value: 0.2
+    min: 0.001
+    max: 2.0
+  sigma_dry_mu1:
     value: 0.1
     min: 0.001
     max: 3.0
