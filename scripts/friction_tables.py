@@ -1,6 +1,7 @@
 """Print the friction series and laws of ``granmix/data/friction_laws.json`` as Markdown (for docs/dem.md).
 
-``python scripts/friction_tables.py``
+``python scripts/friction_tables.py [--docs docs/dem.md]``: with ``--docs``, the block between the
+``friction-results`` markers of that file is replaced (atomically) instead of printed.
 """
 
 from __future__ import annotations
@@ -15,12 +16,38 @@ def _f(v, fmt):
 
 
 def main():
+    import contextlib
+    import io
+    import os
+    import sys
+    from pathlib import Path
+
+    if "--docs" in sys.argv:
+        doc = Path(sys.argv[sys.argv.index("--docs") + 1])
+        buf = io.StringIO()
+        with contextlib.redirect_stdout(buf):
+            tables()
+        text = doc.read_text()
+        start = text.index("-->", text.index("<!-- friction-results")) + 3
+        end = text.index("<!-- /friction-results -->")
+        tmp = doc.with_name(doc.name + ".tmp")
+        tmp.write_text(text[:start] + "\n\n" + buf.getvalue().strip() + "\n\n" + text[end:])
+        os.replace(tmp, doc)
+        return
+    tables()
+
+
+def tables():
     laws = load_friction_laws()
-    print("| mu | nu_J (interval) | eq (1) | a0, posterior median [95 % HDI] | tan_phi_ss | appendix formula |")
-    print("|---|---|---|---|---|---|")
+    print(
+        "| mu | nu_J (interval) | fitted at gammadot*, points | eq (1) | a0, posterior median [95 % HDI] | "
+        "tan_phi_ss | appendix formula |"
+    )
+    print("|---|---|---|---|---|---|---|")
     for r in laws["series"]:
         print(
             f"| {r['mu']:g} | {_f(r['nu_J'], '.4f')} [{_f(r['nu_J_low'], '.4f')}, {_f(r['nu_J_high'], '.4f')}] | "
+            f"{_f(r.get('nu_J_rate'), 'g')}, {r['n_points_above']} | "
             f"{r['nu_c_eq1']:.4f} | {_f(r['a0'], '.4f')} [{_f(r['a0_low'], '.4f')}, {_f(r['a0_high'], '.4f')}] | "
             f"{_f(r['tan_phi_ss'], '.4f')} +- {_f(r['tan_phi_ss_sem'], '.4f')} | "
             f"{_f(r['tan_phi_ss_appendix'], '.4f')} |"

@@ -90,6 +90,7 @@ def friction_series(res) -> pd.DataFrame:
                 # eq (1) gives 0.640 at mu = 0, where Table 2's correlation length diverges: no value there
                 "tan_phi_ss_appendix": appendix_tan_phi_ss(m.with_params(nu_c=eq1)) if eq1 < 0.64 else np.nan,
                 "n_points_above": meas["n_points"] if meas else 0,
+                "nu_J_rate": meas["shear_rate_star"] if meas else np.nan,  #: the rate of the jamming fit
             }
         )
     if rows:  # the series' frictions with no model material (mu = 0): measured, not calibrated
@@ -122,6 +123,7 @@ def friction_series(res) -> pd.DataFrame:
                     "tan_phi_ss_sem": meas["tan_phi_ss_sem"],
                     "tan_phi_ss_appendix": np.nan,  # eq (1) gives 0.640 there: the formula's L diverges
                     "n_points_above": meas["n_points"],
+                    "nu_J_rate": meas["shear_rate_star"],
                 }
             )
     return pd.DataFrame(rows).sort_values("mu").reset_index(drop=True) if rows else pd.DataFrame()

@@ -374,6 +374,7 @@ def _law_lines(laws) -> list:
 _FRICTION_COLUMNS = [
     "mu",
     "dataset",
+    "nu_J_rate",
     "a0",
     "a0_low",
     "a0_high",
