@@ -25,7 +25,7 @@ from granmix.dem.friction import friction_point, in_friction_series
 from granmix.model import nu_c_from_friction
 from granmix.model.friction import appendix_tan_phi_ss
 
-__all__ = ["friction_series", "friction_laws", "LAW_FORM"]
+__all__ = ["friction_series", "friction_laws", "laws_document", "LAW_FORM"]
 
 LAW_FORM = "y(mu) = y_inf + (y_0 - y_inf) exp(-mu / mu_s)  (the form of eq (1))"
 #: a 95 % interval is +-1.96 sd for a normal posterior: how an HDI becomes a weight
@@ -156,3 +156,41 @@ def friction_laws(series: pd.DataFrame) -> dict:
         fit["weights"] = {"a0": "95 % HDI / 3.92", "nu_J": "interval half-width", "tan_phi_ss": "standard error"}[q]
         out[q] = fit
     return out
+
+
+def laws_document(res, *, sensitivity: bool = True) -> dict:
+    """The friction laws of a calibration as the document ``for_friction`` reads (``friction_laws.json``).
+
+    ``series``: :func:`friction_series`; ``laws``: :func:`friction_laws`; with ``sensitivity``,
+    ``nu_c_sensitivity``: each friction's least-squares ``a0`` with ``nu_c`` at the measured
+    ``nu_J`` and at eq (1) (the points above ``nu_c`` follow each value).
+    """
+    import json
+
+    series = friction_series(res)
+    laws = friction_laws(series)
+    sens = []
+    if sensitivity:
+        from .sensitivity import nu_c_sensitivity
+
+        for _, r in series.iterrows():
+            if not isinstance(r["a0_parameter"], str):
+                continue
+            values = [r["nu_c_used"]] + ([r["nu_c_eq1"]] if r["nu_c_eq1"] < 0.64 else [])
+            sens.append(
+                {
+                    "mu": r["mu"],
+                    "dataset": r["dataset"],
+                    "fits": nu_c_sensitivity(res.config, r["dataset"], values).to_dict("records"),
+                }
+            )
+    return {
+        "e_n": float(series["e_n"].iloc[0]) if "e_n" in series else 0.7,
+        "source": f"calibration '{res.summary.get('name')}' (granmix {res.summary['versions']['granmix']}) of "
+        f"{res.path}",
+        "form": laws.pop("form"),
+        "frictions": laws.pop("frictions"),
+        "laws": laws,
+        "series": json.loads(series.to_json(orient="records")),
+        "nu_c_sensitivity": sens,
+    }

@@ -327,6 +327,10 @@ def make_report(
         (tmp / "report.html").write_text(html_text)
         (tmp / "summary.md").write_text(_markdown(res, scores, all_datasets, susp, fric))
         scores.to_csv(tmp / "scores.csv", index=False)
+        if fric is not None:  # the laws as granmix.presets.for_friction(mu, laws=...) reads them
+            from granmix.fitting.friction import laws_document
+
+            (tmp / "friction_laws.json").write_text(json.dumps(laws_document(res, sensitivity=False), indent=1) + "\n")
         replace_folder(tmp, out_dir, kind="report", force=force)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)

@@ -16,3 +16,10 @@ def test_the_friction_config_calibrates_one_a0_per_friction_and_the_report_shows
     assert "nu_J(mu) = " in html and "tan_phi_ss(mu) = " in html
     md = (tmp_path / "rep" / "summary.md").read_text()
     assert "## Friction" in md
+    # the report carries the laws as for_friction reads them: a user's own calibration gives a material
+    from granmix.data.friction_laws import load_friction_laws
+    from granmix.presets import for_friction
+
+    laws = load_friction_laws(tmp_path / "rep" / "friction_laws.json")
+    m = for_friction(0.4, laws=laws).material
+    assert 0.57 < m.nu_c < 0.64 and 0.1 < m.a0 < 0.4 and 0.2 < m.tan_phi_ss < 0.45
