@@ -223,8 +223,11 @@ def acceptance_checks(frame: pd.DataFrame, nu_J: float | None, *, plateau_nu=(0.
     res = {}
     for nu in plateau_nu:
         sub = ok[np.isclose(ok["nu"], nu)].sort_values("St")
-        if len(sub) >= 2:
-            a, b = sub.iloc[0], sub.iloc[1]
+        # the lowest St against the next one at least twice as large: two runs of one St (another
+        # liquid at the same gammadot*/eta0*) test the hard-particle scaling, not the trend with St
+        later = sub[sub["St"] >= 2.0 * sub["St"].iloc[0]] if len(sub) else sub
+        if len(later):
+            a, b = sub.iloc[0], later.iloc[0]
             res[nu] = {
                 "St": [float(a["St"]), float(b["St"])],
                 "T_scaled": [float(a["T_scaled"]), float(b["T_scaled"])],

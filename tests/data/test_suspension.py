@@ -81,6 +81,21 @@ def test_lubricated_dry_grains_fail_the_plateau_boyer_and_agitation_checks():
     assert r == pytest.approx(1.7 / boyer(0.585 - 0.10), rel=1e-9)
 
 
+def test_the_agitation_trend_is_read_across_distinct_stokes_numbers_not_two_runs_of_one():
+    """Two liquids at one St (0.465 here, T 1.18 and 0.80) say nothing about the trend with St; the
+    check compares the lowest St with the next at least twice as large (4.65, T 1.5): it rises."""
+    nu_J = 0.60
+    eta = boyer(0.585 - (nu_J - 0.55))
+    f = pd.concat(
+        [
+            _frame(0.55, [0.465, 0.465, 4.65], eta * np.array([1.0, 1.02, 1.1]), [1.18, 0.80, 1.5]),
+        ],
+        ignore_index=True,
+    )
+    a = acceptance_checks(f, nu_J, plateau_nu=(0.55,))["agitation_falls_with_St"]
+    assert a["by_nu"]["0.55"]["St"] == [0.465, 4.65] and a["passed"] is True
+
+
 def test_equal_stokes_points_at_two_viscosities_are_compared_by_their_errors():
     f = pd.DataFrame(
         {
