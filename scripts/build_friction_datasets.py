@@ -20,6 +20,7 @@ Re-running it replaces what it wrote before (each dataset folder atomically) and
 from __future__ import annotations
 
 import argparse
+import json
 import os
 from pathlib import Path
 
@@ -36,6 +37,10 @@ NO_MATERIAL = (
     "the correlation length of Table 2 (its 1 / (0.64 - nu)) diverges; the data are shipped, a0 is not calibrated "
     "on them, and nu_J and tan_phi_ss are measured without the model (friction_series)"
 )
+
+
+#: what a custom protocol's reference says; for this series granmix changed the friction, not a user
+USER_NOTE = "micro-parameters changed by the user (base 'dry')"
 
 
 def dataset_id(mu: float) -> str:
@@ -104,7 +109,11 @@ def main(argv=None):
         ds = read_dataset(path)
         block = {"method": FRICTION_METHOD, "nu_c_eq1": nu_c_from_friction(mu)}
         block["material_before"] = ds.metadata["material"]
-        meta = dict(ds.metadata)
+        meta = json.loads(
+            json.dumps(ds.metadata).replace(
+                USER_NOTE, f"friction mu = {mu:g} instead of 0.5 (granmix's friction series, issue 14)"
+            )
+        )
         try:
             fp = friction_point(ds)
         except ValueError as exc:
