@@ -159,13 +159,17 @@ def fit_saturating_law(mu: ArrayLike, y, y_err, p0=None) -> dict:
         bounds=([-np.inf, -np.inf, 1e-3], [np.inf, np.inf, 10.0]),
     )
     chi2 = float(np.sum(((y - saturating_law(mu, *popt)) / e) ** 2))
+    dof = int(mu.size - 3)
+    # a scatter beyond the error bars widens the band: the covariance times chi2/dof where that exceeds 1
+    scale = max(1.0, chi2 / dof) if dof > 0 else 1.0
     return {
         "y_inf": float(popt[0]),
         "y_0": float(popt[1]),
         "mu_s": float(popt[2]),
-        "covariance": pcov.tolist(),
+        "covariance": (pcov * scale).tolist(),
+        "covariance_scale": scale,
         "chi2": chi2,
-        "dof": int(mu.size - 3),
+        "dof": dof,
         # the decay length at a bound: the data show no saturation (mu_s -> 10: a straight line)
         "mu_s_at_bound": bool(popt[2] > 0.99 * 10.0 or popt[2] < 1.01e-3),
     }

@@ -201,3 +201,13 @@ def test_for_friction_gives_the_shipped_calibration_at_its_frictions_and_table_1
     # the same packing as Table 1's mu = 0.5 row (Chialvo et al. 2012): nu_c = 0.587
     assert for_friction(0.5).material.nu_c == pytest.approx(0.587, abs=0.003)
     assert for_friction(0.5).material.tan_phi_ss == pytest.approx(0.386, abs=0.02)
+
+
+def test_a_scatter_beyond_the_error_bars_widens_the_law_band_by_chi2_per_dof():
+    mu = np.array([0.0, 0.1, 0.3, 0.5, 0.7, 1.0])
+    y = 0.582 + 0.058 * np.exp(-5 * mu) + np.array([0.003, -0.003, 0.003, -0.003, 0.003, -0.003])
+    err = np.full(mu.size, 1e-3)  # the scatter is three times the stated errors
+    fit = fit_saturating_law(mu, y, err)
+    assert fit["chi2"] / fit["dof"] > 1 and fit["covariance_scale"] == pytest.approx(fit["chi2"] / fit["dof"])
+    exact = fit_saturating_law(mu, 0.582 + 0.058 * np.exp(-5 * mu), err)
+    assert exact["covariance_scale"] == 1.0
