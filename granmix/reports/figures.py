@@ -829,7 +829,11 @@ def fig_friction(series: pd.DataFrame, laws: dict | None = None, ax: Axes | None
         axis.set_xlabel("inter-particle friction mu")
         axis.set_ylabel(ylabel)
         axis.set_xlim(-0.05, 1.05)
-        axis.legend(fontsize=7)
+        if q == "a0":  # room below the rising points for the legend
+            lo, hi = axis.get_ylim()
+            axis.set_ylim(lo - 0.6 * (hi - lo), hi)
+        # where each panel has no points (the a0 points rise from lower left to upper right)
+        axis.legend(fontsize=7, loc={"nu_J": "upper right", "a0": "lower right", "tan_phi_ss": "lower right"}[q])
     fig.suptitle("Against friction: granmix dry DEM [simulated], e_n = 0.7, 1000 spheres (1 +- 5 %)", fontsize=9)
     fig.tight_layout()
     return fig
