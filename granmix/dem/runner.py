@@ -9,6 +9,8 @@ template: :func:`launch_command`).
 
 from __future__ import annotations
 
+from functools import partial
+
 import logging
 
 import os
@@ -321,7 +323,7 @@ def _run_lammps(cmd, work: Path, timeout_s: float) -> subprocess.CompletedProces
         stderr=subprocess.PIPE,
         text=True,
         start_new_session=True,
-        preexec_fn=_die_with_parent,
+        preexec_fn=partial(_die_with_parent, os.getpid()),
     ) as proc:
         write_text_atomic(pid_file, str(proc.pid))
         try:
@@ -339,14 +341,21 @@ def _run_lammps(cmd, work: Path, timeout_s: float) -> subprocess.CompletedProces
     return subprocess.CompletedProcess(cmd, proc.returncode, out, err)
 
 
-def _die_with_parent():  # pragma: no cover (runs in the child between fork and exec)
-    """Ask the kernel to send this process SIGTERM when its parent dies (Linux; elsewhere nothing)."""
+def _die_with_parent(parent_pid: int | None = None):  # pragma: no cover (runs in the child)
+    """Ask the kernel to send this process SIGTERM when its parent dies (Linux; elsewhere nothing).
+
+    Used for LAMMPS (between fork and exec) and for the pool's worker processes (their
+    initializer), so that a killed runner takes its workers, and they their LAMMPS, along. A parent
+    that died before the request took effect is caught by comparing ``parent_pid``: then exit.
+    """
     try:
         import ctypes
 
         ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG = 1
     except Exception:
-        pass
+        return
+    if parent_pid is not None and os.getppid() != parent_pid:
+        os._exit(1)
 
 
 def _kill_group(pgid: int, sig) -> None:
@@ -471,7 +480,7 @@ def run_campaign(
                     break
                 report(run_point(*batch[0]))
         else:
-            with ProcessPoolExecutor(max_workers=jobs) as pool:
+            with ProcessPoolExecutor(max_workers=jobs, initializer=_die_with_parent, initargs=(os.getpid(),)) as pool:
                 inflight = {pool.submit(run_point, *a) for a in next_args(jobs)}
                 while inflight:
                     finished, inflight = wait(inflight, return_when=FIRST_COMPLETED)

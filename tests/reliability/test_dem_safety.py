@@ -182,13 +182,16 @@ def test_a_campaign_killed_at_random_moments_finishes_each_point_once_with_nothi
         runner.send_signal(signal.SIGKILL)
         runner.wait()
         time.sleep(1.0)
-        for pid in lmps:  # the parent-death signal ends each LAMMPS with its runner
-            try:
-                os.kill(pid, 0)
-            except ProcessLookupError:
-                continue
-            os.kill(pid, signal.SIGKILL)
-            pytest.fail(f"LAMMPS {pid} outlived its killed runner")
+        for pid in lmps:  # the parent-death signals end the workers, and each LAMMPS, with the runner
+            for _ in range(100):
+                try:
+                    os.kill(pid, 0)
+                except ProcessLookupError:
+                    break
+                time.sleep(0.1)
+            else:
+                os.kill(pid, signal.SIGKILL)
+                pytest.fail(f"LAMMPS {pid} outlived its killed runner by 10 s")
     st = run_campaign(tmp_path / "c", jobs=2, progress=False)
     assert len(st["done"]) == 3 and not st["failed"] and not st["pending"]
     results = sorted((tmp_path / "c" / "points").glob("*.json"))

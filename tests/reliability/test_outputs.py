@@ -195,6 +195,8 @@ def test_ctrl_c_during_a_calibration_exits_130_in_one_line_and_leaves_nothing_be
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        # a shell's background job ignores SIGINT, and so would its children: restore the default
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     deadline = time.time() + 60
     while time.time() < deadline and not any(p.name.startswith(".r.chain.tmp-") for p in tmp_path.iterdir()):
