@@ -10,23 +10,7 @@ import pytest
 from granmix._atomic import MARKER, OutputExistsError, replace_folder
 from granmix.cli import main
 
-WPD = {
-    "axesColl": [
-        {
-            "name": "XY",
-            "type": "XYAxes",
-            "isLogX": True,
-            "isLogY": True,
-            "calibrationPoints": [
-                {"px": 100, "py": 500, "dx": "1e-4", "dy": "0"},
-                {"px": 500, "py": 500, "dx": "1e-2", "dy": "0"},
-                {"px": 100, "py": 500, "dx": "0", "dy": "1e-6"},
-                {"px": 100, "py": 100, "dx": "0", "dy": "1e-2"},
-            ],
-        }
-    ],
-    "datasetColl": [{"name": "nu = 0.6", "axesName": "XY", "data": [{"x": 300, "y": 300}, {"x": 400, "y": 250}]}],
-}
+from granmix._probe import WPD  # one WebPlotDigitizer project for the probe and these tests
 
 
 def _import(tmp_path, *extra):
