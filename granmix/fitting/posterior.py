@@ -261,6 +261,13 @@ def identifiability_table(problem: CalibrationProblem, samp: SamplingResult):
     return pd.DataFrame(rows)
 
 
+def _ignore_sigint():
+    """Pool workers leave Ctrl-C to the parent, which stops between steps (see ``_run_steps``)."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def _pool(kind):
     if kind in (None, "none"):
         return None
@@ -271,7 +278,7 @@ def _pool(kind):
             "pool processes: one walker per call across processes; at this problem size the default vectorised "
             "sampler (all walkers in one call) is many times faster (benchmarks/bench_calibration.py measures it)"
         )
-        return multiprocessing.get_context("fork").Pool()
+        return multiprocessing.get_context("fork").Pool(initializer=_ignore_sigint)
     if kind == "mpi":
         try:
             from schwimmbad import MPIPool
@@ -306,6 +313,46 @@ class _LogProb:
     def __call__(self, z):
         z = np.asarray(z, dtype=float)
         return self.problem.log_probability(self.to_x(z)) + np.sum(z[..., self.log_idx], axis=-1)
+
+
+def _run_steps(sampler, state, steps: int, show: bool):
+    """Advance ``sampler`` by ``steps`` from ``state`` and return the last state.
+
+    Ctrl-C is taken between steps, not inside the log-probability: emcee prints its own traceback
+    for any exception raised in the user's function, a KeyboardInterrupt included, so a SIGINT that
+    lands there would reach the user as a screenful. The first SIGINT is noted and raised as
+    ``KeyboardInterrupt`` once the current step is complete (so a chain file holds whole steps);
+    a second one interrupts at once.
+    """
+    import signal
+    import threading
+
+    if steps <= 0:
+        return state
+    if threading.current_thread() is not threading.main_thread() or signal.getsignal(signal.SIGINT) in (
+        signal.SIG_IGN,
+        None,
+    ):
+        for state in sampler.sample(state, iterations=steps, progress=show):
+            pass
+        return state
+    asked = []
+
+    def note(signum, frame):
+        if asked:
+            raise KeyboardInterrupt
+        asked.append(signum)
+
+    previous = signal.signal(signal.SIGINT, note)
+    try:
+        for state in sampler.sample(state, iterations=steps, progress=show):
+            if asked:
+                raise KeyboardInterrupt
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if asked:  # arrived during the last step
+        raise KeyboardInterrupt
+    return state
 
 
 def sample_posterior(
@@ -369,7 +416,7 @@ def sample_posterior(
     initial = p0 if (backend is None or backend.iteration == 0) else backend.get_last_sample()  # resume
     show = progress and _has_tqdm()
     try:
-        sampler.run_mcmc(initial, max(0, steps - sampler.iteration), progress=show)
+        state = _run_steps(sampler, initial, max(0, steps - sampler.iteration), show)
         _flush(backend)
         tau = sampler.get_autocorr_time(quiet=True, tol=0)
         while until_converged and sampler.iteration < 50 * np.max(tau) and sampler.iteration < max_steps:
@@ -379,7 +426,7 @@ def sample_posterior(
                     f"  chain {sampler.iteration} steps, N/tau = {sampler.iteration / np.max(tau):.1f}; "
                     f"extending by {more}"
                 )
-            sampler.run_mcmc(None, more, progress=show)
+            state = _run_steps(sampler, state, more, show)
             _flush(backend)
             tau = sampler.get_autocorr_time(quiet=True, tol=0)
     finally:

@@ -191,3 +191,34 @@ def test_ctrl_c_during_a_calibration_exits_130_in_one_line_and_leaves_nothing_be
     lines = [ln for ln in err.splitlines() if ln.strip()]
     assert proc.returncode == 130 and lines == [lines[-1]] and lines[-1].startswith("granmix: interrupted")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_sigint_that_lands_inside_the_log_probability_is_taken_after_the_step_without_emcee_printing(capfd):
+    """Issue 15, case 12 (found by CI): emcee prints its own traceback for any exception raised in
+    the log-probability, so a Ctrl-C that lands there must be deferred to the end of the step. The
+    signal is sent from inside the function, at a known step, so the case cannot be missed by timing."""
+    import signal
+
+    import emcee
+    import numpy as np
+
+    from granmix.fitting.posterior import _run_steps
+
+    if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+        pytest.skip("SIGINT is ignored in this process (a background job)")
+    calls = []
+
+    def log_prob(x):
+        calls.append(1)
+        if len(calls) == 4:  # the initial evaluation, then two per step: this is in step 2
+            os.kill(os.getpid(), signal.SIGINT)
+        return -0.5 * np.sum(x**2, axis=-1)
+
+    sampler = emcee.EnsembleSampler(8, 2, log_prob, vectorize=True)
+    start = np.random.default_rng(0).standard_normal((8, 2))
+    with pytest.raises(KeyboardInterrupt):
+        _run_steps(sampler, start, 50, False)
+    out, err = capfd.readouterr()
+    assert "emcee" not in out and "Traceback" not in err
+    # each step evaluates twice (two half-ensembles, vectorised); the chain holds whole steps only
+    assert sampler.iteration == 2 and signal.getsignal(signal.SIGINT) is signal.default_int_handler
