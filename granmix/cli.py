@@ -47,7 +47,7 @@ def _json_default(o):
 
 
 # -- presets / eval ---------------------------------------------------------------
-def cmd_presets(args):
+def cmd_presets(args: argparse.Namespace) -> None:
     from .model import presets
     from .model.friction import appendix_tan_phi_ss
 
@@ -109,7 +109,7 @@ EVAL_COLUMNS = [
 ]
 
 
-def cmd_eval(args):
+def cmd_eval(args: argparse.Namespace) -> None:
     from .model import presets, steady_shear, steady_shear_star
 
     m = presets.get(args.preset)
@@ -140,7 +140,7 @@ def _add_output_flags(p):
     g.add_argument("--csv", action="store_true", help="print CSV")
 
 
-def build_parser():
+def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(
         prog="granmix",
         description="Calibrate and validate the two-phase model of dry and saturated granular flows in steady "
@@ -211,7 +211,7 @@ def _log_handler(args) -> logging.Handler:
     return h
 
 
-def main(argv=None):
+def main(argv: list[str] | None = None) -> int:
     ap = build_parser()
     args = ap.parse_args(argv)
     logger = logging.getLogger("granmix")

@@ -45,3 +45,29 @@ def test_no_part_imports_a_part_above_it():
                 if target not in allowed:
                     bad.append(f"{rel}: imports {name}")
     assert not bad, "\n".join(bad)
+
+
+def _public_functions(path: Path):
+    """Module-level public functions, and public methods (and ``__init__``) of public classes."""
+    for node in ast.parse(path.read_text()).body:
+        if isinstance(node, ast.FunctionDef) and not node.name.startswith("_"):
+            yield node.name, node
+        elif isinstance(node, ast.ClassDef) and not node.name.startswith("_"):
+            for m in node.body:
+                if isinstance(m, ast.FunctionDef) and (not m.name.startswith("_") or m.name == "__init__"):
+                    yield f"{node.name}.{m.name}", m
+
+
+def test_every_public_function_of_the_package_is_fully_annotated():
+    """Issue 16: type hints on the public API (``py.typed`` promises them); modules whose name starts
+    with ``_`` are private and exempt."""
+    missing = []
+    for path in sorted(ROOT.rglob("*.py")):
+        if any(p.startswith("_") and p != "__init__.py" for p in path.relative_to(ROOT).parts):
+            continue
+        for name, fn in _public_functions(path):
+            args = [a for a in fn.args.posonlyargs + fn.args.args + fn.args.kwonlyargs if a.arg not in ("self", "cls")]
+            if any(a.annotation is None for a in args) or (fn.returns is None and fn.name != "__init__"):
+                missing.append(f"{path.relative_to(ROOT.parent)}:{fn.lineno} {name}")
+    assert not missing, "not fully annotated:\n" + "\n".join(missing)
+    assert (ROOT / "py.typed").is_file()

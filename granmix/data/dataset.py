@@ -28,6 +28,8 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:  # annotations only
     import pandas as pd
 
+    from granmix.model import Material
+
 from granmix._errors import GranmixError
 
 import csv
@@ -131,7 +133,7 @@ class Dataset:
         return s + (f" doi:{c['doi']}" if c.get("doi") else "")
 
     @property
-    def material(self):
+    def material(self) -> Material | None:
         """The dataset's material (``granmix.model.Material``) or ``None`` if it states none."""
         from granmix.model import Material, presets
 
@@ -146,7 +148,7 @@ class Dataset:
             return m.with_params(**over) if over else m
         return Material(**{k: v for k, v in spec.items() if k != "note"})
 
-    def require_points(self):
+    def require_points(self) -> Dataset:
         if self.is_empty:
             raise EmptyDatasetError(
                 f"dataset {self.id!r} is an empty slot: {self.metadata.get('how_to_fill', 'no points yet')}"
@@ -158,7 +160,7 @@ class Dataset:
         """Whether the dataset states any uncertainty (other authors' tables may state none)."""
         return bool(self.metadata.get("uncertainty"))
 
-    def uncertainty(self, quantity: str, *, missing_ok: bool = False):
+    def uncertainty(self, quantity: str, *, missing_ok: bool = False) -> np.ndarray:
         """Standard uncertainty of ``quantity`` per point (array), from its declared source.
 
         ``missing_ok``: NaN for every point when the dataset states none for ``quantity``
@@ -176,7 +178,7 @@ class Dataset:
             return self.table[spec["column"]].to_numpy(dtype=float)
         return spec["relative"] * self.table[quantity].to_numpy(dtype=float)
 
-    def with_dimensionless(self):
+    def with_dimensionless(self) -> pd.DataFrame:
         """The table with ``tau_star``/``shear_rate_star`` added from SI columns (or SI from dimensionless)."""
         df = self.table.copy()
         m = self.material

@@ -136,12 +136,14 @@ def for_friction(mu: float, e_n: float = 0.7, *, laws: dict | None = None) -> Pr
     )
 
 
-def saturating_law(mu: ArrayLike, y_inf, y_0, mu_s) -> np.ndarray:
+def saturating_law(mu: ArrayLike, y_inf: float, y_0: float, mu_s: float) -> np.ndarray:
     """``y_inf + (y_0 - y_inf) exp(-mu / mu_s)``: eq (1)'s form (``nu_c``: 0.582, 0.640, 0.2)."""
     return y_inf + (y_0 - y_inf) * np.exp(-np.asarray(mu, dtype=float) / mu_s)
 
 
-def fit_saturating_law(mu: ArrayLike, y, y_err, p0=None) -> dict:
+def fit_saturating_law(
+    mu: ArrayLike, y: ArrayLike, y_err: ArrayLike, p0: tuple[float, float, float] | None = None
+) -> dict:
     """Weighted least-squares fit of :func:`saturating_law`; ``{y_inf, y_0, mu_s, covariance, chi2, dof}``."""
     from scipy.optimize import curve_fit
 

@@ -23,24 +23,33 @@ error is too optimistic.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 __all__ = ["BOYER_2011", "boyer_relative_viscosity", "boyer_mu_of_Iv", "boyer_phi_of_Iv", "boyer_table"]
 
 BOYER_2011 = {"mu1": 0.32, "mu1_err": 0.03, "mu2": 0.7, "I0": 0.005, "phi_m": 0.585, "phi_m_err": 0.002}
 
 
-def boyer_mu_of_Iv(Iv, mu1=0.32, mu2=0.7, I0=0.005, phi_m=0.585):
+def boyer_mu_of_Iv(
+    Iv: ArrayLike, mu1: float = 0.32, mu2: float = 0.7, I0: float = 0.005, phi_m: float = 0.585
+) -> np.ndarray:
     """Friction law ``mu(Iv)``."""
     Iv = np.asarray(Iv, dtype=float)
     return mu1 + (mu2 - mu1) / (1.0 + I0 / Iv) + Iv + 2.5 * phi_m * np.sqrt(Iv)
 
 
-def boyer_phi_of_Iv(Iv, phi_m=0.585):
+def boyer_phi_of_Iv(Iv: ArrayLike, phi_m: float = 0.585) -> np.ndarray:
     """Volume fraction law ``phi(Iv) = phi_m / (1 + Iv^1/2)``."""
     return phi_m / (1.0 + np.sqrt(np.asarray(Iv, dtype=float)))
 
 
-def boyer_relative_viscosity(phi, mu1=0.32, mu2=0.7, I0=0.005, phi_m=0.585):
+def boyer_relative_viscosity(
+    phi: ArrayLike, mu1: float = 0.32, mu2: float = 0.7, I0: float = 0.005, phi_m: float = 0.585
+) -> np.ndarray:
     """Shear viscosity ``eta_s(phi) = tau / (eta_f gammadot)`` at constant volume fraction."""
     phi = np.asarray(phi, dtype=float)
     q = phi / (phi_m - phi)
@@ -63,7 +72,7 @@ def _derivatives(phi, mu1, mu2, I0, phi_m):
     return d_phim, d_mu1
 
 
-def boyer_table(phi=None):
+def boyer_table(phi: ArrayLike | None = None) -> pd.DataFrame:
     """The law on a grid of ``phi`` (default 0.30..0.58 by 0.01) as a DataFrame."""
     import pandas as pd
 
@@ -90,7 +99,7 @@ def boyer_table(phi=None):
     )
 
 
-def boyer_metadata():
+def boyer_metadata() -> dict:
     cols = {
         "nu": {"unit": "-", "description": "particle volume fraction phi"},
         "relative_viscosity": {"unit": "-", "description": "eta_s(phi) = tau / (eta_f gammadot), constant volume"},

@@ -105,7 +105,7 @@ def _parameters(line: str, where: str) -> dict:
     return out
 
 
-def read_table_blocks(path, extra_columns=()) -> list:
+def read_table_blocks(path: str | Path, extra_columns: tuple[str, ...] | list[str] = ()) -> list[TableBlock]:
     """Read every header block of a table file; ``TableError`` naming the file and line otherwise.
 
     ``extra_columns`` names values that rows carry beyond the column line (the ``mu = 0`` files

@@ -37,6 +37,10 @@ import re
 from pathlib import Path
 
 import numpy as np
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 __all__ = ["WPDError", "read_wpd_project", "read_wpd_csv", "parse_series_label", "to_dataset"]
 
@@ -159,7 +163,7 @@ class _Axis:
         return xe, ye
 
 
-def read_wpd_project(path) -> list[dict]:
+def read_wpd_project(path: str | Path) -> list[dict]:
     """Series of a WebPlotDigitizer project JSON: a list of ``{label, x, y, x_err, y_err, log_x, log_y}``."""
     path = Path(path)
     try:
@@ -228,7 +232,7 @@ def read_wpd_project(path) -> list[dict]:
     return out
 
 
-def read_wpd_csv(path, *, rel_error: float, log_x=True, log_y=True) -> list[dict]:
+def read_wpd_csv(path: str | Path, *, rel_error: float, log_x: bool = True, log_y: bool = True) -> list[dict]:
     """Series of a WebPlotDigitizer "export all" CSV (row 1 series names, row 2 axis labels, then values)."""
     path = Path(path)
     rows = list(csv.reader(io.StringIO(path.read_text())))
@@ -285,18 +289,18 @@ def read_wpd_csv(path, *, rel_error: float, log_x=True, log_y=True) -> list[dict
 
 
 def to_dataset(
-    series,
+    series: list[dict],
     *,
-    source_file,
-    dataset_id,
-    x_column,
-    y_column,
-    series_param="nu",
-    material=None,
-    title=None,
-    citation=None,
-    figure=None,
-):
+    source_file: str | Path,
+    dataset_id: str,
+    x_column: str,
+    y_column: str,
+    series_param: str = "nu",
+    material: str | dict | None = None,
+    title: str | None = None,
+    citation: dict | None = None,
+    figure: str | None = None,
+) -> tuple[dict, pd.DataFrame, dict[str, bytes]]:
     """Build ``(metadata, DataFrame, extra_files)`` for :func:`granmix.data.dataset.write_dataset`."""
     import pandas as pd
 

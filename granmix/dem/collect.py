@@ -14,6 +14,10 @@ from .plan import campaign_status
 from .records import machine_time_s, point_to_record
 from .protocols import PREPARATION_STEPS, PROTOCOLS, WITHDRAWN_VERSIONS
 from granmix._errors import GranmixError
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from .protocols import StatePoint
 
 __all__ = ["collect_dataset", "estimated_cost_s", "measured_speeds", "point_steps", "steps_done"]
 
@@ -22,14 +26,14 @@ __all__ = ["collect_dataset", "estimated_cost_s", "measured_speeds", "point_step
 _STEPS_PER_S = {"dry": 3700.0, "lubricated": 1500.0}
 
 
-def point_steps(pt) -> int:
+def point_steps(pt: StatePoint) -> int:
     """MD steps of a whole point: preparation, transient and measurement."""
     from .protocols import measurement_plan, transient_segments
 
     return sum(PREPARATION_STEPS) + sum(transient_segments(pt)) + measurement_plan(pt).n_measure
 
 
-def steps_done(pt, work) -> int:
+def steps_done(pt: StatePoint, work: Path) -> int:
     """MD steps of ``pt`` already kept in checkpoints in its work folder (0 if none)."""
     from .protocols import measurement_plan, transient_segments
 
@@ -43,7 +47,7 @@ def steps_done(pt, work) -> int:
     return sum(PREPARATION_STEPS) + sum(segs[:kt]) if kt else 0
 
 
-def measured_speeds(done_results) -> list:
+def measured_speeds(done_results: list[dict]) -> list[tuple[str, float, float, float]]:
     """``(protocol, nu, log10 gammadot*, steps per second at N = 1000)`` of finished points.
 
     Points shorter than 30 s are left out: their start-up dominates their wall time.
@@ -62,7 +66,9 @@ def measured_speeds(done_results) -> list:
     return out
 
 
-def estimated_cost_s(pt, work=None, speeds=None) -> float:
+def estimated_cost_s(
+    pt: StatePoint, work: Path | None = None, speeds: list[tuple[str, float, float, float]] | None = None
+) -> float:
     """Wall time (s, one core) still needed by point ``pt``.
 
     Parameters
@@ -124,7 +130,7 @@ _COLUMNS = {
 }
 
 
-def material_spec(proto: str) -> dict:
+def material_spec(proto: str) -> dict | None:
     """The dataset's material: the base preset, with the micro-parameters of a custom protocol.
 
     For a changed friction, ``nu_c`` follows eq (1) and ``tan_phi_ss`` the appendix formula

@@ -108,7 +108,7 @@ def _micro(ds, name: str) -> float:
     return float(((ds.metadata.get("provenance") or {}).get("protocol") or {})[name])
 
 
-def friction_point(ds: Dataset, *, nu_min_above=None, rate_max: float = 1e-3) -> dict:
+def friction_point(ds: Dataset, *, nu_min_above: float | None = None, rate_max: float = 1e-3) -> dict:
     """``nu_J``, ``a0`` and ``tan_phi_ss`` (with errors) of one dry DEM dataset.
 
     The points above jamming are those whose pressure is quasi-static by the rate scaling of

@@ -6,6 +6,10 @@ from pathlib import Path
 
 from .reduce import read_series
 from granmix._errors import GranmixError
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import numpy as np
 
 
 __all__ = ["segments_done", "progress_text", "transient_segments_done", "point_progress", "merged_series", "loop_time"]
@@ -33,7 +37,7 @@ def point_progress(work: Path) -> tuple:
     return segments_done(work), transient_segments_done(work)
 
 
-def merged_series(work: Path):
+def merged_series(work: Path) -> tuple[list[str] | None, np.ndarray]:
     """All ``series.k.txt`` in order; a later file's row replaces an earlier one of the same step.
 
     Runs made before the measurement was segmented wrote one ``series.txt``; it is used when the

@@ -64,10 +64,10 @@ class TwoSphereForces:
 def two_sphere_forces(
     protocol: Protocol,
     *,
-    diameters=(1.0, 1.4),
+    diameters: tuple[float, float] = (1.0, 1.4),
     gap: float = 0.01,
-    velocity=(1.0, 0.0, 0.0),
-    omega=(0.0, 0.0, 0.0),
+    velocity: tuple[float, float, float] = (1.0, 0.0, 0.0),
+    omega: tuple[float, float, float] = (0.0, 0.0, 0.0),
     split_log_terms: bool | None = None,
     lmp: str | None = None,
 ) -> TwoSphereForces:

@@ -45,7 +45,7 @@ def _pair_key(point: dict) -> tuple:
     return tuple(point[f] for f in PAIR_FIELDS)
 
 
-def pair_results(folder, lubricated: str, dry: str) -> list:
+def pair_results(folder: str | Path, lubricated: str, dry: str) -> list[tuple[dict, dict]]:
     """``[(lub_result, dry_result), ...]`` of the finished pairs of the two protocols in ``folder``."""
     st = campaign_status(folder)
     dry_by_key = {_pair_key(r["point"]): r for r in st["done"] if r["point"]["protocol"] == dry}
@@ -76,7 +76,13 @@ _COLUMNS = {
 
 
 def collect_paired_dataset(
-    folder, *, lubricated: str, dry: str, dataset_id: str, out_root, extra_metadata: dict | None = None
+    folder: str | Path,
+    *,
+    lubricated: str,
+    dry: str,
+    dataset_id: str,
+    out_root: str | Path,
+    extra_metadata: dict | None = None,
 ) -> Path:
     """Write the finished pairs of ``lubricated`` and ``dry`` in ``folder`` as a dataset of kind ``simulated``."""
     pairs = pair_results(folder, lubricated, dry)

@@ -72,7 +72,7 @@ def previous_wall_time(path: Path) -> float:
     return v if math.isfinite(v) and v >= 0 else 0.0
 
 
-def write_json_atomic(path: Path, obj) -> None:
+def write_json_atomic(path: Path, obj: object) -> None:
     """Write JSON to ``path`` via a temporary file in the same folder and a rename."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -104,7 +104,7 @@ def measure_strain(rate: ArrayLike) -> float:
     return 10.0 if rate <= 1e-4 else (20.0 if rate <= 1e-3 else 50.0)
 
 
-def default_points(protocol: str, n_particles=1000, seeds=(1,)) -> list:
+def default_points(protocol: str, n_particles: int = 1000, seeds: tuple[int, ...] = (1,)) -> list[StatePoint]:
     from .protocols import BASES, stable_dt_fraction
 
     g = DEFAULT_GRIDS[BASES.get(protocol, protocol)]
@@ -230,7 +230,7 @@ def result_path(folder: str | Path, point: StatePoint) -> Path:
     return Path(folder) / "points" / f"{point.key}.json"
 
 
-def read_result(path: Path):
+def read_result(path: Path) -> dict | None:
     """Read one point's result; a corrupted file is reported and treated as missing."""
     try:
         with open(path) as fh:

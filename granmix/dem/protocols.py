@@ -80,7 +80,7 @@ class Protocol:
     #: ``-8 pi eta0 a^3 (omega - Omega)`` and the isotropic (Einstein) stresslet ``-(20/3) pi eta0 a^3 E``
     flagfld: int = 0
 
-    def as_dict(self):
+    def as_dict(self) -> dict:
         return asdict(self)
 
 
@@ -138,7 +138,14 @@ PROTOCOLS = {
 }
 
 
-def custom_protocol(base: str, *, name=None, mu=None, e_n=None, eta0_star=None) -> Protocol:
+def custom_protocol(
+    base: str,
+    *,
+    name: str | None = None,
+    mu: float | None = None,
+    e_n: float | None = None,
+    eta0_star: float | None = None,
+) -> Protocol:
     """A protocol for the user's own material: ``base`` (``dry`` or ``lubricated``) with changed micro-parameters.
 
     Registered in :data:`PROTOCOLS` under ``name`` (default: derived from the changes), so that
@@ -180,7 +187,7 @@ BASE_NAMES = ("dry", "lubricated", "ns2015", "ns2015-drag", "bidisperse-dry")
 BASES: dict = {b: b for b in BASE_NAMES}
 
 
-def register_protocol(proto: Protocol, base: str):
+def register_protocol(proto: Protocol, base: str) -> None:
     """Make ``proto`` known by name (an existing different definition under that name is an error)."""
     if proto.name in PROTOCOLS and PROTOCOLS[proto.name] != proto:
         raise GranmixError(f"protocol name {proto.name!r} is already defined differently")
@@ -267,7 +274,7 @@ class StatePoint:
             f"_e{self.measure_strain:g}{dt}"
         ).replace("+", "")
 
-    def as_dict(self):
+    def as_dict(self) -> dict:
         d = asdict(self)
         d.pop("extra")
         return d
@@ -468,7 +475,9 @@ def lubrication_damping_per_step(p: Protocol, dt: float) -> float:
 MAX_DAMPING_PER_STEP = 0.5
 
 
-def stable_dt_fraction(protocol: str, candidates=(0.02, 0.016, 0.008, 0.004, 0.002, 0.001)) -> float:
+def stable_dt_fraction(
+    protocol: str, candidates: tuple[float, ...] = (0.02, 0.016, 0.008, 0.004, 0.002, 0.001)
+) -> float:
     """The largest time step (as a fraction of ``t_c``) of ``candidates`` that keeps the squeeze
     damping of ``protocol`` stable (:data:`MAX_DAMPING_PER_STEP`): ``t_c / 50`` when it allows."""
     p = PROTOCOLS[protocol]
@@ -526,7 +535,7 @@ def write_resume_input(point: StatePoint, from_segment: int, *, from_transient_s
     return "\n".join(lines) + "\n"
 
 
-def refuse_withdrawn(point: StatePoint):
+def refuse_withdrawn(point: StatePoint) -> None:
     """Raise ``ValueError`` naming the point and the reason if its protocol version is withdrawn."""
     if point.protocol_version in WITHDRAWN_VERSIONS:
         raise GranmixError(

@@ -14,12 +14,17 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from pathlib import Path
 from granmix._errors import GranmixError
 
 __all__ = ["read_series", "integrated_autocorrelation_time", "block_statistics", "reduce_series", "stationarity"]
 
 
-def read_series(path):
+def read_series(path: str | Path) -> tuple[list[str], np.ndarray]:
     """Read a ``fix ave/time`` file: returns ``(columns, array)``; ``ValueError`` naming the line if malformed."""
     header = None
     rows = []
@@ -48,7 +53,7 @@ def read_series(path):
     return header, arr
 
 
-def integrated_autocorrelation_time(x, c=5.0):
+def integrated_autocorrelation_time(x: ArrayLike, c: float = 5.0) -> float:
     """Integrated autocorrelation time of the series ``x`` in samples (>= 0.5), Sokal window."""
     x = np.asarray(x, dtype=float)
     n = x.size
@@ -64,7 +69,7 @@ def integrated_autocorrelation_time(x, c=5.0):
     return max(0.5, float(taus[window]) / 2.0)
 
 
-def block_statistics(x, tau_int):
+def block_statistics(x: ArrayLike, tau_int: float) -> tuple[float, float, int, int]:
     """Mean, standard error, block length and number of blocks for series ``x``."""
     x = np.asarray(x, dtype=float)
     blen = max(1, int(math.ceil(2.0 * tau_int)))
@@ -75,7 +80,7 @@ def block_statistics(x, tau_int):
     return float(x.mean()), float(means.std(ddof=1) / math.sqrt(nb)), blen, nb
 
 
-def reduce_series(columns, arr, rows_per_strain: float):
+def reduce_series(columns: list[str], arr: np.ndarray, rows_per_strain: float) -> dict:
     """Reduce the measurement series to the quantities of a simulated dataset row.
 
     Returns a dict with ``tau_star``, ``p_star``, ``stress_ratio``, ``T_star``
@@ -119,7 +124,7 @@ def reduce_series(columns, arr, rows_per_strain: float):
     return out
 
 
-def stationarity(x, tau_int):
+def stationarity(x: ArrayLike, tau_int: float) -> str | None:
     """``None`` if the two halves of ``x`` agree, else a description of the drift.
 
     The halves differ when their means are more than 4 combined standard errors and

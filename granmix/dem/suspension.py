@@ -24,6 +24,11 @@ the miss and its numbers.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from granmix.data.dataset import Dataset
 import pandas as pd
 
 from ..data.dataset import flagged
@@ -48,7 +53,7 @@ BOYER_FACTOR = 2.0
 BOYER_MIN_DISTANCE = 0.02
 
 
-def suspension_frame(datasets) -> pd.DataFrame:
+def suspension_frame(datasets: list[Dataset]) -> pd.DataFrame:
     """One row per point of the lubricated ``datasets`` (one liquid variant at several ``eta0*``).
 
     Columns: ``dataset``, ``eta0_star``, ``nu``, ``shear_rate_star``, ``St``, ``eta_r``,
@@ -84,7 +89,9 @@ def suspension_frame(datasets) -> pd.DataFrame:
     return pd.concat(frames, ignore_index=True).sort_values(["nu", "St"]).reset_index(drop=True)
 
 
-def jamming_point(nu, p_star, p_sem, *, exponent=2.0 / 3.0, nu_min=0.50) -> dict:
+def jamming_point(
+    nu: ArrayLike, p_star: ArrayLike, p_sem: ArrayLike, *, exponent: float = 2.0 / 3.0, nu_min: float = 0.50
+) -> dict:
     """``nu_J`` and ``a`` of ``p* = a (nu - nu_J)^exponent`` fitted to points above jamming.
 
     The eq (17)/(19) form of the quasi-static pressure (``a`` is then the model's ``a0``; the
@@ -133,7 +140,9 @@ def _plateau(sub: pd.DataFrame) -> dict:
     return best or {"St_low": float("nan"), "St_high": float("nan"), "spread": float("nan")}
 
 
-def acceptance_checks(frame: pd.DataFrame, nu_J: float | None, *, plateau_nu=(0.50, 0.55)) -> dict:
+def acceptance_checks(
+    frame: pd.DataFrame, nu_J: float | None, *, plateau_nu: tuple[float, float] = (0.50, 0.55)
+) -> dict:
     """The four checks of the module docstring on a :func:`suspension_frame`; ``nu_J`` from
     :func:`jamming_point` (``None``: check 3 is not made, and says why).
 

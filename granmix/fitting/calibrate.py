@@ -17,6 +17,11 @@ from .least_squares import fit_least_squares
 from .paper_method import eq40_calibration
 from .posterior import credibility_table, identifiability_table, posterior_predictive_table, sample_posterior
 from .results import write_results
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from .posterior import SamplingResult
+    from .problem import CalibrationProblem
 
 __all__ = ["calibrate", "write_chain_parameters", "check_chain_parameters"]
 
@@ -27,7 +32,7 @@ CHAIN_ATTRS = ("granmix_parameters", "granmix_log_parameters")
 _log = logging.getLogger(__name__)
 
 
-def write_chain_parameters(chain_file, samp) -> None:
+def write_chain_parameters(chain_file: str | Path, samp: SamplingResult) -> None:
     """Write the parameter names, and which are sampled as ``ln x``, into the chain file's attributes."""
     import h5py
 
@@ -37,7 +42,7 @@ def write_chain_parameters(chain_file, samp) -> None:
         g.attrs["granmix_log_parameters"] = ",".join(samp.log_parameters or [])
 
 
-def check_chain_parameters(chain_file, problem) -> None:
+def check_chain_parameters(chain_file: str | Path, problem: CalibrationProblem) -> None:
     """``ConfigError`` unless the chain file holds the problem's varying parameters, in order."""
     import h5py
 

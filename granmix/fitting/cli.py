@@ -42,7 +42,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=cmd_calibrate)
 
 
-def overrides_from(args):
+def overrides_from(args: argparse.Namespace) -> dict:
     o = {}
     if args.until_converged:
         o["until_converged"] = True

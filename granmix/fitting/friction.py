@@ -24,6 +24,10 @@ from granmix.data.friction_laws import fit_saturating_law
 from granmix.dem.friction import friction_point, in_friction_series
 from granmix.model import nu_c_from_friction
 from granmix.model.friction import appendix_tan_phi_ss
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from .results import CalibrationResults
 
 __all__ = ["friction_series", "friction_laws", "laws_document", "LAW_FORM"]
 
@@ -42,7 +46,7 @@ def _measured(ds) -> dict | None:
         return None
 
 
-def friction_series(res) -> pd.DataFrame:
+def friction_series(res: CalibrationResults) -> pd.DataFrame:
     """One row per friction of a calibration ``res`` (:class:`CalibrationResults`).
 
     Columns: ``mu``, ``dataset``, ``a0_parameter``, ``a0`` (posterior median, else the least-squares
@@ -158,7 +162,7 @@ def friction_laws(series: pd.DataFrame) -> dict:
     return out
 
 
-def laws_document(res, *, sensitivity: bool = True) -> dict:
+def laws_document(res: CalibrationResults, *, sensitivity: bool = True) -> dict:
     """The friction laws of a calibration as the document ``for_friction`` reads (``friction_laws.json``).
 
     ``series``: :func:`friction_series`; ``laws``: :func:`friction_laws`; with ``sensitivity``,

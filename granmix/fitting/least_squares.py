@@ -36,7 +36,7 @@ class LeastSquaresResult:
     #: lmfit's own result (``lmfit.fit_report(result)``, ``result.params``, ``result.covar``); not saved
     result: object = None
 
-    def as_dict(self):
+    def as_dict(self) -> dict:
         return {
             "best": self.best,
             "stderr": self.stderr,

@@ -18,11 +18,19 @@ import numpy as np
 
 from granmix.data import load
 from granmix.model.kinetic_theory import J_jammed_limit
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+    from granmix.model import Material
 
 __all__ = ["eq40_calibration"]
 
 
-def eq40_calibration(dataset_id: str, shear_rate_star_max=0.0099, material=None):
+def eq40_calibration(
+    dataset_id: str, shear_rate_star_max: float = 0.0099, material: Material | None = None
+) -> tuple[pd.DataFrame, dict]:
     """Per-``nu`` line fits and the averaged ``a0`` and ``C_eta``; returns ``(DataFrame, summary dict)``."""
     import pandas as pd
 

@@ -24,6 +24,14 @@ import numpy as np
 
 from .problem import CalibrationProblem
 from granmix._errors import GranmixError
+from numpy.typing import ArrayLike
+from typing import TYPE_CHECKING, Iterable
+
+if TYPE_CHECKING:
+    from pathlib import Path
+
+    import arviz as az
+    import pandas as pd
 
 __all__ = [
     "prior_sensitivity",
@@ -61,10 +69,10 @@ class SamplingResult:
     log_parameters: list = None  #: sampled as ln x (the chain file stores ln x for these)
 
     @property
-    def n_over_tau(self):
+    def n_over_tau(self) -> np.ndarray:
         return self.n_steps / self.tau
 
-    def summary_frame(self):
+    def summary_frame(self) -> pd.DataFrame:
         import pandas as pd
 
         rows = []
@@ -90,7 +98,7 @@ class SamplingResult:
             )
         return pd.DataFrame(rows)
 
-    def diagnostics(self):
+    def diagnostics(self) -> dict:
         return {
             "tau": dict(zip(self.names, map(float, self.tau))),
             "acceptance_fraction": self.acceptance,
@@ -116,19 +124,19 @@ class BufferedHDFBackend(emcee.backends.HDFBackend):
     a stopped run resumes from the last flushed step.  No blobs.
     """
 
-    def __init__(self, filename, flush_every=500, **kw):
+    def __init__(self, filename: str, flush_every: int = 500, **kw) -> None:
         super().__init__(filename, **kw)
         self.flush_every = int(flush_every)
         self._buf = []
 
-    def save_step(self, state, accepted):
+    def save_step(self, state: emcee.State, accepted: np.ndarray) -> None:
         self._buf.append(
             (np.array(state.coords), np.array(state.log_prob), np.array(accepted, dtype=int), state.random_state)
         )
         if len(self._buf) >= self.flush_every:
             self.flush()
 
-    def flush(self):
+    def flush(self) -> None:
         if not self._buf:
             return
         with self.open("a") as f:
@@ -146,7 +154,7 @@ class BufferedHDFBackend(emcee.backends.HDFBackend):
         self._buf = []
 
 
-def hdi(x, mass):
+def hdi(x: ArrayLike, mass: float) -> tuple[float, float]:
     """Shortest interval holding ``mass`` of the samples ``x``."""
     x = np.sort(np.asarray(x))
     n = x.size
@@ -156,7 +164,7 @@ def hdi(x, mass):
     return float(x[i]), float(x[i + k])
 
 
-def hdi_in(x, mass, *, log=False):
+def hdi_in(x: ArrayLike, mass: float, *, log: bool = False) -> tuple[float, float]:
     """:func:`hdi` of ``x``, or of ``ln x`` mapped back when ``log`` (for log-uniform parameters)."""
     if not log:
         return hdi(x, mass)
@@ -172,7 +180,7 @@ EDGE_FRACTION = 0.05
 EDGE_DENSITY = 0.25
 
 
-def identifiability_table(problem: CalibrationProblem, samp: SamplingResult):
+def identifiability_table(problem: CalibrationProblem, samp: SamplingResult) -> pd.DataFrame:
     """What the data say about each parameter: identified, only bounded, or not at all.
 
     Per parameter, in the space it was sampled in (``ln x`` for a log-uniform prior):
@@ -360,16 +368,16 @@ def sample_posterior(
     start: dict,
     stderr: dict,
     *,
-    walkers=32,
-    steps=3000,
-    until_converged=True,
-    max_steps=40000,
-    seed=1,
-    chain_file=None,
-    pool=None,
-    vectorize=True,
-    progress=True,
-    thin_target=2000,
+    walkers: int = 32,
+    steps: int = 3000,
+    until_converged: bool = True,
+    max_steps: int = 40000,
+    seed: int = 1,
+    chain_file: str | Path | None = None,
+    pool: str | None = None,
+    vectorize: bool = True,
+    progress: bool = True,
+    thin_target: int = 2000,
 ) -> SamplingResult:
     import time
 
@@ -478,7 +486,7 @@ def _has_tqdm():
         return False
 
 
-def credibility_table(problem: CalibrationProblem, samp: SamplingResult, reference: dict | None = None):
+def credibility_table(problem: CalibrationProblem, samp: SamplingResult, reference: dict | None = None) -> pd.DataFrame:
     """Posterior percentile and 68 / 95 % HDI membership of each reference value (default: the paper's).
 
     HDIs of log-uniform parameters are taken in ``ln x``. ``statement`` words the comparison for
@@ -539,7 +547,9 @@ def credibility_table(problem: CalibrationProblem, samp: SamplingResult, referen
     return pd.DataFrame(rows)
 
 
-def posterior_predictive_table(problem: CalibrationProblem, samp: SamplingResult, n_draws=400, seed=0):
+def posterior_predictive_table(
+    problem: CalibrationProblem, samp: SamplingResult, n_draws: int = 400, seed: int = 0
+) -> pd.DataFrame:
     """Each data point's percentile in its posterior predictive distribution, and 68 / 95 % coverage."""
     import pandas as pd
 
@@ -584,7 +594,7 @@ def posterior_predictive_table(problem: CalibrationProblem, samp: SamplingResult
     return pd.concat(frames, ignore_index=True)
 
 
-def chain_in_parameters(chain, names, log_parameters=()):
+def chain_in_parameters(chain: np.ndarray, names: list[str], log_parameters: Iterable[str] = ()) -> np.ndarray:
     """The stored chain with the log-sampled parameters mapped back to the parameters themselves."""
     chain = np.array(chain, dtype=float, copy=True)
     for k, n in enumerate(names):
@@ -593,7 +603,9 @@ def chain_in_parameters(chain, names, log_parameters=()):
     return chain
 
 
-def to_arviz(chain_file, names, burn=0, log_parameters=()):
+def to_arviz(
+    chain_file: str | Path, names: list[str], burn: int = 0, log_parameters: Iterable[str] = ()
+) -> az.InferenceData:
     """ArviZ InferenceData from an emcee HDF5 chain (R-hat, ESS); needs the ``arviz`` extra (major version 0)."""
     try:
         import arviz as az
@@ -604,7 +616,9 @@ def to_arviz(chain_file, names, burn=0, log_parameters=()):
     return az.from_dict(posterior={n: chain[:, :, k].T for k, n in enumerate(names)})
 
 
-def arviz_diagnostics(chain_file, names, burn=0, log_parameters=()):
+def arviz_diagnostics(
+    chain_file: str | Path, names: list[str], burn: int = 0, log_parameters: Iterable[str] = ()
+) -> dict | None:
     """R-hat and bulk ESS per parameter via ArviZ, or ``None`` when ArviZ is not installed."""
     try:
         import arviz as az
@@ -620,7 +634,7 @@ def arviz_diagnostics(chain_file, names, burn=0, log_parameters=()):
     }
 
 
-def pointwise_log_likelihood(problem: CalibrationProblem, theta) -> dict:
+def pointwise_log_likelihood(problem: CalibrationProblem, theta: ArrayLike) -> dict:
     """``{dataset id: ln L_i}`` of every point for each parameter vector in ``theta`` (``(n, k)``).
 
     ``ln L_i = -(r_i^2 + ln(2 pi s_i^2)) / 2`` (the likelihood of ``problem.py``); summed over all
@@ -636,7 +650,7 @@ def pointwise_log_likelihood(problem: CalibrationProblem, theta) -> dict:
     return out
 
 
-def to_inference_data(problem: CalibrationProblem, samp: SamplingResult):
+def to_inference_data(problem: CalibrationProblem, samp: SamplingResult) -> az.InferenceData:
     """ArviZ ``InferenceData`` of a posterior: ``posterior``, pointwise ``log_likelihood`` (one variable
     per dataset), ``sample_stats`` (``lp``) and ``observed_data``; needs the ``arviz`` extra.
 
@@ -665,8 +679,14 @@ def to_inference_data(problem: CalibrationProblem, samp: SamplingResult):
 
 
 def prior_sensitivity(
-    problem: CalibrationProblem, base: SamplingResult, start: dict, stderr: dict, *, factor=10.0, **sample_kw
-):
+    problem: CalibrationProblem,
+    base: SamplingResult,
+    start: dict,
+    stderr: dict,
+    *,
+    factor: float = 10.0,
+    **sample_kw,
+) -> pd.DataFrame:
     """How far each physical parameter's headline moves when its prior is widened.
 
     For each varying parameter not named ``sigma*`` (the discrepancy scales), the prior range is

@@ -52,6 +52,11 @@ from granmix.data import load
 from granmix.data.dataset import flagged
 from granmix.model import StressBasis, steady_shear_star
 from granmix.model.kinetic_theory import viscosity_function
+from numpy.typing import ArrayLike
+from typing import TYPE_CHECKING, Iterator
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 __all__ = ["ParameterSpec", "DatasetTerm", "CalibrationProblem", "ConfigError", "MATERIAL_PARAMETERS"]
 
@@ -77,7 +82,7 @@ class ParameterSpec:
     reference: float | None = None  #: the paper's value, for the credibility check
     reference_source: str = ""
 
-    def check(self, sampling: bool):
+    def check(self, sampling: bool) -> None:
         if self.prior not in PRIOR_KINDS:
             raise ConfigError(f"parameter {self.name}: prior {self.prior!r} not one of {PRIOR_KINDS}")
         if self.vary and sampling and not (math.isfinite(self.min) and math.isfinite(self.max)):
@@ -94,7 +99,7 @@ class ParameterSpec:
                 f"[{self.min}, {self.max}]"
             )
 
-    def log_prior(self, x):
+    def log_prior(self, x: ArrayLike) -> np.ndarray:
         x = np.asarray(x, dtype=float)
         inside = (x >= self.min) & (x <= self.max)
         if self.prior == "uniform":
@@ -140,7 +145,7 @@ class DatasetTerm:
         """Whether the residual is linear in the quantity (paired differences) rather than in its log."""
         return self.quantity == "paired_difference"
 
-    def prepare(self):
+    def prepare(self) -> DatasetTerm:
         from granmix.model import presets
 
         if self.quantity not in QUANTITIES:
@@ -226,7 +231,7 @@ class DatasetTerm:
         self.rel_u = u[sel] / self.y
         return self
 
-    def model(self, values: dict, use_basis: bool):
+    def model(self, values: dict, use_basis: bool) -> np.ndarray:
         """Model at the term's points; ``values`` maps global names to arrays (walkers) or floats."""
         local = {mp: values[g] for mp, g in self.parameter_map.items()}
         if self.quantity == "relative_viscosity":
@@ -264,9 +269,9 @@ class CalibrationProblem:
         terms: list[DatasetTerm],
         parameters: list[ParameterSpec],
         *,
-        name="calibration",
+        name: str = "calibration",
         config: dict | None = None,
-    ):
+    ) -> None:
         if not terms:
             raise ConfigError("a calibration problem needs at least one dataset")
         self.name = name
@@ -287,14 +292,14 @@ class CalibrationProblem:
         self._prepared = False
 
     # -- set-up ---------------------------------------------------------------
-    def check(self, sampling=False):
+    def check(self, sampling: bool = False) -> CalibrationProblem:
         for p in self.parameters.values():
             p.check(sampling)
         if not any(p.vary for p in self.parameters.values()):
             raise ConfigError("no parameter varies")
         return self
 
-    def prepare(self):
+    def prepare(self) -> CalibrationProblem:
         if not self._prepared:
             for t in self.terms:
                 t.prepare()
@@ -309,14 +314,14 @@ class CalibrationProblem:
         return self
 
     @property
-    def varying(self):
+    def varying(self) -> list[str]:
         return [n for n, p in self.parameters.items() if p.vary]
 
     @property
-    def n_points(self):
+    def n_points(self) -> int:
         return sum(t.y.size for t in self.terms)
 
-    def values(self, theta):
+    def values(self, theta: ArrayLike) -> dict:
         """Dict of all parameter values (arrays over walkers if ``theta`` is 2-D)."""
         theta = np.asarray(theta, dtype=float)
         vals = {n: p.value for n, p in self.parameters.items()}
@@ -325,7 +330,7 @@ class CalibrationProblem:
         return vals
 
     # -- likelihood -------------------------------------------------------------
-    def term_parts(self, vals):
+    def term_parts(self, vals: dict) -> Iterator[tuple[DatasetTerm, np.ndarray, np.ndarray, np.ndarray]]:
         """Per term: ``(term, model, normalised residuals, s^2)`` at parameter values ``vals``."""
         for t in self.terms:
             model = self.terms_model(t, vals)
@@ -339,14 +344,14 @@ class CalibrationProblem:
                     r = (np.log(t.y) - np.log(model)) / np.sqrt(s2)
             yield t, model, r, s2
 
-    def terms_model(self, t, vals):
+    def terms_model(self, t: DatasetTerm, vals: dict) -> np.ndarray:
         return t.model(vals, self._use_basis)
 
-    def residual_vector(self, theta):
+    def residual_vector(self, theta: ArrayLike) -> np.ndarray:
         """Residuals whose sum of squares is ``-2 ln L`` + const (see module docstring)."""
         return self.residual_vector_values(self.values(theta))
 
-    def residual_vector_values(self, vals: dict):
+    def residual_vector_values(self, vals: dict) -> np.ndarray:
         """:meth:`residual_vector` for a dict of every parameter's value (lmfit's ``expr`` ties included)."""
         self.prepare()
         parts = []
@@ -363,21 +368,21 @@ class CalibrationProblem:
             total = total - 0.5 * np.sum(r**2 + np.log(2 * np.pi * s2), axis=-1)
         return float(total) if np.isfinite(total) else -np.inf
 
-    def log_likelihood(self, theta):
+    def log_likelihood(self, theta: ArrayLike) -> np.ndarray:
         self.prepare()
         total = 0.0
         for _, _, r, s2 in self.term_parts(self.values(theta)):
             total = total - 0.5 * np.sum(r**2 + np.log(2 * np.pi * s2), axis=-1)
         return np.where(np.isfinite(total), total, -np.inf)
 
-    def log_prior(self, theta):
+    def log_prior(self, theta: ArrayLike) -> np.ndarray | float:
         theta = np.asarray(theta, dtype=float)
         lp = 0.0
         for k, n in enumerate(self.varying):
             lp = lp + self.parameters[n].log_prior(theta[..., k])
         return lp
 
-    def log_probability(self, theta):
+    def log_probability(self, theta: ArrayLike) -> np.ndarray | float:
         lp = self.log_prior(theta)
         ok = np.isfinite(lp)
         out = np.full(np.shape(lp), -np.inf)
@@ -387,7 +392,7 @@ class CalibrationProblem:
             out[ok] = lp[ok] + self.log_likelihood(np.asarray(theta)[ok])
         return out
 
-    def points_frame(self, theta=None):
+    def points_frame(self, theta: ArrayLike | None = None) -> pd.DataFrame:
         """A DataFrame of the fitted points, with model and residual when ``theta`` is given."""
         import pandas as pd
 

@@ -14,6 +14,12 @@ from granmix._atomic import replace_folder, temporary_sibling
 
 import pandas as pd
 import yaml
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from .least_squares import LeastSquaresResult
+    from .posterior import SamplingResult
+    from .problem import CalibrationProblem
 
 __all__ = ["CalibrationResults", "write_results", "load_results", "ResultsError", "check_chain_file"]
 
@@ -32,7 +38,7 @@ class CalibrationResults:
     identifiability: pd.DataFrame | None = None
 
     @property
-    def best(self):
+    def best(self) -> dict:
         return self.summary["least_squares"]["best"]
 
 
@@ -55,19 +61,19 @@ def _versions():
 
 
 def write_results(
-    out,
+    out: str | Path,
     *,
-    problem,
-    lsq,
-    samp=None,
-    credibility=None,
-    ppc=None,
-    paper_lines=None,
-    paper_summary=None,
-    chain_tmp=None,
-    identifiability=None,
-    force=False,
-    extra_tables=None,
+    problem: CalibrationProblem,
+    lsq: LeastSquaresResult,
+    samp: SamplingResult | None = None,
+    credibility: pd.DataFrame | None = None,
+    ppc: pd.DataFrame | None = None,
+    paper_lines: pd.DataFrame | None = None,
+    paper_summary: list[dict] | None = None,
+    chain_tmp: str | Path | None = None,
+    identifiability: pd.DataFrame | None = None,
+    force: bool = False,
+    extra_tables: dict[str, pd.DataFrame] | None = None,
 ) -> Path:
     """Write everything to a temporary sibling folder, then rename it to ``out``."""
     out = Path(out)

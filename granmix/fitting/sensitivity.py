@@ -17,11 +17,14 @@ import pandas as pd
 from .config import problem_from_config
 from .least_squares import fit_least_squares
 from granmix._errors import GranmixError
+from typing import Iterable
 
 __all__ = ["nu_c_sensitivity", "loo_comparison"]
 
 
-def nu_c_sensitivity(config: dict, dataset_id: str, nu_c_values, parameter: str | None = None) -> pd.DataFrame:
+def nu_c_sensitivity(
+    config: dict, dataset_id: str, nu_c_values: Iterable[float], parameter: str | None = None
+) -> pd.DataFrame:
     """Least-squares refits of ``config`` with ``nu_c`` of ``dataset_id`` held at each value.
 
     Returns one row per value: ``nu_c``, the fitted ``parameter`` (default: the dataset's ``a0``

@@ -2,10 +2,17 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+    from .results import CalibrationResults
+
 __all__ = ["summary_lines"]
 
 
-def summary_lines(res, scores):
+def summary_lines(res: CalibrationResults, scores: pd.DataFrame) -> list[str]:
     """The short summary printed at the end of ``granmix run``.
 
     The headline of each parameter is its posterior: the median with its 95 % HDI where the data

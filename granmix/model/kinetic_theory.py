@@ -22,6 +22,10 @@ from numpy.typing import ArrayLike
 import math
 
 import numpy as np
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from .material import Material
 
 __all__ = [
     "radial_distribution",
@@ -121,7 +125,7 @@ class CollisionalCoefficients:
 
     __slots__ = ("nu", "g0", "f1", "f2", "f3", "g1", "g2", "g3", "L", "J", "jammed", "contact_speed")
 
-    def __init__(self, nu, material):
+    def __init__(self, nu: ArrayLike, material: Material) -> None:
         m = material
         nu = np.asarray(nu, dtype=float)
         e_n, eps, nu_c, rho, d = m.e_n, m.eps, m.nu_c, m.rho_p, m.d
@@ -152,7 +156,7 @@ class CollisionalCoefficients:
         self.jammed = jammed
 
 
-def harmonic_F(f, g, sqrt_T) -> np.ndarray:
+def harmonic_F(f: ArrayLike, g: ArrayLike, sqrt_T: ArrayLike) -> np.ndarray:
     """Eq (23): ``F_j = f_j g_j T^-1/2 / (f_j + g_j T^-1/2) = g_j / (T^1/2 + g_j / f_j)``."""
     return g / (sqrt_T + g / f)
 

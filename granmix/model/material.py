@@ -185,7 +185,18 @@ class Material:
         return {k: getattr(self, k) for k in _RANGES}
 
     @classmethod
-    def dimensionless(cls, *, e_n, mu, nu_c, tan_phi_ss, a0, eta0_star=0.0, C_eta=247.0, name="custom"):
+    def dimensionless(
+        cls,
+        *,
+        e_n: float,
+        mu: float,
+        nu_c: float,
+        tan_phi_ss: float,
+        a0: float,
+        eta0_star: float = 0.0,
+        C_eta: float = 247.0,
+        name: str = "custom",
+    ) -> Material:
         """Material in units ``d = rho_p = k_n = 1`` (so ``eta0 = eta0_star``)."""
         return cls(
             d=1.0,

@@ -12,6 +12,10 @@ from __future__ import annotations
 import math
 
 from scipy.optimize import brentq
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from .material import Material
 
 __all__ = ["reference_point"]
 
@@ -34,7 +38,7 @@ def _J(nu, e, nu_c):
     ) / (den * ng * ng)
 
 
-def reference_point(m, nu: float, shear_rate: float) -> dict:
+def reference_point(m: Material, nu: float, shear_rate: float) -> dict:
     """``T`` and the stresses at one point of material ``m`` (SI), by ``brentq``."""
     e, eps, nu_c, rho, d, E = m.e_n, m.e_n - m.mu * math.exp(-1.5 * m.mu), m.nu_c, m.rho_p, m.d, m.E_p
     jammed = nu >= nu_c

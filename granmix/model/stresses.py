@@ -25,6 +25,10 @@ from .kinetic_theory import CollisionalCoefficients, harmonic_F, viscosity_funct
 from .material import Material
 from .temperature import solve_sqrt_temperature
 from granmix._errors import GranmixError
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 __all__ = [
     "steady_shear",
@@ -90,12 +94,12 @@ class SteadyShearResult:
     F_eta: np.ndarray  #: liquid viscosity function (eq (30))
 
     @property
-    def Lambda(self):
+    def Lambda(self) -> np.ndarray:
         """Energy passed from grains to liquid, ``54 nu eta0 T / d^2`` (W/m^3), eq (26)."""
         return 54.0 * self.nu * self.material.eta0 * self.T / self.material.d**2
 
     @property
-    def Gamma_col(self):
+    def Gamma_col(self) -> np.ndarray:
         """Collisional dissipation ``F_3 T^2 / (L gammadot)`` (W/m^3), eq (22)."""
         c = CollisionalCoefficients(self.nu, self.material)
         F3 = harmonic_F(c.f3, c.g3, np.sqrt(self.T))
@@ -103,17 +107,17 @@ class SteadyShearResult:
 
     # -- sums -------------------------------------------------------------------
     @property
-    def tau(self):
+    def tau(self) -> np.ndarray:
         """Total shear stress (Pa), eq (33)."""
         return self.tau_qs + self.tau_col + self.tau_l
 
     @property
-    def tau_g(self):
+    def tau_g(self) -> np.ndarray:
         """Granular shear stress ``tau_qs + tau_col`` (Pa), eq (14)."""
         return self.tau_qs + self.tau_col
 
     @property
-    def sigma_g(self):
+    def sigma_g(self) -> np.ndarray:
         """Granular normal stress ``sigma_qs + sigma_col`` (Pa), eq (15)."""
         return self.sigma_qs + self.sigma_col
 
@@ -128,47 +132,47 @@ class SteadyShearResult:
     sigma_g_star = property(lambda self: self._s(self.sigma_g))
 
     @property
-    def shear_rate_star(self):
+    def shear_rate_star(self) -> np.ndarray:
         """``gammadot d sqrt(rho_p d / k_n)``."""
         return self.shear_rate / self.material.rate_scale
 
     @property
-    def T_scaled(self):
+    def T_scaled(self) -> np.ndarray:
         """``T / (d gammadot)^2`` (Fig 9)."""
         return self.T / (self.material.d * self.shear_rate) ** 2
 
     @property
-    def apparent_viscosity(self):
+    def apparent_viscosity(self) -> np.ndarray:
         """``tau* / gammadot*`` (Figs 2, 7b, 8b)."""
         return self.tau_star / self.shear_rate_star
 
     @property
-    def stokes_number(self):
+    def stokes_number(self) -> np.ndarray:
         """``St = rho_p gammadot d^2 / eta0`` (inf for a dry material)."""
         m = self.material
         with np.errstate(divide="ignore"):
             return m.rho_p * self.shear_rate * m.d**2 / m.eta0 if m.eta0 > 0 else np.full_like(self.shear_rate, np.inf)
 
     @property
-    def relative_viscosity(self):
+    def relative_viscosity(self) -> np.ndarray:
         """``(tau / gammadot) / eta0`` (Fig 4); NaN-free only for a saturated material."""
         if self.material.eta0 == 0:
             raise GranmixError("relative viscosity needs eta0 > 0; the material is dry")
         return self.tau / self.shear_rate / self.material.eta0
 
     @property
-    def stress_ratio(self):
+    def stress_ratio(self) -> np.ndarray:
         """``tau_g / sigma_g`` (granular stress ratio)."""
         return self.tau_g / self.sigma_g
 
     @property
-    def regime(self):
+    def regime(self) -> np.ndarray:
         """The regime of the dominant contribution to ``tau``: ``solid-like`` (quasi-static), ``Bagnoldian``
         (collisional) or ``Newtonian`` (viscous)."""
         idx = np.argmax(np.stack([self.tau_qs, self.tau_col, self.tau_l]), axis=0)
         return np.asarray(REGIMES, dtype=object)[idx]
 
-    def to_frame(self):
+    def to_frame(self) -> pd.DataFrame:
         """A pandas DataFrame, one row per point, SI and dimensionless columns."""
         import pandas as pd
 
@@ -312,7 +316,7 @@ class StressBasis:
     any other parameter (``nu_c``, ``tan_phi_ss``, ``eta0``, ...) changes.
     """
 
-    def __init__(self, material: Material, nu, shear_rate_star):
+    def __init__(self, material: Material, nu: ArrayLike, shear_rate_star: ArrayLike) -> None:
         res = steady_shear_star(material, nu, shear_rate_star)
         m = material
         self.material = m
@@ -325,7 +329,7 @@ class StressBasis:
         self._below = res.nu < m.nu_c
         self._nu_below = res.nu[self._below]
 
-    def tau_star(self, a0, C_eta):
+    def tau_star(self, a0: ArrayLike, C_eta: ArrayLike) -> np.ndarray:
         """``tau*`` at the stored points for the given ``a0`` and ``C_eta`` (arrays broadcast: walkers x points)."""
         C = np.asarray(C_eta, dtype=float)
         if self._nu_below.size == self.nu.size:  # all below nu_c: eq (30) everywhere

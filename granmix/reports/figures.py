@@ -68,7 +68,9 @@ def _label(ds):
     return f"{ds.id} [{ds.kind}]"
 
 
-def predictive_band(draws, nu, rates, seed=0):
+def predictive_band(
+    draws: list[tuple[Material, float]], nu: float, rates: ArrayLike, seed: int = 0
+) -> tuple[np.ndarray, np.ndarray]:
     """2.5 and 97.5 percentiles of the posterior predictive ``tau*`` over ``rates`` at ``nu``.
 
     ``draws`` is a list of ``(material, sigma)``: a posterior draw of the
@@ -232,7 +234,7 @@ def fig_viscosity_functions(material: Material, ax: Axes | None = None) -> Figur
     return fig
 
 
-def fig_eq40_lines(lines: pd.DataFrame | None, datasets: list, ax: Axes | None = None) -> Figure:
+def fig_eq40_lines(lines: pd.DataFrame | None, datasets: dict[str, Dataset], ax: Axes | None = None) -> Figure:
     """The eq (40) straight lines per nu, over the data with their standard errors -- paper Fig 6."""
     fig, ax = _axes(ax, (6.4, 4.8))
     if lines is None or len(lines) == 0:

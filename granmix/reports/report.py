@@ -27,6 +27,13 @@ from granmix.model import presets
 from granmix.validation import score_all
 
 from . import figures as F
+from typing import TYPE_CHECKING, Callable
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+    from granmix.data.dataset import Dataset
+    from granmix.fitting.results import CalibrationResults
 
 __all__ = ["make_report", "validate_results"]
 
@@ -100,7 +107,14 @@ def _draw_with_svg(i: int):
     return _draw(i, svg=True)
 
 
-def render_figures(pending, folder: Path, *, svg=False, progress=False, jobs=None) -> list:
+def render_figures(
+    pending: list[tuple[str, str, Callable[[], Figure]]],
+    folder: Path,
+    *,
+    svg: bool = False,
+    progress: bool = False,
+    jobs: int | None = None,
+) -> list[tuple[str, str, str]]:
     """Draw ``pending`` ``(name, caption, make)`` figures into ``folder``; ``[(name, caption, base64 PNG)]``.
 
     The figures are independent, so they are drawn in ``jobs`` forked processes (one per core by
@@ -338,7 +352,7 @@ def make_report(
     return out_dir / "report.html"
 
 
-def friction_section(res) -> dict | None:
+def friction_section(res: CalibrationResults) -> dict | None:
     """The friction series of a calibration with one ``a0`` per friction, and the laws; ``None`` if it has under 2."""
     from granmix.fitting.friction import friction_laws, friction_series
 
@@ -469,7 +483,7 @@ def data_status(metadata: dict, table: pd.DataFrame | None = None) -> str:
     return "; ".join(parts) if parts else "-"
 
 
-def suspension_references(all_datasets) -> dict:
+def suspension_references(all_datasets: dict[str, tuple[Dataset | None, str]]) -> dict:
     """The shipped saturated references that carry acceptance checks, grouped by liquid variant.
 
     Returns ``frames`` (variant -> suspension frame), ``blocks`` (variant -> the metadata block
@@ -532,7 +546,7 @@ def _parameter_value(res, name):
     return float(r["median"]), (float(r["hdi95_low"]), float(r["hdi95_high"]))
 
 
-def acceptance_table(susp) -> pd.DataFrame:
+def acceptance_table(susp: dict) -> pd.DataFrame:
     """One row per liquid variant and check: passed, and the numbers it rests on."""
     rows = []
     for v, b in susp["blocks"].items():
@@ -589,7 +603,7 @@ def _param_table(res):
 MAX_MISS_FINDINGS = 6
 
 
-def findings(res, scores):
+def findings(res: CalibrationResults, scores: pd.DataFrame) -> list[str]:
     """Plain statements drawn from the scores and the posterior, for the report's first section."""
     out = []
     if res.identifiability is not None:
@@ -649,7 +663,7 @@ def _span(values) -> str:
     return f"{lo:g}" if lo == hi else f"{lo:g} to {hi:g}"
 
 
-def literature_findings(res) -> list:
+def literature_findings(res: CalibrationResults) -> list[str]:
     """Where the model misses other authors' tables systematically: near jamming and in the dilute limit.
 
     For each friction, the range over restitutions of model / data of ``tau*`` at each table's

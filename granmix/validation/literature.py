@@ -7,11 +7,22 @@ import pandas as pd
 
 from granmix.data.dataset import flagged
 from granmix._errors import GranmixError
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from granmix.data.dataset import Dataset
 
 __all__ = ["compare_with_table"]
 
 
-def compare_with_table(dem, table, *, shear_rate_star=1e-4, nu_min=0.50, nu_max=0.57) -> pd.DataFrame:
+def compare_with_table(
+    dem: Dataset,
+    table: Dataset,
+    *,
+    shear_rate_star: float = 1e-4,
+    nu_min: float = 0.50,
+    nu_max: float = 0.57,
+) -> pd.DataFrame:
     """``tau*`` and ``T / (d gammadot)^2`` of a ``simulated`` dataset over a ``tabulated`` one, at equal ``nu``.
 
     Only concentrations present in both (to 1e-6) and unflagged in ours; several seeds of ours

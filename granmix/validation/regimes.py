@@ -24,6 +24,13 @@ import pandas as pd
 
 from granmix.data.dataset import flagged
 from granmix.model import steady_shear_star
+from numpy.typing import ArrayLike
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from granmix.data.dataset import Dataset
+    from granmix.model import Material
+    from granmix.model.stresses import SteadyShearResult
 
 __all__ = [
     "classify_model_regime",
@@ -39,12 +46,12 @@ REGIME_NAMES = ("solid-like", "Newtonian", "Bagnoldian", "soft/high-rate")
 HIGH_RATE = 1e-2
 
 
-def classify_model_regime(res):
+def classify_model_regime(res: SteadyShearResult) -> np.ndarray:
     lab = np.asarray(res.regime, dtype=object)  # solid-like / Bagnoldian / Newtonian: the dominant stress
     return np.where(res.shear_rate_star > HIGH_RATE, "soft/high-rate", lab).astype(object)
 
 
-def classify_data_regime(nu, rate, tau):
+def classify_data_regime(nu: ArrayLike, rate: ArrayLike, tau: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     nu, rate, tau = map(np.asarray, (nu, rate, tau))
     slope = np.full(nu.shape, np.nan)
     for v in np.unique(nu):
@@ -62,7 +69,9 @@ def classify_data_regime(nu, rate, tau):
     return lab, slope
 
 
-def score_dataset(ds, material, ppc=None):
+def score_dataset(
+    ds: Dataset, material: Material, ppc: pd.DataFrame | None = None
+) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Per-regime scores of the model (with ``material``) against dataset ``ds``; returns (points, scores)."""
     df = ds.with_dimensionless()
     nu, rate, y = (df[c].to_numpy(float) for c in ("nu", "shear_rate_star", "tau_star"))
@@ -150,7 +159,7 @@ def _score_quantity(ds, df, pts, quantity, model, steady):
     return rows
 
 
-def score_boyer_law(material, dataset_id="boyer-2011-law"):
+def score_boyer_law(material: Material, dataset_id: str = "boyer-2011-law") -> tuple[pd.DataFrame, dict]:
     """Newtonian-regime check: the model's St -> 0 relative viscosity F_eta(nu) against the Boyer et al. law."""
     from granmix.data import load
     from granmix.model.kinetic_theory import viscosity_function
@@ -183,7 +192,7 @@ def score_boyer_law(material, dataset_id="boyer-2011-law"):
     return pts, score
 
 
-def score_paired(ds, material):
+def score_paired(ds: Dataset, material: Material) -> tuple[pd.DataFrame, dict]:
     """The liquid's stress of paired runs against the model's ``tau*(material) - tau*(material, eta0 = 0)``.
 
     One row: ``quantity = delta_tau_star``; the misfit as ``rmse_normalised`` (RMS of the
@@ -226,7 +235,9 @@ def score_paired(ds, material):
     return pts, score
 
 
-def score_all(results):
+def score_all(
+    results: Any,  # a granmix.fitting.CalibrationResults: validation sits beside fitting, not above it
+) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame | None, dict[str, Material]]:
     """Scores for every dataset of a calibration results object, with the calibrated materials.
 
     Returns ``(scores, scored_points, boyer_points, materials)``; ``materials`` maps each

@@ -204,8 +204,6 @@ def test_a_sigint_that_lands_inside_the_log_probability_is_taken_after_the_step_
 
     from granmix.fitting.posterior import _run_steps
 
-    if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
-        pytest.skip("SIGINT is ignored in this process (a background job)")
     calls = []
 
     def log_prob(x):
@@ -216,9 +214,14 @@ def test_a_sigint_that_lands_inside_the_log_probability_is_taken_after_the_step_
 
     sampler = emcee.EnsembleSampler(8, 2, log_prob, vectorize=True)
     start = np.random.default_rng(0).standard_normal((8, 2))
-    with pytest.raises(KeyboardInterrupt):
-        _run_steps(sampler, start, 50, False)
+    inherited = signal.signal(signal.SIGINT, signal.default_int_handler)  # Python's own, even in a background job
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            _run_steps(sampler, start, 50, False)
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored after the run
+    finally:
+        signal.signal(signal.SIGINT, inherited)
     out, err = capfd.readouterr()
     assert "emcee" not in out and "Traceback" not in err
     # each step evaluates twice (two half-ensembles, vectorised); the chain holds whole steps only
-    assert sampler.iteration == 2 and signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert sampler.iteration == 2
