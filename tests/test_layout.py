@@ -71,3 +71,28 @@ def test_every_public_function_of_the_package_is_fully_annotated():
                 missing.append(f"{path.relative_to(ROOT.parent)}:{fn.lineno} {name}")
     assert not missing, "not fully annotated:\n" + "\n".join(missing)
     assert (ROOT / "py.typed").is_file()
+
+
+def test_no_module_imports_another_modules_private_name():
+    """Issue 16: private names (``_x``) stay in their module; the package's private helper modules
+    (``granmix._atomic``, ``granmix._errors``, ...) are there to be shared and are exempt."""
+    bad = []
+    for path in sorted(ROOT.rglob("*.py")):
+        rel = path.relative_to(ROOT.parent)
+        package = ".".join(rel.with_suffix("").parts[:-1])
+        for node in ast.walk(ast.parse(path.read_text())):
+            if not isinstance(node, ast.ImportFrom):
+                continue
+            if node.level:
+                parts = package.split(".")[: len(package.split(".")) - node.level + 1]
+                module = ".".join(parts + ([node.module] if node.module else []))
+            else:
+                module = node.module or ""
+            if not module.startswith("granmix") or any(p.startswith("_") for p in module.split(".")):
+                continue
+            bad += [
+                f"{rel}:{node.lineno} {a.name} from {module}"
+                for a in node.names
+                if a.name.startswith("_") and not a.name.endswith("__")
+            ]
+    assert not bad, "\n".join(bad)

@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from .runner import lammps_binary
-from .protocols import PROTOCOLS, Protocol, StatePoint, _lubricated_pair_coeffs, _split_log_terms, write_input
+from .protocols import PROTOCOLS, Protocol, StatePoint, lubricated_pair_coeffs, splits_log_terms, write_input
 from .reduce import read_series
 from granmix._errors import GranmixError
 
@@ -85,8 +85,8 @@ def two_sphere_forces(
     types = list(dict.fromkeys(protocol.diameters))
     t1, t2 = (types.index(d) + 1 for d in diameters)
     r = 0.5 * (diameters[0] + diameters[1]) + gap
-    split = _split_log_terms(protocol) if split_log_terms is None else split_log_terms
-    coeffs = [ln for ln in _lubricated_pair_coeffs(protocol) if "gran/hooke" not in ln]
+    split = splits_log_terms(protocol) if split_log_terms is None else split_log_terms
+    coeffs = [ln for ln in lubricated_pair_coeffs(protocol) if "gran/hooke" not in ln]
     if not split:
         coeffs = [
             ln.replace("lubricate/poly 1 ", "lubricate/poly ").replace("lubricate/poly 2 ", "lubricate/poly ")
@@ -169,7 +169,7 @@ def stress_split(point: StatePoint, *, lmp: str | None = None, timeout_s: float 
     # reads the instance number of 'pair/hybrid lubricate/poly 1')
     text = write_input(point)
     extra = ["compute pcon all pressure NULL pair/hybrid gran/hooke/history", "compute ppair all pressure NULL pair"]
-    direct = not _split_log_terms(p)  # one lubrication style: it can be measured by name too, as a check
+    direct = not splits_log_terms(p)  # one lubrication style: it can be measured by name too, as a check
     if direct:
         extra.append("compute plub all pressure NULL pair/hybrid lubricate/poly")
     text = text.replace(

@@ -411,7 +411,7 @@ def _transient(point: StatePoint, first_segment: int = 1) -> list:
     return lines + ["reset_timestep 0"]
 
 
-def _split_log_terms(p: Protocol) -> bool:
+def splits_log_terms(p: Protocol) -> bool:
     """Whether the log terms act on like pairs only (a second, squeeze-only style on unlike pairs).
 
     LAMMPS's ``lubricate/poly`` computes the force of a pair from each sphere's side with that
@@ -429,16 +429,16 @@ def lubrication_pair_style(p: Protocol, kt: float, gamma_n: float) -> str:
     """The ``pair_style`` line of a lubricated protocol: contacts overlaid with lubrication."""
     contacts = f"gran/hooke/history 1.0 {kt:.10g} {gamma_n:.10g} {gamma_n / 2:.10g} {p.mu} 1"
     lub = f"lubricate/poly {p.eta0_star:.10g} {p.flaglog} {p.flagfld} {p.h_min:.6g} {p.h_cut:.6g} 1 0"
-    if _split_log_terms(p):  # the one-body terms (flagfld) once, from the first style only
+    if splits_log_terms(p):  # the one-body terms (flagfld) once, from the first style only
         squeeze = f"lubricate/poly {p.eta0_star:.10g} 0 0 {p.h_min:.6g} {p.h_cut:.6g} 1 0"
         return f"pair_style hybrid/overlay {contacts} {lub} {squeeze}"
     return f"pair_style hybrid/overlay {contacts} {lub}"
 
 
-def _lubricated_pair_coeffs(p: Protocol):
+def lubricated_pair_coeffs(p: Protocol) -> list[str]:
     """Contacts on all pairs; lubrication with inner and outer cutoffs per type pair (centre distances)."""
     ntypes = len(p.diameters)
-    split = _split_log_terms(p)
+    split = splits_log_terms(p)
     lines = ["pair_coeff * * gran/hooke/history"]
     for i in range(1, ntypes + 1):
         for j in range(i, ntypes + 1):
@@ -518,7 +518,7 @@ def write_resume_input(point: StatePoint, from_segment: int, *, from_transient_s
         f"read_restart {restart}",  # pair styles and contact history come with it
     ]
     if p.eta0_star > 0:  # hybrid/overlay does not store its sub-styles' coefficients
-        lines += _lubricated_pair_coeffs(p)
+        lines += lubricated_pair_coeffs(p)
     lines += [
         "comm_modify vel yes",
         f"neighbor {0.3 * d_max:.4g} bin",
@@ -610,7 +610,7 @@ def write_input(point: StatePoint) -> str:
     # 3. the protocol's contacts, then shear
     if p.eta0_star > 0:
         lines.append(lubrication_pair_style(p, kt, gamma_n))
-        lines += _lubricated_pair_coeffs(p)
+        lines += lubricated_pair_coeffs(p)
     else:
         lines.append(f"pair_style gran/hooke/history 1.0 {kt:.10g} {gamma_n:.10g} {gamma_n / 2:.10g} {p.mu} 1")
         lines.append("pair_coeff * *")
