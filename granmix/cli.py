@@ -179,14 +179,17 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _extra_commands():
-    """Subcommands of the other parts, registered lazily so a missing optional part never breaks ``eval``."""
+    """Each part's ``register``: its ``cli`` module imports only argparse (the work is imported when a
+    command runs), so ``--help`` stays fast; a part that fails to import is a bug and says so."""
     regs = []
-    for modname in ("granmix.data.cli", "granmix.dem.cli", "granmix.fitting.cli", "granmix.reports.cli"):
-        try:
-            mod = __import__(modname, fromlist=["register"])
-        except ImportError:
-            continue
-        regs.append(mod.register)
+    for modname in (
+        "granmix.data.cli",
+        "granmix.dem.cli",
+        "granmix.fitting.cli",
+        "granmix.validation.cli",
+        "granmix.reports.cli",
+    ):
+        regs.append(__import__(modname, fromlist=["register"]).register)
     return regs
 
 

@@ -31,9 +31,13 @@ def _imports(path: Path, package: str):
 
 
 def test_no_part_imports_a_part_above_it():
+    """Each part's ``cli.py`` is the command-line layer (above ``reports``) and may read what any part
+    wrote; the library modules follow the order above, and none of them imports a ``cli`` module."""
     bad = []
     for part, allowed in ALLOWED.items():
         for path in (ROOT / part).rglob("*.py"):
+            if path.name == "cli.py":
+                continue
             rel = path.relative_to(ROOT.parent).with_suffix("")
             package = ".".join(rel.parts[:-1])
             for name in _imports(path, package):
@@ -44,6 +48,8 @@ def test_no_part_imports_a_part_above_it():
                     continue
                 if target not in allowed:
                     bad.append(f"{rel}: imports {name}")
+            clis = [name for name in _imports(path, package) if name.endswith(".cli")]
+            bad += [f"{rel}: imports the command line {name}" for name in clis]
     assert not bad, "\n".join(bad)
 
 

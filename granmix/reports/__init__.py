@@ -5,7 +5,7 @@ Imported on first use (PEP 562): the command line starts without loading matplot
 
 from granmix._lazy import lazy_attributes
 
-__all__ = ["make_report", "validate_results", "summary_lines"]
+__all__ = ["make_report", "summary_lines"]
 
 
 __getattr__ = lazy_attributes(__name__, {n: "report" for n in __all__}, globals())

@@ -1,4 +1,4 @@
-"""``granmix run``, ``granmix validate RESULTS``, ``granmix report RESULTS``."""
+"""``granmix run`` and ``granmix report RESULTS`` (``granmix validate`` is in ``granmix.validation.cli``)."""
 
 from __future__ import annotations
 
@@ -30,12 +30,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--svg", action="store_true", help="also write an SVG copy of each figure")
     p.set_defaults(func=cmd_run)
-    p = sub.add_parser("validate", help="score a results folder by regime")
-    p.add_argument("results", help="a results folder written by granmix calibrate or run")
-    g = p.add_mutually_exclusive_group()
-    g.add_argument("--json", action="store_true", help="print the scores as JSON records")
-    g.add_argument("--csv", action="store_true", help="print the scores as CSV")
-    p.set_defaults(func=cmd_validate)
     p = sub.add_parser("report", help="write the HTML report of a results folder")
     p.add_argument("results", help="a results folder written by granmix calibrate or run")
     p.add_argument("--out", default=None, help="report folder (default: RESULTS-report beside it)")
@@ -48,7 +42,9 @@ def register(sub: argparse._SubParsersAction) -> None:
 def cmd_run(args: argparse.Namespace) -> int:
     from granmix.fitting import calibrate, load_results
 
-    from .report import make_report, summary_lines, validate_results
+    from granmix.validation import validate_results
+
+    from .report import make_report, summary_lines
 
     t0 = time.time()
     out = Path(args.out)
@@ -63,7 +59,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     _log.info("[run] 1/3 calibrating")
     calibrate(args.config, out=results, force=args.force, progress=not getattr(args, "quiet", False))
     _log.info("[run] 2/3 validating")
-    scores, *_ = validate_results(results)
+    scores = validate_results(load_results(results), results).scores
     _log.info("[run] 3/3 writing the report")
     html = make_report(results, out, force=args.force, svg=args.svg, progress=True)
     res = load_results(results)
@@ -88,19 +84,6 @@ def cmd_run(args: argparse.Namespace) -> int:
         return 0
     print("\n".join(summary_lines(res, scores)))
     print(f"report: {html}  (results: {results}; {time.time() - t0:.0f} s)")
-    return 0
-
-
-def cmd_validate(args: argparse.Namespace) -> int:
-    from .report import validate_results
-
-    scores, *_ = validate_results(args.results)
-    if args.json:
-        print(scores.to_json(orient="records", indent=1))
-    elif args.csv:
-        print(scores.to_csv(index=False), end="")
-    else:
-        print(scores.to_string(index=False))
     return 0
 
 

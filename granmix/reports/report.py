@@ -24,7 +24,7 @@ from granmix.data import load
 from granmix.fitting.results import load_results
 from granmix.fitting.summary import summary_lines
 from granmix.model import presets
-from granmix.validation import score_all
+from granmix.validation import validate_results
 
 from . import figures as F
 from typing import TYPE_CHECKING, Callable
@@ -35,19 +35,10 @@ if TYPE_CHECKING:
     from granmix.data.dataset import Dataset
     from granmix.fitting.results import CalibrationResults
 
-__all__ = ["make_report", "validate_results"]
+__all__ = ["make_report"]
 
 
 _log = logging.getLogger(__name__)
-
-
-def validate_results(results_path: str | Path) -> tuple:
-    """Scores of a results folder, written to ``scores.csv`` in it; returns (scores, points, boyer, materials)."""
-    res = load_results(results_path)
-    scores, pts, boyer, mats = score_all(res)
-    scores.to_csv(Path(results_path) / "scores.csv", index=False)
-    pts.to_csv(Path(results_path) / "scored_points.csv", index=False)
-    return scores, pts, boyer, mats
 
 
 def _posterior_draws(res, mats, n=200, seed=0):
@@ -170,7 +161,7 @@ def make_report(
         from granmix.fitting.results import check_chain_file
 
         check_chain_file(Path(results_path) / "chain.h5")
-    scores, pts, boyer, mats = validate_results(results_path)
+    scores, pts, boyer, mats = validate_results(res, results_path)
     out_dir = Path(out_dir)
     out_dir.parent.mkdir(parents=True, exist_ok=True)
     tmp = temporary_sibling(out_dir)

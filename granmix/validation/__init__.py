@@ -13,6 +13,8 @@ _WHERE = {
     "score_paired": "regimes",
     "score_all": "regimes",
     "compare_with_table": "literature",
+    "validate_results": "results",
+    "RegimeScores": "results",
 }
 __all__ = list(_WHERE)
 

@@ -61,6 +61,18 @@ def test_main_job_runs_on_the_shipped_data_and_writes_the_report(tmp_path, capsy
     for table in ("acceptance", "dem_vs_literature"):
         assert f"id='{table}'" in text or f'id="{table}"' in text, table
     assert out["wall_time_s"] < 180
+    # `granmix validate` (granmix.validation.cli) rescores the results folder: the same scores, written
+    # through a temporary file that does not stay behind
+    import io
+
+    import pandas as pd
+
+    res = tmp_path / "rep-results"
+    assert main(["validate", str(res), "--csv"]) == 0
+    printed = pd.read_csv(io.StringIO(capsys.readouterr().out))
+    written = pd.read_csv(res / "scores.csv")
+    assert printed.shape == written.shape and len(written) == len(out["scores"])
+    assert not [f.name for f in res.iterdir() if f.name.endswith(".tmp")]
 
 
 def test_report_data_status_names_pending_unresolved_withdrawn_and_flagged_points():

@@ -1,0 +1,79 @@
+"""Validation's entry point: score a calibration's results regime by regime and keep the scores.
+
+``validate_results`` is what ``granmix validate RESULTS`` and the report call. It takes the
+loaded results (``granmix.fitting.load_results``: validation sits beside fitting, so it receives
+them rather than reading the folder itself) and, given the results folder, writes
+``scores.csv`` and ``scored_points.csv`` into it, each through a temporary file and a rename, so
+a run killed while writing leaves the old file or the new one.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, NamedTuple
+
+from .regimes import score_all
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+    from granmix.model import Material
+
+__all__ = ["RegimeScores", "validate_results"]
+
+
+class RegimeScores(NamedTuple):
+    """The scores of a calibration, by dataset and regime."""
+
+    #: one row per dataset and regime (``rmse_log10``, ``bias_log10``, ``frac_within_uncertainty``, ...)
+    scores: pd.DataFrame
+    #: one row per scored point: data, model, both regimes, posterior predictive percentile
+    points: pd.DataFrame
+    #: the Boyer et al. law against the model's St -> 0 limit (``None`` without a saturated dataset)
+    boyer_points: pd.DataFrame | None
+    #: each flow-curve dataset's calibrated material
+    materials: dict[str, Material]
+
+
+def _write_csv_atomic(frame: pd.DataFrame, path: Path) -> None:
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", newline="") as fh:
+            frame.to_csv(fh, index=False)
+        os.chmod(tmp, 0o666 & ~_umask())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def validate_results(results: Any, folder: str | Path | None = None) -> RegimeScores:
+    """Score a calibration by regime (solid-like, Newtonian, Bagnoldian, soft/high-rate).
+
+    Parameters
+    ----------
+    results : granmix.fitting.CalibrationResults
+        The loaded results of ``granmix calibrate`` or ``granmix run``.
+    folder : str or Path, optional
+        The results folder: ``scores.csv`` and ``scored_points.csv`` are written (atomically)
+        into it. ``None`` writes nothing.
+
+    Returns
+    -------
+    RegimeScores
+        ``(scores, points, boyer_points, materials)``.
+    """
+    scored = RegimeScores(*score_all(results))
+    if folder is not None:
+        folder = Path(folder)
+        _write_csv_atomic(scored.scores, folder / "scores.csv")
+        _write_csv_atomic(scored.points, folder / "scored_points.csv")
+    return scored
