@@ -73,3 +73,48 @@ def test_a_bug_keeps_its_traceback_and_a_user_error_is_one_line(monkeypatch, cap
     assert cli.main(["eval", "--preset", "nope", "--nu", "0.5", "--shear-rate-star", "1e-3"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("granmix: error:") and "nope" in err[0]
+
+
+def test_data_validate_and_dem_run_print_json(tmp_path, capsys, monkeypatch):
+    """Issue 16: ``--json`` on every command that prints results."""
+    import shutil
+
+    from granmix.data.registry import find
+    from granmix.dem.plan import result_path, write_json_atomic
+    from granmix.dem.protocols import StatePoint
+
+    shipped = find("boyer-2011-law")
+    assert main(["data", "validate", str(shipped), "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc == {"checked": [str(shipped)], "problems": [], "ok": True}
+    shutil.copytree(shipped, tmp_path / "bad")
+    (tmp_path / "bad" / "data.csv").write_text("nu\n0.5\n")  # the declared columns are missing
+    assert main(["data", "validate", str(tmp_path / "bad"), "--json"]) == 1
+    doc = json.loads(capsys.readouterr().out)
+    assert not doc["ok"] and doc["problems"] and all(str(tmp_path / "bad") in p for p in doc["problems"])
+    # a campaign whose every point is done: nothing runs (no LAMMPS is needed) and the keys are listed
+    pt = StatePoint("dry", 0.6, 1e-2, n_particles=200)
+    assert (
+        main(
+            [
+                "dem",
+                "plan",
+                str(tmp_path / "c"),
+                "--protocol",
+                "dry",
+                "--nu",
+                "0.6",
+                "--shear-rate-star",
+                "1e-2",
+                "--n-particles",
+                "200",
+            ]
+        )
+        == 0
+    )
+    capsys.readouterr()
+    write_json_atomic(result_path(tmp_path / "c", pt), {"point": pt.as_dict(), "key": pt.key, "status": "done"})
+    monkeypatch.setenv("GRANMIX_LMP", str(tmp_path / "no-such-lmp"))
+    assert main(["--quiet", "dem", "run", str(tmp_path / "c"), "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["done"] == [pt.key] and doc["failed"] == [] and doc["pending"] == []

@@ -25,6 +25,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     q.set_defaults(func=cmd_show)
     q = dsub.add_parser("validate", help="check a dataset folder and report every problem")
     q.add_argument("path", help="a dataset folder, or a folder of dataset folders")
+    q.add_argument("--json", action="store_true", help="print the folders checked and the problems as JSON")
     q.set_defaults(func=cmd_validate)
     q = dsub.add_parser("import-wpd", help="import a WebPlotDigitizer project (.json) or export-all CSV")
     q.add_argument("file", help="WebPlotDigitizer project (.json, version 4 or 3.x) or export-all CSV")
@@ -146,13 +147,16 @@ def cmd_validate(args: argparse.Namespace) -> int:
         if (path / "metadata.json").exists() or not path.is_dir()
         else [d for d in sorted(path.iterdir()) if (d / "metadata.json").exists()]
     )
-    if not folders:  # neither a dataset nor a folder of them: nothing checked is not a pass
-        print(f"{path / 'metadata.json'}: missing; {path} is not a dataset folder and holds none")
-        print("0 dataset(s) checked, 1 problem(s)")
-        return 1
     problems = []
+    if not folders:  # neither a dataset nor a folder of them: nothing checked is not a pass
+        problems = [f"{path / 'metadata.json'}: missing; {path} is not a dataset folder and holds none"]
     for f in folders:
         problems += validate_dataset_folder(f)
+    if getattr(args, "json", False):
+        import json
+
+        print(json.dumps({"checked": [str(f) for f in folders], "problems": problems, "ok": not problems}, indent=1))
+        return 1 if problems else 0
     for p in problems:
         print(p)
     print(f"{len(folders)} dataset(s) checked, {len(problems)} problem(s)")

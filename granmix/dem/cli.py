@@ -61,6 +61,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     q.add_argument("--retry-failed", action="store_true", help="run failed points again")
     q.add_argument("--lmp", default=None, help="LAMMPS binary (default: lmp on PATH or $GRANMIX_LMP)")
+    q.add_argument("--json", action="store_true", help="print the final status (done, failed, pending keys) as JSON")
     q.set_defaults(func=cmd_run)
     q = dsub.add_parser("stop", help="stop a running campaign cleanly (points resume from their checkpoints)")
     q.add_argument("folder", help="the campaign folder (holds campaign.json)")
@@ -149,8 +150,19 @@ def cmd_run(args: argparse.Namespace) -> int:
         mpi_ranks=args.mpi_ranks,
         launcher=args.launcher,
     )
-    print(f"{len(st['done'])} done, {len(st['failed'])} failed, {len(st['pending'])} pending")
+    if getattr(args, "json", False):
+        import json
+
+        keys = {k: [_key(p) for p in st[k]] for k in ("done", "failed", "pending")}
+        print(json.dumps({"folder": str(args.folder), **keys}, indent=1))
+    else:
+        print(f"{len(st['done'])} done, {len(st['failed'])} failed, {len(st['pending'])} pending")
     return 0 if not st["failed"] else 1
+
+
+def _key(entry: object) -> str:
+    """The point key of a status entry (a ``StatePoint`` or a result dict)."""
+    return entry["key"] if isinstance(entry, dict) else entry.key
 
 
 def cmd_stop(args: argparse.Namespace) -> int:

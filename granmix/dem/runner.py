@@ -427,6 +427,10 @@ def run_campaign(
     points added to (or removed from) ``campaign.json`` while a campaign runs
     are picked up without a restart.  Each point is started at most once per call.
     """
+    todo, st = _queue(folder, set(), retry_failed)
+    if not todo and lmp is None:  # nothing to run: a finished campaign needs no LAMMPS (a binary named is checked)
+        launch_command(["lmp"], mpi_ranks, launcher)  # a bad launcher or rank count is still refused
+        return st
     exe = lammps_binary(lmp)
     launch_command([exe], mpi_ranks, launcher)  # a bad launcher or rank count is refused before any point
     (Path(folder) / STOP_FILE).unlink(missing_ok=True)  # a new run clears an earlier stop
