@@ -14,7 +14,7 @@ _WHERE = {
     "score_all": "regimes",
     "compare_with_table": "literature",
     "validate_results": "results",
-    "RegimeScores": "results",
+    "RegimeScores": "regimes",
 }
 __all__ = list(_WHERE)
 

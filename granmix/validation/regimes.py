@@ -25,7 +25,7 @@ import pandas as pd
 from granmix.data.dataset import flagged
 from granmix.model import steady_shear_star
 from numpy.typing import ArrayLike
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 if TYPE_CHECKING:
     from granmix.data.dataset import Dataset
@@ -235,12 +235,25 @@ def score_paired(ds: Dataset, material: Material) -> tuple[pd.DataFrame, dict]:
     return pts, score
 
 
+class RegimeScores(NamedTuple):
+    """The scores of a calibration, by dataset and regime."""
+
+    #: one row per dataset and regime (``rmse_log10``, ``bias_log10``, ``frac_within_uncertainty``, ...)
+    scores: pd.DataFrame
+    #: one row per scored point: data, model, both regimes, posterior predictive percentile
+    points: pd.DataFrame
+    #: the Boyer et al. law against the model's St -> 0 limit (``None`` without a saturated dataset)
+    boyer_points: pd.DataFrame | None
+    #: each flow-curve dataset's calibrated material
+    materials: dict[str, Material]
+
+
 def score_all(
     results: Any,  # a granmix.fitting.CalibrationResults: validation sits beside fitting, not above it
-) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame | None, dict[str, Material]]:
+) -> RegimeScores:
     """Scores for every dataset of a calibration results object, with the calibrated materials.
 
-    Returns ``(scores, scored_points, boyer_points, materials)``; ``materials`` maps each
+    Returns a :class:`RegimeScores` ``(scores, points, boyer_points, materials)``; ``materials`` maps each
     flow-curve dataset id to its calibrated material.
     """
     from granmix.data import load
@@ -275,4 +288,4 @@ def score_all(
         frames.append(pd.DataFrame([bs]))
     scores = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
     points = pd.concat(pts_all, ignore_index=True) if pts_all else pd.DataFrame()
-    return scores, points, boyer_pts, mats
+    return RegimeScores(scores, points, boyer_pts, mats)

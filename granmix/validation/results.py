@@ -12,29 +12,14 @@ from __future__ import annotations
 import os
 import tempfile
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, NamedTuple
+from typing import TYPE_CHECKING, Any
 
-from .regimes import score_all
+from .regimes import RegimeScores, score_all
 
 if TYPE_CHECKING:
     import pandas as pd
 
-    from granmix.model import Material
-
-__all__ = ["RegimeScores", "validate_results"]
-
-
-class RegimeScores(NamedTuple):
-    """The scores of a calibration, by dataset and regime."""
-
-    #: one row per dataset and regime (``rmse_log10``, ``bias_log10``, ``frac_within_uncertainty``, ...)
-    scores: pd.DataFrame
-    #: one row per scored point: data, model, both regimes, posterior predictive percentile
-    points: pd.DataFrame
-    #: the Boyer et al. law against the model's St -> 0 limit (``None`` without a saturated dataset)
-    boyer_points: pd.DataFrame | None
-    #: each flow-curve dataset's calibrated material
-    materials: dict[str, Material]
+__all__ = ["validate_results"]
 
 
 def _write_csv_atomic(frame: pd.DataFrame, path: Path) -> None:
@@ -71,7 +56,7 @@ def validate_results(results: Any, folder: str | Path | None = None) -> RegimeSc
     RegimeScores
         ``(scores, points, boyer_points, materials)``.
     """
-    scored = RegimeScores(*score_all(results))
+    scored = score_all(results)
     if folder is not None:
         folder = Path(folder)
         _write_csv_atomic(scored.scores, folder / "scores.csv")
