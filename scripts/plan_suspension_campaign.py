@@ -2,6 +2,7 @@
 
 Run from the repository root: ``python scripts/plan_suspension_campaign.py``; then
 ``granmix dem run campaigns/suspension``. Re-running it adds nothing that is already planned.
+``--drift-reruns`` adds the paired runs again with protocol version 5 (see :func:`drift_reruns`).
 
 Design (the numbers are in ``docs/dem.md``):
 
@@ -47,7 +48,7 @@ def dt_fraction(proto: str) -> float:
     return stable_dt_fraction(proto)
 
 
-def point(proto, nu, rate, *, dt=None, seed=1):
+def point(proto, nu, rate, *, dt=None, seed=1, version=4):
     # 3 strains of transient and 7 measured at 1e-3; 2 + 4 at the lower rates (cost ~ 1 / St)
     strains = (3.0, 7.0) if rate >= 1e-3 else (2.0, 4.0)
     return StatePoint(
@@ -58,7 +59,7 @@ def point(proto, nu, rate, *, dt=None, seed=1):
         n_particles=N,
         transient_strain=strains[0],
         measure_strain=strains[1],
-        protocol_version=4,
+        protocol_version=version,
         dt_fraction=dt if dt is not None else dt_fraction(proto),
     )
 
@@ -70,14 +71,40 @@ def acceptance(variant, nus):
     ]
 
 
-def paired(eta, nus, seed=1):
+def paired(eta, nus, seed=1, version=4):
     lub = protocol("ns2015", eta)
     dt = dt_fraction(lub)
     return [
         p
         for nu in nus
-        for p in (point(lub, nu, 1e-3, dt=dt, seed=seed), point("bidisperse-dry", nu, 1e-3, dt=dt, seed=seed))
+        for p in (
+            point(lub, nu, 1e-3, dt=dt, seed=seed, version=version),
+            point("bidisperse-dry", nu, 1e-3, dt=dt, seed=seed, version=version),
+        )
     ]
+
+
+def drift_reruns():
+    """The paired runs for ``C_eta`` again with protocol version 5 (seed 3, both partners).
+
+    Version 4's checkpoints gave the box a drift whose kinetic stress biases ``tau*`` (``docs/dem.md``,
+    "The drift at segment boundaries"); at ``eta0*`` = 4.3e-3 every pair above ``nu_c`` had a partner
+    flagged ``drift-biased``. They run before anything else still pending.
+    """
+    import json
+
+    from granmix.dem.plan import load_plan, write_json_atomic
+
+    load_plan(FOLDER)
+    new = paired(10 * ETA_PAPER, (0.58,) + ABOVE, seed=3, version=5) + paired(20 * ETA_PAPER, ABOVE, seed=3, version=5)
+    plan_campaign(FOLDER, new)
+    plan_path = FOLDER / "campaign.json"
+    plan = json.loads(plan_path.read_text())
+    keys = [p.key for p in new]
+    plan["run_first"] = keys + [k for k in plan.get("run_first", []) if k not in keys]
+    write_json_atomic(plan_path, plan)
+    for k in keys:
+        print(f"planned {k} (version 5)")
 
 
 def main():
@@ -118,4 +145,6 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    import sys
+
+    drift_reruns() if "--drift-reruns" in sys.argv[1:] else main()

@@ -430,9 +430,12 @@ def _json_num(o):
 
 
 def flagged(table: pd.DataFrame, quantity: str) -> np.ndarray:
-    """Boolean mask of rows whose ``flags`` column marks ``quantity`` as not a steady state."""
+    """Boolean mask of rows whose ``flags`` column marks ``quantity`` as not a steady state
+    (``<quantity> non-stationary``) or as biased by the drift of the DEM box (``<quantity> drift-biased``)."""
     import numpy as np
 
     if "flags" not in table:
         return np.zeros(len(table), dtype=bool)
-    return table["flags"].fillna("").astype(str).str.contains(f"{quantity} non-stationary", regex=False).to_numpy()
+    text = table["flags"].fillna("").astype(str)
+    bad = text.str.contains(f"{quantity} non-stationary", regex=False)
+    return (bad | text.str.contains(f"{quantity} drift-biased", regex=False)).to_numpy()

@@ -105,7 +105,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
         nus = args.nu or sorted({p.nu for p in pts})
         rates = args.shear_rate_star or sorted({p.shear_rate_star for p in pts})
         pts = [
-            StatePoint(proto, nu, r, seed=s, n_particles=args.n_particles, protocol_version=4)
+            StatePoint(proto, nu, r, seed=s, n_particles=args.n_particles, protocol_version=5)
             for s in args.seeds
             for nu in nus
             for r in rates

@@ -125,7 +125,13 @@ _COLUMNS = {
     "flags": (
         "text",
         "reducer warnings, e.g. 'T_star non-stationary' (that quantity's halves disagree: not a "
-        "steady state; the fitting and validation leave it out)",
+        "steady state) or 'tau_star drift-biased' (the box's drift carries >= 1 % of p* as kinetic "
+        "stress, see drift_stress_fraction); the fitting and validation leave flagged values out",
+    ),
+    "drift_stress_fraction": (
+        "text",
+        "lower bound on the fraction of p* that is the kinetic stress of the box's mean drift, "
+        "nu U^2 / (3 p*), as a number; 'not recorded' where the run did not record the drift (version 1)",
     ),
 }
 

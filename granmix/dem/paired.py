@@ -20,7 +20,7 @@ import pandas as pd
 
 from ..data.dataset import write_dataset
 from .plan import campaign_status
-from .records import machine_time_s
+from .records import drift_flags, machine_time_s
 from .collect import material_spec
 from .protocols import PROTOCOLS
 from granmix._errors import GranmixError
@@ -71,7 +71,11 @@ _COLUMNS = {
     "tau_star_dry": ("-", "tau* of the dry partner"),
     "tau_star_dry_sem": ("-", "standard error"),
     "signal_to_noise": ("-", "delta_tau_star / delta_tau_star_sem"),
-    "flags": ("text", "reducer warnings of either run ('tau_star non-stationary' leaves the pair out of fits)"),
+    "flags": (
+        "text",
+        "reducer warnings of either run ('tau_star non-stationary' or 'tau_star drift-biased' leaves the pair "
+        "out of fits)",
+    ),
 }
 
 
@@ -98,6 +102,7 @@ def collect_paired_dataset(
                 for w in lub.get("warnings", []) + d.get("warnings", [])
                 if "non-stationary" in w
             }
+            | set(drift_flags(lub) + drift_flags(d))
         )
         rows.append(
             {

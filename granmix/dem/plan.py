@@ -125,7 +125,7 @@ def default_points(protocol: str, n_particles: int = 1000, seeds: tuple[int, ...
                     n_particles=n_particles,
                     transient_strain=2.0 if r < 1e-2 else 5.0,
                     measure_strain=meas,
-                    protocol_version=4,
+                    protocol_version=5,
                     dt_fraction=dt,
                 )
             )

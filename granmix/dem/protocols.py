@@ -221,7 +221,16 @@ class StatePoint:
     #: but with the later segments run as ``run N pre no post no``, which stops LAMMPS from tallying
     #: the virial, so the stresses of those segments are stale (see :data:`WITHDRAWN_VERSIONS`);
     #: 4: as 2, and the transient is checkpointed too (restart files ``restart.t<k>``), so that a
-    #: long low-rate point stopped before its measurement resumes where it stopped
+    #: long low-rate point stopped before its measurement resumes where it stopped;
+    #: 5: as 4, with a ``run 0 post no`` before every ``write_restart``. In LAMMPS 29 Sep 2021 (the
+    #: Debian build) ``write_restart`` re-maps the atoms and rebuilds the ghosts without rebuilding the
+    #: neighbour list, so ``fix neigh/history`` packs the contact histories of the ghost pairs against
+    #: stale indices (LAMMPS issue 3022). With ``newton off`` the two copies of a pair across the box
+    #: boundary then disagree, their forces are no longer equal and opposite, and the box gains a net
+    #: vertical velocity ``V_y`` at that step; Lees-Edwards remapping turns it into an ``x`` drift that
+    #: grows as ``gammadot V_y t``, whose kinetic cross term ``rho nu U_x V_y`` inflates ``P_xy`` (and
+    #: ``rho nu U_x^2`` inflates ``P_xx``). The set-up of ``run 0`` rebuilds the list first, so the
+    #: restart finds the ghosts as they are (see ``docs/dem.md``, "The drift at segment boundaries")
     protocol_version: int = 1
     extra: dict = field(default_factory=dict, compare=False)
 
@@ -248,8 +257,8 @@ class StatePoint:
             raise GranmixError(f"DEM shear rate gammadot* = {self.shear_rate_star} must be in (0, 10]")
         if self.n_particles < 50:
             raise GranmixError(f"n_particles = {self.n_particles}: at least 50 are needed")
-        if self.protocol_version not in (1, 2, 3, 4):
-            raise GranmixError(f"protocol_version {self.protocol_version} not 1, 2, 3 or 4")
+        if self.protocol_version not in (1, 2, 3, 4, 5):
+            raise GranmixError(f"protocol_version {self.protocol_version} not 1, 2, 3, 4 or 5")
         if (
             not (math.isfinite(self.transient_strain) and math.isfinite(self.measure_strain))
             or self.transient_strain < 0
@@ -383,11 +392,18 @@ def _measurement(point, block, sample_every, seg_steps, n_segments, first_segmen
     ]
     for k in range(first_segment, n_segments + 1):
         # every segment is a full 'run' with its set-up: skipping it ('pre no', the withdrawn
-        # version 3) leaves the virial untallied; the drift kick a set-up can give is handled by
-        # version 2's drift-free T
-        lines += [f"run {seg_steps}", f"write_restart restart.{k}", f'print "GRANMIX_SEGMENT {k} of {n_segments}"']
+        # version 3) leaves the virial untallied; the drift kick at a checkpoint is removed at its
+        # source from version 5 (see _checkpoint)
+        lines += [f"run {seg_steps}", *_checkpoint(point, f"restart.{k}")]
+        lines.append(f'print "GRANMIX_SEGMENT {k} of {n_segments}"')
     lines.append(f'print "GRANMIX_DONE steps={n_measure} block={block} dt={dt:.10g} L={L:.12g}"')
     return lines
+
+
+def _checkpoint(point: StatePoint, name: str) -> list:
+    """``write_restart name``; from version 5 after a ``run 0 post no``, whose set-up rebuilds the
+    neighbour list so that the restart does not scramble the contact histories (LAMMPS issue 3022)."""
+    return (["run 0 post no"] if point.protocol_version >= 5 else []) + [f"write_restart {name}"]
 
 
 def transient_segments(point: StatePoint) -> list:
@@ -407,7 +423,8 @@ def _transient(point: StatePoint, first_segment: int = 1) -> list:
         return [f"run {segs[0]}", "reset_timestep 0"]
     lines = []
     for k in range(first_segment, len(segs) + 1):
-        lines += [f"run {segs[k - 1]}", f"write_restart restart.t{k}", f'print "GRANMIX_TRANSIENT {k} of {len(segs)}"']
+        lines += [f"run {segs[k - 1]}", *_checkpoint(point, f"restart.t{k}")]
+        lines.append(f'print "GRANMIX_TRANSIENT {k} of {len(segs)}"')
     return lines + ["reset_timestep 0"]
 
 
@@ -540,7 +557,7 @@ def refuse_withdrawn(point: StatePoint) -> None:
     if point.protocol_version in WITHDRAWN_VERSIONS:
         raise GranmixError(
             f"{point.key}: DEM protocol version {point.protocol_version} is withdrawn: "
-            f"{WITHDRAWN_VERSIONS[point.protocol_version]}; plan the point with protocol_version=4 (or 2)"
+            f"{WITHDRAWN_VERSIONS[point.protocol_version]}; plan the point with protocol_version=5"
         )
 
 

@@ -3,13 +3,42 @@
 from __future__ import annotations
 
 
-__all__ = ["machine_time_s", "point_to_record"]
+__all__ = ["machine_time_s", "point_to_record", "drift_stress_fraction", "drift_flags", "DRIFT_LIMIT"]
+
+#: a point whose box drift carries at least this fraction of ``p*`` as kinetic stress is flagged
+DRIFT_LIMIT = 0.01
 
 
 def _flag(warning: str) -> str:
     """Short flag for a reducer warning: '<q> non-stationary' or '<q> few blocks'."""
     name = warning.split(":")[0].split(" ")[0]
     return f"{name} non-stationary" if "non-stationary" in warning else f"{name} few blocks"
+
+
+def drift_stress_fraction(res: dict) -> float | None:
+    """Lower bound on the fraction of ``p*`` that is the kinetic stress of the box's drift.
+
+    ``compute pressure`` with ``temp/deform`` subtracts the imposed shear profile, not a drift of
+    the whole box: a mean peculiar velocity ``U`` adds ``rho_p nu <U_x^2>`` to ``P_xx`` (so at least
+    ``nu U^2 / 3`` to ``p*`` in units ``d = rho_p = k_n = 1``, with ``U`` the recorded mean drift
+    speed, ``<U^2> >= <|U|>^2``) and ``rho_p nu <U_x U_y>`` to ``P_xy``. The drift comes from the
+    checkpoints of protocol versions up to 4 (``docs/dem.md``, "The drift at segment boundaries");
+    ``None`` for results that do not record it (version 1).
+    """
+    u = res.get("drift_speed_mean")
+    if u is None or not res.get("p_star"):
+        return None
+    return float(res["point"]["nu"]) * float(u) ** 2 / 3.0 / abs(float(res["p_star"]))
+
+
+def drift_flags(res: dict) -> list[str]:
+    """``tau_star``, ``p_star`` and ``stress_ratio`` flagged ``drift-biased`` when the drift carries at
+    least :data:`DRIFT_LIMIT` of ``p*`` (:func:`drift_stress_fraction`); ``T_star`` is measured about
+    the drift from version 2 and is not flagged."""
+    f = drift_stress_fraction(res)
+    if f is None or f < DRIFT_LIMIT:
+        return []
+    return [f"{q} drift-biased" for q in ("p_star", "stress_ratio", "tau_star")]
 
 
 def machine_time_s(res: dict) -> float:
@@ -41,6 +70,8 @@ def point_to_record(res: dict) -> dict:
     row["strain_transient"] = res["strain_window"][0]
     row["strain_end"] = res["strain_window"][1]
     row["wall_time_s"] = machine_time_s(res)
-    row["flags"] = "; ".join(sorted({_flag(w) for w in res.get("warnings", [])}))
+    row["flags"] = "; ".join(sorted({_flag(w) for w in res.get("warnings", [])} | set(drift_flags(res))))
+    frac = drift_stress_fraction(res)
+    row["drift_stress_fraction"] = "not recorded" if frac is None else f"{frac:.3g}"
     row["input_sha256_16"] = res["input_sha256_16"]
     return row

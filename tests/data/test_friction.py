@@ -22,7 +22,8 @@ def test_the_saturating_law_fit_recovers_eq_1_and_its_band_covers_it():
 def test_nu_J_a0_and_tan_phi_of_the_shipped_dry_dem_are_near_table_1_for_mu_one_half():
     """granmix-dem-dry (mu = 0.5): Table 1 gives nu_c = 0.587, a0 = 0.20, tan_phi_ss = 0.386."""
     p = friction_point(gd.load("granmix-dem-dry"))
-    assert p["mu"] == 0.5 and p["shear_rate_star"] == pytest.approx(1e-4)
+    # the lowest rate with three clean quasi-static points (1e-3 since the drift check flagged three at 1e-4)
+    assert p["mu"] == 0.5 and p["shear_rate_star"] <= 1e-3
     assert p["nu_J"] == pytest.approx(0.587, abs=0.01)
     assert p["tan_phi_ss"] == pytest.approx(0.386, rel=0.05)
     assert 0.1 < p["a0"] < 0.4
