@@ -39,6 +39,12 @@ datasets:
   discrepancy: sigma_dry_mu0p7
   nu_above_nu_c: true
   shear_rate_star_max: 0.0099
+- id: granmix-dem-dry-mu1
+  parameters:
+    a0: a0_dry_mu1
+  discrepancy: sigma_dry_mu1
+  nu_above_nu_c: true
+  shear_rate_star_max: 0.0099
 parameters:
   a0_dry_mu0:
     value: 0.2
@@ -83,6 +89,15 @@ parameters:
     min: 0.001
     max: 2.0
   sigma_dry_mu0p7:
+    value: 0.1
+    min: 0.001
+    max: 3.0
+    prior: log-uniform
+  a0_dry_mu1:
+    value: 0.2
+    min: 0.001
+    max: 2.0
+  sigma_dry_mu1:
     value: 0.1
     min: 0.001
     max: 3.0
