@@ -144,16 +144,19 @@ def test_a_checkpoint_whose_box_tilt_passed_half_the_box_resumes(tmp_path):
 
 
 def test_a_hand_given_grid_is_planned_with_the_current_protocol_version(tmp_path, capsys):
-    """Issue 15, case 7: points from --nu/--shear-rate-star get protocol version 4, as the default grid."""
+    """Issue 15, case 7: points from --nu/--shear-rate-star get the default grid's protocol version (5 since
+    the checkpoint drift was found: docs/dem.md, "The drift at segment boundaries")."""
     import json
 
     from granmix.cli import main
+    from granmix.dem.plan import default_points
 
     assert (
         main(["dem", "plan", str(tmp_path / "c"), "--protocol", "dry", "--nu", "0.6", "--shear-rate-star", "1e-3"]) == 0
     )
     plan = json.loads((tmp_path / "c" / "campaign.json").read_text())
-    assert [p["protocol_version"] for p in plan["points"]] == [4]
+    assert [p["protocol_version"] for p in plan["points"]] == [5]
+    assert {p.protocol_version for p in default_points("dry")} == {5}
 
 
 @pytest.mark.lammps
