@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 
 from granmix.data import load
-from granmix.data.friction_laws import fit_saturating_law
+from granmix.data.friction_laws import fit_saturating_law, law_band
 from granmix.dem.friction import friction_point, in_friction_series
 from granmix.model import nu_c_from_friction
 from granmix.model.friction import appendix_tan_phi_ss
@@ -158,6 +158,12 @@ def friction_laws(series: pd.DataFrame) -> dict:
         fit["mu_range"] = [float(series.loc[ok, "mu"].min()), float(series.loc[ok, "mu"].max())]
         fit["n_frictions"] = int(ok.sum())
         fit["weights"] = {"a0": "95 % HDI / 3.92", "nu_J": "interval half-width", "tan_phi_ss": "standard error"}[q]
+        # frictions the law misses by more than 3 sigma (point error and band combined): said, not hidden
+        v, sd = law_band(fit, series.loc[ok, "mu"].to_numpy(float))
+        z = np.abs(v - series.loc[ok, col].to_numpy(float)) / np.hypot(err[ok].to_numpy(float), sd)
+        fit["misses_3_sigma"] = [
+            {"mu": float(m), "z": round(float(zz), 2)} for m, zz in zip(series.loc[ok, "mu"], z) if zz > 3
+        ]
         out[q] = fit
     return out
 

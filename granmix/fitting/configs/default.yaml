@@ -26,9 +26,10 @@ datasets:
     quantity: paired_difference
     parameters: {C_eta: C_eta}
     discrepancy: sigma_paired
-  # granmix-dem-paired-ns2015-eta0.0043 (eta0* = 4.3e-3) is out until its pairs are run again: every
-  # version 4 pair above nu_c has a partner flagged drift-biased (docs/dem.md, "The drift at segment
-  # boundaries"); its version 5 pairs are planned in campaigns/suspension.
+  - id: granmix-dem-paired-ns2015-eta0.0043
+    quantity: paired_difference
+    parameters: {C_eta: C_eta}   # one C_eta for both liquids: the model says it does not depend on eta0*
+    discrepancy: sigma_paired
 # Scored with the calibrated parameters, not fitted. The Chialvo & Sundaresan (2013) tables
 # (other authors' DEM, kind tabulated, no error bars) are all below jamming, where a0 does not
 # enter: their materials take nu_c from eq (1) and tan_phi_ss from the appendix formula where
