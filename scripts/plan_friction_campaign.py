@@ -73,8 +73,7 @@ def drift_reruns() -> None:
         StatePoint(**r["point"])
         for r in st["done"]
         if r["point"]["protocol_version"] == 4
-        and not r["point"]["protocol"].startswith("dry-mu0_")
-        and r["point"]["protocol"] != "dry-mu0"
+        and r["point"]["protocol"] != "dry-mu0"  # frictionless: no tangential history, no drift
         and (
             any("non-stationary" in w and w.split(" ")[0] in ("tau_star", "p_star") for w in r.get("warnings", []))
             or drift_flags(r)
