@@ -138,6 +138,24 @@ def point_cost(point: StatePoint) -> float:
     return point.n_particles * steps * (2.2 if point.protocol == "lubricated" else 1.0)
 
 
+def refuse_unstable_time_step(pt: StatePoint) -> None:
+    """Refuse, at plan time, a point whose time step the lubrication makes unstable, naming the values.
+
+    The squeeze damping at the minimum gap, ``c dt / m_red``, must stay at or below
+    :data:`~granmix.dem.protocols.MAX_DAMPING_PER_STEP` (an explicit step of a damper diverges at 2).
+    """
+    from .protocols import MAX_DAMPING_PER_STEP, point_squeeze_damping
+
+    proto = PROTOCOLS[pt.protocol]
+    damping = point_squeeze_damping(pt)
+    if damping > MAX_DAMPING_PER_STEP:
+        raise GranmixError(
+            f"{pt.key}: eta0* = {proto.eta0_star:g} with the time step t_c * {pt.dt_fraction:g} gives a squeeze "
+            f"damping of {damping:.2f} per step at the minimum gap (at most {MAX_DAMPING_PER_STEP}); use "
+            f"dt_fraction <= {pt.dt_fraction * MAX_DAMPING_PER_STEP / damping:.4g}"
+        )
+
+
 def plan_campaign(folder: str | Path, points: list, *, name: str = None, time_limit_s: float | None = None) -> Path:
     """Write (or extend) ``campaign.json`` in ``folder`` with ``points``; returns its path.
 
@@ -151,6 +169,7 @@ def plan_campaign(folder: str | Path, points: list, *, name: str = None, time_li
     existing = load_plan(folder) if plan_path.exists() else {"name": name or folder.name, "points": []}
     for pt in points:
         refuse_withdrawn(pt)
+        refuse_unstable_time_step(pt)
         if pt.protocol not in ("dry", "lubricated"):
             existing.setdefault("protocols", {})[pt.protocol] = dict(
                 PROTOCOLS[pt.protocol].as_dict(), base=BASES[pt.protocol]

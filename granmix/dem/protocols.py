@@ -57,6 +57,10 @@ __all__ = [
     "stable_dt_fraction",
     "lubrication_damping_per_step",
     "MAX_DAMPING_PER_STEP",
+    "channel_columns",
+    "point_squeeze_damping",
+    "snapshot_every",
+    "SNAPSHOTS_PER_MEASUREMENT",
 ]
 
 
@@ -145,11 +149,14 @@ def custom_protocol(
     mu: float | None = None,
     e_n: float | None = None,
     eta0_star: float | None = None,
+    h_min: float | None = None,
 ) -> Protocol:
     """A protocol for the user's own material: ``base`` (``dry`` or ``lubricated``) with changed micro-parameters.
 
     Registered in :data:`PROTOCOLS` under ``name`` (default: derived from the changes), so that
     state points can refer to it; campaign plans store its definition and register it on load.
+    ``h_min`` (a liquid's minimum gap, in units of the pair's mean diameter) must stay below
+    the outer cutoff ``h_cut``.
     """
     if base not in BASE_NAMES:
         raise GranmixError(f"base protocol must be one of {', '.join(BASE_NAMES)}, got {base!r}")
@@ -164,6 +171,11 @@ def custom_protocol(
     wet = b.eta0_star > 0
     if not math.isfinite(eta0_star) or eta0_star < 0 or (not wet and eta0_star > 0) or (wet and eta0_star == 0):
         raise GranmixError(f"eta0* = {eta0_star} does not fit the base protocol {base!r}")
+    h_min = b.h_min if h_min is None else h_min
+    if isinstance(h_min, bool) or not isinstance(h_min, (int, float)) or not (0 < h_min < b.h_cut):
+        raise GranmixError(f"minimum gap h_min = {h_min!r} must be a number in (0, h_cut = {b.h_cut:g})")
+    if h_min != b.h_min and not wet:
+        raise GranmixError(f"h_min = {h_min:g} is a lubrication cutoff; the base protocol {base!r} has no liquid")
     name = name or f"{base}-mu{mu:g}-e{e_n:g}" + (f"-eta{eta0_star:g}" if wet else "")
     proto = Protocol(
         name=name,
@@ -172,7 +184,7 @@ def custom_protocol(
         eta0_star=eta0_star,
         diameters=b.diameters,
         polydispersity=b.polydispersity,
-        h_min=b.h_min,
+        h_min=float(h_min),
         h_cut=b.h_cut,
         flaglog=b.flaglog,
         flagfld=b.flagfld,
@@ -230,7 +242,11 @@ class StatePoint:
     #: vertical velocity ``V_y`` at that step; Lees-Edwards remapping turns it into an ``x`` drift that
     #: grows as ``gammadot V_y t``, whose kinetic cross term ``rho nu U_x V_y`` inflates ``P_xy`` (and
     #: ``rho nu U_x^2`` inflates ``P_xx``). The set-up of ``run 0`` rebuilds the list first, so the
-    #: restart finds the ghosts as they are (see ``docs/dem.md``, "The drift at segment boundaries")
+    #: restart finds the ghosts as they are (see ``docs/dem.md``, "The drift at segment boundaries");
+    #: 6: as 5, and the series also records the stress by channel (kinetic, contacts, and for a
+    #: liquid the lubrication as the pair total less the contacts), and the measurement writes
+    #: :data:`SNAPSHOTS_PER_MEASUREMENT` snapshots of the positions and radii, from which the contact
+    #: overlaps are measured (:mod:`granmix.dem.overlaps`); the physics is that of version 5
     protocol_version: int = 1
     extra: dict = field(default_factory=dict, compare=False)
 
@@ -257,8 +273,8 @@ class StatePoint:
             raise GranmixError(f"DEM shear rate gammadot* = {self.shear_rate_star} must be in (0, 10]")
         if self.n_particles < 50:
             raise GranmixError(f"n_particles = {self.n_particles}: at least 50 are needed")
-        if self.protocol_version not in (1, 2, 3, 4, 5):
-            raise GranmixError(f"protocol_version {self.protocol_version} not 1, 2, 3, 4 or 5")
+        if self.protocol_version not in (1, 2, 3, 4, 5, 6):
+            raise GranmixError(f"protocol_version {self.protocol_version} not 1, 2, 3, 4, 5 or 6")
         if (
             not (math.isfinite(self.transient_strain) and math.isfinite(self.measure_strain))
             or self.transient_strain < 0
@@ -377,6 +393,7 @@ def _shear_setup(point: StatePoint):
             if point.protocol_version >= 2
             else []
         )
+        + (_channel_computes(point) if point.protocol_version >= 6 else [])
         + [
             "thermo_style custom step c_ptens[4] c_ptens[1] c_Tgran",
             "thermo_modify flush yes",
@@ -384,12 +401,48 @@ def _shear_setup(point: StatePoint):
     )
 
 
+def _channel_computes(point: StatePoint) -> list[str]:
+    """Version 6: the stress by channel. ``pkin`` is the kinetic part (velocities relative to the
+    imposed flow), ``ppair`` all pair forces; with a liquid, ``pcont`` the contacts alone, so that
+    the lubrication is ``ppair - pcont`` (this LAMMPS build cannot name one of two instances of
+    ``lubricate/poly`` in ``compute pressure``; the difference is checked against the single style
+    measured by name in ``tests/dem/test_lubrication.py``)."""
+    lines = ["compute pkin all pressure tdef ke", "compute ppair all pressure NULL pair"]
+    if PROTOCOLS[point.protocol].eta0_star > 0:
+        lines.append("compute pcont all pressure NULL pair/hybrid gran/hooke/history")
+    return lines
+
+
+def channel_columns(point: StatePoint) -> str:
+    """The series values of :func:`_channel_computes` (shear component, then pressure, per channel)."""
+    names = ["pkin", "ppair"] + (["pcont"] if PROTOCOLS[point.protocol].eta0_star > 0 else [])
+    return " ".join(f"c_{n}[4] c_{n}" for n in names)
+
+
+#: positions snapshots over the measurement of a version 6 point (and one at its start)
+SNAPSHOTS_PER_MEASUREMENT = 20
+
+
+def snapshot_every(point: StatePoint) -> int:
+    """Steps between two overlap snapshots: a whole number of output blocks."""
+    plan = measurement_plan(point)
+    n_blocks = plan.n_measure // plan.block
+    return max(1, n_blocks // SNAPSHOTS_PER_MEASUREMENT) * plan.block
+
+
 def _measurement(point, block, sample_every, seg_steps, n_segments, first_segment, n_measure, dt, L):
     extra = " v_Tvar v_udrift" if point.protocol_version >= 2 else ""
+    if point.protocol_version >= 6:
+        extra += " " + channel_columns(point)
     lines = [
         f"fix series all ave/time {sample_every} {block // sample_every} {block} "
         f"c_ptens[4] c_ptens[1] c_ptens[2] c_ptens[3] c_Tgran{extra} file series.{first_segment}.txt"
     ]
+    if point.protocol_version >= 6:  # positions and radii for the contact overlaps (granmix.dem.overlaps)
+        lines += [
+            f"dump snap all custom {snapshot_every(point)} snap.*.txt id type radius x y z",
+            "dump_modify snap sort id format float %.15g",
+        ]
     for k in range(first_segment, n_segments + 1):
         # every segment is a full 'run' with its set-up: skipping it ('pre no', the withdrawn
         # version 3) leaves the virial untallied; the drift kick at a checkpoint is removed at its
@@ -486,6 +539,12 @@ def lubrication_damping_per_step(p: Protocol, dt: float) -> float:
             mi, mj = math.pi / 6.0 * di**3, math.pi / 6.0 * dj**3
             worst = max(worst, c * dt * (mi + mj) / (mi * mj))
     return worst
+
+
+def point_squeeze_damping(point: StatePoint) -> float:
+    """:func:`lubrication_damping_per_step` of a point's protocol at its own time step."""
+    p = PROTOCOLS[point.protocol]
+    return lubrication_damping_per_step(p, _contact_constants(p, point.dt_fraction)[1])
 
 
 #: largest :func:`lubrication_damping_per_step` an input may have

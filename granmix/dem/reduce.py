@@ -21,7 +21,14 @@ if TYPE_CHECKING:
     from pathlib import Path
 from granmix._errors import GranmixError
 
-__all__ = ["read_series", "integrated_autocorrelation_time", "block_statistics", "reduce_series", "stationarity"]
+__all__ = [
+    "read_series",
+    "integrated_autocorrelation_time",
+    "block_statistics",
+    "reduce_series",
+    "stationarity",
+    "channel_split",
+]
 
 
 def read_series(path: str | Path) -> tuple[list[str], np.ndarray]:
@@ -109,6 +116,7 @@ def reduce_series(columns: list[str], arr: np.ndarray, rows_per_strain: float) -
     }
     if "v_udrift" in col:
         out["drift_speed_mean"] = float(np.mean(arr[:, col["v_udrift"]]))
+    out.update(channel_split(col, arr))
     for name, x in series.items():
         tau = integrated_autocorrelation_time(x)
         mean, sem, blen, nb = block_statistics(x, tau)
@@ -121,6 +129,31 @@ def reduce_series(columns: list[str], arr: np.ndarray, rows_per_strain: float) -
         drift = stationarity(x, tau)
         if drift is not None:
             out["warnings"].append(f"{name} non-stationary: {drift}")
+    return out
+
+
+def channel_split(col: dict, arr: np.ndarray) -> dict:
+    """Protocol version 6: ``tau*`` and ``p*`` by channel, each with its block standard error.
+
+    ``kinetic`` (velocities relative to the imposed flow), ``contacts`` and, with a liquid,
+    ``lubrication`` (all pair forces less the contacts). The channels add up to the total row by
+    row. Empty for older versions, which did not record them.
+    """
+    if "c_ppair[4]" not in col:
+        return {}
+    pair = (-arr[:, col["c_ppair[4]"]], arr[:, col["c_ppair"]])
+    channels = {"kinetic": (-arr[:, col["c_pkin[4]"]], arr[:, col["c_pkin"]])}
+    if "c_pcont[4]" in col:
+        cont = (-arr[:, col["c_pcont[4]"]], arr[:, col["c_pcont"]])
+        channels["contacts"] = cont
+        channels["lubrication"] = (pair[0] - cont[0], pair[1] - cont[1])
+    else:
+        channels["contacts"] = pair
+    out = {}
+    for channel, (tau, p) in channels.items():
+        for name, x in ((f"tau_star_{channel}", tau), (f"p_star_{channel}", p)):
+            mean, sem, _, _ = block_statistics(x, integrated_autocorrelation_time(x))
+            out[name], out[f"{name}_sem"] = mean, sem
     return out
 
 

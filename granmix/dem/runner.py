@@ -211,11 +211,16 @@ def _run_point_locked(point, folder, work, exe, time_limit_s, mpi_ranks, launche
         inp, log_name = f"in.resume.{done_before}.lmp", f"log.resume.{done_before}.lammps"
     elif transient_before:
         inp, log_name = f"in.resume.t{transient_before}.lmp", f"log.resume.t{transient_before}.lammps"
-        for stale in work.glob("series.*.txt"):  # a measurement begun but not checkpointed starts again
-            stale.unlink()
+        for stale in list(work.glob("series.*.txt")) + list(work.glob("snap.*.txt")):
+            stale.unlink()  # a measurement begun but not checkpointed starts again
         (work / inp).write_text(write_resume_input(point, 0, from_transient_segment=transient_before))
     else:
-        for stale in list(work.glob("series.*.txt")) + list(work.glob("restart.*")) + list(work.glob("log*.lammps")):
+        for stale in (
+            list(work.glob("series.*.txt"))
+            + list(work.glob("snap.*.txt"))
+            + list(work.glob("restart.*"))
+            + list(work.glob("log*.lammps"))
+        ):
             stale.unlink()
         (work / "in.lmp").write_text(text)
         inp, log_name = "in.lmp", "log.lammps"
@@ -263,6 +268,7 @@ def _run_point_locked(point, folder, work, exe, time_limit_s, mpi_ranks, launche
             raise RuntimeError(f"measurement has {arr.shape[0]} block rows, expected {expected_rows}")
         red = reduce_series(cols, arr, rows_per_strain)
         result.update(red)
+        result.update(point_overlaps(point, work))
         result["lammps_loop_time_s"] = loop_time(work)
         result.update(
             status="done",
@@ -307,6 +313,17 @@ def _run_point_locked(point, folder, work, exe, time_limit_s, mpi_ranks, launche
         os.replace(rp, rp.with_name(f"{rp.name}.unreadable-{int(time.time())}"))
     write_json_atomic(rp, result)
     return result
+
+
+def point_overlaps(point: StatePoint, work: Path) -> dict:
+    """The contact overlaps of a version 6 point (:func:`granmix.dem.overlaps.overlap_statistics`);
+    nothing for older versions, which wrote no snapshots."""
+    if point.protocol_version < 6:
+        return {}
+    from .overlaps import overlap_statistics
+
+    p = PROTOCOLS[point.protocol]
+    return overlap_statistics(work, p.h_min if p.eta0_star > 0 else None)
 
 
 def _run_lammps(cmd, work: Path, timeout_s: float) -> subprocess.CompletedProcess:
@@ -386,6 +403,7 @@ def rereduce_campaign(folder: str | Path) -> list:
         pt = StatePoint(**res["point"])
         rows_per_strain = 1.0 / (int(meta["block"]) * float(meta["dt"]) * pt.shear_rate_star)
         res.update(reduce_series(cols, arr, rows_per_strain))
+        res.update(point_overlaps(pt, work))
         res["reduced_again_unix"] = time.time()
         write_json_atomic(result_path(folder, pt), res)
         redone.append(res["key"])
