@@ -1,11 +1,11 @@
 """Ship the Chialvo & Sundaresan (2013) tables as datasets of kind ``tabulated`` (issue 12).
 
-``python scripts/build_tabulated_datasets.py [--source ../shared/data/third-party/chialvo-sundaresan-2013]
-[--out granmix/data/datasets]``
+``python scripts/build_tabulated_datasets.py [--source FOLDER] [--out granmix/data/datasets]``
 
 One dataset per file (``chialvo-sundaresan-2013-mu<mu>-e<e>``), with the file itself kept
 byte for byte in the dataset's ``source/`` folder, and the access route and attribution of
-``shared/data/third-party/PROVENANCE.md``.
+``docs/third-party-provenance.md``. Without ``--source`` the tables are read from the shipped
+datasets' own ``source/`` folders, so a clone rebuilds them from what it holds.
 """
 
 from __future__ import annotations
@@ -39,10 +39,15 @@ ATTRIBUTION = (
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--source", default="../shared/data/third-party/chialvo-sundaresan-2013")
-    ap.add_argument("--out", default="granmix/data/datasets")
+    root = Path(__file__).resolve().parent.parent
+    ap.add_argument("--source", default=None, help="folder of c_mu*_e*.txt (default: the shipped copies)")
+    ap.add_argument("--out", default=str(root / "granmix/data/datasets"))
     args = ap.parse_args(argv)
-    files = sorted(Path(args.source).glob("c_mu*_e*.txt"))
+    if args.source is None:
+        files = sorted((root / "granmix/data/datasets").glob("chialvo-sundaresan-2013-*/source/c_mu*_e*.txt"))
+        args.source = "the shipped datasets' source folders"
+    else:
+        files = sorted(Path(args.source).glob("c_mu*_e*.txt"))
     if not files:
         raise SystemExit(f"{args.source}: no c_mu*_e*.txt tables")
     for f in files:

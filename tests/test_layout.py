@@ -102,3 +102,38 @@ def test_no_module_imports_another_modules_private_name():
                 if a.name.startswith("_") and not a.name.endswith("__")
             ]
     assert not bad, "\n".join(bad)
+
+
+def test_no_exported_name_is_also_a_submodule_of_another_meaning():
+    """A package attribute that shares its name with a submodule is replaced by the module as soon as
+    the module is imported (``import granmix.fitting.calibrate`` made ``granmix.fitting.calibrate`` the
+    module, and ``granmix calibrate`` then failed with "'module' object is not callable")."""
+    import importlib
+    import pkgutil
+
+    bad = []
+    for pkg_path in sorted(ROOT.rglob("__init__.py")):
+        rel = pkg_path.parent.relative_to(ROOT.parent)
+        name = ".".join(rel.parts)
+        pkg = importlib.import_module(name)
+        submodules = {m.name for m in pkgutil.iter_modules([str(pkg_path.parent)])}
+        for exported in getattr(pkg, "__all__", []):
+            if exported in submodules:
+                value = getattr(pkg, exported)
+                if not (hasattr(value, "__name__") and value.__name__ == f"{name}.{exported}"):
+                    bad.append(f"{name}.{exported}: exported name and submodule")
+    assert not bad, "\n".join(bad)
+
+
+def test_importing_the_calibration_module_leaves_the_calibrate_function_callable():
+    import subprocess
+    import sys
+
+    code = (
+        "import granmix.fitting.calibration, granmix.fitting as f; "
+        "from granmix.cli import main; assert callable(f.calibrate); "
+        "import sys; sys.exit(main(['calibrate', '--help']))"
+    )
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert "usage" in r.stdout

@@ -2,7 +2,7 @@
 
 Boyer, Guazzelli & Pouliquen (2011), Phys. Rev. Lett. 107, 188301: dense
 non-Brownian suspensions under imposed particle pressure (constants as in
-``shared/docs/data-plan.md``)::
+``docs/data-plan.md``)::
 
     Iv       = eta_f gammadot / P_p
     mu(Iv)   = mu1 + (mu2 - mu1) / (1 + I0 / Iv) + Iv + (5/2) phi_m Iv^(1/2)

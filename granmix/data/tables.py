@@ -1,7 +1,7 @@
 """Other authors' tabulated DEM numbers (dataset kind ``tabulated``): the reader and the converter.
 
 The format read is the plain-text table of the Chialvo & Sundaresan (2013) files
-(``shared/data/third-party/PROVENANCE.md``)::
+(``docs/third-party-provenance.md``)::
 
     # d = 1, rhop = 1, e = 0.7, mu = 0.5, K = 10^8, shear rate = 1
     # nu  p      s      T       I

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from .least_squares import LeastSquaresResult
-    from .posterior import SamplingResult
+    from .sampler import SamplingResult
     from .problem import CalibrationProblem
 
 __all__ = ["CalibrationResults", "write_results", "load_results", "ResultsError", "check_chain_file"]
@@ -107,7 +107,7 @@ def write_results(
             samp.summary_frame().to_csv(tmp / "posterior_summary.csv", index=False)
             pd.DataFrame(samp.samples, columns=samp.names).to_csv(tmp / "samples.csv.gz", index=False)
             if chain_tmp and Path(chain_tmp).exists():
-                from .posterior import arviz_diagnostics
+                from .arviz_export import arviz_diagnostics
 
                 az_diag = arviz_diagnostics(chain_tmp, samp.names, burn=samp.burn, log_parameters=samp.log_parameters)
                 summary["sampling"]["arviz"] = az_diag or "install granmix[arviz] for R-hat and ESS"

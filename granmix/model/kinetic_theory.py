@@ -2,7 +2,7 @@
 
 Pure, vectorised functions of the concentration ``nu`` (any array shape) and
 scalar material constants.  The readings of ``g0``, ``J`` above ``nu_c`` and
-of ``F_j`` (eq (23)) follow ``shared/docs/model-notes.md``:
+of ``F_j`` (eq (23)) follow ``docs/model-notes.md``:
 
 * ``g0`` is Carnahan-Starling for ``nu <= 0.4`` and the printed blend for
   ``0.4 < nu < nu_c``; it is infinite for ``nu >= nu_c`` (not used there).

@@ -8,4 +8,4 @@ from granmix._lazy import lazy_attributes
 __all__ = ["make_report", "summary_lines"]
 
 
-__getattr__ = lazy_attributes(__name__, {n: "report" for n in __all__}, globals())
+__getattr__ = lazy_attributes(__name__, {"make_report": "report", "summary_lines": "markdown"}, globals())

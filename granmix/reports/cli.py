@@ -44,7 +44,9 @@ def cmd_run(args: argparse.Namespace) -> int:
 
     from granmix.validation import validate_results
 
-    from .report import make_report, summary_lines
+    from granmix.fitting.summary import summary_lines
+
+    from .report import make_report
 
     t0 = time.time()
     out = Path(args.out)

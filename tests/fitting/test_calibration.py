@@ -140,7 +140,7 @@ def test_prior_excluding_the_start_value_is_refused(synthetic_root):
 def test_chain_file_resumes_and_is_readable_by_emcee_and_arviz(synthetic_root, tmp_path):
     import emcee
 
-    from granmix.fitting.posterior import to_arviz
+    from granmix.fitting.arviz_export import to_arviz
 
     prob = problem_from_config(config())
     lsq = fit_least_squares(prob)
@@ -503,7 +503,7 @@ def test_a_calibration_resumes_from_its_chain_file_with_nothing_lost_or_duplicat
 def test_a_process_pool_is_warned_to_be_slower_than_the_vectorised_sampler(caplog):
     import logging
 
-    from granmix.fitting.posterior import _pool
+    from granmix.fitting.sampler import _pool
 
     with caplog.at_level(logging.WARNING, logger="granmix"):
         pool = _pool("processes")

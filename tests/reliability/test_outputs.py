@@ -10,7 +10,7 @@ import pytest
 from granmix._atomic import MARKER, OutputExistsError, replace_folder
 from granmix.cli import main
 
-from granmix._probe import WPD  # one WebPlotDigitizer project for the probe and these tests
+from tests.reliability.probe import WPD  # one WebPlotDigitizer project for the probe and these tests
 
 
 def _import(tmp_path, *extra):
@@ -202,7 +202,7 @@ def test_a_sigint_that_lands_inside_the_log_probability_is_taken_after_the_step_
     import emcee
     import numpy as np
 
-    from granmix.fitting.posterior import _run_steps
+    from granmix.fitting.sampler import _run_steps
 
     calls = []
 

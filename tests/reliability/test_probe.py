@@ -1,4 +1,4 @@
-"""Issue 15: every case of the bad-input probe (``python -m granmix._probe``) is a clear refusal.
+"""Issue 15: every case of the bad-input probe (``python -m tests.reliability.probe``) is a clear refusal.
 
 Each case is a command line on files it writes (a WebPlotDigitizer project, a config, a dataset
 folder, a campaign plan, a damaged results folder); a clear refusal exits 2 with one line that
@@ -9,7 +9,7 @@ check their output instead.
 
 import pytest
 
-from granmix._probe import CASES, run_case
+from tests.reliability.probe import CASES, run_case
 
 
 @pytest.mark.parametrize("case", CASES, ids=[f"{c.group}-{c.name}" for c in CASES])

@@ -78,7 +78,7 @@ def test_main_job_runs_on_the_shipped_data_and_writes_the_report(tmp_path, capsy
 def test_report_data_status_names_pending_unresolved_withdrawn_and_flagged_points():
     import pandas as pd
 
-    from granmix.reports.report import data_status
+    from granmix.reports.sections import data_status
 
     meta = {
         "provenance": {
@@ -151,7 +151,7 @@ def test_summary_tables_are_markdown_tables():
     import numpy as np
     import pandas as pd
 
-    from granmix.reports.report import markdown_table
+    from granmix.reports.markdown import markdown_table
 
     text = markdown_table(pd.DataFrame({"parameter": ["a0", "C|eta"], "median": [0.208866, np.nan]}))
     assert text.splitlines() == ["| parameter | median |", "|---|---|", "| a0 | 0.2089 |", "| C\\|eta | - |"]

@@ -120,7 +120,8 @@ def test_equal_stokes_points_at_two_viscosities_are_compared_by_their_errors():
 @needs_lammps
 @pytest.mark.lammps
 def test_paired_dataset_holds_the_lubricated_minus_dry_stress_of_runs_on_the_same_packing(tmp_path):
-    from granmix.dem.campaign import plan_campaign, run_campaign
+    from granmix.dem.plan import plan_campaign
+    from granmix.dem.runner import run_campaign
     from granmix.dem.paired import collect_paired_dataset
     from granmix.dem.protocols import StatePoint
 

@@ -15,12 +15,13 @@ from .config import load_config, problem_from_config
 from .problem import ConfigError
 from .least_squares import fit_least_squares
 from .paper_method import eq40_calibration
-from .posterior import credibility_table, identifiability_table, posterior_predictive_table, sample_posterior
+from .sampler import sample_posterior
+from .summaries import credibility_table, identifiability_table, posterior_predictive_table
 from .results import write_results
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from .posterior import SamplingResult
+    from .sampler import SamplingResult
     from .problem import CalibrationProblem
 
 __all__ = ["calibrate", "write_chain_parameters", "check_chain_parameters"]
@@ -142,7 +143,7 @@ def calibrate(
                 log(f"[calibrate] {line}")
             ppc = posterior_predictive_table(problem, samp)
             if prior_sensitivity:
-                from .posterior import prior_sensitivity as _sensitivity
+                from .sampler import prior_sensitivity as _sensitivity
 
                 kw = dict(samp_cfg, progress=False, until_converged=False)
                 sens = _sensitivity(problem, samp, lsq.best, lsq.stderr, **kw)

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 import granmix.data as gd
-from granmix.dem.campaign import campaign_status, plan_campaign, run_campaign
+from granmix.dem.plan import campaign_status, plan_campaign
+from granmix.dem.runner import run_campaign
 from granmix.dem.collect import collect_dataset
 from granmix.dem.protocols import StatePoint
 from granmix.dem.reduce import block_statistics, integrated_autocorrelation_time
@@ -185,7 +186,7 @@ def test_a_campaign_runs_on_a_dask_cluster_object_as_a_slurm_cluster_would_be_pa
 
 
 def test_missing_lammps_says_how_to_install(tmp_path, monkeypatch):
-    from granmix.dem.campaign import LammpsNotFound, lammps_binary
+    from granmix.dem.runner import LammpsNotFound, lammps_binary
 
     monkeypatch.setenv("PATH", str(tmp_path))
     monkeypatch.delenv("GRANMIX_LMP", raising=False)
@@ -228,7 +229,7 @@ def test_point_stopped_after_a_segment_resumes_from_its_restart_file(tmp_path, m
     import subprocess
 
     from granmix.dem import protocols
-    from granmix.dem.campaign import lammps_binary, run_point
+    from granmix.dem.runner import lammps_binary, run_point
 
     monkeypatch.setattr(protocols, "SEGMENT_STEPS", 300)
     pt = StatePoint("dry", 0.6, 1e-1, n_particles=150, transient_strain=1, measure_strain=3)
@@ -396,7 +397,7 @@ def test_stress_is_measured_afresh_in_every_measurement_segment(tmp_path, monkey
 def test_a_point_locked_by_a_live_runner_is_left_alone(tmp_path):
     import os
 
-    from granmix.dem.campaign import run_point
+    from granmix.dem.runner import run_point
 
     pt = StatePoint("dry", 0.55, 1e-1, n_particles=150)
     work = tmp_path / "c" / "work" / pt.key
@@ -410,7 +411,7 @@ def test_a_point_locked_by_a_live_runner_is_left_alone(tmp_path):
 
 
 def test_a_stress_within_two_errors_of_zero_is_an_upper_bound_not_a_point(tmp_path):
-    from granmix.dem.campaign import result_path, write_json_atomic
+    from granmix.dem.plan import result_path, write_json_atomic
 
     pts = [StatePoint("dry", 0.55, 1e-1, n_particles=150, seed=s) for s in (1, 2)]
     plan_campaign(tmp_path / "c", pts)
@@ -449,7 +450,7 @@ def test_a_stress_within_two_errors_of_zero_is_an_upper_bound_not_a_point(tmp_pa
 def test_two_seeds_scatter_is_reported_as_reduced_chi2_with_each_seeds_flags(tmp_path):
     # two independent packings, x1 +- e1 and x2 +- e2: the weighted-mean reduced chi2 is
     # (x1 - x2)^2 / (e1^2 + e2^2) (one degree of freedom)
-    from granmix.dem.campaign import result_path, write_json_atomic
+    from granmix.dem.plan import result_path, write_json_atomic
 
     pts = [StatePoint("dry", 0.55, 1e-1, n_particles=150, seed=s) for s in (1, 2)]
     plan_campaign(tmp_path / "c", pts)
@@ -487,7 +488,7 @@ def test_two_seeds_scatter_is_reported_as_reduced_chi2_with_each_seeds_flags(tmp
 
 
 def test_cost_still_to_run_uses_the_nearest_finished_points_speed_and_skips_checkpointed_steps(tmp_path):
-    from granmix.dem.campaign import result_path, write_json_atomic
+    from granmix.dem.plan import result_path, write_json_atomic
     from granmix.dem.collect import estimated_cost_s, measured_speeds
     from granmix.dem.protocols import measurement_plan, transient_segments
 
@@ -523,7 +524,7 @@ def test_cost_still_to_run_uses_the_nearest_finished_points_speed_and_skips_chec
 def test_machine_time_of_a_point_is_never_less_than_its_lammps_loop_times(tmp_path):
     # a runner killed before its LAMMPS child loses the wall time of the runs before the stop;
     # the loop times of the finished segments stay in the result and bound it from below
-    from granmix.dem.campaign import result_path, write_json_atomic
+    from granmix.dem.plan import result_path, write_json_atomic
 
     pt = StatePoint("dry", 0.55, 1e-1, n_particles=150)
     plan_campaign(tmp_path / "c", [pt])
@@ -568,7 +569,7 @@ def test_version_4_point_stopped_in_its_transient_resumes_from_the_transient_che
     import subprocess
 
     from granmix.dem import protocols
-    from granmix.dem.campaign import lammps_binary, run_point
+    from granmix.dem.runner import lammps_binary, run_point
 
     monkeypatch.setattr(protocols, "SEGMENT_STEPS", 150)
     pt = StatePoint("dry", 0.6, 1e-1, n_particles=150, transient_strain=1, measure_strain=1, protocol_version=4)
@@ -630,7 +631,7 @@ def test_stop_interrupts_the_running_point_keeps_its_wall_time_and_starts_no_oth
         [
             sys.executable,
             "-c",
-            "import sys; from granmix.dem.campaign import run_campaign; "
+            "import sys; from granmix.dem.runner import run_campaign; "
             "run_campaign(sys.argv[1], jobs=1, progress=False)",
             str(folder),
         ]
@@ -667,7 +668,7 @@ def test_stop_interrupts_the_running_point_keeps_its_wall_time_and_starts_no_oth
 
 def test_a_queued_point_is_not_started_while_the_campaign_is_stopped(tmp_path):
     # a Dask task queued before 'granmix dem stop' must not start LAMMPS once it is stopped
-    from granmix.dem.campaign import STOP_FILE, run_point
+    from granmix.dem.runner import STOP_FILE, run_point
 
     pt = StatePoint("dry", 0.55, 1e-1, n_particles=150)
     plan_campaign(tmp_path / "c", [pt])
@@ -679,7 +680,7 @@ def test_a_queued_point_is_not_started_while_the_campaign_is_stopped(tmp_path):
 
 
 def test_extending_a_plan_keeps_its_time_limit_unless_a_new_one_is_given(tmp_path):
-    from granmix.dem.campaign import load_plan
+    from granmix.dem.plan import load_plan
 
     a, b, c = (StatePoint("dry", 0.55, 1e-1, n_particles=150, seed=s) for s in (1, 2, 3))
     plan_campaign(tmp_path / "c", [a], time_limit_s=14400.0)

@@ -1,6 +1,6 @@
 """Bad inputs tried as a hostile new user would (issue 15): each case and how its outcome is classed.
 
-``python -m granmix._probe`` runs every case in a scratch folder and prints the counts per class
+``python -m tests.reliability.probe`` runs every case in a scratch folder and prints the counts per class
 of the issue's list; ``tests/reliability/test_probe.py`` runs each case as a test. A case is a
 command line (run in-process through :func:`granmix.cli.main`) on files it writes first, with
 what a clear refusal must name. Outcomes:
@@ -133,7 +133,7 @@ def _results_folder() -> Path:
     import tempfile
 
     if "path" not in _RESULTS_CACHE:
-        from granmix.fitting.calibrate import calibrate
+        from granmix.fitting.calibration import calibrate
 
         tmp = Path(tempfile.mkdtemp(prefix="granmix-probe-results-"))
         (tmp / "cfg.yaml").write_text(CONFIG)

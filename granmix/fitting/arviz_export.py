@@ -1,0 +1,93 @@
+"""The posterior as ArviZ ``InferenceData``, with the pointwise log-likelihood, and ArviZ's diagnostics."""
+
+from __future__ import annotations
+
+import emcee
+import numpy as np
+from .problem import CalibrationProblem
+from numpy.typing import ArrayLike
+from typing import TYPE_CHECKING, Iterable
+
+if TYPE_CHECKING:
+    from .sampler import SamplingResult
+    from pathlib import Path
+
+    import arviz as az
+from .summaries import chain_in_parameters
+
+__all__ = ["to_arviz", "arviz_diagnostics", "pointwise_log_likelihood", "to_inference_data"]
+
+
+def to_arviz(
+    chain_file: str | Path, names: list[str], burn: int = 0, log_parameters: Iterable[str] = ()
+) -> az.InferenceData:
+    """ArviZ InferenceData from an emcee HDF5 chain (R-hat, ESS); needs the ``arviz`` extra (major version 0)."""
+    try:
+        import arviz as az
+    except ImportError:
+        raise ImportError("ArviZ diagnostics need: pip install 'granmix[arviz]'") from None
+    backend = emcee.backends.HDFBackend(str(chain_file), read_only=True)
+    chain = chain_in_parameters(backend.get_chain(discard=burn), names, log_parameters)  # (steps, walkers, ndim)
+    return az.from_dict(posterior={n: chain[:, :, k].T for k, n in enumerate(names)})
+
+
+def arviz_diagnostics(
+    chain_file: str | Path, names: list[str], burn: int = 0, log_parameters: Iterable[str] = ()
+) -> dict | None:
+    """R-hat and bulk ESS per parameter via ArviZ, or ``None`` when ArviZ is not installed."""
+    try:
+        import arviz as az
+    except ImportError:
+        return None
+    idata = to_arviz(chain_file, names, burn=burn, log_parameters=log_parameters)
+    rhat = az.rhat(idata)
+    ess = az.ess(idata, method="bulk")
+    return {
+        "rhat": {n: float(rhat[n]) for n in names},
+        "ess_bulk": {n: float(ess[n]) for n in names},
+        "note": "walkers of an affine-invariant ensemble are not independent chains: R-hat is indicative only",
+    }
+
+
+def pointwise_log_likelihood(problem: CalibrationProblem, theta: ArrayLike) -> dict:
+    """``{dataset id: ln L_i}`` of every point for each parameter vector in ``theta`` (``(n, k)``).
+
+    ``ln L_i = -(r_i^2 + ln(2 pi s_i^2)) / 2`` (the likelihood of ``problem.py``); summed over all
+    points of all terms it is :meth:`CalibrationProblem.log_likelihood`.
+    """
+    problem.prepare()
+    theta = np.atleast_2d(np.asarray(theta, dtype=float))
+    out = {}
+    for t, _, r, s2 in problem.term_parts(problem.values(theta)):
+        ll = -0.5 * (np.asarray(r) ** 2 + np.log(2 * np.pi * np.asarray(s2)))
+        key = t.dataset_id if t.dataset_id not in out else f"{t.dataset_id}#{len(out)}"
+        out[key] = np.broadcast_to(ll, (theta.shape[0], t.y.size)).copy()
+    return out
+
+
+def to_inference_data(problem: CalibrationProblem, samp: SamplingResult) -> az.InferenceData:
+    """ArviZ ``InferenceData`` of a posterior: ``posterior``, pointwise ``log_likelihood`` (one variable
+    per dataset), ``sample_stats`` (``lp``) and ``observed_data``; needs the ``arviz`` extra.
+
+    The thinned samples form one chain (the walkers of an affine-invariant ensemble are not
+    independent chains). ``az.loo(idata, var_name=DATASET)`` then gives PSIS-LOO for that
+    dataset's points; comparing two calibrations (say ``nu_c`` fixed against free) needs the same
+    points in both.
+    """
+    try:
+        import arviz as az
+    except ImportError:
+        raise ImportError("InferenceData needs ArviZ: pip install 'granmix[arviz]'") from None
+    theta = samp.samples
+    ll = pointwise_log_likelihood(problem, theta)
+    lp = np.asarray(problem.log_probability(theta), dtype=float)
+    observed = {}
+    for t in problem.terms:
+        observed[t.dataset_id] = t.y * (t.scale if t.linear else 1.0)
+    return az.from_dict(
+        posterior={n: theta[None, :, k] for k, n in enumerate(samp.names)},
+        log_likelihood={k: v[None] for k, v in ll.items()},
+        sample_stats={"lp": lp[None]},
+        observed_data=observed,
+        attrs={"granmix_problem": problem.name, "log_parameters": ",".join(samp.log_parameters or [])},
+    )

@@ -1,0 +1,413 @@
+"""Posterior sampling with emcee: the chain, its HDF5 backend, the pool, Ctrl-C between steps.
+
+The chain starts in a small ball around the least-squares optimum (lmfit issue #601: MCMC after a
+fit, not instead of one). After every run the integrated autocorrelation time ``tau`` of each
+parameter, the acceptance fraction and ``N / tau`` are reported; a chain shorter than ``50 tau`` gives
+a warning, not an error (emcee issues #374, #195). With ``until_converged`` the chain is extended
+until ``N > 50 max(tau)`` or ``max_steps``. Burn-in is ``2 max(tau)`` and thinning
+``max(1, tau_min / 2)``. Chains are stored in emcee's HDF5 backend so a run resumes.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import sys
+import warnings
+from dataclasses import dataclass
+import emcee
+import numpy as np
+from .problem import CalibrationProblem
+from granmix._errors import GranmixError
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from pathlib import Path
+
+    import pandas as pd
+from .summaries import hdi_in
+
+__all__ = ["SamplingResult", "sample_posterior", "prior_sensitivity"]
+
+
+_log = logging.getLogger(__name__)
+
+
+@dataclass
+class SamplingResult:
+    names: list
+    samples: np.ndarray  #: flat, burnt-in and thinned (n, ndim)
+    tau: np.ndarray
+    acceptance: float
+    n_steps: int
+    n_walkers: int
+    burn: int
+    thin: int
+    converged: bool
+    chain_file: str | None
+    wall_time_s: float
+    log_parameters: list = None  #: sampled as ln x (the chain file stores ln x for these)
+
+    @property
+    def n_over_tau(self) -> np.ndarray:
+        return self.n_steps / self.tau
+
+    def summary_frame(self) -> pd.DataFrame:
+        import pandas as pd
+
+        rows = []
+        logs = set(self.log_parameters or ())
+        for k, n in enumerate(self.names):
+            x = self.samples[:, k]
+            # a log-uniform parameter's intervals are shortest in ln x, the space it was sampled in
+            lo68, hi68 = hdi_in(x, 0.68, log=n in logs)
+            lo95, hi95 = hdi_in(x, 0.95, log=n in logs)
+            rows.append(
+                {
+                    "parameter": n,
+                    "mean": x.mean(),
+                    "sd": x.std(ddof=1),
+                    "median": np.median(x),
+                    "hdi68_low": lo68,
+                    "hdi68_high": hi68,
+                    "hdi95_low": lo95,
+                    "hdi95_high": hi95,
+                    "tau": self.tau[k],
+                    "N_over_tau": self.n_steps / self.tau[k],
+                }
+            )
+        return pd.DataFrame(rows)
+
+    def diagnostics(self) -> dict:
+        return {
+            "tau": dict(zip(self.names, map(float, self.tau))),
+            "acceptance_fraction": self.acceptance,
+            "n_steps": self.n_steps,
+            "n_walkers": self.n_walkers,
+            "burn": self.burn,
+            "thin": self.thin,
+            "N_over_tau": dict(zip(self.names, map(float, self.n_steps / self.tau))),
+            "converged_N_gt_50_tau": self.converged,
+            "n_samples": int(self.samples.shape[0]),
+            "log_parameters": list(self.log_parameters or []),
+            "wall_time_s": self.wall_time_s,
+        }
+
+
+class BufferedHDFBackend(emcee.backends.HDFBackend):
+    """emcee's HDF5 backend, writing steps in blocks instead of opening the file at every step.
+
+    ``HDFBackend.save_step`` opens the file once per step, which made sampling
+    about 8 times slower than the chain itself here.  This subclass keeps the
+    steps in memory and writes them every ``flush_every`` steps and on
+    :meth:`flush`, in the same file layout, so ``HDFBackend(path)`` reads it and
+    a stopped run resumes from the last flushed step.  No blobs.
+    """
+
+    def __init__(self, filename: str, flush_every: int = 500, **kw) -> None:
+        super().__init__(filename, **kw)
+        self.flush_every = int(flush_every)
+        self._buf = []
+
+    def save_step(self, state: emcee.State, accepted: np.ndarray) -> None:
+        self._buf.append(
+            (np.array(state.coords), np.array(state.log_prob), np.array(accepted, dtype=int), state.random_state)
+        )
+        if len(self._buf) >= self.flush_every:
+            self.flush()
+
+    def flush(self) -> None:
+        if not self._buf:
+            return
+        with self.open("a") as f:
+            g = f[self.name]
+            it = int(g.attrs["iteration"])
+            n = len(self._buf)
+            g["chain"][it : it + n] = np.stack([b[0] for b in self._buf])
+            g["log_prob"][it : it + n] = np.stack([b[1] for b in self._buf])
+            g["accepted"][:] += np.sum([b[2] for b in self._buf], axis=0)
+            last = self._buf[-1][3]
+            if last is not None:
+                for i, v in enumerate(last):
+                    g.attrs[f"random_state_{i}"] = v
+            g.attrs["iteration"] = it + n
+        self._buf = []
+
+
+def _ignore_sigint():
+    """Pool workers leave Ctrl-C to the parent, which stops between steps (see ``_run_steps``)."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _pool(kind):
+    if kind in (None, "none"):
+        return None
+    if kind == "processes":
+        import multiprocessing
+
+        _log.warning(
+            "pool processes: one walker per call across processes; at this problem size the default vectorised "
+            "sampler (all walkers in one call) is many times faster (benchmarks/bench_calibration.py measures it)"
+        )
+        return multiprocessing.get_context("fork").Pool(initializer=_ignore_sigint)
+    if kind == "mpi":
+        try:
+            from schwimmbad import MPIPool
+        except ImportError:
+            raise ImportError("--pool mpi needs schwimmbad and mpi4py: pip install 'granmix[mpi]'") from None
+        pool = MPIPool()
+        if not pool.is_master():
+            pool.wait()
+            sys.exit(0)
+        return pool
+    raise GranmixError(f"unknown pool {kind!r}; use none, processes or mpi")
+
+
+class _LogProb:
+    """Log-probability in the sampler's coordinates (picklable for process pools).
+
+    Parameters with a log-uniform prior are sampled as ``z = ln x``: the stretch
+    move then mixes a scale parameter as well as a location one.  The density in
+    ``z`` carries the Jacobian ``x``, so any prior stays exact (a log-uniform one
+    becomes uniform in ``z``).
+    """
+
+    def __init__(self, problem, log_idx):
+        self.problem = problem
+        self.log_idx = list(log_idx)
+
+    def to_x(self, z):
+        x = np.array(z, dtype=float, copy=True)
+        x[..., self.log_idx] = np.exp(x[..., self.log_idx])
+        return x
+
+    def __call__(self, z):
+        z = np.asarray(z, dtype=float)
+        return self.problem.log_probability(self.to_x(z)) + np.sum(z[..., self.log_idx], axis=-1)
+
+
+def _run_steps(sampler, state, steps: int, show: bool):
+    """Advance ``sampler`` by ``steps`` from ``state`` and return the last state.
+
+    Ctrl-C is taken between steps, not inside the log-probability: emcee prints its own traceback
+    for any exception raised in the user's function, a KeyboardInterrupt included, so a SIGINT that
+    lands there would reach the user as a screenful. The first SIGINT is noted and raised as
+    ``KeyboardInterrupt`` once the current step is complete (so a chain file holds whole steps);
+    a second one interrupts at once.
+    """
+    import signal
+    import threading
+
+    if steps <= 0:
+        return state
+    if threading.current_thread() is not threading.main_thread() or signal.getsignal(signal.SIGINT) in (
+        signal.SIG_IGN,
+        None,
+    ):
+        for state in sampler.sample(state, iterations=steps, progress=show):
+            pass
+        return state
+    asked = []
+
+    def note(signum, frame):
+        if asked:
+            raise KeyboardInterrupt
+        asked.append(signum)
+
+    previous = signal.signal(signal.SIGINT, note)
+    try:
+        for state in sampler.sample(state, iterations=steps, progress=show):
+            if asked:
+                raise KeyboardInterrupt
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if asked:  # arrived during the last step
+        raise KeyboardInterrupt
+    return state
+
+
+def sample_posterior(
+    problem: CalibrationProblem,
+    start: dict,
+    stderr: dict,
+    *,
+    walkers: int = 32,
+    steps: int = 3000,
+    until_converged: bool = True,
+    max_steps: int = 40000,
+    seed: int = 1,
+    chain_file: str | Path | None = None,
+    pool: str | None = None,
+    vectorize: bool = True,
+    progress: bool = True,
+    thin_target: int = 2000,
+) -> SamplingResult:
+    import time
+
+    problem.check(sampling=True).prepare()
+    names = problem.varying
+    ndim = len(names)
+    if int(walkers) != walkers or walkers < 2 * ndim:
+        raise GranmixError(
+            f"walkers = {walkers!r}: emcee needs a whole number of at least 2 x {ndim} varying parameters"
+        )
+    walkers = int(walkers)
+    rng = np.random.default_rng(seed)
+    log_idx = [k for k, n in enumerate(names) if problem.parameters[n].prior == "log-uniform"]
+    fn = _LogProb(problem, log_idx)
+    # a small ball around the optimum, in the sampler's coordinates, inside the bounds
+    p0 = np.empty((walkers, ndim))
+    for k, n in enumerate(names):
+        spec, x0, se = problem.parameters[n], start[n], stderr.get(n)
+        if k in log_idx:
+            lo, hi, c = math.log(spec.min), math.log(spec.max), math.log(x0)
+            width = min(0.1, 0.1 * se / x0) if se else 0.01
+        else:
+            lo, hi, c = spec.min, spec.max, x0
+            width = min(0.1 * se, 0.01 * (hi - lo)) if se else 0.01 * (hi - lo)
+        margin = 1e-6 * (hi - lo)
+        p0[:, k] = np.clip(c + width * rng.standard_normal(walkers), lo + margin, hi - margin)
+    if not np.all(np.isfinite(fn(p0))):
+        raise GranmixError("some starting walkers have zero prior probability; check the bounds and the start values")
+    backend = None
+    if chain_file:
+        from pathlib import Path
+
+        fresh = not Path(chain_file).exists()
+        backend = BufferedHDFBackend(str(chain_file))
+        if fresh or backend.iteration == 0 or backend.shape != (walkers, ndim):
+            backend.reset(walkers, ndim)
+    use_pool = _pool(pool)
+    vec = vectorize and use_pool is None
+    sampler = emcee.EnsembleSampler(
+        walkers, ndim, fn, pool=use_pool, vectorize=vec, backend=backend, parameter_names=None
+    )
+    sampler.random_state = np.random.RandomState(seed).get_state()
+    t0 = time.perf_counter()
+    initial = p0 if (backend is None or backend.iteration == 0) else backend.get_last_sample()  # resume
+    show = progress and _has_tqdm()
+    try:
+        state = _run_steps(sampler, initial, max(0, steps - sampler.iteration), show)
+        _flush(backend)
+        tau = sampler.get_autocorr_time(quiet=True, tol=0)
+        while until_converged and sampler.iteration < 50 * np.max(tau) and sampler.iteration < max_steps:
+            more = int(min(max_steps - sampler.iteration, max(1000, 50 * np.max(tau) - sampler.iteration + 500)))
+            if progress:
+                _log.info(
+                    f"  chain {sampler.iteration} steps, N/tau = {sampler.iteration / np.max(tau):.1f}; "
+                    f"extending by {more}"
+                )
+            state = _run_steps(sampler, state, more, show)
+            _flush(backend)
+            tau = sampler.get_autocorr_time(quiet=True, tol=0)
+    finally:
+        _flush(backend)
+        if use_pool is not None:
+            use_pool.close()
+    n = sampler.iteration
+    converged = bool(n > 50 * np.max(tau))
+    if not converged:
+        warnings.warn(
+            f"chain of {n} steps is shorter than 50 autocorrelation times (max tau = {np.max(tau):.1f}, "
+            f"N/tau = {n / np.max(tau):.1f}); extend it (until_converged / more steps) before trusting "
+            f"the intervals",
+            RuntimeWarning,
+            stacklevel=2,
+        )
+    burn = int(min(n // 2, math.ceil(2 * np.max(tau))))
+    thin = max(1, int(np.min(tau) / 2))
+    flat = fn.to_x(sampler.get_chain(discard=burn, thin=thin, flat=True))
+    if flat.shape[0] > thin_target * 5:
+        flat = flat[rng.choice(flat.shape[0], thin_target * 5, replace=False)]
+    return SamplingResult(
+        names=names,
+        samples=flat,
+        tau=np.asarray(tau),
+        n_steps=n,
+        n_walkers=walkers,
+        burn=burn,
+        thin=thin,
+        acceptance=float(np.mean(sampler.acceptance_fraction)),
+        converged=converged,
+        chain_file=str(chain_file) if chain_file else None,
+        wall_time_s=time.perf_counter() - t0,
+        log_parameters=[names[k] for k in log_idx],
+    )
+
+
+def _flush(backend):
+    if isinstance(backend, BufferedHDFBackend):
+        backend.flush()
+
+
+def _has_tqdm():
+    try:
+        import tqdm  # noqa: F401
+
+        return True
+    except ImportError:
+        return False
+
+
+def prior_sensitivity(
+    problem: CalibrationProblem,
+    base: SamplingResult,
+    start: dict,
+    stderr: dict,
+    *,
+    factor: float = 10.0,
+    **sample_kw,
+) -> pd.DataFrame:
+    """How far each physical parameter's headline moves when its prior is widened.
+
+    For each varying parameter not named ``sigma*`` (the discrepancy scales), the prior range is
+    widened: a log-uniform prior to ``[min / factor, max * factor]``, a uniform one by ``factor - 1``
+    times its width on each side (not below 0 if it started at 0 or above); a normal prior's sd is
+    multiplied by ``factor``. The posterior is sampled again with ``sample_kw``. Returns one row
+    per parameter: the base and widened median and 95 % HDI, and the shift of the median in units
+    of the base posterior sd. A parameter the data identify barely moves; one the prior holds moves.
+    """
+    import copy
+
+    import pandas as pd
+
+    rows = []
+    base_frame = base.summary_frame().set_index("parameter")
+    for n in base.names:
+        if n.startswith("sigma"):
+            continue
+        spec = problem.parameters[n]
+        wide = copy.deepcopy(problem)
+        ws = wide.parameters[n]
+        if spec.prior == "log-uniform":
+            ws.min, ws.max = spec.min / factor, spec.max * factor
+            what = f"log-uniform [{ws.min:g}, {ws.max:g}]"
+        elif spec.prior == "normal":
+            ws.prior_sd = spec.prior_sd * factor
+            what = f"normal sd {ws.prior_sd:g}"
+        else:
+            width = spec.max - spec.min
+            lo = spec.min - (factor - 1) * width
+            ws.min = max(lo, 0.0) if spec.min >= 0 else lo
+            ws.max = spec.max + (factor - 1) * width
+            what = f"uniform [{ws.min:g}, {ws.max:g}]"
+        samp = sample_posterior(wide, start, stderr, **sample_kw)
+        k = samp.names.index(n)
+        x = samp.samples[:, k]
+        log = spec.prior == "log-uniform"
+        lo95, hi95 = hdi_in(x, 0.95, log=log)
+        b = base_frame.loc[n]
+        rows.append(
+            {
+                "parameter": n,
+                "widened_prior": what,
+                "median": float(b["median"]),
+                "hdi95": f"[{b['hdi95_low']:.4g}, {b['hdi95_high']:.4g}]",
+                "median_widened": float(np.median(x)),
+                "hdi95_widened": f"[{lo95:.4g}, {hi95:.4g}]",
+                "shift_in_sd": float((np.median(x) - b["median"]) / b["sd"]) if b["sd"] > 0 else float("nan"),
+            }
+        )
+    return pd.DataFrame(rows)

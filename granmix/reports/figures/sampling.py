@@ -1,0 +1,97 @@
+"""Posterior diagnostics: corner plot, autocorrelation, traces."""
+
+from __future__ import annotations
+
+from numpy.typing import ArrayLike
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # annotations only
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+import matplotlib.pyplot as plt
+import numpy as np
+from ._common import _axes
+
+__all__ = ["fig_corner", "fig_autocorr", "fig_traces"]
+
+
+def fig_corner(
+    samples: ArrayLike,
+    names: list,
+    truths: dict | None = None,
+    log_parameters: tuple | list = (),
+    fig: Figure | None = None,
+) -> Figure:
+    """Posterior corner plot (the ``corner`` package): 1-D and 2-D marginals with 16/50/84 % quantiles.
+
+    ``truths`` maps names to reference values (Table 1), drawn as lines; parameters in
+    ``log_parameters`` (log-uniform priors) are drawn as ``log10``, the space they were sampled in.
+    """
+    import corner
+
+    samples = np.asarray(samples, dtype=float)
+    logs = set(log_parameters or ())
+    data = np.column_stack([np.log10(samples[:, k]) if n in logs else samples[:, k] for k, n in enumerate(names)])
+    labels = [f"log10 {n}" if n in logs else n for n in names]
+    tv = None
+    if truths:
+        tv = [(np.log10(truths[n]) if n in logs else truths[n]) if truths.get(n) is not None else None for n in names]
+    k = len(names)
+    # each axis spans the central 99 % of the samples and the reference value, a little padded
+    ranges = []
+    for j in range(k):
+        lo, hi = np.quantile(data[:, j], [0.005, 0.995])
+        if tv and tv[j] is not None:
+            lo, hi = min(lo, tv[j]), max(hi, tv[j])
+        pad = 0.05 * (hi - lo or abs(hi) or 1.0)
+        ranges.append((lo - pad, hi + pad))
+    fig = fig or plt.figure(figsize=(max(6.0, 1.9 * k), max(6.0, 1.9 * k)))
+    corner.corner(
+        data,
+        labels=labels,
+        truths=tv,
+        truth_color="C3",
+        quantiles=[0.16, 0.5, 0.84],
+        show_titles=True,
+        range=ranges,
+        title_fmt=".3g",
+        title_kwargs={"fontsize": 8},
+        label_kwargs={"fontsize": 9},
+        fig=fig,
+        max_n_ticks=4,
+        plot_datapoints=len(data) < 3000,
+    )
+    for ax in fig.get_axes():
+        ax.tick_params(labelsize=7)
+    if truths:
+        fig.text(0.98, 0.98, "red lines: the paper's Table 1 values", ha="right", va="top", fontsize=9, color="C3")
+    return fig
+
+
+def fig_autocorr(chain: np.ndarray, names: list, ax: Axes | None = None) -> Figure:
+    """Integrated autocorrelation time estimated on the first N steps, against N, with N / 50."""
+    import emcee
+
+    n = chain.shape[0]
+    Ns = np.unique(np.geomspace(min(100, n), n, 12).astype(int))
+    fig, ax = _axes(ax, (6.4, 4.0))
+    for k, name in enumerate(names):
+        taus = [emcee.autocorr.integrated_time(chain[:N, :, k : k + 1], quiet=True, tol=0)[0] for N in Ns]
+        ax.loglog(Ns, taus, "o-", ms=3, label=name)
+    ax.loglog(Ns, Ns / 50.0, "k--", label="N / 50 (converged below this line)")
+    ax.set(xlabel="steps N", ylabel="tau estimate", title="autocorrelation time vs chain length")
+    ax.legend(fontsize=7)
+    return fig
+
+
+def fig_traces(chain: np.ndarray, names: list, ax: Axes | None = None) -> Figure:
+    k = len(names)
+    fig, axes = _axes(ax, (6.4, 1.3 * k), n=k, rows=True, sharex=True)
+    for i, ax in enumerate(axes):
+        ax.plot(chain[:, :, i], lw=0.3, alpha=0.4)
+        ax.set_ylabel(names[i], fontsize=7)
+    axes[-1].set_xlabel("step")
+    fig.suptitle("walker traces")
+    if ax is None:
+        fig.tight_layout()
+    return fig

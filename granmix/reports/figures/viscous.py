@@ -1,0 +1,269 @@
+"""The liquid: relative viscosity, Boyer's law, the Stokes map, the saturated reference, the paired runs."""
+
+from __future__ import annotations
+
+from numpy.typing import ArrayLike
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # annotations only
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+    from granmix.model.material import Material
+    import pandas as pd
+import matplotlib.pyplot as plt
+import numpy as np
+from granmix.data.dataset import flagged
+from granmix.model import steady_shear_star
+from granmix.model.kinetic_theory import f_eta, viscosity_function
+from ._common import _axes, predictive_band
+
+__all__ = [
+    "fig_newtonian_viscosity",
+    "fig_viscosity_functions",
+    "fig_stokes",
+    "fig_suspension_acceptance",
+    "fig_paired_differences",
+]
+
+
+def fig_newtonian_viscosity(boyer_pts: pd.DataFrame, material: Material, ax: Axes | None = None) -> Figure:
+    """Relative viscosity vs nu: Boyer et al. (2011) law and the model's St -> 0 limit F_eta(nu)."""
+    fig, ax = _axes(ax, (6.4, 4.8))
+    ax.errorbar(
+        boyer_pts["nu"],
+        boyer_pts["law"],
+        yerr=boyer_pts["law_err"],
+        fmt="s",
+        ms=4,
+        label="Boyer et al. 2011 law [published-law], phi_m = 0.585",
+    )
+    nu = np.linspace(0.3, material.nu_c - 1e-3, 200)
+    ax.plot(
+        nu,
+        viscosity_function(nu, material.nu_c, material.C_eta),
+        "-",
+        label=f"model F_eta, calibrated C_eta = {material.C_eta:.4g}",
+    )
+    if abs(material.C_eta - 247.0) > 1e-9:
+        ax.plot(nu, viscosity_function(nu, material.nu_c, 247.0), "--", label="model F_eta, paper's C_eta = 247")
+    ax.plot(nu, f_eta(nu, material.nu_c), ":", color="0.4", label="f_eta (eq (35), C_eta -> inf)")
+    ax.set(
+        yscale="log", xlabel="nu", ylabel="(tau/gammadot)/eta0 as St -> 0", title="Newtonian regime: relative viscosity"
+    )
+    ax.legend(fontsize=7)
+    return fig
+
+
+def fig_viscosity_functions(material: Material, ax: Axes | None = None) -> Figure:
+    """F_eta/C_eta and f_eta/C_eta vs nu -- paper Fig 5."""
+    fig, ax = _axes(ax, (6.4, 4.8))
+    nu = np.linspace(0.0, 0.7, 400)
+    ax.plot(
+        nu, viscosity_function(nu, material.nu_c, material.C_eta) / material.C_eta, "-", label="F_eta / C_eta (eq (30))"
+    )
+    with np.errstate(invalid="ignore"):
+        fe = f_eta(nu, material.nu_c) / material.C_eta
+    ax.plot(nu[np.isfinite(fe)], fe[np.isfinite(fe)], "--", label="f_eta / C_eta (eq (35))")
+    ax.set(
+        yscale="log",
+        xlabel="nu",
+        ylabel="liquid viscosity function / C_eta",
+        ylim=(1e-3, 10),
+        title=f"Fig 5 analogue (C_eta = {material.C_eta:.4g}, nu_c = {material.nu_c:g})",
+    )
+    ax.legend()
+    return fig
+
+
+def fig_stokes(
+    material: Material,
+    dem: object = None,
+    dem_material: Material | None = None,
+    draws: list | None = None,
+    ax: Axes | None = None,
+) -> Figure:
+    """Relative viscosity vs Stokes number -- paper Fig 4.
+
+    The model for the Fall et al. material and, where given, lubricated DEM data converted as
+    ``(tau/gammadot)/eta0 = tau* / (gammadot* eta0*)``, ``St = gammadot* / eta0*``, with the
+    calibrated model of that material (and its 95 % predictive band from posterior draws).
+    """
+    fig, ax = _axes(ax, (6.4, 4.8))
+    St = np.logspace(-4, 3, 200)
+    cmap = plt.get_cmap("viridis")
+    nus = (0.5, 0.55, 0.58, 0.6)
+    for i, nu in enumerate(nus):
+        rate = St * material.eta0 / (material.rho_p * material.d**2)
+        r = steady_shear_star(material, nu, rate / material.rate_scale)
+        ax.plot(St, r.relative_viscosity, "-", color=cmap(i / 3), lw=1, label=f"{material.name} model, nu = {nu}")
+    if dem is not None and dem_material is not None and dem_material.eta0 > 0:
+        e = dem_material.eta0_star
+        t = dem.table
+        dn = sorted(t["nu"].unique())
+        cm2 = plt.get_cmap("autumn")
+        for j, nu in enumerate(dn):
+            c = cm2(0.75 * j / max(1, len(dn) - 1))  # the map's yellow end is invisible on white
+            g = t[t["nu"] == nu]
+            ax.plot(
+                g["shear_rate_star"] / e,
+                g["tau_star"] / (g["shear_rate_star"] * e),
+                "s",
+                color=c,
+                ms=4,
+                label=f"{dem.id} [{dem.kind}], nu = {nu:g}",
+            )
+            rs = np.logspace(-2, 3, 100) * e
+            ax.plot(rs / e, steady_shear_star(dem_material, nu, rs).tau_star / (rs * e), "--", color=c, lw=0.8)
+            if draws:
+                lo, hi = predictive_band(draws, nu, rs)
+                ax.fill_between(rs / e, lo / (rs * e), hi / (rs * e), color=c, alpha=0.12, lw=0)
+    ax.set(
+        xscale="log",
+        yscale="log",
+        xlabel="St = rho_p gammadot d^2 / eta0",
+        ylabel="(tau/gammadot)/eta0",
+        title="relative viscosity vs Stokes number (Fig 4 analogue)",
+    )
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    handles, _ = ax.get_legend_handles_labels()
+    if dem is not None:
+        handles += [Line2D([], [], color="0.3", ls="--", lw=0.8, label="the DEM material's calibrated model")]
+        if draws:
+            handles.append(Patch(color="0.3", alpha=0.15, label="its 95 % posterior predictive band"))
+    # beside the axes: inside, it covered the curves
+    ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), frameon=False)
+    return fig
+
+
+_VARIANT_STYLE = {"ns2015": dict(marker="s", mfc=None, ls="-"), "ns2015-drag": dict(marker="o", mfc="none", ls="--")}
+
+
+def fig_suspension_acceptance(frames: dict, nu_J: float | None = None, ax: Axes | None = None) -> Figure:
+    """Relative viscosity and agitation against St for each liquid variant (issue 11 acceptance).
+
+    ``frames`` maps a variant name to its :func:`granmix.dem.suspension.suspension_frame`.
+    Left: ``eta_r = tau*/(eta0* gammadot*)`` with standard errors, one colour per ``nu``, one
+    marker per variant; Boyer et al.'s (2011) ``eta_s`` at the same distance from the measured
+    jamming point ``nu_J`` drawn as a dotted level at the left edge. Right: ``T / (d gammadot)^2``.
+    Flagged (non-stationary) points are hollow and grey-edged.
+    """
+    from granmix.data.laws import BOYER_2011, boyer_relative_viscosity
+
+    if ax is None:
+        fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4.4))
+    else:
+        a1, a2 = ax
+        fig = a1.figure
+    nus = sorted({round(float(v), 3) for f in frames.values() for v in f["nu"]})
+    colours = dict(zip(nus, plt.cm.viridis(np.linspace(0, 0.9, max(len(nus), 1)))))
+    for variant, f in frames.items():
+        st = _VARIANT_STYLE.get(variant, dict(marker="^", mfc=None, ls=":"))
+        for nu in nus:
+            g = f[np.isclose(f["nu"], nu)].sort_values("St")
+            if g.empty:
+                continue
+            c = colours[nu]
+            for axis, y, e in ((a1, "eta_r", "eta_r_sem"), (a2, "T_scaled", "T_scaled_sem")):
+                axis.plot(g["St"], g[y], st["ls"], color=c, lw=0.8)
+                for _, r in g.iterrows():
+                    hollow = st["mfc"] == "none" or not r["steady"]
+                    axis.errorbar(
+                        r["St"],
+                        r[y],
+                        yerr=r[e],
+                        marker=st["marker"],
+                        color=c,
+                        ms=5,
+                        capsize=2,
+                        mfc="none" if hollow else c,
+                        mec="0.5" if not r["steady"] else c,
+                    )
+    for nu in nus:
+        if nu_J is not None and nu < nu_J:
+            phi = BOYER_2011["phi_m"] - (nu_J - nu)
+            if phi > 0:
+                a1.axhline(boyer_relative_viscosity(phi), color=colours[nu], ls=":", lw=1.0, xmax=0.12)
+    from matplotlib.lines import Line2D
+
+    handles = [Line2D([], [], color=colours[nu], lw=2, label=f"nu = {nu:g}") for nu in nus]
+    handles += [
+        Line2D(
+            [],
+            [],
+            color="k",
+            marker=_VARIANT_STYLE.get(v, {}).get("marker", "^"),
+            mfc="none" if _VARIANT_STYLE.get(v, {}).get("mfc") == "none" else "k",
+            ls=_VARIANT_STYLE.get(v, {}).get("ls", ":"),
+            label=v,
+        )
+        for v in frames
+    ]
+    if nu_J is not None:
+        handles.append(Line2D([], [], color="k", ls=":", label=f"Boyer 2011 at nu_J - nu (nu_J = {nu_J:.3f})"))
+    for axis, lab in ((a1, "relative viscosity eta_r = tau*/(eta0* gammadot*)"), (a2, "T / (d gammadot)^2")):
+        axis.set_xscale("log")
+        axis.set_yscale("log")
+        axis.set_xlabel("Stokes number St = gammadot* / eta0*")
+        axis.set_ylabel(lab)
+    fig.suptitle("granmix DEM [simulated], 500 bidisperse spheres, mu = 1", fontsize=9)
+    fig.tight_layout()
+    # outside the axes: the points near jamming sit where a legend inside would go
+    fig.legend(handles=handles, fontsize=8, loc="center left", bbox_to_anchor=(1.0, 0.5), frameon=False)
+    return fig
+
+
+def fig_paired_differences(
+    datasets: list,
+    C_eta: ArrayLike = None,
+    C_eta_band: tuple | None = None,
+    C_eta_reference: float = 247.0,
+    ax: Axes | None = None,
+) -> Figure:
+    """The liquid's shear stress of paired runs, ``tau_lub - tau_dry``, against ``eta0* gammadot*``.
+
+    Above ``nu_c`` the model says the points lie on a line through the origin of slope ``C_eta``
+    (eq (36)). Drawn: each pair with its standard error (hollow: flagged), the calibrated slope
+    (``C_eta``, with its 95 % interval ``C_eta_band`` shaded) and the paper's 247.
+    """
+    if ax is None:
+        fig, ax = _axes(ax, (5.8, 4.4))
+    else:
+        fig = ax.figure
+    markers = "osD^v"
+    xmax = 0.0
+    for k, ds in enumerate(datasets):
+        t = ds.table
+        x = ds.material.eta0_star * t["shear_rate_star"].to_numpy(float)
+        ok = ~flagged(t, "tau_star")
+        for nu in sorted(t["nu"].unique()):
+            sel = np.isclose(t["nu"], nu)
+            c = plt.cm.plasma(0.1 + 0.8 * (nu - 0.57) / 0.06)
+            for s_ok, face in ((ok & sel, c), (~ok & sel, "none")):
+                if s_ok.any():
+                    ax.errorbar(
+                        x[s_ok],
+                        t["delta_tau_star"][s_ok],
+                        yerr=t["delta_tau_star_sem"][s_ok],
+                        marker=markers[k % len(markers)],
+                        ls="none",
+                        color=c,
+                        mfc=face,
+                        capsize=2,
+                        label=f"nu = {nu:g}, eta0* = {ds.material.eta0_star:.3g}",
+                    )
+        xmax = max(xmax, float(x.max()))
+    xs = np.linspace(0, 1.1 * xmax, 50)
+    if C_eta_band is not None:
+        ax.fill_between(xs, C_eta_band[0] * xs, C_eta_band[1] * xs, color="0.8", alpha=0.6, label="95 % interval")
+    if C_eta is not None:
+        ax.plot(xs, C_eta * xs, "k-", lw=1, label=f"calibrated C_eta = {C_eta:.3g}")
+    ax.plot(xs, C_eta_reference * xs, "k--", lw=1, label=f"paper's C_eta = {C_eta_reference:g}")
+    ax.axhline(0, color="0.6", lw=0.5)
+    ax.set_xlabel("eta0* gammadot*")
+    ax.set_ylabel("tau*_lubricated - tau*_dry (same packing)")
+    ax.set_title("paired runs, granmix DEM [simulated]: eq (36)", fontsize=9)
+    ax.legend(fontsize=7, loc="upper left")
+    fig.tight_layout()
+    return fig

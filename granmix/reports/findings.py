@@ -1,0 +1,115 @@
+"""Plain statements drawn from the scores, the posterior and the literature tables."""
+
+from __future__ import annotations
+
+import pandas as pd
+from granmix.data import load
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from granmix.fitting.results import CalibrationResults
+
+__all__ = ["findings", "literature_findings", "MAX_MISS_FINDINGS"]
+
+
+#: how many of the largest tau* misses the findings name one by one
+MAX_MISS_FINDINGS = 6
+
+
+def findings(res: CalibrationResults, scores: pd.DataFrame) -> list[str]:
+    """Plain statements drawn from the scores and the posterior, for the report's first section."""
+    out = []
+    if res.identifiability is not None:
+        out += [
+            f"{h}."
+            for p, h in zip(res.identifiability["parameter"], res.identifiability["headline"])
+            if not p.startswith("sigma")
+        ]
+    if res.credibility is not None:
+        for _, c in res.credibility.iterrows():
+            if isinstance(c.get("statement"), str):
+                out.append(f"The paper's {c['parameter']} = {c['reference']:g}: {c['statement']}.")
+                continue
+            where = (
+                "inside the 68 % HDI"
+                if c["in_hdi68"]
+                else "inside the 95 % but outside the 68 % HDI"
+                if c["in_hdi95"]
+                else "outside the 95 % HDI"
+            )
+            out.append(
+                f"The paper's {c['parameter']} = {c['reference']:g} lies {where} of the posterior "
+                f"(percentile {c['posterior_percentile']:.0f})."
+            )
+    # the largest misses of tau* on our own and digitised data (the literature tables are summarised
+    # below, every other score is in the table)
+    misses = scores[(scores.get("quantity", "tau_star") == "tau_star") & (scores["kind"] != "tabulated")]
+    misses = misses[misses["rmse_log10"] > 0.15].sort_values("rmse_log10", ascending=False)
+    for _, r in misses.head(MAX_MISS_FINDINGS).iterrows():
+        out.append(
+            f"{r['dataset']} ({r['kind']}), {r['regime']}: the model misses tau* by {r['rmse_log10']:.2f} "
+            f"decades RMS (bias {r['bias_log10']:+.2f}; n = {int(r['n_points'])})."
+        )
+    if len(misses) > MAX_MISS_FINDINGS:
+        out.append(
+            f"{len(misses) - MAX_MISS_FINDINGS} more dataset-regime pairs miss tau* by over 0.15 decades, and "
+            "the p* and T scores are beside them: see 'Scores by regime'."
+        )
+    disagree = scores[
+        (scores.get("quantity", "tau_star") == "tau_star") & (scores.get("n_regime_disagreements", 0) > 0)
+    ]
+    if len(disagree):
+        n = int(disagree["n_regime_disagreements"].sum())
+        out.append(
+            f"For {n} points the data's local slope puts them in another regime than the model's dominant "
+            f"stress ({', '.join(sorted(set(disagree['dataset'])))})."
+        )
+    out += literature_findings(res)
+    d = res.summary.get("sampling")
+    if d and not d.get("converged_N_gt_50_tau"):
+        out.append("The chain is shorter than 50 autocorrelation times: intervals are provisional.")
+    return out
+
+
+def _span(values) -> str:
+    lo, hi = min(values), max(values)
+    return f"{lo:g}" if lo == hi else f"{lo:g} to {hi:g}"
+
+
+def literature_findings(res: CalibrationResults) -> list[str]:
+    """Where the model misses other authors' tables systematically: near jamming and in the dilute limit.
+
+    For each friction, the range over restitutions of model / data of ``tau*`` at each table's
+    densest and most dilute point (the calibrated material of each table, as scored).
+    """
+    from granmix.model import steady_shear_star
+
+    groups = {}
+    for v in res.config.get("validation") or []:
+        try:
+            ds = load(v["id"])
+        except Exception:
+            continue
+        if ds.kind != "tabulated" or ds.is_empty:
+            continue
+        best = res.summary["least_squares"]["best"]
+        m = ds.material.with_params(**{mp: best[g] for mp, g in (v.get("parameters") or {}).items()})
+        t = ds.table.sort_values("nu")
+        ratio = steady_shear_star(m, t["nu"].to_numpy(float), t["shear_rate_star"].to_numpy(float)).tau_star / t[
+            "tau_star"
+        ].to_numpy(float)
+        g = groups.setdefault(round(m.mu, 3), {"dense": [], "dilute": [], "nu_dense": [], "nu_dilute": []})
+        g["dense"].append(ratio[-1])
+        g["dilute"].append(ratio[0])
+        g["nu_dense"].append(float(t["nu"].iloc[-1]))
+        g["nu_dilute"].append(float(t["nu"].iloc[0]))
+    out = []
+    for mu, g in sorted(groups.items()):
+        out.append(
+            f"Chialvo & Sundaresan (2013) tables, mu_p = {mu:g} ({len(g['dense'])} restitutions, tabulated, "
+            f"no error bars): model / data of tau* is {min(g['dense']):.2g} to {max(g['dense']):.2g} at the "
+            f"densest point (nu = {_span(g['nu_dense'])}, just below jamming) and "
+            f"{min(g['dilute']):.2g} to {max(g['dilute']):.2g} at the most dilute (nu = {_span(g['nu_dilute'])}); "
+            "a limitation shown, not fitted away."
+        )
+    return out

@@ -1,0 +1,133 @@
+"""The report as one self-contained HTML page (figures embedded)."""
+
+from __future__ import annotations
+
+import html
+import json
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+    from granmix.fitting.results import CalibrationResults
+from .findings import findings
+from .sections import KIND_TEXT, FRICTION_COLUMNS, law_lines, param_table, superseded, acceptance_table, data_status
+
+__all__ = ["render_html"]
+
+
+def _friction_html(fric) -> str:
+    if fric is None:
+        return ""
+    esc = html.escape
+    return (
+        "<h2>Friction</h2><p>One a0 per friction, calibrated on granmix's own dry DEM (kind simulated, "
+        "e_n = 0.7, the packing of granmix-dem-dry) with nu_c held at the jamming point measured on the same "
+        "data; nu_J and tan_phi_ss are measured directly (quasi-static points at the lowest rate). Laws of the "
+        "form of eq (1), weighted by the errors shown:</p><ul id='friction_laws'>"
+        + "".join(f"<li>{esc(t)}</li>" for t in law_lines(fric["laws"]))
+        + "</ul>"
+        + fric["series"][FRICTION_COLUMNS].to_html(
+            index=False, float_format=lambda v: f"{v:.4g}", table_id="friction", na_rep="-"
+        )
+    )
+
+
+def render_html(
+    res: CalibrationResults,
+    scores: pd.DataFrame,
+    figs: dict,
+    datasets: dict,
+    susp: dict | None = None,
+    literature: dict | None = None,
+    fric: dict | None = None,
+) -> str:
+    """The report page: one self-contained HTML document with the figures embedded."""
+    esc = html.escape
+    prov = "".join(
+        f"<tr><td>{esc(i)}</td><td>{esc(role)}</td><td><b>{esc(d.kind)}</b>: {esc(KIND_TEXT.get(d.kind, ''))}</td>"
+        f"<td>{esc(d.citation_text)}</td><td>{d.n_points}</td><td>{esc(data_status(d.metadata, d.table))}</td>"
+        f"<td>{esc(superseded(d))}</td><td>{esc(res.summary['datasets'].get(i, {}).get('hash', ''))}</td></tr>"
+        if d is not None
+        else f"<tr><td>{esc(i)}</td><td colspan='7'>{esc(role)}</td></tr>"
+        for i, (d, role) in datasets.items()
+    )
+    pm = res.paper_method
+    parts = [
+        "<!DOCTYPE html><html><head><meta charset='utf-8'><title>granmix report: "
+        + esc(res.summary["name"])
+        + "</title>",
+        "<style>body{font-family:sans-serif;max-width:1100px;margin:auto;padding:1em}table{border-collapse:collapse;"
+        "font-size:12px}td,th{border:1px solid #bbb;padding:3px 6px}figure{display:inline-block;width:48%;margin:0.5%}"
+        "figure img{width:100%}figcaption{font-size:12px}.warn{background:#fff3cd;padding:0.5em}</style></head><body>",
+        f"<h1>granmix calibration and validation: {esc(res.summary['name'])}</h1>",
+        "<p class='warn'>Data provenance: the datasets below are labelled by kind. <b>simulated</b> data are granmix's "
+        "own reproduction DEM runs, made by following the cited authors' protocol with LAMMPS; they are not the "
+        "authors' points. <b>tabulated</b> data are other authors' numbers (Chialvo &amp; Sundaresan 2013), "
+        "attributed by file name, without error bars. Until digitised points of the paper's own figures are "
+        "imported, the calibration does not test the paper against the paper's own data.</p>",
+        "<h2>Findings</h2><ul id='findings'>" + "".join(f"<li>{esc(t)}</li>" for t in findings(res, scores)) + "</ul>",
+        "<h2>Data</h2><p>Every dataset found: those the calibration fitted, those it only scores, and the rest "
+        "(empty digitised slots a user can fill, superseded references).</p>"
+        "<table id='provenance'><tr><th>dataset</th><th>role</th><th>kind</th><th>citation</th><th>points</th>"
+        "<th>not yet in the data</th><th>superseded</th><th>hash</th></tr>" + prov + "</table>",
+        _suspension_html(susp),
+        (
+            "<h2>Our DEM against the literature's own table</h2><p>granmix's dry DEM (ours, simulated: "
+            "granmix-dem-dry at mu = 0.5 and the friction series at mu = 0 and 0.1) over the Chialvo &amp; "
+            "Sundaresan (2013) table of the same friction at e_n = 0.7 (tabulated; attributed by file name), at "
+            "equal nu below jamming, gammadot* = 1e-4; the errors are ours alone (the table states none).</p>"
+            + literature.to_html(index=False, float_format=lambda v: f"{v:.4g}", table_id="dem_vs_literature")
+            if literature is not None and len(literature)
+            else ""
+        ),
+        _friction_html(fric),
+        "<h2>Calibrated parameters</h2>",
+        param_table(res).to_html(index=False, float_format=lambda v: f"{v:.4g}", table_id="parameters", na_rep="-"),
+        "<h2>Credibility of the paper's values</h2>",
+        (
+            res.credibility.to_html(index=False, float_format=lambda v: f"{v:.4g}", table_id="credibility")
+            if res.credibility is not None
+            else "<p>no posterior</p>"
+        ),
+        "<h2>The paper's method, eq (40)</h2>",
+        (
+            pm.to_html(index=False, float_format=lambda v: f"{v:.4g}", table_id="paper_method")
+            if pm is not None and len(pm)
+            else "<p id='paper_method'>Not applicable: no nu &gt; nu_c has two or more rates below 1e-2 in "
+            "these data.</p>"
+        ),
+        "<h2>Convergence</h2><pre id='convergence'>"
+        + esc(json.dumps(res.summary.get("sampling", {}), indent=1))
+        + "</pre>",
+        "<h2>Scores by regime</h2>",
+        scores.to_html(index=False, float_format=lambda v: f"{v:.3g}", table_id="scores", na_rep="-"),
+        "<h2>Figures</h2>",
+    ]
+    parts += [
+        f"<figure id='fig-{esc(n)}'><img alt='{esc(c)}' src='data:image/png;base64,{b}'><figcaption>{esc(c)}"
+        f"</figcaption></figure>"
+        for n, c, b in figs
+    ]
+    parts.append("<h2>Config</h2><pre>" + esc(json.dumps(res.config, indent=1, default=str)) + "</pre>")
+    parts.append("<h2>Software</h2><pre>" + esc(json.dumps(res.summary["versions"], indent=1)) + "</pre></body></html>")
+    return "\n".join(parts)
+
+
+def _suspension_html(susp) -> str:
+    esc = html.escape
+    if not susp or not susp["blocks"]:
+        return ""
+    jam = next((b["jamming_point"] for b in susp["blocks"].values() if b.get("jamming_point")), {})
+    jtxt = (
+        f"nu_J = {jam['nu_J']:.4f} (interval {jam['nu_J_low']:.4f} to {jam['nu_J_high']:.4f}) and a0 = {jam['a']:.3g}"
+        f" for this packing, from {jam['n']} dry partner points"
+        if jam.get("nu_J") is not None
+        else esc(jam.get("note", "no jamming point measured"))
+    )
+    return (
+        "<h2>Saturated reference: does it behave like a suspension?</h2><p>The acceptance checks of each "
+        "liquid variant of the saturated DEM reference (granmix's own runs, kind simulated). The measured "
+        f"jamming point of the packing: {jtxt}. A variant that misses a check is shown with the miss.</p>"
+        + acceptance_table(susp).to_html(index=False, table_id="acceptance")
+    )

@@ -1,0 +1,64 @@
+"""The report's Markdown summary and Markdown tables."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+from granmix.fitting.summary import summary_lines
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+    from granmix.fitting.results import CalibrationResults
+from .findings import findings
+from .sections import KIND_TEXT, FRICTION_COLUMNS, law_lines, param_table, superseded, acceptance_table, data_status
+
+__all__ = ["render_markdown", "markdown_table"]
+
+
+def render_markdown(
+    res: CalibrationResults, scores: pd.DataFrame, datasets: dict, susp: dict | None = None, fric: dict | None = None
+) -> str:
+    """The report's Markdown summary (``summary.md``)."""
+    out = [f"# granmix report: {res.summary['name']}", "", "## Data", ""]
+    for i, (d, role) in datasets.items():
+        if d is None:
+            out.append(f"- `{i}`: {role}")
+            continue
+        status = data_status(d.metadata, d.table)
+        sup = superseded(d)
+        out.append(
+            f"- `{i}` ({role}; {d.kind}: {KIND_TEXT.get(d.kind, '')}), {d.n_points} points; {d.citation_text}"
+            + (f". Not yet in the data: {status}" if status != "-" else "")
+            + (f". Superseded: {sup}" if sup != "-" else "")
+        )
+    if susp and susp["blocks"]:
+        out += ["", "## Saturated reference: acceptance checks", ""]
+        out += [
+            f"- {r['variant']}, {r['check']}: {r['passed']} ({r['numbers']})"
+            for _, r in acceptance_table(susp).iterrows()
+        ]
+    if fric is not None:
+        out += ["", "## Friction", ""] + [f"- {ln}" for ln in law_lines(fric["laws"])]
+        out += ["", markdown_table(fric["series"][FRICTION_COLUMNS])]
+    out += ["", "## Summary", ""] + [f"- {ln}" for ln in summary_lines(res, scores)]
+    out += ["", "## Findings", ""] + [f"- {ln}" for ln in findings(res, scores)]
+    out += ["", "## Parameters", "", markdown_table(param_table(res)), "", "## Scores", "", markdown_table(scores), ""]
+    return "\n".join(out)
+
+
+def markdown_table(df: pd.DataFrame) -> str:
+    """A GitHub-flavoured Markdown table of ``df`` (numbers to 4 significant digits, '-' for missing)."""
+
+    def cell(v):
+        if v is None or (isinstance(v, float) and not np.isfinite(v)):
+            return "-"
+        if isinstance(v, (float, np.floating)):
+            return f"{v:.4g}"
+        return str(v).replace("|", "\\|").replace("\n", " ")
+
+    cols = list(df.columns)
+    lines = ["| " + " | ".join(map(str, cols)) + " |", "|" + "|".join("---" for _ in cols) + "|"]
+    lines += ["| " + " | ".join(cell(v) for v in row) + " |" for row in df.itertuples(index=False)]
+    return "\n".join(lines)

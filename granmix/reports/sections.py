@@ -1,0 +1,258 @@
+"""The report's sections as data: datasets and their status, parameters, friction, the saturated reference."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+from granmix.data import load
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from granmix.data.dataset import Dataset
+    from granmix.fitting.results import CalibrationResults
+
+__all__ = [
+    "friction_section",
+    "law_lines",
+    "datasets_of_results",
+    "data_status",
+    "suspension_references",
+    "dem_vs_literature",
+    "parameter_value",
+    "acceptance_table",
+    "superseded",
+    "param_table",
+    "FRICTION_COLUMNS",
+    "KIND_TEXT",
+]
+
+
+def friction_section(res: CalibrationResults) -> dict | None:
+    """The friction series of a calibration with one ``a0`` per friction, and the laws; ``None`` if it has under 2."""
+    from granmix.fitting.friction import friction_laws, friction_series
+
+    series = friction_series(res)
+    if len(series) < 2:
+        return None
+    return {"series": series, "laws": friction_laws(series)}
+
+
+def law_lines(laws: dict) -> list:
+    """One line per friction law: its formula with errors, chi-square and the misses beyond 3 sigma."""
+    out = []
+    for q in ("nu_J", "a0", "tan_phi_ss"):
+        fit = laws.get(q)
+        if fit is None:
+            out.append(f"{q}: no law ({laws.get(q + '_note', 'too few frictions')})")
+            continue
+        sd = np.sqrt(np.diag(np.asarray(fit["covariance"], dtype=float)))
+        out.append(
+            f"{q}(mu) = {fit['y_inf']:.4g} (+-{sd[0]:.2g}) + ({fit['y_0']:.4g} (+-{sd[1]:.2g}) - y_inf) "
+            f"exp(-mu / {fit['mu_s']:.3g} (+-{sd[2]:.2g})); chi2 = {fit['chi2']:.2f} on {fit['dof']} dof over "
+            f"{fit['n_frictions']} frictions, mu in [{fit['mu_range'][0]:g}, {fit['mu_range'][1]:g}]"
+            + (
+                "; dof = 0: the law passes through the points and its band does not test the form"
+                if fit["dof"] == 0
+                else ""
+            )
+            + (
+                "; mu_s at its bound: the data show no saturation over this range, and the law is in effect a "
+                "straight line"
+                if fit.get("mu_s_at_bound")
+                else ""
+            )
+        )
+    return out
+
+
+FRICTION_COLUMNS = [
+    "mu",
+    "dataset",
+    "nu_J_rate",
+    "a0",
+    "a0_low",
+    "a0_high",
+    "a0_verdict",
+    "nu_J",
+    "nu_J_low",
+    "nu_J_high",
+    "nu_c_eq1",
+    "tan_phi_ss",
+    "tan_phi_ss_sem",
+    "tan_phi_ss_appendix",
+    "n_points_above",
+]
+
+
+def datasets_of_results(res: CalibrationResults) -> dict:
+    """Every dataset the report used or could use: the config's first, then every other one found.
+
+    Returns ``{id: (Dataset, role)}`` with role ``fitted``, ``validation only`` or ``not used``.
+    """
+    from granmix.data import list_datasets
+
+    out = {d["id"]: (load(d["id"]), "fitted") for d in res.config["datasets"]}
+    for v in res.config.get("validation") or []:
+        out.setdefault(v["id"], (load(v["id"]), "validation only"))
+    for info in list_datasets():
+        did = info["id"] if isinstance(info, dict) else getattr(info, "id", info)
+        if did not in out:
+            try:
+                out[did] = (load(did), "not used")
+            except Exception as exc:  # a malformed user dataset is listed, not fatal
+                out[did] = (None, f"unreadable: {exc}")
+    return out
+
+
+KIND_TEXT = {
+    "simulated": "OUR reproduction DEM (granmix, LAMMPS) following the cited protocol; NOT the authors' data",
+    "published-law": "a published closed-form law evaluated with its stated constants",
+    "digitised": "points digitised from a published figure",
+    "experiment": "experimental data",
+    "tabulated": "OTHER AUTHORS' numbers copied from a table they published (not granmix's); see the "
+    "dataset's access route and attribution",
+}
+
+
+def _count(n: int, noun: str) -> str:
+    return f"{n} {noun}" + ("" if n == 1 else "s")
+
+
+def data_status(metadata: dict, table: pd.DataFrame | None = None) -> str:
+    """One line on how complete a dataset is: pending, unresolved, withdrawn and flagged points.
+
+    A researcher showing the report needs to know what the data do *not* yet contain; the
+    counts come from the dataset's provenance (written by ``granmix dem collect``) and its
+    ``flags`` column.
+    """
+    prov = metadata.get("provenance", {}) or {}
+    parts = []
+    pending = prov.get("pending_points", [])
+    if pending:
+        cost = sum(p.get("estimated_core_hours", 0.0) for p in pending)
+        parts.append(f"{_count(len(pending), 'planned point')} not yet run (about {cost:.1f} core-h)")
+    if prov.get("unresolved_points"):
+        parts.append(f"{_count(len(prov['unresolved_points']), 'point')} unresolved, kept as upper bounds")
+    if prov.get("withdrawn_runs"):
+        parts.append(f"{_count(len(prov['withdrawn_runs']), 'run')} withdrawn for a protocol fault (not used)")
+    if "uncertainty" in metadata and not metadata["uncertainty"] and not metadata.get("empty"):
+        parts.append("no error bars stated by the source (none invented; a fit would use the discrepancy scale alone)")
+    if table is not None and "flags" in table and (table["flags"].fillna("") != "").any():
+        parts.append(f"{_count(int((table['flags'].fillna('') != '').sum()), 'point')} with a reducer flag")
+    return "; ".join(parts) if parts else "-"
+
+
+def suspension_references(all_datasets: dict[str, tuple[Dataset | None, str]]) -> dict:
+    """The shipped saturated references that carry acceptance checks, grouped by liquid variant.
+
+    Returns ``frames`` (variant -> suspension frame), ``blocks`` (variant -> the metadata block
+    with the checks), ``nu_J`` (the measured jamming point, if any) and ``paired`` (paired-run
+    datasets).
+    """
+    from granmix.dem.suspension import suspension_frame
+
+    groups, blocks = {}, {}
+    paired = []
+    for did, (ds, _role) in all_datasets.items():
+        if ds is None or ds.is_empty:
+            continue
+        block = ds.metadata.get("suspension_reference")
+        if block:
+            groups.setdefault(block["variant"], []).append(ds)
+            blocks[block["variant"]] = block
+        if "delta_tau_star" in ds.table:
+            paired.append(ds)
+    frames = {v: suspension_frame(dss) for v, dss in groups.items()}
+    nu_J = next((b["jamming_point"].get("nu_J") for b in blocks.values() if b.get("jamming_point")), None)
+    return {"frames": frames, "blocks": blocks, "nu_J": nu_J, "paired": paired}
+
+
+#: our dry DEM and the Chialvo & Sundaresan (2013) table of the same friction and restitution (e_n = 0.7)
+_LIKE_FOR_LIKE = (
+    (0.5, "granmix-dem-dry", "chialvo-sundaresan-2013-mu0.5-e0.7", 0.57),
+    (0.0, "granmix-dem-dry-mu0", "chialvo-sundaresan-2013-mu0-e0.7", 0.632),
+    (0.1, "granmix-dem-dry-mu0.1", "chialvo-sundaresan-2013-mu0.1-e0.7", 0.61),
+)
+
+
+def dem_vs_literature(all_datasets: dict) -> pd.DataFrame | None:
+    """Our dry DEM over the Chialvo & Sundaresan table of the same material, per friction; ``None`` if none pair.
+
+    Only concentrations below jamming that both have (the tables stop short of it): up to 0.57 at
+    ``mu = 0.5``, 0.632 at 0, 0.61 at 0.1; at ``gammadot* = 1e-4``.
+    """
+    from granmix.validation.literature import compare_with_table
+
+    frames = []
+    for mu, dem_id, table_id, nu_max in _LIKE_FOR_LIKE:
+        dem = all_datasets.get(dem_id, (None, ""))[0]
+        table = all_datasets.get(table_id, (None, ""))[0]
+        if dem is None or table is None or dem.material is None:
+            continue
+        c = compare_with_table(dem, table, nu_max=nu_max)
+        if len(c):
+            c.insert(0, "mu", mu)
+            c.insert(1, "dataset", dem_id)
+            frames.append(c)
+    return pd.concat(frames, ignore_index=True) if frames else None
+
+
+def parameter_value(res: CalibrationResults, name: str) -> tuple | None:
+    """``(median, (hdi95_low, hdi95_high))`` of a varying parameter, or ``None``."""
+    if res.identifiability is None or name not in set(res.identifiability["parameter"]):
+        return None
+    r = res.identifiability.set_index("parameter").loc[name]
+    return float(r["median"]), (float(r["hdi95_low"]), float(r["hdi95_high"]))
+
+
+def acceptance_table(susp: dict) -> pd.DataFrame:
+    """One row per liquid variant and check: passed, and the numbers it rests on."""
+    rows = []
+    for v, b in susp["blocks"].items():
+        for name, c in b["acceptance"].items():
+            rows.append(
+                {
+                    "variant": v,
+                    "role": b.get("role", ""),
+                    "check": name.replace("_", " "),
+                    "passed": {True: "yes", False: "NO", None: "not reached"}[c["passed"]],
+                    "numbers": c["text"],
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def superseded(ds: Dataset) -> str:
+    """``'by X, Y: why'`` for a dataset that newer ones replace, else ``'-'``."""
+    by = ds.metadata.get("superseded_by")
+    if not by:
+        return "-"
+    return f"by {', '.join(by)}: {ds.metadata.get('superseded_because', '')}"
+
+
+def param_table(res: CalibrationResults) -> pd.DataFrame:
+    """Posterior first (median, HDIs, what the data say), then least squares, labelled as the start."""
+    s = res.summary
+    lsq = s["least_squares"]
+    post = res.posterior.set_index("parameter") if res.posterior is not None else None
+    ident = res.identifiability.set_index("parameter") if res.identifiability is not None else None
+    rows = []
+    for n in s["varying"]:
+        ref = s.get("references", {}).get(n, {})
+        row = {"parameter": n}
+        if post is not None and n in post.index:
+            row.update(
+                {
+                    "posterior median": post.loc[n, "median"],
+                    "68% HDI": f"[{post.loc[n, 'hdi68_low']:.4g}, {post.loc[n, 'hdi68_high']:.4g}]",
+                    "95% HDI": f"[{post.loc[n, 'hdi95_low']:.4g}, {post.loc[n, 'hdi95_high']:.4g}]",
+                }
+            )
+        if ident is not None and n in ident.index:
+            row["what the data say"] = ident.loc[n, "verdict"]
+        if post is not None and n in post.index:
+            row["N/tau"] = post.loc[n, "N_over_tau"]
+        row.update({"least squares (chain start)": lsq["best"][n], "its std. error": lsq["stderr"][n]})
+        row["paper (Table 1)"] = ref.get("value")
+        rows.append(row)
+    return pd.DataFrame(rows)
