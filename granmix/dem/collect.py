@@ -11,7 +11,7 @@ import pandas as pd
 from ..data.dataset import write_dataset
 from .logs import loop_time, point_progress
 from .plan import campaign_status
-from .records import machine_time_s, point_to_record
+from .records import VERSION6_COLUMNS, machine_time_s, point_to_record
 from .protocols import PREPARATION_STEPS, PROTOCOLS, WITHDRAWN_VERSIONS
 from granmix._errors import GranmixError
 from typing import TYPE_CHECKING
@@ -118,6 +118,21 @@ _COLUMNS = {
     "T_scaled": ("-", "T / (d gammadot)^2"),
     "T_scaled_sem": ("-", "standard error"),
     "tau_star_tau_int_strain": ("-", "integrated autocorrelation time of tau*, in strain units"),
+    "tau_star_contacts": ("-", "the contacts' part of tau* (protocol version 6; empty before)"),
+    "tau_star_contacts_sem": ("-", "standard error"),
+    "tau_star_lubrication": ("-", "the lubrication's part of tau*: all pair forces less the contacts (version 6)"),
+    "tau_star_lubrication_sem": ("-", "standard error"),
+    "tau_star_kinetic": ("-", "the kinetic part of tau*, velocities relative to the imposed flow (version 6)"),
+    "tau_star_kinetic_sem": ("-", "standard error"),
+    "p_star_contacts": ("-", "the contacts' part of p* (version 6)"),
+    "p_star_lubrication": ("-", "the lubrication's part of p* (version 6)"),
+    "p_star_kinetic": ("-", "the kinetic part of p* (version 6)"),
+    "overlap_mean": ("-", "mean contact overlap a_i + a_j - r_ij over contacts and snapshots, units of d (version 6)"),
+    "overlap_mean_sem": ("-", "scatter of the snapshot means over sqrt(n)"),
+    "overlap_max": ("-", "largest contact overlap of all snapshots, in units of d"),
+    "overlap_over_hmin_mean": ("-", "mean of delta_ij / h_min,ij: the softness of the lubricated contacts (version 6)"),
+    "overlap_over_hmin_max": ("-", "largest delta_ij / h_min,ij"),
+    "contacts_per_particle": ("-", "coordination number Z over the snapshots (version 6)"),
     "tau_star_n_blocks": ("-", "number of blocks in the error estimate"),
     "strain_transient": ("-", "strain discarded as transient"),
     "strain_end": ("-", "total strain at the end of the measurement"),
@@ -185,9 +200,18 @@ def _withdrawn_runs(folder) -> list:
     return out
 
 
-def _status_of_protocol(folder, protocol: str | None) -> dict:
-    """``campaign_status`` restricted to the points of ``protocol`` (all points if ``None``)."""
+def _status_of_protocol(folder, protocol: str | None, dt_fraction: float | None = None) -> dict:
+    """``campaign_status`` restricted to the points of ``protocol`` (all points if ``None``) and, if
+    given, of one time step ``dt_fraction``."""
     st = campaign_status(folder)
+    if dt_fraction is not None:
+        st = dict(
+            st,
+            points=[p for p in st["points"] if p.dt_fraction == dt_fraction],
+            done=[r for r in st["done"] if r["point"].get("dt_fraction", 0.02) == dt_fraction],
+            failed=[r for r in st["failed"] if r["point"].get("dt_fraction", 0.02) == dt_fraction],
+            pending=[p for p in st["pending"] if p.dt_fraction == dt_fraction],
+        )
     if protocol is None:
         return st
     if protocol not in {p.protocol for p in st["points"]}:
@@ -212,13 +236,16 @@ def collect_dataset(
     out_root: Path,
     protocol: str | None = None,
     extra_metadata: dict | None = None,
+    dt_fraction: float | None = None,
 ) -> Path:
     """Write the finished points of a campaign (of one ``protocol``, if the plan has several) as a dataset.
 
     ``extra_metadata`` is merged into the metadata (its ``provenance`` into the provenance): for
     example the acceptance checks of a suspension reference, or what a dataset supersedes.
+    ``dt_fraction`` keeps only the points of that time step (a campaign that checks the time step
+    runs one state at several).
     """
-    st = _status_of_protocol(folder, protocol)
+    st = _status_of_protocol(folder, protocol, dt_fraction)
     done = st["done"]
     if not done:
         raise GranmixError(
@@ -253,7 +280,7 @@ def collect_dataset(
     several_dt = df["dt_fraction"].nunique() > 1  # independent runs of one state with other time steps
     df["T_scaled"] = df["T_star"] / df["shear_rate_star"] ** 2
     df["T_scaled_sem"] = df["T_star_sem"] / df["shear_rate_star"] ** 2
-    cols = {k: {"unit": u, "description": d} for k, (u, d) in _COLUMNS.items()}
+    cols = {k: {"unit": u, "description": d} for k, (u, d) in _COLUMNS.items() if k in df or k not in VERSION6_COLUMNS}
     if several_dt:
         cols = dict(
             list(cols.items())[:4]

@@ -3,7 +3,33 @@
 from __future__ import annotations
 
 
-__all__ = ["machine_time_s", "point_to_record", "drift_stress_fraction", "drift_flags", "DRIFT_LIMIT"]
+__all__ = [
+    "machine_time_s",
+    "point_to_record",
+    "drift_stress_fraction",
+    "drift_flags",
+    "DRIFT_LIMIT",
+    "VERSION6_COLUMNS",
+]
+
+#: what a protocol version 6 result adds to its dataset row (absent before)
+VERSION6_COLUMNS = (
+    "tau_star_contacts",
+    "tau_star_contacts_sem",
+    "tau_star_lubrication",
+    "tau_star_lubrication_sem",
+    "tau_star_kinetic",
+    "tau_star_kinetic_sem",
+    "p_star_contacts",
+    "p_star_lubrication",
+    "p_star_kinetic",
+    "overlap_mean",
+    "overlap_mean_sem",
+    "overlap_max",
+    "overlap_over_hmin_mean",
+    "overlap_over_hmin_max",
+    "contacts_per_particle",
+)
 
 #: a point whose box drift carries at least this fraction of ``p*`` as kinetic stress is flagged
 DRIFT_LIMIT = 0.01
@@ -66,6 +92,9 @@ def point_to_record(res: dict) -> dict:
         row[q] = res[q]
         row[f"{q}_sem"] = res[f"{q}_sem"]
     row["tau_star_tau_int_strain"] = res["tau_star_tau_int_strain"]
+    for q in VERSION6_COLUMNS:  # the stress by channel and the overlaps (protocol version 6)
+        if q in res:
+            row[q] = res[q]
     row["tau_star_n_blocks"] = res["tau_star_n_blocks"]
     row["strain_transient"] = res["strain_window"][0]
     row["strain_end"] = res["strain_window"][1]

@@ -162,6 +162,15 @@ def calibrate(
                 frames.append(ln)
             summaries.append(s)
         lines = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
+        extra = {"prior_sensitivity.csv": sens} if sens is not None else {}
+        c_eta_summary = None
+        if problem.config.get("c_eta"):
+            from .c_eta import c_eta_analysis
+
+            c_tables, c_eta_summary = c_eta_analysis(problem.config["c_eta"])
+            extra.update(c_tables)
+            for line in c_eta_summary.get("statements", []):
+                log(f"[calibrate] {line}")
         path = write_results(
             out,
             problem=problem,
@@ -174,7 +183,8 @@ def calibrate(
             chain_tmp=chain_tmp,
             identifiability=ident,
             force=force,
-            extra_tables={"prior_sensitivity.csv": sens} if sens is not None else None,
+            extra_tables=extra or None,
+            extra_summary={"c_eta": c_eta_summary} if c_eta_summary is not None else None,
         )
     finally:  # the chain is copied into the results; its temporary folder goes
         if tmpdir is not None:

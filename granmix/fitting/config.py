@@ -13,7 +13,7 @@ from .problem import CalibrationProblem, ConfigError, DatasetTerm, ParameterSpec
 __all__ = ["load_config", "problem_from_config", "DEFAULT_CONFIG", "SAMPLING_DEFAULTS"]
 
 DEFAULT_CONFIG = Path(__file__).parent / "configs" / "default.yaml"
-_TOP = {"name", "datasets", "parameters", "sampling", "reference_values", "validation"}
+_TOP = {"name", "datasets", "parameters", "sampling", "reference_values", "validation", "c_eta"}
 #: keys of a ``validation`` entry: a dataset scored with the calibrated parameters, not fitted
 _VAL = {"id", "parameters", "material", "note"}
 _DS = {
@@ -26,6 +26,8 @@ _DS = {
     "quantity",
     "material",
     "error_model",
+    "residual",
+    "combine_seeds",
 }
 _PAR = {"value", "vary", "min", "max", "prior", "prior_mean", "prior_sd", "reference", "reference_source"}
 SAMPLING_DEFAULTS = {
@@ -38,6 +40,27 @@ SAMPLING_DEFAULTS = {
     "vectorize": True,
     "thin_target": 2000,
 }
+
+
+def _check_c_eta(spec, where: str) -> None:
+    """The ``c_eta`` section: the estimators of :mod:`granmix.fitting.c_eta` and the paper's value."""
+    if spec is None:
+        return
+    from .c_eta import CONFIG_KEYS
+
+    if not isinstance(spec, dict):
+        raise ConfigError(f"{where}: c_eta must be a mapping with keys {sorted(CONFIG_KEYS)}")
+    _unknown(spec, CONFIG_KEYS, f"{where}: c_eta")
+    eq = spec.get("eq40")
+    if eq is not None:
+        if not isinstance(eq, dict) or not isinstance(eq.get("lubricated"), str):
+            raise ConfigError(f"{where}: c_eta.eq40 needs 'lubricated' (a dataset id) and may name 'paired'")
+        _unknown(eq, {"lubricated", "paired"}, f"{where}: c_eta.eq40")
+    sec = spec.get("secant")
+    if sec is not None and (not isinstance(sec, list) or not all(isinstance(i, str) for i in sec)):
+        raise ConfigError(f"{where}: c_eta.secant must be a list of dataset ids")
+    if spec.get("reference") is not None:
+        _float(spec["reference"], f"{where}: c_eta.reference")
 
 
 def _unknown(keys, allowed, where):
@@ -138,6 +161,10 @@ def problem_from_config(cfg: dict) -> CalibrationProblem:
         seen.add(key)
         if d.get("nu_above_nu_c") is not None:
             _bool(d["nu_above_nu_c"], f"{where}: datasets[{i}].nu_above_nu_c")
+        if d.get("combine_seeds") is not None:
+            _bool(d["combine_seeds"], f"{where}: datasets[{i}].combine_seeds")
+        if d.get("residual", "linear") not in ("linear", "ln"):
+            raise ConfigError(f"{where}: datasets[{i}].residual {d.get('residual')!r} is not 'linear' or 'ln'")
         if "id" not in d or "discrepancy" not in d:
             raise ConfigError(f"{where}: datasets[{i}] needs 'id' and 'discrepancy'")
         terms.append(
@@ -151,6 +178,8 @@ def problem_from_config(cfg: dict) -> CalibrationProblem:
                 quantity=d.get("quantity", "tau_star"),
                 material_preset=d.get("material"),
                 error_model=d.get("error_model", "stated"),
+                residual=d.get("residual", "linear"),
+                combine_seeds=bool(d.get("combine_seeds", False)),
             )
         )
     declared = {p.name for p in params}
@@ -163,6 +192,7 @@ def problem_from_config(cfg: dict) -> CalibrationProblem:
                 raise ConfigError(f"{where}: validation[{i}] ({v['id']}) maps {mp} to undeclared parameter {g!r}")
     samp = dict(SAMPLING_DEFAULTS)
     _unknown(cfg.get("sampling") or {}, set(SAMPLING_DEFAULTS), f"{where}: sampling")
+    _check_c_eta(cfg.get("c_eta"), where)
     samp.update(cfg.get("sampling") or {})
     check_sampling(samp, where, sum(1 for p in params if p.vary))
     clean = copy.deepcopy({k: v for k, v in cfg.items() if k != "_path"})

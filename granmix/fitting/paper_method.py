@@ -17,6 +17,7 @@ import math
 import numpy as np
 
 from granmix.data import load
+from granmix.data.dataset import flagged
 from granmix.model.kinetic_theory import J_jammed_limit
 from typing import TYPE_CHECKING
 
@@ -38,7 +39,8 @@ def eq40_calibration(
     m = material or ds.material
     df = ds.with_dimensionless()
     u = ds.uncertainty("tau_star")
-    sel = (df["nu"] > m.nu_c) & (df["shear_rate_star"] <= shear_rate_star_max)
+    # points flagged non-stationary or drift-biased are not steady states: left out, as in the fits
+    sel = (df["nu"] > m.nu_c) & (df["shear_rate_star"] <= shear_rate_star_max) & ~flagged(df, "tau_star")
     rows = []
     for nu, g in df[sel].groupby("nu"):
         if g["shear_rate_star"].nunique() < 2:
@@ -60,19 +62,33 @@ def eq40_calibration(
                 "intercept": intercept,
                 "intercept_err": math.sqrt(cov[1, 1]),
                 "kinetic_slope": kin,
-                "C_eta": C,
                 "a0": a0,
             }
+            | ({"C_eta": C} if m.eta0_star > 0 else {})
         )
     lines = pd.DataFrame(rows)
     if lines.empty:
         return lines, {"dataset": dataset_id, "n_lines": 0, "note": "fewer than two rates per nu above nu_c"}
+    negative = int((lines["slope"] < 0).sum())
     summary = {
         "dataset": dataset_id,
         "n_lines": len(lines),
+        "n_negative_slopes": negative,
+        "columns": {
+            "slope": "d tau* / d gammadot* of the weighted line through the points of one nu (gammadot* <= the limit)",
+            "intercept": "tau* at gammadot* = 0 of that line: eq (40) makes it a0 (nu - nu_c)^(2/3) tan_phi_ss",
+            "kinetic_slope": "the model's granular slope 2 / (3 sqrt(pi)) nu J_inf (eq (39))",
+            "a0": "intercept / ((nu - nu_c)^(2/3) tan_phi_ss)",
+            "C_eta": "(slope - kinetic_slope) / eta0* (lubricated data only)",
+        },
         "a0_mean": float(lines["a0"].mean()),
         "a0_sd": float(lines["a0"].std(ddof=1)) if len(lines) > 1 else float("nan"),
     }
+    if negative:
+        summary["note"] = (
+            f"{negative} of {len(lines)} slopes are negative: at these rates the rate dependence of tau* is "
+            "below the scatter of the points, so this method measures the intercepts (a0), not the slopes"
+        )
     if m.eta0_star > 0:
         summary.update(
             C_eta_mean=float(lines["C_eta"].mean()),

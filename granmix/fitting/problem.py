@@ -25,7 +25,16 @@ linear::
 with ``u_i`` the combined standard error of the pair; above ``nu_c`` the model's
 difference is exactly ``C_eta eta0* gammadot*`` (eq (36)). The term is evaluated
 in units of the median ``u_i`` (a constant factor, which leaves the posterior
-unchanged and keeps the least-squares form real).
+unchanged and keeps the least-squares form real). That discrepancy grows with the
+fitted model, so ``C_eta`` and ``sigma_k`` trade off; where every pair is resolved
+(``residual: ln``, refused unless each ``D_i / u_i >= 3``) the residual is taken in
+``ln D`` as for stresses, ``s_i^2 = (u_i / D_i)^2 + sigma_k^2``, and the discrepancy no
+longer scales with the fit. With ``combine_seeds: true`` the seeds of one condition
+(the same ``nu`` and ``gammadot*``: packings of one state) are first averaged into
+one point, whose error is the larger of the propagated one and the seeds' scatter
+(``sd / sqrt(n)``): a condition then counts once, and ``sigma_k`` is the scatter of
+conditions about the model, a random effect per condition (marginalised: its
+variance adds to each point's).
 
 For least squares the same ``-2 ln L`` is written as a sum of squares, adding
 to each ``r_i`` a second residual ``sqrt(2 ln s_i + K)`` (``K`` a constant
@@ -127,6 +136,10 @@ class DatasetTerm:
     #: "stated" (default): each point's stated uncertainty plus the discrepancy; "discrepancy-only": the
     #: dataset states none (other authors' tables), so the discrepancy scale alone sets the width
     error_model: str = "stated"
+    #: paired differences: "linear" (default) or "ln" (discrepancy independent of the fit; needs every D / u >= 3)
+    residual: str = "linear"
+    #: average the seeds of each (nu, gammadot*) condition into one point before fitting
+    combine_seeds: bool = False
     # filled by prepare()
     dataset: object = field(default=None, repr=False)
     material: object = field(default=None, repr=False)
@@ -141,9 +154,14 @@ class DatasetTerm:
     dry_basis: object = field(default=None, repr=False)
 
     @property
+    def paired(self) -> bool:
+        """Whether the term fits paired differences (lubricated less dry on the same packing)."""
+        return self.quantity == "paired_difference"
+
+    @property
     def linear(self) -> bool:
         """Whether the residual is linear in the quantity (paired differences) rather than in its log."""
-        return self.quantity == "paired_difference"
+        return self.paired and self.residual == "linear"
 
     def prepare(self) -> DatasetTerm:
         from granmix.model import presets
@@ -158,7 +176,7 @@ class DatasetTerm:
         df = ds.with_dimensionless()
         if self.quantity == "relative_viscosity":
             return self._prepare_newtonian(ds, m, df)
-        if self.linear:
+        if self.paired:
             if not set(self.parameter_map) <= {"a0", "C_eta"}:
                 raise ConfigError(
                     f"dataset {self.dataset_id!r}: a paired-difference term calibrates a0 and C_eta "
@@ -166,7 +184,7 @@ class DatasetTerm:
                 )
             if not m.eta0_star > 0:
                 raise ConfigError(f"dataset {self.dataset_id!r}: paired differences need a material with a liquid")
-        column = "delta_tau_star" if self.linear else self.quantity
+        column = "delta_tau_star" if self.paired else self.quantity
         for col in ("nu", "shear_rate_star", column):
             if col not in df:
                 raise ConfigError(f"dataset {self.dataset_id!r} has no column {col!r} (or none it can be derived from)")
@@ -179,7 +197,7 @@ class DatasetTerm:
         elif self.nu_above_nu_c is False:
             sel &= nu < nu_c
         sel &= (rate >= self.shear_rate_star_min) & (rate <= self.shear_rate_star_max)
-        sel &= ~flagged(df, "tau_star" if self.linear else self.quantity)  # not a steady state: left out
+        sel &= ~flagged(df, "tau_star" if self.paired else self.quantity)  # not a steady state: left out
         if not sel.any():
             raise ConfigError(
                 f"dataset {self.dataset_id!r}: no points left after filtering (nu_above_nu_c={self.nu_above_nu_c}, "
@@ -196,23 +214,58 @@ class DatasetTerm:
                 f"dataset {self.dataset_id!r} states no uncertainty for {column!r}; to fit it with the "
                 "discrepancy scale alone, say so: error_model: discrepancy-only"
             )
-        if self.error_model == "discrepancy-only" and self.linear:
+        if self.error_model == "discrepancy-only" and self.paired:
             raise ConfigError(f"dataset {self.dataset_id!r}: paired differences need their stated errors")
         u = ds.uncertainty(column) if self.error_model == "stated" else np.zeros(len(df))
         self.dataset, self.material = ds, m
         self.row_index = np.flatnonzero(sel)
         self.nu, self.rate = nu[sel], rate[sel]
         self.y = df[column].to_numpy(float)[sel]
+        if self.combine_seeds:
+            self._combine_seeds(u[sel])
+            u = np.zeros(len(df))
+            u[self.row_index] = self._combined_u
+        if self.paired and not self.linear:
+            snr = self.y / u[self.row_index]
+            if not np.all(snr >= 3.0):
+                k = int(np.argmin(snr))
+                raise ConfigError(
+                    f"dataset {self.dataset_id!r}: residual 'ln' needs every paired difference resolved (D / u >= 3); "
+                    f"the point at nu = {self.nu[k]:g}, gammadot* = {self.rate[k]:g} has D / u = {snr[k]:.2g}"
+                )
         if self.linear:
-            self.scale = float(np.median(u[sel]))
+            self.scale = float(np.median(u[self.row_index]))
             if not self.scale > 0:
                 raise ConfigError(f"dataset {self.dataset_id!r}: paired differences need positive uncertainties")
             self.y = self.y / self.scale
-            self.abs_u = u[sel] / self.scale
+            self.abs_u = u[self.row_index] / self.scale
             self.rel_u = self.abs_u  # the unit's uncertainty: what sets the least-squares constant
         else:
-            self.rel_u = u[sel] / self.y
+            self.rel_u = u[self.row_index] / self.y
         return self
+
+    def _combine_seeds(self, u: np.ndarray) -> None:
+        """One point per (nu, gammadot*): the weighted mean of its seeds, with the larger of the
+        propagated error and the seeds' scatter ``sd / sqrt(n)`` (the seeds are packings of one state)."""
+        keys = np.round(np.column_stack([self.nu, np.log10(self.rate)]), 6)
+        _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+        inverse = np.asarray(inverse).ravel()
+        ys, us = [], []
+        for g in range(first.size):
+            members = inverse == g
+            w = 1.0 / u[members] ** 2
+            mean = float(np.sum(w * self.y[members]) / np.sum(w))
+            err = float(np.sum(w) ** -0.5)
+            n = int(members.sum())
+            if n > 1:
+                err = max(err, float(np.std(self.y[members], ddof=1) / math.sqrt(n)))
+            ys.append(mean)
+            us.append(err)
+        order = np.argsort(first)
+        self.row_index = self.row_index[first[order]]
+        self.nu, self.rate = self.nu[first[order]], self.rate[first[order]]
+        self.y = np.array(ys)[order]
+        self._combined_u = np.array(us)[order]
 
     def _prepare_newtonian(self, ds, m, df):
         """Relative viscosity as St -> 0 below nu_c: the model's limit is F_eta(nu) (eqs (30), (34)-(35))."""
@@ -238,7 +291,7 @@ class DatasetTerm:
             nu_c = np.asarray(local.get("nu_c", self.material.nu_c), dtype=float)[..., None]
             ce = np.asarray(local.get("C_eta", self.material.C_eta), dtype=float)[..., None]
             return viscosity_function(self.nu, nu_c, ce)
-        if self.linear:  # tau*(liquid) - tau*(same material dry), in units of self.scale
+        if self.paired:  # tau*(liquid) - tau*(same material dry), in units of self.scale
             if self.basis is None:
                 self.basis = StressBasis(self.material, self.nu, self.rate)
                 self.dry_basis = StressBasis(self.material.with_params(eta0=0.0), self.nu, self.rate)

@@ -74,8 +74,13 @@ def write_results(
     identifiability: pd.DataFrame | None = None,
     force: bool = False,
     extra_tables: dict[str, pd.DataFrame] | None = None,
+    extra_summary: dict | None = None,
 ) -> Path:
-    """Write everything to a temporary sibling folder, then rename it to ``out``."""
+    """Write everything to a temporary sibling folder, then rename it to ``out``.
+
+    ``extra_tables`` are written as CSV files of the given names; ``extra_summary`` entries are added
+    to ``summary.json`` (the ``C_eta`` estimators of :mod:`granmix.fitting.c_eta`, for instance).
+    """
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = temporary_sibling(out)
@@ -124,6 +129,7 @@ def write_results(
         if paper_lines is not None and len(paper_lines):
             paper_lines.to_csv(tmp / "paper_method.csv", index=False)
         summary["paper_method"] = paper_summary
+        summary.update(extra_summary or {})
         (tmp / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
         (tmp / "config.yaml").write_text(yaml.safe_dump(problem.config, sort_keys=False))
         (tmp / "lmfit_report.txt").write_text(lsq.lmfit_report)

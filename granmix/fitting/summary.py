@@ -49,13 +49,20 @@ def summary_lines(res: CalibrationResults, scores: pd.DataFrame) -> list[str]:
             if "C_eta_mean" in pm:
                 txt += f", C_eta = {pm['C_eta_mean']:.4g} (sd {pm['C_eta_sd']:.2g})"
             lines.append(txt + f" over {pm['n_lines']} nu values")
+    c_eta = s.get("c_eta") or {}
+    lines += list(c_eta.get("statements") or [])
+    if c_eta.get("pending"):
+        lines.append(f"C_eta estimators pending (datasets not shipped yet): {len(c_eta['pending'])}")
     if len(scores):
-        tau = scores[scores["quantity"] == "tau_star"] if "quantity" in scores else scores
-        w = tau.dropna(subset=["rmse_log10"]).sort_values("rmse_log10").iloc[-1]
-        lines.append(
-            f"worst regime: {w['regime']} on {w['dataset']} (RMSE log10 {w.get('quantity', 'tau_star')} = "
-            f"{w['rmse_log10']:.3f}, n = {int(w['n_points'])})"
-        )
+        # every scored quantity, and only regimes with at least three points (one point is no regime)
+        ranked = scores.dropna(subset=["rmse_log10"])
+        ranked = ranked[ranked["n_points"] >= 3] if "n_points" in ranked else ranked
+        if len(ranked):
+            w = ranked.sort_values("rmse_log10").iloc[-1]
+            lines.append(
+                f"worst regime (of those with 3 or more points): {w['regime']} on {w['dataset']} "
+                f"(RMSE log10 {w.get('quantity', 'tau_star')} = {w['rmse_log10']:.3f}, n = {int(w['n_points'])})"
+            )
     d = s.get("sampling")
     if d:
         lines.append(

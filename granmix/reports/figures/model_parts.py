@@ -49,7 +49,7 @@ def fig_eq40_lines(lines: pd.DataFrame | None, datasets: dict[str, Dataset], ax:
             lw=1,
             color=pts.get_color(),
             label=f"{ln['dataset']}, nu = {ln['nu']:g}: C_eta = {ln['C_eta']:.3g}"
-            if np.isfinite(ln["C_eta"])
+            if np.isfinite(ln.get("C_eta", np.nan))
             else f"{ln['dataset']}, nu = {ln['nu']:g}: a0 = {ln['a0']:.3g}",
         )
     ax.set(xlabel="gammadot*", ylabel="tau*", title="eq (40) lines, nu > nu_c")

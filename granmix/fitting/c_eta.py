@@ -1,0 +1,413 @@
+"""``C_eta`` by the paper's own estimator, and by the paired runs, each with what the data can say.
+
+Three estimators, on granmix's own DEM (kind ``simulated``):
+
+* **eq (40), the paper's.** Above ``nu_c`` the model is a straight line in ``gammadot*`` (eq (40)):
+  ``tau* = a0 (nu - nu_c)^(2/3) tan_phi_ss + [2 / (3 sqrt(pi)) nu J + C_eta eta0*] gammadot*``.
+  For each ``nu`` the slope of the lubricated points (at the paper's ``eta0* = 2.15e-4``) less the
+  model's granular slope ``2 / (3 sqrt(pi)) nu J_inf``, over ``eta0*``, is that ``nu``'s ``C_eta``;
+  the paper averages them over ``nu`` (``C_eta = 247``).
+* **eq (40), measured granular slope.** The same, with the slope of the dry partners (the same
+  packings without liquid) in place of the model's granular slope: the liquid's own slope,
+  ``d (tau_lub - tau_dry) / d gammadot* / eta0*``, which needs no model.
+* **secant, per ``eta0*``.** ``(tau_lub - tau_dry) / (eta0* gammadot*)`` of paired runs at one rate
+  (the shipped pairs at ten and twenty times the paper's ``eta0*``). Eq (36) makes it ``C_eta``.
+
+Each packing (seed) has its own quasi-static stress, so a line through the points of one ``nu``
+has one intercept per seed and one slope (:func:`seeded_line`); a seed is a packing of one state,
+not a condition of its own. Values from several ``nu`` (or several ``eta0*``) are pooled only by
+a normal hierarchical model (:func:`hierarchical_normal`): the population value with its 95 %
+HDI, the spread between conditions, a predictive interval for a new condition, and Cochran's
+test of whether the conditions agree. A pooled value is reported together with that test.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+import pandas as pd
+from numpy.typing import ArrayLike
+
+from granmix._errors import GranmixError
+from granmix.data.dataset import Dataset, flagged
+from granmix.model.kinetic_theory import J_jammed_limit
+
+__all__ = [
+    "SeededLine",
+    "seeded_line",
+    "Pooled",
+    "hierarchical_normal",
+    "granular_slope",
+    "eq40_estimators",
+    "secant_groups",
+    "reference_statement",
+    "c_eta_analysis",
+    "CONFIG_KEYS",
+]
+
+
+class SeededLine(NamedTuple):
+    """A weighted straight line with one intercept per seed: ``y = b_seed + slope x``."""
+
+    slope: float
+    slope_err: float  #: from the unscaled covariance, times ``sqrt(max(1, chi2 / dof))``
+    intercepts: dict  #: seed -> intercept
+    chi2: float
+    dof: int
+    n_points: int
+    n_seeds: int
+
+
+def seeded_line(x: ArrayLike, y: ArrayLike, u: ArrayLike, seed: ArrayLike) -> SeededLine:
+    """Weighted least squares of ``y = b_seed + slope x`` (weights ``1 / u^2``).
+
+    The slope's error is the unscaled one, widened by ``sqrt(chi2 / dof)`` where the points scatter
+    more than their errors (never narrowed). Needs at least two distinct ``x`` within some seed.
+    """
+    x, y, u = (np.asarray(a, dtype=float) for a in (x, y, u))
+    seed = np.asarray(seed)
+    seeds = sorted(set(seed.tolist()))
+    X = np.column_stack([(seed == s).astype(float) for s in seeds] + [x])
+    w = 1.0 / u**2
+    A = X.T @ (w[:, None] * X)
+    if np.linalg.matrix_rank(A) < A.shape[0]:
+        raise GranmixError("a line per nu needs two or more shear rates within one packing (seed)")
+    cov = np.linalg.inv(A)
+    beta = cov @ (X.T @ (w * y))
+    r = y - X @ beta
+    chi2 = float(np.sum(w * r**2))
+    dof = int(x.size - X.shape[1])
+    scale = math.sqrt(max(1.0, chi2 / dof)) if dof > 0 else 1.0
+    return SeededLine(
+        float(beta[-1]),
+        float(math.sqrt(cov[-1, -1]) * scale),
+        {s: float(b) for s, b in zip(seeds, beta[:-1])},
+        chi2,
+        dof,
+        int(x.size),
+        len(seeds),
+    )
+
+
+class Pooled(NamedTuple):
+    """What a normal hierarchical model says of estimates ``c_k +- e_k`` of one quantity."""
+
+    median: float  #: population value, posterior median
+    hdi95: tuple  #: its 95 % highest-density interval
+    spread_median: float  #: between-condition standard deviation ``tau``, posterior median
+    spread_upper95: float  #: its 95 % upper bound
+    predictive95: tuple  #: 95 % interval for a new condition
+    q: float  #: Cochran's Q (weighted scatter about the weighted mean)
+    dof: int
+    p_agree: float  #: p-value of Q under "one value for all" (chi-square, dof = n - 1)
+    n: int
+    log: bool  #: whether the model was in ``ln`` of the quantity (values are back-transformed)
+
+    @property
+    def agree(self) -> bool:
+        """The conditions are consistent with one value (p >= 0.05)."""
+        return self.n < 2 or self.p_agree >= 0.05
+
+
+def _hdi_from_grid(grid: np.ndarray, density: np.ndarray, mass: float = 0.95) -> tuple[float, float]:
+    p = density / density.sum()
+    order = np.argsort(p)[::-1]
+    keep = np.zeros(p.size, dtype=bool)
+    keep[order[: int(np.searchsorted(np.cumsum(p[order]), mass)) + 1]] = True
+    return float(grid[keep].min()), float(grid[keep].max())
+
+
+def _quantile_from_grid(grid: np.ndarray, density: np.ndarray, q: float) -> float:
+    c = np.cumsum(density)
+    return float(np.interp(q, c / c[-1], grid))
+
+
+def hierarchical_normal(
+    estimates: ArrayLike, errors: ArrayLike, *, log: bool = False, spread_max: float | None = None
+) -> Pooled:
+    """Pool estimates ``c_k +- e_k`` by ``c_k ~ N(mu, e_k^2 + tau^2)``, flat priors on ``mu`` and on
+    ``tau`` in ``[0, spread_max]``, integrated on a grid (exact up to the grid).
+
+    Parameters
+    ----------
+    estimates, errors : array_like
+        One value and its standard error per condition.
+    log : bool
+        Model ``ln c`` (errors ``e / c``): for a positive quantity known to a relative precision.
+    spread_max : float, optional
+        Upper bound of the flat prior on ``tau`` (default: twice the range of the estimates plus
+        their largest error, in the model's space). With few conditions the data bound ``tau``
+        only loosely, and the population interval widens accordingly: that is what they can say.
+
+    Returns
+    -------
+    Pooled
+        With ``tau`` bounded to 0 the population posterior is the weighted mean ``sum(w c) / sum(w)``
+        with standard error ``sum(w)^(-1/2)``; the test of ``tests/fitting/test_c_eta.py`` checks it.
+    """
+    c = np.asarray(estimates, dtype=float)
+    e = np.asarray(errors, dtype=float)
+    if c.size == 0 or c.shape != e.shape or not np.all(e > 0) or not np.all(np.isfinite(c)):
+        raise GranmixError("pooling needs finite estimates with positive errors, as many of each")
+    if log:
+        if not np.all(c > 0):
+            raise GranmixError("pooling in ln needs positive estimates")
+        c, e = np.log(c), e / c
+    w = 1.0 / e**2
+    mean_w = float(np.sum(w * c) / np.sum(w))
+    q = float(np.sum(w * (c - mean_w) ** 2))
+    dof = c.size - 1
+    from scipy.special import chdtrc  # the chi-square survival function
+
+    p_agree = float(chdtrc(dof, q)) if dof > 0 else 1.0
+    span = float(np.ptp(c)) + float(e.max())
+    tmax = spread_max if spread_max is not None else 2.0 * span
+    mu = np.linspace(c.min() - 6 * e.max() - span, c.max() + 6 * e.max() + span, 1201)
+    tau = np.linspace(0.0, tmax, 301)
+    var = e[None, None, :] ** 2 + tau[None, :, None] ** 2
+    ll = -0.5 * np.sum((c[None, None, :] - mu[:, None, None]) ** 2 / var + np.log(var), axis=-1)
+    post = np.exp(ll - ll.max())
+    p_mu = post.sum(axis=1)
+    p_tau = post.sum(axis=0)
+    # predictive for a new condition: mu + tau z, (mu, tau) drawn from the grid posterior (fixed seed)
+    rng = np.random.default_rng(0)
+    cum = np.cumsum(post.ravel())
+    k = np.minimum(np.searchsorted(cum, rng.random(40000) * cum[-1]), cum.size - 1)
+    draws = mu[k // tau.size] + tau[k % tau.size] * rng.standard_normal(k.size)
+    pred = tuple(float(v) for v in np.percentile(draws, [2.5, 97.5]))
+    back = np.exp if log else (lambda v: v)
+    lo, hi = _hdi_from_grid(mu, p_mu)
+    return Pooled(
+        float(back(_quantile_from_grid(mu, p_mu, 0.5))),
+        (float(back(lo)), float(back(hi))),
+        _quantile_from_grid(tau, p_tau, 0.5),
+        _quantile_from_grid(tau, p_tau, 0.95),
+        (float(back(pred[0])), float(back(pred[1]))),
+        q,
+        dof,
+        p_agree,
+        int(c.size),
+        log,
+    )
+
+
+def granular_slope(nu: ArrayLike, e_n: float) -> np.ndarray:
+    """The model's granular slope above ``nu_c``, ``2 / (3 sqrt(pi)) nu J_inf`` (eqs (39)-(40))."""
+    return 2.0 / (3.0 * math.sqrt(math.pi)) * np.asarray(nu, dtype=float) * J_jammed_limit(e_n)
+
+
+def _usable(ds: Dataset, column: str, nu_c: float, rate_max: float) -> pd.DataFrame:
+    df = ds.with_dimensionless()
+    u = ds.uncertainty(column)
+    out = df.assign(_u=u)
+    keep = (out["nu"] > nu_c) & (out["shear_rate_star"] <= rate_max) & ~flagged(out, "tau_star")
+    return out[keep]
+
+
+def eq40_estimators(
+    lubricated: Dataset, paired: Dataset | None = None, *, rate_max: float = 0.0099, nu_c: float | None = None
+) -> tuple[pd.DataFrame, dict]:
+    """The paper's eq (40) estimator of ``C_eta``, per ``nu > nu_c``, and the measured variant.
+
+    Parameters
+    ----------
+    lubricated : Dataset
+        Lubricated runs at one ``eta0*`` (the paper's 2.15e-4), several rates and seeds per ``nu``.
+    paired : Dataset, optional
+        The paired differences of those runs with their dry partners (``delta_tau_star``): the
+        measured granular slope is taken out by differencing, packing by packing.
+    rate_max : float
+        Rates above it are left out (the paper: the model applies for ``gammadot* < 1e-2``).
+    nu_c : float, optional
+        Default: the dataset material's.
+
+    Returns
+    -------
+    (DataFrame, dict)
+        One row per ``nu`` (slopes, ``C_eta`` both ways with errors, points, seeds, rates), and a
+        summary: the paper's average over ``nu``, and :class:`Pooled` of each estimator (as dicts).
+        Points flagged non-stationary or drift-biased in ``tau_star`` are left out.
+    """
+    m = lubricated.material
+    eta0 = m.eta0_star
+    if not eta0 > 0:
+        raise GranmixError(f"{lubricated.id}: the eq (40) estimator needs a lubricated dataset (eta0* > 0)")
+    nu_c = m.nu_c if nu_c is None else nu_c
+    lub = _usable(lubricated, "tau_star", nu_c, rate_max)
+    pairs = _usable(paired, "delta_tau_star", nu_c, rate_max) if paired is not None else None
+    rows = []
+    for nu, g in lub.groupby("nu"):
+        if g["shear_rate_star"].nunique() < 2:
+            continue
+        line = seeded_line(g["shear_rate_star"], g["tau_star"], g["_u"], g["seed"])
+        kin = float(granular_slope(nu, m.e_n))
+        row = {
+            "nu": float(nu),
+            "n_points": line.n_points,
+            "n_seeds": line.n_seeds,
+            "rates": ", ".join(f"{r:g}" for r in sorted(g["shear_rate_star"].unique())),
+            "slope_lubricated": line.slope,
+            "slope_lubricated_err": line.slope_err,
+            "reduced_chi2_lubricated": line.chi2 / line.dof if line.dof > 0 else float("nan"),
+            "granular_slope_model": kin,
+            "C_eta_paper": (line.slope - kin) / eta0,
+            "C_eta_paper_err": line.slope_err / eta0,
+        }
+        if pairs is not None:
+            gp = pairs[np.isclose(pairs["nu"], nu)]
+            if gp["shear_rate_star"].nunique() >= 2:
+                pl = seeded_line(gp["shear_rate_star"], gp["delta_tau_star"], gp["_u"], gp["seed"])
+                row.update(
+                    slope_liquid=pl.slope,
+                    slope_liquid_err=pl.slope_err,
+                    granular_slope_measured=line.slope - pl.slope,
+                    C_eta_measured=pl.slope / eta0,
+                    C_eta_measured_err=pl.slope_err / eta0,
+                    n_pairs=pl.n_points,
+                )
+        rows.append(row)
+    table = pd.DataFrame(rows)
+    summary: dict = {"dataset": lubricated.id, "eta0_star": eta0, "nu_c": nu_c, "n_nu": len(table)}
+    if table.empty:
+        summary["note"] = f"no nu above nu_c = {nu_c} with two or more rates"
+        return table, summary
+    summary["C_eta_paper_average"] = float(table["C_eta_paper"].mean())  # the paper's own averaging
+    summary["paper"] = hierarchical_normal(table["C_eta_paper"], table["C_eta_paper_err"])._asdict()
+    if "C_eta_measured" in table and table["C_eta_measured"].notna().any():
+        t = table.dropna(subset=["C_eta_measured"])
+        summary["C_eta_measured_average"] = float(t["C_eta_measured"].mean())
+        summary["measured"] = hierarchical_normal(t["C_eta_measured"], t["C_eta_measured_err"])._asdict()
+    return table, summary
+
+
+def secant_groups(paired: list[Dataset], *, nu_c: float | None = None) -> tuple[pd.DataFrame, dict]:
+    """The secant ``C_eta = (tau_lub - tau_dry) / (eta0* gammadot*)`` per ``eta0*`` group.
+
+    Within a group, the seeds of each ``(nu, gammadot*)`` condition are averaged (error: the larger
+    of the propagated one and the seeds' scatter), and the conditions pooled in ``ln C_eta`` by
+    :func:`hierarchical_normal`. The groups are then pooled the same way, and tested for agreement.
+
+    Returns
+    -------
+    (DataFrame, dict)
+        One row per condition; ``{"groups": {eta0*: Pooled}, "across": Pooled or None,
+        "p_first_above_second": float or None}``.
+    """
+    rows = []
+    groups = {}
+    for ds in paired:
+        m = ds.material
+        cut = m.nu_c if nu_c is None else nu_c
+        df = _usable(ds, "delta_tau_star", cut, math.inf)
+        cond = []
+        for (nu, rate), g in df.groupby(["nu", "shear_rate_star"]):
+            x = m.eta0_star * rate
+            w = 1.0 / g["_u"].to_numpy(float) ** 2
+            d = g["delta_tau_star"].to_numpy(float)
+            mean = float(np.sum(w * d) / np.sum(w))
+            err = float(np.sum(w) ** -0.5)
+            if len(g) > 1:
+                err = max(err, float(np.std(d, ddof=1) / math.sqrt(len(g))))
+            cond.append((nu, rate, len(g), mean / x, err / x))
+        for nu, rate, n, c, e in cond:
+            rows.append(
+                {
+                    "dataset": ds.id,
+                    "eta0_star": m.eta0_star,
+                    "nu": nu,
+                    "shear_rate_star": rate,
+                    "n_seeds": n,
+                    "C_eta": c,
+                    "C_eta_err": e,
+                }
+            )
+        if cond and all(c[3] > 0 for c in cond):
+            groups[m.eta0_star] = hierarchical_normal([c[3] for c in cond], [c[4] for c in cond], log=True)
+    table = pd.DataFrame(rows)
+    out: dict = {"groups": {f"{k:g}": v._asdict() for k, v in groups.items()}, "across": None}
+    if len(groups) >= 2:
+        keys = sorted(groups)
+        # each group's population value, as a normal in ln (its HDI / 3.92 as the sd)
+        est = [groups[k].median for k in keys]
+        sd_ln = [(math.log(groups[k].hdi95[1]) - math.log(groups[k].hdi95[0])) / 3.92 for k in keys]
+        out["across"] = hierarchical_normal(est, [s * v for s, v in zip(sd_ln, est)], log=True)._asdict()
+        if len(keys) == 2:
+            from scipy.special import ndtr  # the standard normal CDF
+
+            z = (math.log(est[0]) - math.log(est[1])) / math.hypot(*sd_ln)
+            out["p_first_above_second"] = float(ndtr(z))
+            out["pair_order"] = [f"{k:g}" for k in keys]
+    return table, out
+
+
+def reference_statement(value: float, pooled: dict, what: str) -> str:
+    """Whether a reference value lies inside a pooled estimate's 95 % HDI, in words."""
+    lo, hi = pooled["hdi95"]
+    where = "inside" if lo <= value <= hi else ("below" if value < lo else "above")
+    agree = pooled["p_agree"] >= 0.05 or pooled["n"] < 2
+    return (
+        f"{what}: {pooled['median']:.4g}, 95 % HDI [{lo:.4g}, {hi:.4g}] over {pooled['n']} conditions; "
+        f"the reference {value:g} lies {where} it"
+        + (
+            ""
+            if agree
+            else f" (the conditions disagree, p = {pooled['p_agree']:.2g}: a population value, predictive 95 % "
+            f"[{pooled['predictive95'][0]:.4g}, {pooled['predictive95'][1]:.4g}] for a new one)"
+        )
+    )
+
+
+#: keys of a config's ``c_eta`` section
+CONFIG_KEYS = {"eq40", "secant", "reference", "reference_source"}
+
+
+def c_eta_analysis(spec: dict) -> tuple[dict, dict]:
+    """Run the estimators a config's ``c_eta`` section names; returns ``(tables, summary)``.
+
+    ``spec``: ``eq40: {lubricated: ID, paired: ID}`` (the paper's estimator), ``secant: [ID, ...]``
+    (paired datasets, one per ``eta0*``), ``reference`` (the paper's value) and its source. A dataset
+    not shipped (a campaign still running) is reported as pending, not an error.
+    """
+    from granmix.data import load
+    from granmix.data.dataset import DatasetError
+
+    tables: dict = {}
+    summary: dict = {"reference": spec.get("reference"), "reference_source": spec.get("reference_source", "")}
+
+    def get(i):
+        try:
+            return load(i)
+        except (DatasetError, KeyError, FileNotFoundError) as exc:
+            summary.setdefault("pending", []).append(f"{i}: {exc}")
+            return None
+
+    eq = spec.get("eq40")
+    if eq:
+        lub = get(eq["lubricated"])
+        pairs = get(eq["paired"]) if eq.get("paired") else None
+        if lub is not None and not lub.is_empty:
+            table, s = eq40_estimators(lub, pairs if pairs is not None and not pairs.is_empty else None)
+            tables["c_eta_eq40.csv"] = table
+            summary["eq40"] = s
+    sec = [d for d in (get(i) for i in spec.get("secant") or []) if d is not None and not d.is_empty]
+    if sec:
+        table, s = secant_groups(sec)
+        tables["c_eta_secant.csv"] = table
+        summary["secant"] = s
+    ref = spec.get("reference")
+    if ref is not None:
+        statements = []
+        if "eq40" in summary and "paper" in summary["eq40"]:
+            statements.append(
+                reference_statement(ref, summary["eq40"]["paper"], "C_eta by eq (40), the paper's estimator")
+            )
+        if "eq40" in summary and "measured" in summary["eq40"]:
+            statements.append(
+                reference_statement(ref, summary["eq40"]["measured"], "C_eta by eq (40), measured granular slope")
+            )
+        for k, g in (summary.get("secant", {}).get("groups") or {}).items():
+            statements.append(reference_statement(ref, g, f"C_eta secant at eta0* = {k} (not the paper's estimator)"))
+        summary["statements"] = statements
+    return tables, summary

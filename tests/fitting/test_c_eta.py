@@ -1,0 +1,151 @@
+"""The C_eta estimators: the paper's eq (40), the measured granular slope, the secant per eta0*, and pooling.
+
+Expected numbers come from eq (40) itself (data made exactly on its line), from np.polyfit (an
+independent line fit), from the weighted mean (the limit of the hierarchical model with no spread
+between conditions) and from scipy.stats (Cochran's Q against the chi-square distribution).
+"""
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+from scipy import stats
+
+import granmix
+from granmix.data.dataset import read_dataset
+from granmix.fitting.c_eta import (
+    eq40_estimators,
+    granular_slope,
+    hierarchical_normal,
+    reference_statement,
+    secant_groups,
+    seeded_line,
+)
+from granmix.model.kinetic_theory import J_jammed_limit
+from tests.datasets import make_dataset
+
+NS = granmix.presets.get("ness-sun-2015")
+
+
+def test_a_line_with_one_seed_is_np_polyfit_weighted_line():
+    rng = np.random.default_rng(3)
+    x = np.array([1e-4, 3e-4, 1e-3, 3e-3])
+    u = np.array([1e-4, 2e-4, 1.5e-4, 1e-4])
+    y = 0.005 + 0.4 * x + u * rng.standard_normal(4)
+    line = seeded_line(x, y, u, np.ones(4))
+    (slope, _), cov = np.polyfit(x, y, 1, w=1 / u, cov="unscaled")
+    assert line.slope == pytest.approx(slope, rel=1e-10)
+    chi2 = line.chi2 / line.dof
+    assert line.slope_err == pytest.approx(math.sqrt(cov[0, 0] * max(1.0, chi2)), rel=1e-10)
+
+
+def test_one_slope_is_recovered_through_packings_with_their_own_plateaus():
+    x = np.tile([1e-4, 1e-3, 3e-3], 3)
+    seed = np.repeat([1, 2, 3], 3)
+    plateau = {1: 0.0050, 2: 0.0058, 3: 0.0046}
+    y = np.array([plateau[s] for s in seed]) + 0.25 * x
+    line = seeded_line(x, y, np.full(9, 1e-4), seed)
+    assert line.slope == pytest.approx(0.25, rel=1e-9)
+    assert line.intercepts[2] == pytest.approx(0.0058, rel=1e-9) and line.chi2 == pytest.approx(0, abs=1e-12)
+
+
+def test_pooling_without_spread_between_conditions_is_the_weighted_mean():
+    c, e = np.array([240.0, 260.0, 230.0]), np.array([10.0, 20.0, 15.0])
+    w = 1 / e**2
+    pooled = hierarchical_normal(c, e, spread_max=1e-9)
+    assert pooled.median == pytest.approx(np.sum(w * c) / w.sum(), abs=0.2)
+    half = (pooled.hdi95[1] - pooled.hdi95[0]) / 2
+    assert half == pytest.approx(1.96 * w.sum() ** -0.5, rel=0.02)
+
+
+def test_the_agreement_test_is_cochrans_q_against_the_chi_square_distribution():
+    c, e = np.array([1232.0, 969.0, 942.0]), np.array([39.0, 86.0, 52.0])
+    pooled = hierarchical_normal(c, e)
+    w = 1 / e**2
+    q = float(np.sum(w * (c - np.sum(w * c) / w.sum()) ** 2))
+    assert pooled.q == pytest.approx(q) and pooled.p_agree == pytest.approx(stats.chi2.sf(q, 2))
+    assert not pooled.agree  # these three disagree (the shipped pairs at eta0* = 2.15e-3)
+    # disagreeing conditions widen the population interval beyond the weighted mean's error
+    assert pooled.hdi95[1] - pooled.hdi95[0] > 2 * 1.96 * w.sum() ** -0.5
+    assert pooled.predictive95[0] < pooled.hdi95[0] and pooled.predictive95[1] > pooled.hdi95[1]
+
+
+def _eq40_data(tmp_path, C_eta=247.0, flagged_outlier=False):
+    """Lubricated points exactly on eq (40) (seed plateaus added), and pairs whose slope is C_eta eta0*."""
+    m = NS
+    rows, pairs = [], []
+    for nu in (0.59, 0.60, 0.62):
+        a = m.a0 * (nu - m.nu_c) ** (2 / 3) * m.tan_phi_ss
+        for seed in (1, 2, 3):
+            for rate in (1e-4, 3e-4, 1e-3, 3e-3):
+                tau = a * (1 + 0.05 * seed) + (granular_slope(nu, m.e_n) + C_eta * m.eta0_star) * rate
+                rows.append({"nu": nu, "shear_rate_star": rate, "seed": seed, "tau_star": tau, "tau_star_sem": 1e-4})
+                d = 2e-4 * seed + C_eta * m.eta0_star * rate
+                pairs.append(
+                    {"nu": nu, "shear_rate_star": rate, "seed": seed, "delta_tau_star": d, "delta_tau_star_sem": 1e-4}
+                )
+    lub, par = pd.DataFrame(rows), pd.DataFrame(pairs)
+    lub["flags"], par["flags"] = "", ""
+    if flagged_outlier:
+        lub.loc[len(lub)] = {"nu": 0.60, "shear_rate_star": 2e-3, "seed": 1, "tau_star": 1.0, "tau_star_sem": 1e-4}
+        lub.loc[len(lub) - 1, "flags"] = "tau_star drift-biased"
+    mat = {"preset": "ness-sun-2015"}
+    a = make_dataset(tmp_path, "lub", lub, material=mat, uncertainty={"tau_star": "tau_star_sem"})
+    b = make_dataset(tmp_path, "pairs", par, material=mat, uncertainty={"delta_tau_star": "delta_tau_star_sem"})
+    return read_dataset(a), read_dataset(b)
+
+
+def test_the_paper_estimator_recovers_c_eta_from_data_on_the_eq_40_line(tmp_path):
+    lub, pairs = _eq40_data(tmp_path)
+    table, summary = eq40_estimators(lub, pairs)
+    assert list(table["nu"]) == [0.59, 0.60, 0.62]
+    assert np.allclose(table["C_eta_paper"], 247.0, rtol=1e-6)
+    assert np.allclose(table["C_eta_measured"], 247.0, rtol=1e-6)
+    # the granular slope of eq (39): 2 / (3 sqrt(pi)) nu J_inf(e_n)
+    assert table["granular_slope_model"].iloc[0] == pytest.approx(
+        2 / (3 * math.sqrt(math.pi)) * 0.59 * J_jammed_limit(NS.e_n)
+    )
+    assert summary["C_eta_paper_average"] == pytest.approx(247.0, rel=1e-6)
+    lo, hi = summary["paper"]["hdi95"]
+    assert lo < 247.0 < hi and summary["paper"]["p_agree"] > 0.5
+
+
+def test_the_paper_estimator_leaves_out_points_flagged_drift_biased(tmp_path):
+    lub, pairs = _eq40_data(tmp_path, flagged_outlier=True)
+    table, _ = eq40_estimators(lub, pairs)
+    assert np.allclose(table["C_eta_paper"], 247.0, rtol=1e-6)
+    assert table.loc[table["nu"] == 0.60, "n_points"].item() == 12
+
+
+def test_secant_groups_pool_seeds_per_condition_and_say_when_the_groups_agree(tmp_path):
+    datasets = []
+    for eta in (2.15e-3, 4.3e-3):
+        rows = [
+            {
+                "nu": nu,
+                "shear_rate_star": 1e-3,
+                "seed": s,
+                "delta_tau_star": 500.0 * eta * 1e-3 * (1 + 0.01 * (s - 2)),
+                "delta_tau_star_sem": 0.02 * 500.0 * eta * 1e-3,
+                "flags": "",
+            }
+            for nu in (0.59, 0.60, 0.62)
+            for s in (1, 2, 3)
+        ]
+        mat = {"preset": "ness-sun-2015", "eta0": eta}
+        p = make_dataset(
+            tmp_path,
+            f"pairs-{eta:g}",
+            pd.DataFrame(rows),
+            material=mat,
+            uncertainty={"delta_tau_star": "delta_tau_star_sem"},
+        )
+        datasets.append(read_dataset(p))
+    table, out = secant_groups(datasets)
+    assert len(table) == 6 and (table["n_seeds"] == 3).all()
+    for g in out["groups"].values():
+        assert g["median"] == pytest.approx(500.0, rel=0.01) and g["p_agree"] > 0.5
+    assert out["across"]["p_agree"] > 0.5 and out["p_first_above_second"] == pytest.approx(0.5, abs=0.05)
+    text = reference_statement(247.0, out["across"], "C_eta, secant")
+    assert "lies below it" in text and "disagree" not in text
