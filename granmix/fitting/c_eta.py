@@ -397,17 +397,38 @@ def c_eta_analysis(spec: dict) -> tuple[dict, dict]:
         tables["c_eta_secant.csv"] = table
         summary["secant"] = s
     ref = spec.get("reference")
-    if ref is not None:
-        statements = []
-        if "eq40" in summary and "paper" in summary["eq40"]:
-            statements.append(
-                reference_statement(ref, summary["eq40"]["paper"], "C_eta by eq (40), the paper's estimator")
+    statements = []
+    eq = summary.get("eq40") or {}
+    if "paper" in eq:
+        text = f"C_eta by eq (40), the paper's estimator, at eta0* = {eq['eta0_star']:g}"
+        statements.append(reference_statement(ref, eq["paper"], text) if ref is not None else text)
+    if "measured" in eq:
+        m = eq["measured"]
+        statements.append(
+            f"C_eta by eq (40) with the measured granular slope (dry partners), a variant: {m['median']:.4g}, "
+            f"95 % HDI [{m['hdi95'][0]:.4g}, {m['hdi95'][1]:.4g}] over {m['n']} conditions (not compared with the "
+            "paper's value: another estimator)"
+        )
+    sec = summary.get("secant") or {}
+    for k, g in (sec.get("groups") or {}).items():
+        statements.append(
+            f"C_eta secant at eta0* = {k}: {g['median']:.4g}, 95 % HDI [{g['hdi95'][0]:.4g}, {g['hdi95'][1]:.4g}] over "
+            f"{g['n']} conditions"
+            + ("" if g["n"] < 2 or g["p_agree"] >= 0.05 else f" (they disagree, p = {g['p_agree']:.2g})")
+        )
+    if sec.get("across"):
+        a = sec["across"]
+        statements.append(
+            f"C_eta secant, eta0* groups pooled: {a['median']:.4g}, "
+            f"95 % HDI [{a['hdi95'][0]:.4g}, {a['hdi95'][1]:.4g}], "
+            f"predictive for a new eta0* [{a['predictive95'][0]:.4g}, {a['predictive95'][1]:.4g}]; groups agree: "
+            f"{'yes' if a['p_agree'] >= 0.05 else 'no'} (p = {a['p_agree']:.2g}"
+            + (
+                f", P(C_eta at {sec['pair_order'][0]} > at {sec['pair_order'][1]}) = {sec['p_first_above_second']:.3f}"
+                if sec.get("p_first_above_second") is not None
+                else ""
             )
-        if "eq40" in summary and "measured" in summary["eq40"]:
-            statements.append(
-                reference_statement(ref, summary["eq40"]["measured"], "C_eta by eq (40), measured granular slope")
-            )
-        for k, g in (summary.get("secant", {}).get("groups") or {}).items():
-            statements.append(reference_statement(ref, g, f"C_eta secant at eta0* = {k} (not the paper's estimator)"))
-        summary["statements"] = statements
+            + ")"
+        )
+    summary["statements"] = statements
     return tables, summary

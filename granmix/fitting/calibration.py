@@ -24,7 +24,7 @@ if TYPE_CHECKING:
     from .sampler import SamplingResult
     from .problem import CalibrationProblem
 
-__all__ = ["calibrate", "write_chain_parameters", "check_chain_parameters"]
+__all__ = ["calibrate", "write_chain_parameters", "check_chain_parameters", "write_friction_laws", "FRICTION_LAWS"]
 
 #: attributes granmix writes on the emcee group of a chain file
 CHAIN_ATTRS = ("granmix_parameters", "granmix_log_parameters")
@@ -59,6 +59,25 @@ def check_chain_parameters(chain_file: str | Path, problem: CalibrationProblem) 
             f"{chain_file}: the chain holds the parameters [{names}], the config varies "
             f"{problem.varying}: it cannot be continued with this config"
         )
+
+
+#: the friction laws of a calibration with one a0 per friction, stored with its results
+FRICTION_LAWS = "friction_laws.json"
+
+
+def write_friction_laws(folder: Path) -> None:
+    """Write :data:`FRICTION_LAWS` into a results folder whose calibration has two or more frictions
+    (:func:`granmix.fitting.friction.laws_document`, without the refits of the ``nu_c`` sensitivity)."""
+    import json
+
+    from .friction import friction_series, laws_document
+    from .results import load_results
+
+    res = load_results(folder)
+    if len(friction_series(res)) < 2:
+        return
+    doc = laws_document(res, sensitivity=False)
+    (Path(folder) / FRICTION_LAWS).write_text(json.dumps(doc, indent=1) + "\n")
 
 
 def calibrate(
@@ -185,6 +204,7 @@ def calibrate(
             force=force,
             extra_tables=extra or None,
             extra_summary={"c_eta": c_eta_summary} if c_eta_summary is not None else None,
+            finalize=write_friction_laws,
         )
     finally:  # the chain is copied into the results; its temporary folder goes
         if tmpdir is not None:

@@ -29,7 +29,7 @@ _DS = {
     "residual",
     "combine_seeds",
 }
-_PAR = {"value", "vary", "min", "max", "prior", "prior_mean", "prior_sd", "reference", "reference_source"}
+_PAR = {"value", "vary", "min", "max", "prior", "prior_mean", "prior_sd", "reference", "reference_source", "also_in"}
 SAMPLING_DEFAULTS = {
     "walkers": 32,
     "steps": 3000,
@@ -148,6 +148,13 @@ def problem_from_config(cfg: dict) -> CalibrationProblem:
                 kw[k] = _float(kw[k], f"{where}: parameters.{name}.{k}")
         if "value" not in kw:
             raise ConfigError(f"{where}: parameters.{name} needs a start value")
+        if kw.get("also_in") is not None:
+            also = kw["also_in"]
+            if not isinstance(also, dict) or not also:
+                raise ConfigError(f"{where}: parameters.{name}.also_in must map a unit's name to its factor")
+            kw["also_in"] = {str(k): _float(v, f"{where}: parameters.{name}.also_in.{k}") for k, v in also.items()}
+            if not all(v > 0 for v in kw["also_in"].values()):
+                raise ConfigError(f"{where}: parameters.{name}.also_in: factors must be positive")
         params.append(ParameterSpec(name=name, **kw))
     terms = []
     seen = set()

@@ -90,6 +90,8 @@ class ParameterSpec:
     prior_sd: float | None = None
     reference: float | None = None  #: the paper's value, for the credibility check
     reference_source: str = ""
+    #: the same value in other units: unit name -> factor (``a0`` in mean-diameter units, say)
+    also_in: dict | None = None
 
     def check(self, sampling: bool) -> None:
         if self.prior not in PRIOR_KINDS:

@@ -14,7 +14,7 @@ from granmix._atomic import replace_folder, temporary_sibling
 
 import pandas as pd
 import yaml
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Callable
 
 if TYPE_CHECKING:
     from .least_squares import LeastSquaresResult
@@ -75,11 +75,14 @@ def write_results(
     force: bool = False,
     extra_tables: dict[str, pd.DataFrame] | None = None,
     extra_summary: dict | None = None,
+    finalize: Callable[[Path], None] | None = None,
 ) -> Path:
     """Write everything to a temporary sibling folder, then rename it to ``out``.
 
     ``extra_tables`` are written as CSV files of the given names; ``extra_summary`` entries are added
     to ``summary.json`` (the ``C_eta`` estimators of :mod:`granmix.fitting.c_eta`, for instance).
+    ``finalize(tmp)`` runs on the complete temporary folder before it replaces ``out``: results
+    derived from the results (the friction laws) land in the same atomic write.
     """
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -133,6 +136,8 @@ def write_results(
         (tmp / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
         (tmp / "config.yaml").write_text(yaml.safe_dump(problem.config, sort_keys=False))
         (tmp / "lmfit_report.txt").write_text(lsq.lmfit_report)
+        if finalize is not None:
+            finalize(tmp)
         replace_folder(tmp, out, kind="calibration results", force=force)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)

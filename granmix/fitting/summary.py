@@ -31,6 +31,17 @@ def summary_lines(res: CalibrationResults, scores: pd.DataFrame) -> list[str]:
             lines.append(f"{ident.loc[n, 'headline']}; {lsq}")
         else:
             lines.append(f"{n}: {lsq} (no posterior)")
+        spec = (res.config.get("parameters") or {}).get(n) or {}
+        for unit, factor in (spec.get("also_in") or {}).items():
+            post = res.posterior.set_index("parameter") if res.posterior is not None else None
+            if post is not None and n in post.index:
+                r = post.loc[n]
+                lines.append(
+                    f"{n} in {unit} (x {factor:g}): {factor * r['median']:.4g}, 95 % HDI "
+                    f"[{factor * r['hdi95_low']:.4g}, {factor * r['hdi95_high']:.4g}]"
+                )
+            else:
+                lines.append(f"{n} in {unit} (x {factor:g}): {factor * best:.4g} (least squares)")
     if res.credibility is not None:
         for _, c in res.credibility.iterrows():
             if "statement" in c and isinstance(c["statement"], str):

@@ -61,9 +61,10 @@ def cmd_run(args: argparse.Namespace) -> int:
     _log.info("[run] 1/3 calibrating")
     calibrate(args.config, out=results, force=args.force, progress=not getattr(args, "quiet", False))
     _log.info("[run] 2/3 validating")
-    scores = validate_results(load_results(results), results).scores
+    scored = validate_results(load_results(results), results)  # the run's own results folder keeps its scores
+    scores = scored.scores
     _log.info("[run] 3/3 writing the report")
-    html = make_report(results, out, force=args.force, svg=args.svg, progress=True)
+    html = make_report(results, out, force=args.force, svg=args.svg, progress=True, scored=scored)
     res = load_results(results)
     if args.json:
         import json

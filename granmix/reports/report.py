@@ -22,6 +22,8 @@ from typing import TYPE_CHECKING, Callable
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
+    from granmix.validation.regimes import RegimeScores
+
 from .html_page import render_html
 from .markdown import render_markdown
 from .sections import datasets_of_results, dem_vs_literature, parameter_value, friction_section, suspension_references
@@ -140,19 +142,24 @@ def make_report(
     svg: bool = False,
     progress: bool = False,
     jobs: int | None = None,
+    scored: RegimeScores | None = None,
 ) -> Path:
     """Write the self-contained HTML report of ``results_path`` and its Markdown summary into ``out_dir``.
 
     Figures are embedded as PNG and kept in ``figures/``; ``svg=True`` also writes an SVG copy of
     each (one more drawing per figure). ``progress`` logs each figure. ``jobs``: processes that
     draw the figures (default: one per core, or ``$GRANMIX_REPORT_JOBS``; 1 draws in this process).
+    ``scored``: the scores of these results, if already computed (``granmix run`` validates once).
+    The report reads the results folder and writes nothing into it.
     """
     res = load_results(results_path)
     if (Path(results_path) / "chain.h5").exists():  # a damaged chain is refused before any drawing
         from granmix.fitting.results import check_chain_file
 
         check_chain_file(Path(results_path) / "chain.h5")
-    scores, pts, boyer, mats = validate_results(res, results_path)
+    # scored in memory: the report writes only into its own folder (scores.csv there), never into the results
+    scored = scored if scored is not None else validate_results(res, None)
+    scores, pts, boyer, mats = scored
     out_dir = Path(out_dir)
     out_dir.parent.mkdir(parents=True, exist_ok=True)
     tmp = temporary_sibling(out_dir)
@@ -323,10 +330,8 @@ def make_report(
         (tmp / "report.html").write_text(html_text)
         (tmp / "summary.md").write_text(render_markdown(res, scores, all_datasets, susp, fric))
         scores.to_csv(tmp / "scores.csv", index=False)
-        if fric is not None:  # the laws as granmix.presets.for_friction(mu, laws=...) reads them
-            from granmix.fitting.friction import laws_document
-
-            (tmp / "friction_laws.json").write_text(json.dumps(laws_document(res, sensitivity=False), indent=1) + "\n")
+        if fric is not None:  # the calibration's laws, as granmix.presets.for_friction(mu, laws=...) reads them
+            (tmp / "friction_laws.json").write_text(json.dumps(fric["document"], indent=1) + "\n")
         replace_folder(tmp, out_dir, kind="report", force=force)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)

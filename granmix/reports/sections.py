@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pandas as pd
 from granmix.data import load
@@ -28,13 +30,22 @@ __all__ = [
 
 
 def friction_section(res: CalibrationResults) -> dict | None:
-    """The friction series of a calibration with one ``a0`` per friction, and the laws; ``None`` if it has under 2."""
-    from granmix.fitting.friction import friction_laws, friction_series
+    """The friction series and laws the calibration stored (``friction_laws.json`` of the results);
+    ``None`` where it stored none (fewer than two frictions). The report fits nothing itself."""
+    import json
 
-    series = friction_series(res)
-    if len(series) < 2:
+    path = Path(res.path) / "friction_laws.json"
+    if not path.exists():
         return None
-    return {"series": series, "laws": friction_laws(series)}
+    try:
+        doc = json.loads(path.read_text())
+        series = pd.DataFrame(doc["series"])
+        laws = dict(doc["laws"], form=doc["form"], frictions=doc["frictions"])
+    except (ValueError, KeyError, TypeError) as exc:
+        from granmix.fitting.results import ResultsError
+
+        raise ResultsError(f"{path}: not a friction-laws document ({exc})") from None
+    return {"series": series, "laws": laws, "document": doc}
 
 
 def law_lines(laws: dict) -> list:

@@ -10,7 +10,11 @@ def test_the_friction_config_calibrates_one_a0_per_friction_and_the_report_shows
     series = friction_series(load_results(res))
     assert len(series) >= 4 and series["mu"].is_monotonic_increasing
     assert 0.5 in set(series["mu"]) and series["dataset"].str.startswith("granmix-dem-dry").all()
+    # the calibration stores the laws with its results; the report reads them and writes nothing there
+    assert (res / "friction_laws.json").exists()
+    before = {p.name: p.read_bytes() for p in res.iterdir() if p.is_file()}
     html = make_report(res, tmp_path / "rep").read_text()
+    assert {p.name: p.read_bytes() for p in res.iterdir() if p.is_file()} == before
     assert "<h2>Friction</h2>" in html and "id='fig-friction'" in html
     assert 'id="friction"' in html or "id='friction'" in html
     assert "nu_J(mu) = " in html and "tan_phi_ss(mu) = " in html

@@ -1,14 +1,20 @@
-# Default calibration (seed paper, section "Calibration"; issue 11 for the saturated terms).
+# Default calibration (seed paper, section "Calibration").
 #  - a0_dry from dry data above nu_c at low rate (paper: 0.20 for mu = 0.5, Chialvo et al. 2012);
 #  - a0_mu1 from the dry partners of the paired runs: the same packing as the saturated
-#    reference (mu = 1, bidisperse 1 : 1.4, stresses in units of the small diameter), above
-#    nu_c. The like-for-like material of Table 1's a0 = 0.25, which the paper calibrated on
-#    Ness & Sun's mu = 1 bidisperse runs (lubricated: our partners are dry);
-#  - C_eta from paired runs: a lubricated run (ns2015, Ness & Sun's lubrication) less its dry
-#    partner on the same packing. Above nu_c the model makes that difference exactly
-#    C_eta eta0* gammadot* (eq (36)); in tau* itself the liquid term is below 1 % of the
-#    plateau for gammadot* < 1e-2 at the paper's eta0* = 2.15e-4, so the pairs run at ten and
-#    twenty times that eta0* (St = 0.47 and 0.23 at gammadot* = 1e-3).
+#    reference (mu = 1, bidisperse 1 : 1.4), above nu_c, stresses in units of the small diameter
+#    (also printed in units of the mean diameter, 1.2 times the small one). Table 1's a0 = 0.25
+#    comes from Ness & Sun's lubricated runs; ours are dry partners, so the like-for-like
+#    comparison is with a lubricated plateau, not this one (see docs/dem.md);
+#  - C_eta by secant, one value per liquid: a lubricated run (ns2015, Ness & Sun's lubrication)
+#    less its dry partner on the same packing, which eq (36) makes C_eta eta0* gammadot* above
+#    nu_c, at ten and twenty times the paper's eta0* (the only eta0* where one rate resolves the
+#    difference). The model says one C_eta for every eta0*; the data are allowed to disagree, and
+#    the two are pooled only by the hierarchical model of the c_eta section, with its test.
+#    The residual is in ln of the difference (every pair used is resolved), and the seeds of a
+#    condition are averaged first, so that a condition counts once;
+#  - the c_eta section: the paper's own estimator, eq (40), on lubricated runs at the paper's
+#    eta0* = 2.15e-4 (slopes of tau* against gammadot* per nu), the only result that is compared
+#    with Table 1's 247.
 # The data are granmix's own reproduction DEM runs (kind: simulated), not the authors' points;
 # digitised points drop in by changing the dataset ids.
 name: default
@@ -24,25 +30,37 @@ datasets:
     nu_above_nu_c: true
   - id: granmix-dem-paired-ns2015-eta0.00215
     quantity: paired_difference
-    parameters: {C_eta: C_eta}
-    discrepancy: sigma_paired
+    parameters: {C_eta: C_eta_x10}
+    discrepancy: sigma_paired_x10
+    nu_above_nu_c: true
+    residual: ln
+    combine_seeds: true
   - id: granmix-dem-paired-ns2015-eta0.0043
     quantity: paired_difference
-    parameters: {C_eta: C_eta}   # one C_eta for both liquids: the model says it does not depend on eta0*
-    discrepancy: sigma_paired
+    parameters: {C_eta: C_eta_x20}
+    discrepancy: sigma_paired_x20
+    nu_above_nu_c: true
+    residual: ln
+    combine_seeds: true
+c_eta:
+  eq40: {lubricated: granmix-dem-eq40-ns2015, paired: granmix-dem-eq40-paired-ns2015}
+  secant: [granmix-dem-paired-ns2015-eta0.00215, granmix-dem-paired-ns2015-eta0.0043]
+  reference: 247.0
+  reference_source: "Table 1, eq (40) on Ness & Sun 2015 data above nu_c at eta0* = 2.15e-4"
 # Scored with the calibrated parameters, not fitted. The Chialvo & Sundaresan (2013) tables
 # (other authors' DEM, kind tabulated, no error bars) are all below jamming, where a0 does not
 # enter: their materials take nu_c from eq (1) and tan_phi_ss from the appendix formula where
 # Table 1 has no row for their friction.
 validation:
   # the saturated reference, both liquid variants at each eta0* (issue 11)
-  - {id: granmix-dem-ns2015, parameters: {a0: a0_mu1, C_eta: C_eta}}
-  - {id: granmix-dem-ns2015-eta0.00215, parameters: {a0: a0_mu1, C_eta: C_eta}}
-  - {id: granmix-dem-ns2015-eta2.15e-05, parameters: {a0: a0_mu1, C_eta: C_eta}}
-  - {id: granmix-dem-ns2015-eta0.0043, parameters: {a0: a0_mu1, C_eta: C_eta}}
-  - {id: granmix-dem-ns2015-drag, parameters: {a0: a0_mu1, C_eta: C_eta}}
-  - {id: granmix-dem-ns2015-drag-eta0.00215, parameters: {a0: a0_mu1, C_eta: C_eta}}
-  - {id: granmix-dem-ns2015-drag-eta2.15e-05, parameters: {a0: a0_mu1, C_eta: C_eta}}
+  # the liquids at 2.15e-3 and 4.3e-3 with their own secant C_eta; the others with Table 1's 247
+  - {id: granmix-dem-ns2015, parameters: {a0: a0_mu1}, note: "C_eta = 247 (Table 1)"}
+  - {id: granmix-dem-ns2015-eta0.00215, parameters: {a0: a0_mu1, C_eta: C_eta_x10}}
+  - {id: granmix-dem-ns2015-eta2.15e-05, parameters: {a0: a0_mu1}, note: "C_eta = 247 (Table 1)"}
+  - {id: granmix-dem-ns2015-eta0.0043, parameters: {a0: a0_mu1, C_eta: C_eta_x20}}
+  - {id: granmix-dem-ns2015-drag, parameters: {a0: a0_mu1}, note: "C_eta = 247 (Table 1)"}
+  - {id: granmix-dem-ns2015-drag-eta0.00215, parameters: {a0: a0_mu1, C_eta: C_eta_x10}}
+  - {id: granmix-dem-ns2015-drag-eta2.15e-05, parameters: {a0: a0_mu1}, note: "C_eta = 247 (Table 1)"}
   - {id: chialvo-sundaresan-2013-mu0-e0.7, parameters: {}}
   - {id: chialvo-sundaresan-2013-mu0-e0.8, parameters: {}}
   - {id: chialvo-sundaresan-2013-mu0-e0.9, parameters: {}}
@@ -60,11 +78,16 @@ validation:
   - {id: chialvo-sundaresan-2013-mu0.5-e0.99, parameters: {a0: a0_dry}}
 parameters:
   a0_dry: {value: 0.2, min: 0.001, max: 2.0, reference: 0.20, reference_source: "Table 1, mu = 0.5, monodisperse dry (Chialvo et al. 2012)"}
-  a0_mu1: {value: 0.25, min: 0.001, max: 2.0, reference: 0.25, reference_source: "Table 1, mu = 1, bidisperse 1 : 1.4 (Ness & Sun 2015, lubricated; ours dry), small-diameter units"}
-  C_eta: {value: 247.0, min: 1.0, max: 20000.0, prior: log-uniform, reference: 247.0, reference_source: "Table 1, eq (40), Ness & Sun 2015 data above nu_c"}
+  # Table 1's 0.25 is from lubricated runs: not compared with these dry partners (see the header)
+  a0_mu1: {value: 0.25, min: 0.001, max: 2.0, also_in: {mean-diameter units: 1.2}}
+  # secant C_eta at ten and twenty times the paper's eta0*: not the paper's estimator, so not
+  # compared with its 247 (that is the c_eta section's eq (40) at the paper's eta0*)
+  C_eta_x10: {value: 1000.0, min: 1.0, max: 20000.0, prior: log-uniform}
+  C_eta_x20: {value: 700.0, min: 1.0, max: 20000.0, prior: log-uniform}
   sigma_dry: {value: 0.1, min: 0.001, max: 3.0, prior: log-uniform}
   sigma_mu1: {value: 0.1, min: 0.001, max: 3.0, prior: log-uniform}
-  sigma_paired: {value: 0.1, min: 0.001, max: 3.0, prior: log-uniform}
+  sigma_paired_x10: {value: 0.1, min: 0.001, max: 3.0, prior: log-uniform}
+  sigma_paired_x20: {value: 0.1, min: 0.001, max: 3.0, prior: log-uniform}
 sampling:
   walkers: 32
   steps: 3000
