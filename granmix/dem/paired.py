@@ -71,6 +71,8 @@ _COLUMNS = {
     "tau_star_dry": ("-", "tau* of the dry partner"),
     "tau_star_dry_sem": ("-", "standard error"),
     "signal_to_noise": ("-", "delta_tau_star / delta_tau_star_sem"),
+    "dt_fraction": ("-", "time step / t_c of both runs (a column only where the pairs use several)"),
+    "overlap_over_hmin_mean": ("-", "the lubricated run's mean delta_ij / h_min,ij (protocol version 6)"),
     "flags": (
         "text",
         "reducer warnings of either run ('tau_star non-stationary' or 'tau_star drift-biased' leaves the pair "
@@ -117,9 +119,19 @@ def collect_paired_dataset(
                 "tau_star_dry_sem": d["tau_star_sem"],
                 "signal_to_noise": delta / sem,
                 "flags": "; ".join(flags),
+                "dt_fraction": lub["point"].get("dt_fraction", 0.02),
             }
+            | (
+                {"overlap_over_hmin_mean": lub["overlap_over_hmin_mean"]}
+                if lub.get("overlap_over_hmin_mean") is not None
+                else {}
+            )
         )
     df = pd.DataFrame(rows)
+    if df["dt_fraction"].nunique() == 1:  # one time step: the column says nothing a key needs
+        df = df.drop(columns="dt_fraction")
+    if "overlap_over_hmin_mean" in df and df["overlap_over_hmin_mean"].isna().any():
+        df = df.drop(columns="overlap_over_hmin_mean")  # recorded from protocol version 6 only
     p = PROTOCOLS[lubricated]
     meta = {
         "id": dataset_id,
@@ -135,7 +147,7 @@ def collect_paired_dataset(
         "source": f"campaign {Path(folder).name}: protocols '{lubricated}' ({p.reference}) and '{dry}'",
         "material": material_spec(lubricated),
         "material_note": "the lubricated run's material; its dry partner is the same with eta0 = 0",
-        "columns": {k: {"unit": u, "description": t} for k, (u, t) in _COLUMNS.items()},
+        "columns": {k: {"unit": u, "description": t} for k, (u, t) in _COLUMNS.items() if k in df},
         "dimensionless": {
             "tau_star": "tau d / k_n",
             "shear_rate_star": "gammadot d sqrt(rho_p d / k_n)",

@@ -360,14 +360,15 @@ def reference_statement(value: float, pooled: dict, what: str) -> str:
 
 
 #: keys of a config's ``c_eta`` section
-CONFIG_KEYS = {"eq40", "secant", "reference", "reference_source"}
+CONFIG_KEYS = {"eq40", "secant", "reference", "reference_source", "checks"}
 
 
 def c_eta_analysis(spec: dict) -> tuple[dict, dict]:
     """Run the estimators a config's ``c_eta`` section names; returns ``(tables, summary)``.
 
     ``spec``: ``eq40: {lubricated: ID, paired: ID}`` (the paper's estimator), ``secant: [ID, ...]``
-    (paired datasets, one per ``eta0*``), ``reference`` (the paper's value) and its source. A dataset
+    (paired datasets, one per ``eta0*``), ``reference`` (the paper's value) and its source, ``checks``
+    (a dataset whose metadata hold the campaign's ``numerical_checks``). A dataset
     not shipped (a campaign still running) is reported as pending, not an error.
     """
     from granmix.data import load
@@ -431,4 +432,8 @@ def c_eta_analysis(spec: dict) -> tuple[dict, dict]:
             + ")"
         )
     summary["statements"] = statements
+    if spec.get("checks"):  # the numerical checks a campaign's builder stored in a dataset's metadata
+        ds = get(spec["checks"])
+        if ds is not None:
+            summary["numerical_checks"] = ds.metadata.get("numerical_checks")
     return tables, summary

@@ -61,6 +61,8 @@ def _check_c_eta(spec, where: str) -> None:
         raise ConfigError(f"{where}: c_eta.secant must be a list of dataset ids")
     if spec.get("reference") is not None:
         _float(spec["reference"], f"{where}: c_eta.reference")
+    if spec.get("checks") is not None and not isinstance(spec["checks"], str):
+        raise ConfigError(f"{where}: c_eta.checks must be a dataset id")
 
 
 def _unknown(keys, allowed, where):

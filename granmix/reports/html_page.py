@@ -13,7 +13,7 @@ if TYPE_CHECKING:
 from .findings import findings
 from .sections import KIND_TEXT, FRICTION_COLUMNS, law_lines, param_table, superseded, acceptance_table, data_status
 
-__all__ = ["render_html"]
+__all__ = ["c_eta_html", "render_html"]
 
 
 def _friction_html(fric) -> str:
@@ -58,7 +58,8 @@ def render_html(
         + esc(res.summary["name"])
         + "</title>",
         "<style>body{font-family:sans-serif;max-width:1100px;margin:auto;padding:1em}table{border-collapse:collapse;"
-        "font-size:12px}td,th{border:1px solid #bbb;padding:3px 6px}figure{display:inline-block;width:48%;margin:0.5%}"
+        "font-size:12px;display:block;overflow-x:auto;max-width:100%}"
+        "td,th{border:1px solid #bbb;padding:3px 6px}figure{display:inline-block;width:48%;margin:0.5%}"
         "figure img{width:100%}figcaption{font-size:12px}.warn{background:#fff3cd;padding:0.5em}</style></head><body>",
         f"<h1>granmix calibration and validation: {esc(res.summary['name'])}</h1>",
         "<p class='warn'>Data provenance: the datasets below are labelled by kind. <b>simulated</b> data are granmix's "
@@ -90,6 +91,7 @@ def render_html(
             if res.credibility is not None
             else "<p>no posterior</p>"
         ),
+        c_eta_html(res),
         "<h2>The paper's method, eq (40)</h2>",
         (
             pm.to_html(index=False, float_format=lambda v: f"{v:.4g}", table_id="paper_method")
@@ -112,6 +114,40 @@ def render_html(
     parts.append("<h2>Config</h2><pre>" + esc(json.dumps(res.config, indent=1, default=str)) + "</pre>")
     parts.append("<h2>Software</h2><pre>" + esc(json.dumps(res.summary["versions"], indent=1)) + "</pre></body></html>")
     return "\n".join(parts)
+
+
+def c_eta_html(res: CalibrationResults) -> str:
+    """The ``C_eta`` section: each estimator's statement, its table, and the numerical checks."""
+    esc = html.escape
+    c = res.summary.get("c_eta")
+    if not c:
+        return ""
+    import pandas as pd
+
+    out = [
+        "<h2 id='c_eta'>C_eta, by estimator</h2><p>Table 1's value comes from eq (40): the slope of tau* against "
+        "gammadot* at the paper's eta0* for each nu above nu_c, less the model's granular slope, over eta0*, averaged "
+        "over nu. granmix repeats that estimator on its own lubricated DEM (kind simulated), and compares Table 1's "
+        "value with it alone; the measured-slope variant and the secants of paired runs at larger eta0* are other "
+        "estimators, shown beside it. Values from several conditions are pooled by a normal hierarchical model "
+        "(population median and 95 % HDI), with Cochran's test of whether the conditions agree.</p>"
+        "<ul id='c_eta_statements'>"
+        + "".join(f"<li>{esc(t)}</li>" for t in c.get("statements") or [])
+        + "".join(f"<li>pending: {esc(t)}</li>" for t in c.get("pending") or [])
+        + "</ul>"
+    ]
+    for name, title in (("c_eta_eq40.csv", "eq (40) per nu"), ("c_eta_secant.csv", "secant per condition")):
+        path = res.path / name
+        if path.exists():
+            out.append(f"<h3>{esc(title)}</h3>")
+            out.append(pd.read_csv(path).to_html(index=False, float_format=lambda v: f"{v:.4g}", na_rep="-"))
+    checks = c.get("numerical_checks")
+    if checks:
+        items = [x.get("text") or x.get("note", "") for k in ("time_step", "h_min") for x in checks.get(k, [])]
+        out.append(
+            "<h3>Numerical checks</h3><ul id='c_eta_checks'>" + "".join(f"<li>{esc(t)}</li>" for t in items) + "</ul>"
+        )
+    return "".join(out)
 
 
 def _suspension_html(susp) -> str:

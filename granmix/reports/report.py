@@ -12,6 +12,7 @@ import shutil
 from pathlib import Path
 from granmix._atomic import replace_folder, temporary_sibling
 import numpy as np
+import pandas as pd
 from granmix.data import load
 from granmix.fitting.results import load_results
 from granmix.model import presets
@@ -222,11 +223,41 @@ def make_report(
             )
         if susp["paired"]:
             c = parameter_value(res, "C_eta")
+            groups = []
+            for d in res.config.get("datasets") or []:
+                name = (d.get("parameters") or {}).get("C_eta")
+                v = parameter_value(res, name) if d.get("quantity") == "paired_difference" and name else None
+                if v and name != "C_eta":
+                    groups.append((name, v[0], v[1]))
             add(
                 "paired_differences",
                 "The liquid's stress from paired runs (lubricated less dry on the same "
-                "packing) against eta0* gammadot*: eq (36) makes it a line of slope C_eta above nu_c",
-                partial(F.fig_paired_differences, susp["paired"], *(c if c else (None, None))),
+                "packing) against eta0* gammadot*: eq (36) makes it a line of slope C_eta above nu_c; each "
+                "liquid's calibrated secant slope with its 95 % HDI; hollow: flagged pairs, left out",
+                partial(F.fig_paired_differences, susp["paired"], *(c if c else (None, None)), group_slopes=groups),
+            )
+        c_eta = res.summary.get("c_eta") or {}
+        eq40_file, secant_file = Path(results_path) / "c_eta_eq40.csv", Path(results_path) / "c_eta_secant.csv"
+        if c_eta.get("eq40") and eq40_file.exists():
+            lub_id = res.config["c_eta"]["eq40"]["lubricated"]
+            add(
+                "c_eta_eq40",
+                f"The paper's eq (40) estimator on {lub_id} (granmix DEM, simulated) at the paper's eta0*: tau* "
+                "against gammadot* per nu, the fitted lines (dashed, one plateau per packing) and the slope Table 1's "
+                "C_eta gives (dotted); hollow: flagged points, left out",
+                partial(F.fig_eq40_c_eta, load(lub_id), pd.read_csv(eq40_file), c_eta.get("reference")),
+            )
+        if c_eta.get("eq40") or c_eta.get("secant"):
+            add(
+                "c_eta_estimators",
+                "C_eta by estimator and condition: eq (40) with the model's granular slope (the paper's estimator), "
+                "with the measured one, and the secants of paired runs per eta0*; shaded: pooled 95 % HDIs",
+                partial(
+                    F.fig_c_eta_estimators,
+                    pd.read_csv(eq40_file) if eq40_file.exists() else None,
+                    pd.read_csv(secant_file) if secant_file.exists() else None,
+                    c_eta,
+                ),
             )
         tables = [d for d, _ in all_datasets.values() if d is not None and d.kind == "tabulated" and not d.is_empty]
         literature = None

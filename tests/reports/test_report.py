@@ -40,15 +40,19 @@ def test_main_job_runs_on_the_shipped_data_and_writes_the_report(tmp_path, capsy
     assert main(["run", "--out", str(tmp_path / "rep"), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert (tmp_path / "rep" / "report.html").exists() and (tmp_path / "rep" / "summary.md").exists()
-    assert {"a0_dry", "C_eta"} <= set(out["best"])
+    assert {"a0_dry", "C_eta_x10", "C_eta_x20"} <= set(out["best"])
     assert any(c["parameter"] == "a0_dry" for c in out["credibility"])
     kinds = {s["kind"] for s in out["scores"]}
     assert "simulated" in kinds and "published-law" in kinds and "tabulated" in kinds
     # every literature table is scored in tau*, p* and T (issue 12)
     tab = [s for s in out["scores"] if s["kind"] == "tabulated"]
     assert len({s["dataset"] for s in tab}) == 15 and {s["quantity"] for s in tab} == {"tau_star", "p_star", "T_scaled"}
-    # C_eta comes from the paired term, with its identifiability in the headline
-    assert any(line.startswith("C_eta") and ("HDI" in line or "bound" in line) for line in out["summary"])
+    # C_eta comes from the paired terms, one per liquid, each with its identifiability in the headline
+    assert any(line.startswith("C_eta_x10") and ("HDI" in line or "bound" in line) for line in out["summary"])
+    # no headline calls a pooled C_eta identified: the groups are pooled only with their agreement test
+    pooled = [line for line in out["summary"] if "groups pooled" in line]
+    assert pooled and all("groups agree:" in line and "predictive" in line for line in pooled)
+    assert not any(line.startswith("C_eta =") for line in out["summary"])
     text = (tmp_path / "rep" / "report.html").read_text()
     for fig in (
         "validation_map_tau_star",
@@ -56,8 +60,10 @@ def test_main_job_runs_on_the_shipped_data_and_writes_the_report(tmp_path, capsy
         "dem_vs_literature",
         "suspension_acceptance",
         "paired_differences",
+        "c_eta_estimators",
     ):
         assert f"id='fig-{fig}'" in text, fig
+    assert "id='c_eta'" in text and "id='c_eta_statements'" in text
     for table in ("acceptance", "dem_vs_literature"):
         assert f"id='{table}'" in text or f'id="{table}"' in text, table
     assert out["wall_time_s"] < 180

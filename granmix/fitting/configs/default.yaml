@@ -47,6 +47,7 @@ c_eta:
   secant: [granmix-dem-paired-ns2015-eta0.00215, granmix-dem-paired-ns2015-eta0.0043]
   reference: 247.0
   reference_source: "Table 1, eq (40) on Ness & Sun 2015 data above nu_c at eta0* = 2.15e-4"
+  checks: granmix-dem-ceta-ns2015-eta0.00215   # the time-step and h_min checks of the campaign
 # Scored with the calibrated parameters, not fitted. The Chialvo & Sundaresan (2013) tables
 # (other authors' DEM, kind tabulated, no error bars) are all below jamming, where a0 does not
 # enter: their materials take nu_c from eq (1) and tan_phi_ss from the appendix formula where

@@ -19,6 +19,7 @@ from .viscous import (
 )
 from .model_parts import fig_eq40_lines, fig_temperature, fig_stress_parts, fig_eta0_effect
 from .sampling import fig_corner, fig_autocorr, fig_traces
+from .c_eta import fig_c_eta_estimators, fig_eq40_c_eta
 from .friction import fig_friction
 
 __all__ = [
@@ -40,4 +41,6 @@ __all__ = [
     "fig_tabulated_apparent_viscosity",
     "fig_dem_vs_literature",
     "fig_friction",
+    "fig_eq40_c_eta",
+    "fig_c_eta_estimators",
 ]

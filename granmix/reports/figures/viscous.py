@@ -220,50 +220,69 @@ def fig_paired_differences(
     C_eta_band: tuple | None = None,
     C_eta_reference: float = 247.0,
     ax: Axes | None = None,
+    group_slopes: list | None = None,
 ) -> Figure:
     """The liquid's shear stress of paired runs, ``tau_lub - tau_dry``, against ``eta0* gammadot*``.
+
+    ``group_slopes``: ``[(label, median, (low, high)), ...]``, one calibrated slope per ``eta0*``
+    group, each drawn with its 95 % band (in place of a single ``C_eta``).
 
     Above ``nu_c`` the model says the points lie on a line through the origin of slope ``C_eta``
     (eq (36)). Drawn: each pair with its standard error (hollow: flagged), the calibrated slope
     (``C_eta``, with its 95 % interval ``C_eta_band`` shaded) and the paper's 247.
     """
-    if ax is None:
-        fig, ax = _axes(ax, (5.8, 4.4))
-    else:
-        fig = ax.figure
+    from matplotlib.lines import Line2D
+
+    from .c_eta import OKABE_ITO
+
+    fig, ax = _axes(ax, (7.2, 4.4))
     markers = "osD^v"
     xmax = 0.0
+    all_nu = sorted({float(v) for ds in datasets for v in ds.table["nu"].unique()})
+    colour = {nu: OKABE_ITO[(k + 1) % len(OKABE_ITO)] for k, nu in enumerate(all_nu)}
+    handles = []
     for k, ds in enumerate(datasets):
         t = ds.table
         x = ds.material.eta0_star * t["shear_rate_star"].to_numpy(float)
         ok = ~flagged(t, "tau_star")
+        m = markers[k % len(markers)]
         for nu in sorted(t["nu"].unique()):
             sel = np.isclose(t["nu"], nu)
-            c = plt.cm.plasma(0.1 + 0.8 * (nu - 0.57) / 0.06)
+            c = colour[float(nu)]
             for s_ok, face in ((ok & sel, c), (~ok & sel, "none")):
                 if s_ok.any():
                     ax.errorbar(
                         x[s_ok],
                         t["delta_tau_star"][s_ok],
                         yerr=t["delta_tau_star_sem"][s_ok],
-                        marker=markers[k % len(markers)],
+                        marker=m,
                         ls="none",
                         color=c,
                         mfc=face,
                         capsize=2,
-                        label=f"nu = {nu:g}, eta0* = {ds.material.eta0_star:.3g}",
                     )
+        handles.append(
+            Line2D([], [], marker=m, ls="none", color="0.3", label=rf"$\eta_0^*$ = {ds.material.eta0_star:.3g}")
+        )
         xmax = max(xmax, float(x.max()))
+    handles += [Line2D([], [], marker="o", ls="none", color=colour[nu], label=rf"$\nu$ = {nu:g}") for nu in all_nu]
+    handles.append(Line2D([], [], marker="o", ls="none", color="0.3", mfc="none", label="hollow: flagged, left out"))
     xs = np.linspace(0, 1.1 * xmax, 50)
     if C_eta_band is not None:
-        ax.fill_between(xs, C_eta_band[0] * xs, C_eta_band[1] * xs, color="0.8", alpha=0.6, label="95 % interval")
+        ax.fill_between(xs, C_eta_band[0] * xs, C_eta_band[1] * xs, color="0.8", alpha=0.6)
     if C_eta is not None:
-        ax.plot(xs, C_eta * xs, "k-", lw=1, label=f"calibrated C_eta = {C_eta:.3g}")
-    ax.plot(xs, C_eta_reference * xs, "k--", lw=1, label=f"paper's C_eta = {C_eta_reference:g}")
+        handles.append(ax.plot(xs, C_eta * xs, "k-", lw=1, label=f"calibrated C_eta = {C_eta:.3g}")[0])
+    for k, (label, med, (lo, hi)) in enumerate(group_slopes or []):
+        c = ("#0072B2", "#D55E00", "#009E73", "#CC79A7")[k % 4]
+        ax.fill_between(xs, lo * xs, hi * xs, color=c, alpha=0.15, lw=0)
+        handles.append(ax.plot(xs, med * xs, "-", color=c, lw=1, label=f"{label} = {med:.3g} [{lo:.3g}, {hi:.3g}]")[0])
+    handles.append(
+        ax.plot(xs, C_eta_reference * xs, "k--", lw=1, label=f"Table 1: {C_eta_reference:g} (eq (40), not a secant)")[0]
+    )
     ax.axhline(0, color="0.6", lw=0.5)
-    ax.set_xlabel("eta0* gammadot*")
-    ax.set_ylabel("tau*_lubricated - tau*_dry (same packing)")
+    ax.set_xlabel(r"$\eta_0^* \dot\gamma^*$")
+    ax.set_ylabel(r"$\tau^*_{lub} - \tau^*_{dry}$ (same packing)")
     ax.set_title("paired runs, granmix DEM [simulated]: eq (36)", fontsize=9)
-    ax.legend(fontsize=7, loc="upper left")
+    ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
     fig.tight_layout()
     return fig

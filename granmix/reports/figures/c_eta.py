@@ -1,0 +1,123 @@
+"""``C_eta`` by its estimators: the eq (40) lines at the paper's ``eta0*``, the estimates side by side."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from granmix.data.dataset import flagged
+
+from ._common import _axes
+
+if TYPE_CHECKING:  # annotations only
+    import pandas as pd
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+    from granmix.data.dataset import Dataset
+
+__all__ = ["fig_eq40_c_eta", "fig_c_eta_estimators", "OKABE_ITO"]
+
+#: Okabe & Ito's colour-blind-safe palette (black first)
+OKABE_ITO = ("#000000", "#E69F00", "#56B4E9", "#009E73", "#F0E442", "#0072B2", "#D55E00", "#CC79A7")
+
+
+def fig_eq40_c_eta(
+    lubricated: Dataset, lines: pd.DataFrame, reference: float | None = 247.0, ax: Axes | None = None
+) -> Figure:
+    r"""``tau*`` against ``gammadot*`` at the paper's ``eta0*``, one colour per ``nu``, with the fitted lines.
+
+    Each ``nu`` gets its line of common slope through each packing's plateau (dashed: the mean
+    plateau), as the eq (40) estimator fits them. Filled markers are points used; hollow ones are
+    flagged (not steady) and left out. ``reference``: the slope eq (40) gives with Table 1's
+    ``C_eta`` (dotted), through the same plateau.
+    """
+    fig, ax = _axes(ax, (6.0, 4.4))
+    t = lubricated.table
+    eta0 = lubricated.material.eta0_star
+    bad = flagged(t, "tau_star")
+    for k, (_, ln) in enumerate(lines.iterrows()):
+        c = OKABE_ITO[(k + 1) % len(OKABE_ITO)]
+        sel = np.isclose(t["nu"], ln["nu"])
+        for mask, face in ((sel & ~bad, c), (sel & bad, "none")):
+            if mask.any():
+                ax.errorbar(
+                    t.loc[mask, "shear_rate_star"],
+                    t.loc[mask, "tau_star"],
+                    yerr=t.loc[mask, "tau_star_sem"],
+                    fmt="o",
+                    ms=4,
+                    color=c,
+                    mfc=face,
+                    capsize=2,
+                    label=rf"$\nu$ = {ln['nu']:g}: $C_\eta$ = {ln['C_eta_paper']:.3g} $\pm$ {ln['C_eta_paper_err']:.2g}"
+                    if face is c
+                    else None,
+                )
+        x = np.linspace(0, float(t.loc[sel, "shear_rate_star"].max()) * 1.05, 20)
+        used = sel & ~bad
+        plateau = float(np.mean(t.loc[used, "tau_star"] - ln["slope_lubricated"] * t.loc[used, "shear_rate_star"]))
+        ax.plot(x, plateau + ln["slope_lubricated"] * x, "--", color=c, lw=1)
+        if reference is not None:
+            ax.plot(x, plateau + (ln["granular_slope_model"] + reference * eta0) * x, ":", color=c, lw=1)
+    ax.set(
+        xlabel=r"$\dot\gamma^*$",
+        ylabel=r"$\tau^*$",
+        title=rf"eq (40) at $\eta_0^*$ = {eta0:g}: dashed fitted, dotted $C_\eta$ = {reference:g}",
+    )
+    ax.title.set_fontsize(9)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
+    fig.tight_layout()
+    return fig
+
+
+def fig_c_eta_estimators(
+    eq40: pd.DataFrame | None, secant: pd.DataFrame | None, summary: dict, ax: Axes | None = None
+) -> Figure:
+    r"""Every ``C_eta`` estimate with its error, by estimator and condition, and the pooled 95 % HDIs.
+
+    Circles: eq (40) with the model's granular slope (the paper's estimator), at each ``nu``;
+    squares: eq (40) with the measured granular slope; diamonds: the secant of paired runs at one
+    rate, one per ``(nu, eta0*)`` condition. Shaded: each estimator's pooled 95 % HDI. Dashed:
+    Table 1's value.
+    """
+    fig, ax = _axes(ax, (6.4, 4.2))
+    rows = []
+    if eq40 is not None and len(eq40):
+        rows.append(("eq (40), model granular slope", eq40["nu"], eq40["C_eta_paper"], eq40["C_eta_paper_err"], "o"))
+        if "C_eta_measured" in eq40:
+            rows.append(
+                (
+                    "eq (40), measured granular slope",
+                    eq40["nu"],
+                    eq40["C_eta_measured"],
+                    eq40["C_eta_measured_err"],
+                    "s",
+                )
+            )
+    if secant is not None and len(secant):
+        for eta, g in secant.groupby("eta0_star"):
+            rows.append((rf"secant, $\eta_0^*$ = {eta:g}", g["nu"], g["C_eta"], g["C_eta_err"], "D"))
+    pooled = {
+        "eq (40), model granular slope": (summary.get("eq40") or {}).get("paper"),
+        "eq (40), measured granular slope": (summary.get("eq40") or {}).get("measured"),
+    }
+    for key, g in ((summary.get("secant") or {}).get("groups") or {}).items():
+        pooled[rf"secant, $\eta_0^*$ = {float(key):g}"] = g
+    for k, (label, nu, c, e, marker) in enumerate(rows):
+        colour = OKABE_ITO[(k + 1) % len(OKABE_ITO)]
+        offset = (k - (len(rows) - 1) / 2) * 0.002
+        ax.errorbar(np.asarray(nu) + offset, c, yerr=e, fmt=marker, color=colour, ms=5, capsize=2, label=label)
+        p = pooled.get(label)
+        if p:
+            ax.axhspan(p["hdi95"][0], p["hdi95"][1], color=colour, alpha=0.12, lw=0)
+    ref = summary.get("reference")
+    if ref is not None:
+        ax.axhline(ref, color="k", ls="--", lw=1, label=f"Table 1: {ref:g}")
+    ax.axhline(0, color="0.6", lw=0.5)
+    ax.set(xlabel=r"$\nu$", ylabel=r"$C_\eta$", title=r"$C_\eta$ by estimator (shaded: pooled 95 % HDI)")
+    ax.title.set_fontsize(9)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
+    fig.tight_layout()
+    return fig
