@@ -262,7 +262,9 @@ def fig_paired_differences(
                         capsize=2,
                     )
         handles.append(
-            Line2D([], [], marker=m, ls="none", color="0.3", label=rf"$\eta_0^*$ = {ds.material.eta0_star:.3g}")
+            Line2D(
+                [], [], marker=m, ls="none", color="0.3", label=rf"$\eta_0^*$ = {ds.material.eta0_star:.3g} ({ds.id})"
+            )
         )
         xmax = max(xmax, float(x.max()))
     handles += [Line2D([], [], marker="o", ls="none", color=colour[nu], label=rf"$\nu$ = {nu:g}") for nu in all_nu]
