@@ -35,6 +35,7 @@ from granmix.dem.protocols import PROTOCOLS, stable_dt_fraction
 
 ROOT = Path(__file__).resolve().parent.parent
 DRY = "bidisperse-dry"
+MADE_BY = "python scripts/pipeline.py --step ceta (scripts/build_ceta_datasets.py)"
 PAPER = "ns2015"  # eta0* = 2.15e-4, Table 1
 NOTE = (
     "granmix's own LAMMPS runs after Ness & Sun (2015), protocol version 6 (the stress by channel and the "
@@ -153,13 +154,14 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--campaign", default=str(ROOT / "campaigns/ceta"))
     ap.add_argument("--out", default=str(ROOT / "granmix/data/datasets"))
+    ap.add_argument("--checks-out", default=None, help="default: CAMPAIGN/checks.json")
     args = ap.parse_args(argv)
     folder, out = Path(args.campaign), Path(args.out)
     load_plan(folder)
     st = campaign_status(folder)
     done = {r["point"]["protocol"] for r in st["done"]}
     written = []
-    extra = {"provenance": {"note": NOTE}}
+    extra = {"provenance": {"note": NOTE, "made_by": MADE_BY}}
     if PAPER in done:
         written.append(
             collect_dataset(
@@ -211,7 +213,8 @@ def main(argv: list[str] | None = None) -> int:
                 )
             )
     report = checks(folder, out)
-    write_text_atomic(folder / "checks.json", json.dumps(report, indent=1, default=float) + "\n")
+    checks_out = Path(args.checks_out) if args.checks_out else folder / "checks.json"
+    write_text_atomic(checks_out, json.dumps(report, indent=1, default=float) + "\n")
     for kind in ("time_step", "h_min"):
         for c in report[kind]:
             print(c.get("text") or c.get("note"))

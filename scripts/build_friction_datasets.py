@@ -47,7 +47,9 @@ def dataset_id(mu: float) -> str:
     return f"granmix-dem-dry-mu{mu:g}"
 
 
-CONFIG = Path("granmix/fitting/configs/friction.yaml")
+ROOT = Path(__file__).resolve().parent.parent
+CONFIG = ROOT / "granmix/fitting/configs/friction.yaml"
+MADE_BY = "python scripts/pipeline.py --step friction (scripts/build_friction_datasets.py)"
 HEADER = """\
 # Friction series (issue 14): one a0 per friction from granmix's own dry DEM (kind: simulated,
 # protocol of granmix-dem-dry, e_n = 0.7, 1000 spheres, diameters 1 +- 5 %), each dataset's
@@ -66,7 +68,7 @@ def parameter_name(mu: float) -> str:
     return "a0_dry_mu" + f"{mu:g}".replace(".", "p")
 
 
-def write_config(entries) -> None:
+def write_config(entries, path: Path = CONFIG) -> None:
     import yaml
 
     cfg = {"name": "friction", "datasets": [], "parameters": {}}
@@ -87,16 +89,17 @@ def write_config(entries) -> None:
         cfg["parameters"][a0] = spec
         cfg["parameters"][sig] = {"value": 0.1, "min": 0.001, "max": 3.0, "prior": "log-uniform"}
     cfg["sampling"] = {"walkers": 32, "steps": 3000, "until_converged": True, "max_steps": 40000, "seed": 20261213}
-    tmp = CONFIG.with_name(CONFIG.name + ".tmp")
+    tmp = path.with_name(path.name + ".tmp")
     tmp.write_text(HEADER + yaml.safe_dump(cfg, sort_keys=False, width=120))
-    os.replace(tmp, CONFIG)
-    print(f"{CONFIG}: {len(entries)} frictions")
+    os.replace(tmp, path)
+    print(f"{path}: {len(entries)} frictions")
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--campaign", default="campaigns/friction")
-    ap.add_argument("--out", default="granmix/data/datasets")
+    ap.add_argument("--campaign", default=str(ROOT / "campaigns/friction"))
+    ap.add_argument("--out", default=str(ROOT / "granmix/data/datasets"))
+    ap.add_argument("--config-out", default=str(CONFIG), help="where the friction config is written")
     args = ap.parse_args(argv)
     folder, out = Path(args.campaign), Path(args.out)
     load_plan(folder)  # registers the campaign's custom protocols
@@ -147,11 +150,13 @@ def main(argv=None):
         if meta["material"] is None and not block["measured"]:
             meta["material_note"] = NO_MATERIAL
         meta["friction_series"] = block
+        meta["provenance"]["made_by"] = MADE_BY
         write_dataset(path, meta, ds.table)
         if block["measured"] and meta["material"] is not None:  # two points make an exact fit: still a measurement
             entries.append((mu, did))
-    write_config(entries)
+    write_config(entries, Path(args.config_out))
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

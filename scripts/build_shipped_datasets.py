@@ -1,6 +1,6 @@
 """Write the shipped published-law dataset and the empty slots (maintainer script).
 
-Run: python scripts/build_shipped_datasets.py
+Run: ``python scripts/build_shipped_datasets.py [--out granmix/data/datasets]`` (or ``python scripts/pipeline.py``).
 """
 
 import pandas as pd
@@ -9,6 +9,7 @@ from granmix.data.dataset import write_dataset
 from granmix.data.laws import boyer_metadata, boyer_table
 from granmix.data.registry import SHIPPED
 
+MADE_BY = "python scripts/pipeline.py --step laws (scripts/build_shipped_datasets.py)"
 SEED = {
     "authors": "Vescovi D., Marveggio P., di Prisco C.",
     "title": "Saturated granular flows: constitutive modelling under steady simple shear conditions",
@@ -91,8 +92,16 @@ SLOTS = [
 ]
 
 
-def main():
-    write_dataset(SHIPPED / "boyer-2011-law", boyer_metadata(), boyer_table())
+def main(argv=None):
+    import argparse
+    from pathlib import Path
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default=str(SHIPPED))
+    out = Path(ap.parse_args(argv).out)
+    meta = boyer_metadata()
+    meta.setdefault("provenance", {})["made_by"] = MADE_BY
+    write_dataset(out / "boyer-2011-law", meta, boyer_table())
     for slot in SLOTS:
         y = [c for c in slot["columns"] if c.endswith("_err")][0]
         meta = dict(
@@ -109,9 +118,12 @@ def main():
                 y[:-4]: {"column": y, "kind": "1-sigma", "source": "digitisation: 1 pixel through the axis calibration"}
             },
             licence="points digitised from a published figure: for research use with citation; not redistributed",
-            provenance={"digitiser": "WebPlotDigitizer project file, kept in source/ when imported"},
+            provenance={
+                "digitiser": "WebPlotDigitizer project file, kept in source/ when imported",
+                "made_by": MADE_BY,
+            },
         )
-        write_dataset(SHIPPED / slot["id"], meta, pd.DataFrame({c: [] for c in slot["columns"]}))
+        write_dataset(out / slot["id"], meta, pd.DataFrame({c: [] for c in slot["columns"]}))
 
 
 if __name__ == "__main__":

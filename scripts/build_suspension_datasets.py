@@ -43,6 +43,7 @@ ROLES = {
     "damping of eq (26)); it tests what the model assumes",
 }
 DRY = "bidisperse-dry"
+MADE_BY = "python scripts/pipeline.py --step suspension (scripts/build_suspension_datasets.py)"
 
 
 def dataset_id(protocol: str) -> str:
@@ -77,8 +78,10 @@ def measured_jamming(folder) -> dict:
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--campaign", default="campaigns/suspension")
-    ap.add_argument("--out", default="granmix/data/datasets")
+    root = Path(__file__).resolve().parent.parent
+    ap.add_argument("--campaign", default=str(root / "campaigns/suspension"))
+    ap.add_argument("--out", default=str(root / "granmix/data/datasets"))
+    ap.add_argument("--acceptance-out", default=None, help="default: CAMPAIGN/acceptance.json")
     args = ap.parse_args(argv)
     folder, out = Path(args.campaign), Path(args.out)
     load_plan(folder)  # registers the campaign's custom protocols
@@ -169,7 +172,15 @@ def main(argv=None):
         )
         write_dataset(old, meta, ds.table)
     print("wrote " + ", ".join(str(w) for w in written))
-    (folder / "acceptance.json").write_text(
+    # every dataset this script wrote says so (the command that made it)
+    for path in written + [out / dataset_id(p) for p in lub]:
+        ds = read_dataset(path)
+        if ds.metadata.get("provenance", {}).get("made_by") != MADE_BY:
+            write_dataset(
+                path, dict(ds.metadata, provenance=dict(ds.metadata["provenance"], made_by=MADE_BY)), ds.table
+            )
+    acceptance = Path(args.acceptance_out) if args.acceptance_out else folder / "acceptance.json"
+    acceptance.write_text(
         json.dumps({"jamming_point": jam, "checks": summary, "direct_C_eta": direct}, indent=1, default=float) + "\n"
     )
     return 0

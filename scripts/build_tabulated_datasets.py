@@ -63,6 +63,9 @@ def main(argv=None):
             attribution=ATTRIBUTION,
             licence="BSD-3-Clause (the access route's licence); numbers by Chialvo & Sundaresan (2013)",
         )
+        meta.setdefault("provenance", {})["made_by"] = (
+            "python scripts/pipeline.py --step tabulated (scripts/build_tabulated_datasets.py)"
+        )
         out = write_dataset(Path(args.out) / did, meta, df, {f"source/{f.name}": f.read_bytes()})
         print(f"wrote {out} ({len(df)} points)")
     return 0

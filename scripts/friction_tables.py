@@ -18,7 +18,6 @@ def _f(v, fmt):
 def main():
     import contextlib
     import io
-    import os
     import sys
     from pathlib import Path
 
@@ -27,12 +26,10 @@ def main():
         buf = io.StringIO()
         with contextlib.redirect_stdout(buf):
             tables()
-        text = doc.read_text()
-        start = text.index("-->", text.index("<!-- friction-results")) + 3
-        end = text.index("<!-- /friction-results -->")
-        tmp = doc.with_name(doc.name + ".tmp")
-        tmp.write_text(text[:start] + "\n\n" + buf.getvalue().strip() + "\n\n" + text[end:])
-        os.replace(tmp, doc)
+        sys.path.insert(0, str(Path(__file__).resolve().parent))
+        from doc_blocks import replace_block
+
+        replace_block(doc, "friction-results", buf.getvalue())
         return
     tables()
 

@@ -18,13 +18,16 @@ from granmix.data.dataset import read_dataset, write_dataset
 from granmix.dem.collect import collect_dataset
 from granmix.dem.records import DRIFT_LIMIT
 
-SHIPPED = Path("granmix/data/datasets")
-DATASETS = {"granmix-dem-dry": "campaigns/dry", "granmix-dem-lubricated": "campaigns/lubricated"}
+ROOT = Path(__file__).resolve().parent.parent
+SHIPPED = ROOT / "granmix/data/datasets"
+DATASETS = {"granmix-dem-dry": ROOT / "campaigns/dry", "granmix-dem-lubricated": ROOT / "campaigns/lubricated"}
+MADE_BY = "python scripts/pipeline.py --step dry (scripts/reflag_drift.py)"
 KEEP_PROVENANCE = ("machine_time_core_hours", "withdrawn_runs")
 
 
-def reflag(dataset_id: str, campaign: str) -> None:
-    old_meta = json.loads((SHIPPED / dataset_id / "metadata.json").read_text())
+def reflag(dataset_id: str, campaign: Path, out: Path = SHIPPED, shipped: Path = SHIPPED) -> None:
+    """Collect ``campaign`` as ``out/dataset_id``, keeping what ``shipped/dataset_id`` knows that a campaign cannot."""
+    old_meta = json.loads((shipped / dataset_id / "metadata.json").read_text())
     with tempfile.TemporaryDirectory() as tmp:
         new = read_dataset(collect_dataset(campaign, dataset_id=dataset_id, out_root=tmp))
         meta = dict(new.metadata)
@@ -49,15 +52,23 @@ def reflag(dataset_id: str, campaign: str) -> None:
             "points_without_a_recorded_drift": int((frac == "not recorded").sum()),
             "see": "docs/dem.md, 'The drift at segment boundaries'",
         }
-        write_dataset(SHIPPED / dataset_id, meta, new.table)  # atomic; replaces only what granmix wrote
+        meta["provenance"]["made_by"] = MADE_BY
+        write_dataset(out / dataset_id, meta, new.table)  # atomic; replaces only what granmix wrote
     missing = int((frac == "not recorded").sum())
     print(f"{dataset_id}: {int(flagged.sum())} drift-biased, {missing} without a recorded drift")
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> int:
+    import argparse
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default=str(SHIPPED))
+    ap.add_argument("--shipped", default=str(SHIPPED), help="where the kept machine times and notes are read")
+    args = ap.parse_args(argv)
     for did, campaign in DATASETS.items():
-        reflag(did, campaign)
+        reflag(did, campaign, Path(args.out), Path(args.shipped))
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

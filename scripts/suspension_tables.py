@@ -1,6 +1,8 @@
-"""Print the Markdown tables of docs/dem.md's suspension section from the shipped datasets.
+"""The Markdown tables of docs/dem.md's suspension section, from the shipped datasets.
 
-``python scripts/suspension_tables.py`` (after ``scripts/build_suspension_datasets.py``).
+``python scripts/suspension_tables.py [--docs docs/dem.md]`` (after ``scripts/build_suspension_datasets.py``):
+prints them, or with ``--docs`` writes them between the ``suspension-variants`` and
+``suspension-pairs`` markers of that file.
 """
 
 from __future__ import annotations
@@ -12,10 +14,12 @@ import numpy as np
 
 import granmix.data as gd
 from granmix.dem.suspension import suspension_frame
-from granmix.reports.report import markdown_table
+from granmix.reports.markdown import markdown_table
 
 
-def main():
+def variant_tables() -> str:
+    """One table per liquid variant: eta_r and agitation of each point below jamming."""
+    out = []
     rows = [r["id"] for r in gd.list_datasets()]
     for variant in ("ns2015", "ns2015-drag"):
         ids = [i for i in rows if i == f"granmix-dem-{variant}" or i.startswith(f"granmix-dem-{variant}-eta")]
@@ -26,13 +30,19 @@ def main():
             T_scaled=[f"{a:.3g}" for a in f["T_scaled"]],
             steady=np.where(f["steady"], "", "flagged"),
         )[["nu", "St", "eta0_star", "shear_rate_star", "eta_r", "T_scaled", "steady"]]
-        print(f"\n#### {variant}\n")
-        print(markdown_table(t.sort_values(["nu", "St"])))
+        out.append(f"#### {variant}\n\n" + markdown_table(t.sort_values(["nu", "St"])))
+    return "\n\n".join(out)
+
+
+def pair_tables() -> str:
+    """One table per paired dataset of the suspension campaign."""
+    out = []
+    rows = [r["id"] for r in gd.list_datasets()]
     for i in [i for i in rows if i.startswith("granmix-dem-paired-")]:
         ds = gd.load(i)
-        print(f"\n#### {i} (eta0* = {ds.material.eta0_star:.3g})\n")
-        print(
-            markdown_table(
+        out.append(
+            f"#### {i} (eta0* = {ds.material.eta0_star:.3g})\n\n"
+            + markdown_table(
                 ds.table[
                     [
                         "nu",
@@ -47,8 +57,27 @@ def main():
                 ]
             )
         )
+    return "\n\n".join(out)
+
+
+def main():
+    import sys
+
+    if "--docs" in sys.argv:
+        doc = Path(sys.argv[sys.argv.index("--docs") + 1])
+        sys.path.insert(0, str(Path(__file__).resolve().parent))
+        from doc_blocks import replace_block
+
+        replace_block(doc, "suspension-variants", variant_tables())
+        replace_block(doc, "suspension-pairs", pair_tables())
+        return
+    print(variant_tables())
+    print(pair_tables())
+    rows = [r["id"] for r in gd.list_datasets()]
+    for i in [i for i in rows if i.startswith("granmix-dem-paired-")]:
+        ds = gd.load(i)
         est = ds.metadata["provenance"].get("direct_C_eta", {})
-        print(f"\ndirect C_eta (above nu_c = {ds.material.nu_c}): {json.dumps(est)}")
+        print(f"\ndirect C_eta of {i} (above nu_c = {ds.material.nu_c}): {json.dumps(est)}")
     ds = gd.load("granmix-dem-bidisperse-dry")
     print(
         "\njamming point:",
@@ -59,7 +88,7 @@ def main():
         if r["id"].startswith(("granmix-dem-ns2015", "granmix-dem-bidisperse")):
             hours[r["id"]] = gd.load(r["id"]).metadata["provenance"].get("machine_time_core_hours")
     print("\nmachine time (core-h):", json.dumps(hours), "total", round(sum(v or 0 for v in hours.values()), 2))
-    acc = Path("campaigns/suspension/acceptance.json")
+    acc = Path(__file__).resolve().parent.parent / "campaigns/suspension/acceptance.json"
     if acc.exists():
         print("\nacceptance:", acc.read_text()[:3000])
 

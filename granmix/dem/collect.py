@@ -391,9 +391,9 @@ def collect_dataset(
                     "shear_rate_star": pt.shear_rate_star,
                     "seed": pt.seed,
                     "reason": "not run yet (machine time); resume with granmix dem run",
-                    "estimated_core_hours": round(
-                        estimated_cost_s(pt, Path(folder) / "work" / pt.key, speeds) / 3600, 2
-                    ),
+                    # the whole point, from committed results only (a checkpoint of a run in progress is
+                    # not in the repository: counting it would make the dataset depend on this machine)
+                    "estimated_core_hours": round(estimated_cost_s(pt, None, speeds) / 3600, 2),
                 }
                 for pt in st["pending"]
             ],

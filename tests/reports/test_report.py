@@ -64,6 +64,13 @@ def test_main_job_runs_on_the_shipped_data_and_writes_the_report(tmp_path, capsy
     ):
         assert f"id='fig-{fig}'" in text, fig
     assert "id='c_eta'" in text and "id='c_eta_statements'" in text
+    # the README's result block is what this run printed (written by scripts/readme_blocks.py)
+    from pathlib import Path
+
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    block = readme.split("<!-- run-summary")[1].split("<!-- /run-summary -->")[0]
+    printed = block.split("```")[1].strip().splitlines()
+    assert printed == out["summary"], "README.md is stale: run python scripts/pipeline.py --step readme"
     for table in ("acceptance", "dem_vs_literature"):
         assert f"id='{table}'" in text or f'id="{table}"' in text, table
     assert out["wall_time_s"] < 180
