@@ -39,7 +39,7 @@ def render_html(
     figs: dict,
     datasets: dict,
     susp: dict | None = None,
-    literature: dict | None = None,
+    literature: pd.DataFrame | None = None,
     fric: dict | None = None,
 ) -> str:
     """The report page: one self-contained HTML document with the figures embedded."""
