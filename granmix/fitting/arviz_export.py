@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import emcee
 import numpy as np
 from .problem import CalibrationProblem
@@ -69,25 +71,36 @@ def to_inference_data(problem: CalibrationProblem, samp: SamplingResult) -> az.I
     """ArviZ ``InferenceData`` of a posterior: ``posterior``, pointwise ``log_likelihood`` (one variable
     per dataset), ``sample_stats`` (``lp``) and ``observed_data``; needs the ``arviz`` extra.
 
-    The thinned samples form one chain (the walkers of an affine-invariant ensemble are not
-    independent chains). ``az.loo(idata, var_name=DATASET)`` then gives PSIS-LOO for that
-    dataset's points; comparing two calibrations (say ``nu_c`` fixed against free) needs the same
-    points in both.
+    With the chain file (``samp.chain_file``), each walker is a chain, burnt in and thinned as
+    the samples are (``samp.burn``, ``samp.thin``): ``az.rhat`` and ``az.ess`` then compare walkers,
+    as for emcee (they are not independent chains, so R-hat is a diagnostic of mixing between
+    walkers, not a proof of convergence). Without it the samples form one chain (R-hat is then
+    undefined). ``az.loo(idata, var_name=DATASET)`` gives PSIS-LOO for that dataset's points;
+    comparing two calibrations (say ``nu_c`` fixed against free) needs the same points in both.
     """
     try:
         import arviz as az
     except ImportError:
         raise ImportError("InferenceData needs ArviZ: pip install 'granmix[arviz]'") from None
-    theta = samp.samples
+    if samp.chain_file and Path(samp.chain_file).exists():
+        backend = emcee.backends.HDFBackend(str(samp.chain_file), read_only=True)
+        chain = chain_in_parameters(
+            backend.get_chain(discard=samp.burn, thin=samp.thin), samp.names, samp.log_parameters or ()
+        )
+        chain = np.swapaxes(chain, 0, 1)  # (walkers, draws, ndim): walkers as chains
+    else:
+        chain = samp.samples[None]
+    n_chain, n_draw, ndim = chain.shape
+    theta = chain.reshape(-1, ndim)
     ll = pointwise_log_likelihood(problem, theta)
     lp = np.asarray(problem.log_probability(theta), dtype=float)
     observed = {}
     for t in problem.terms:
         observed[t.dataset_id] = t.y * (t.scale if t.linear else 1.0)
     return az.from_dict(
-        posterior={n: theta[None, :, k] for k, n in enumerate(samp.names)},
-        log_likelihood={k: v[None] for k, v in ll.items()},
-        sample_stats={"lp": lp[None]},
+        posterior={n: chain[:, :, k] for k, n in enumerate(samp.names)},
+        log_likelihood={k: v.reshape(n_chain, n_draw, -1) for k, v in ll.items()},
+        sample_stats={"lp": lp.reshape(n_chain, n_draw)},
         observed_data=observed,
         attrs={"granmix_problem": problem.name, "log_parameters": ",".join(samp.log_parameters or [])},
     )

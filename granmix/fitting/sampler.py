@@ -47,9 +47,12 @@ class SamplingResult:
     chain_file: str | None
     wall_time_s: float
     log_parameters: list = None  #: sampled as ln x (the chain file stores ln x for these)
+    #: relative change of each tau between the chain's first half and the whole chain
+    tau_change: np.ndarray | None = None
 
     @property
     def n_over_tau(self) -> np.ndarray:
+        """Chain length over each parameter's integrated autocorrelation time."""
         return self.n_steps / self.tau
 
     def summary_frame(self) -> pd.DataFrame:
@@ -88,6 +91,10 @@ class SamplingResult:
             "thin": self.thin,
             "N_over_tau": dict(zip(self.names, map(float, self.n_steps / self.tau))),
             "converged_N_gt_50_tau": self.converged,
+            "tau_change_last_doubling": (
+                dict(zip(self.names, map(float, self.tau_change))) if self.tau_change is not None else None
+            ),
+            "convergence_rule": f"N > 50 tau and tau within {100 * TAU_STABLE:.0f} % of its value at N / 2",
             "n_samples": int(self.samples.shape[0]),
             "log_parameters": list(self.log_parameters or []),
             "wall_time_s": self.wall_time_s,
@@ -228,6 +235,21 @@ def _run_steps(sampler, state, steps: int, show: bool):
     return state
 
 
+#: the autocorrelation time counts as settled when it changes by at most this over the last doubling of N
+TAU_STABLE = 0.05
+
+
+def tau_change_over_last_doubling(sampler: emcee.EnsembleSampler, tau: np.ndarray) -> np.ndarray:
+    """``|tau(N) - tau(N / 2)| / tau(N)`` per parameter: emcee's documentation advises watching the
+    estimate settle as the chain grows, not only ``N > 50 tau``."""
+    chain = sampler.get_chain()
+    half = chain[: chain.shape[0] // 2]
+    if half.shape[0] < 20:
+        return np.full(np.shape(tau), np.inf)
+    tau_half = emcee.autocorr.integrated_time(half, quiet=True, tol=0)
+    return np.abs(np.asarray(tau) - tau_half) / np.asarray(tau)
+
+
 def sample_posterior(
     problem: CalibrationProblem,
     start: dict,
@@ -244,6 +266,35 @@ def sample_posterior(
     progress: bool = True,
     thin_target: int = 2000,
 ) -> SamplingResult:
+    """Sample the posterior of ``problem`` with emcee's ensemble sampler, starting near ``start``.
+
+    Parameters
+    ----------
+    problem : CalibrationProblem
+        The likelihood and the priors (log-uniform parameters are sampled in ``ln x``).
+    start, stderr : dict
+        Least-squares values and standard errors: the walkers start in a small ball around them.
+    walkers, steps : int
+        Ensemble size (at least twice the varying parameters) and the first run's length.
+    until_converged : bool
+        Extend the chain until ``N > 50 tau`` and ``tau`` has settled (within :data:`TAU_STABLE`
+        of its value at ``N / 2``), or ``max_steps``.
+    seed : int
+        Seeds both the start ball and emcee's moves: a run is reproducible.
+    chain_file : path, optional
+        emcee HDF5 chain (:class:`BufferedHDFBackend`); an existing one of the same shape resumes.
+    pool : str, optional
+        ``"processes"`` or ``"mpi"`` for parallel likelihoods (default: vectorised in one process).
+    progress : bool
+        A progress bar on a terminal, and log lines when the chain is extended.
+    thin_target : int
+        At most ``5 thin_target`` samples are kept after burn-in (``2 tau``) and thinning (``tau / 2``).
+
+    Returns
+    -------
+    SamplingResult
+        Samples, ``tau``, acceptance, whether the chain converged, and the chain file.
+    """
     import time
 
     problem.check(sampling=True).prepare()
@@ -292,7 +343,13 @@ def sample_posterior(
         state = _run_steps(sampler, initial, max(0, steps - sampler.iteration), show)
         _flush(backend)
         tau = sampler.get_autocorr_time(quiet=True, tol=0)
-        while until_converged and sampler.iteration < 50 * np.max(tau) and sampler.iteration < max_steps:
+        change = tau_change_over_last_doubling(sampler, tau)
+        while (
+            until_converged
+            and (sampler.iteration < 50 * np.max(tau) or np.max(change) > TAU_STABLE)
+            and sampler.iteration < max_steps
+        ):
+            # at least 50 tau, and long enough that the estimate of tau can be seen to settle
             more = int(min(max_steps - sampler.iteration, max(1000, 50 * np.max(tau) - sampler.iteration + 500)))
             if progress:
                 _log.info(
@@ -302,17 +359,27 @@ def sample_posterior(
             state = _run_steps(sampler, state, more, show)
             _flush(backend)
             tau = sampler.get_autocorr_time(quiet=True, tol=0)
+            change = tau_change_over_last_doubling(sampler, tau)
     finally:
         _flush(backend)
         if use_pool is not None:
             use_pool.close()
     n = sampler.iteration
-    converged = bool(n > 50 * np.max(tau))
-    if not converged:
+    long_enough = bool(n > 50 * np.max(tau))
+    stable = bool(np.max(change) <= TAU_STABLE)
+    converged = long_enough and stable
+    if not long_enough:
         warnings.warn(
             f"chain of {n} steps is shorter than 50 autocorrelation times (max tau = {np.max(tau):.1f}, "
             f"N/tau = {n / np.max(tau):.1f}); extend it (until_converged / more steps) before trusting "
             f"the intervals",
+            RuntimeWarning,
+            stacklevel=2,
+        )
+    elif not stable:
+        warnings.warn(
+            f"the autocorrelation time is still changing: it moved by {100 * np.max(change):.0f} % over the last "
+            f"doubling of the chain (at most {100 * TAU_STABLE:.0f} % is taken as settled); extend the chain",
             RuntimeWarning,
             stacklevel=2,
         )
@@ -331,6 +398,7 @@ def sample_posterior(
         thin=thin,
         acceptance=float(np.mean(sampler.acceptance_fraction)),
         converged=converged,
+        tau_change=np.asarray(change),
         chain_file=str(chain_file) if chain_file else None,
         wall_time_s=time.perf_counter() - t0,
         log_parameters=[names[k] for k in log_idx],

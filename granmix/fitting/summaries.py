@@ -15,7 +15,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "hdi",
-    "EDGE_FRACTION",
+    "EDGE_SD",
     "EDGE_DENSITY",
     "identifiability_table",
     "credibility_table",
@@ -41,14 +41,26 @@ def hdi_in(x: ArrayLike, mass: float, *, log: bool = False) -> tuple[float, floa
     return float(np.exp(lo)), float(np.exp(hi))
 
 
-#: width of the band at each prior bound (as a fraction of the prior range, in the sampled space)
-#: whose posterior density tells whether the data exclude that bound
-EDGE_FRACTION = 0.05
+#: width of the band at each prior bound, in posterior standard deviations (in the sampled space),
+#: whose posterior density tells whether the data exclude that bound; an HDI that ends closer to a
+#: bound than this ends there because of the prior, not the data
+EDGE_SD = 0.5
 
 
 #: a bound is not excluded when the posterior density next to it is at least this fraction of the
 #: posterior's highest density (a likelihood ratio of 1/4 or more, under the flat prior of that space)
 EDGE_DENSITY = 0.25
+
+
+def _edge_density(z: np.ndarray, bound: float, width: float, *, side: str) -> float:
+    """Posterior mass within ``width`` of ``bound`` over the largest mass in any window of that width."""
+    if not (math.isfinite(bound) and width > 0):
+        return 0.0
+    near = np.count_nonzero(z <= bound + width) if side == "low" else np.count_nonzero(z >= bound - width)
+    zs = np.sort(z)
+    # the densest window of this width: for each sample, how many lie within width above it
+    peak = int(np.max(np.searchsorted(zs, zs + width, side="right") - np.arange(zs.size)))
+    return near / peak if peak else 0.0
 
 
 def identifiability_table(problem: CalibrationProblem, samp: SamplingResult) -> pd.DataFrame:
@@ -58,11 +70,14 @@ def identifiability_table(problem: CalibrationProblem, samp: SamplingResult) -> 
 
     * ``contraction = 1 - var_posterior / var_prior`` (0: the posterior is the prior; 1: a point);
     * ``edge_density_low`` / ``edge_density_high``: the posterior density in the band of
-      :data:`EDGE_FRACTION` of the prior range next to each bound, over the highest density in
-      any such band (a histogram of 1 / EDGE_FRACTION bins): near 0 where the data exclude the
-      bound, near 1 where the posterior is still flat there;
+      :data:`EDGE_SD` posterior standard deviations next to each bound, over the posterior's
+      highest density in bands of that width: near 0 where the data exclude the bound, near 1
+      where the posterior is still dense there (judged on the posterior's own scale, not on a
+      share of the prior range, which made a sharp posterior near a wide prior's bound look open);
+    * ``hdi_gap_low_sd`` / ``hdi_gap_high_sd``: how far the 95 % HDI ends from each bound, in
+      posterior standard deviations;
     * ``verdict``: ``bounded above`` (the low bound is not excluded: density >= :data:`EDGE_DENSITY`
-      there, or the 95 % HDI reaches into the band next to it; the data give an upper bound only,
+      there, or the 95 % HDI ends within :data:`EDGE_SD` of it; the data give an upper bound only,
       ``upper_95`` the one-sided 95 % quantile), ``bounded
       below`` (likewise, ``lower_95``), ``not constrained`` (both bounds), ``identified``
       (neither, and contraction >= 0.9), else ``weakly identified``;
@@ -82,19 +97,18 @@ def identifiability_table(problem: CalibrationProblem, samp: SamplingResult) -> 
             prior_var = spec.prior_sd**2
         else:
             prior_var = (hi - lo) ** 2 / 12.0
-        if math.isfinite(hi - lo):
-            counts, _ = np.histogram(z, bins=int(round(1 / EDGE_FRACTION)), range=(lo, hi))
-            m_lo, m_hi = counts[0] / counts.max(), counts[-1] / counts.max()
-        else:
-            m_lo = m_hi = 0.0
+        sd = float(np.std(z, ddof=1))
+        band = EDGE_SD * sd
+        m_lo, m_hi = _edge_density(z, lo, band, side="low"), _edge_density(z, hi, band, side="high")
         contraction = float(1.0 - np.var(z, ddof=1) / prior_var) if math.isfinite(prior_var) else float("nan")
         lo95, hi95 = hdi_in(x, 0.95, log=log)
         z95 = (math.log(lo95), math.log(hi95)) if log else (lo95, hi95)
+        gap_lo = (z95[0] - lo) / sd if sd > 0 and math.isfinite(lo) else math.inf
+        gap_hi = (hi - z95[1]) / sd if sd > 0 and math.isfinite(hi) else math.inf
         # a bound is not excluded where the posterior is still dense next to it, or where the 95 % HDI
-        # reaches into the band next to it (then the interval's end is the prior's, not the data's)
-        band = EDGE_FRACTION * (hi - lo)
-        open_lo = m_lo >= EDGE_DENSITY or (math.isfinite(band) and z95[0] < lo + band)
-        open_hi = m_hi >= EDGE_DENSITY or (math.isfinite(band) and z95[1] > hi - band)
+        # ends within EDGE_SD posterior sd of it (then the interval's end is the prior's, not the data's)
+        open_lo = m_lo >= EDGE_DENSITY or gap_lo < EDGE_SD
+        open_hi = m_hi >= EDGE_DENSITY or gap_hi < EDGE_SD
         med = float(np.median(x))
         if open_lo and open_hi:
             verdict, head = (
@@ -128,6 +142,8 @@ def identifiability_table(problem: CalibrationProblem, samp: SamplingResult) -> 
                 "contraction": contraction,
                 "edge_density_low": float(m_lo),
                 "edge_density_high": float(m_hi),
+                "hdi_gap_low_sd": float(gap_lo),
+                "hdi_gap_high_sd": float(gap_hi),
                 "median": med,
                 "hdi95_low": lo95,
                 "hdi95_high": hi95,

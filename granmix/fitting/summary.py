@@ -76,8 +76,11 @@ def summary_lines(res: CalibrationResults, scores: pd.DataFrame) -> list[str]:
             )
     d = s.get("sampling")
     if d:
+        change = d.get("tau_change_last_doubling") or {}
+        rule = "N > 50 tau, tau settled within 5 % over the last doubling" if change else "N > 50 tau"
         lines.append(
-            f"chain: {int(d['n_steps'])} steps x {int(d['n_walkers'])} walkers, converged (N > 50 tau): "
+            f"chain: {int(d['n_steps'])} steps x {int(d['n_walkers'])} walkers, converged ({rule}): "
             f"{d['converged_N_gt_50_tau']}"
+            + (f"; largest change of tau {100 * max(change.values()):.1f} %" if change else "")
         )
     return lines

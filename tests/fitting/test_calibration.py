@@ -509,3 +509,62 @@ def test_a_process_pool_is_warned_to_be_slower_than_the_vectorised_sampler(caplo
         pool = _pool("processes")
     pool.close()
     assert any("vectorised" in r.getMessage() and r.levelno == logging.WARNING for r in caplog.records)
+
+
+def test_inference_data_has_one_chain_per_walker_and_finite_r_hat(synthetic_root, tmp_path):
+    """R-hat of the exported data is ArviZ's on the walkers of the chain file, read independently."""
+    import arviz as az
+    import emcee
+
+    from granmix.fitting import to_inference_data
+
+    prob = problem_from_config(config())
+    lsq = fit_least_squares(prob)
+    post = sample_posterior(
+        prob,
+        lsq.best,
+        lsq.stderr,
+        walkers=24,
+        steps=800,
+        until_converged=False,
+        progress=False,
+        seed=4,
+        chain_file=tmp_path / "chain.h5",
+    )
+    idata = to_inference_data(prob, post)
+    assert idata.posterior.sizes["chain"] == 24
+    summary = az.summary(idata, var_names=["a0_dry"])
+    assert np.isfinite(summary["r_hat"]).all()
+    raw = emcee.backends.HDFBackend(str(tmp_path / "chain.h5"), read_only=True).get_chain(
+        discard=post.burn, thin=post.thin
+    )
+    k = post.names.index("a0_dry")
+    expected = az.rhat(az.convert_to_dataset(np.swapaxes(raw[:, :, k], 0, 1)))["x"].item()
+    assert float(az.rhat(idata)["a0_dry"]) == pytest.approx(expected, rel=1e-12)
+
+
+def test_the_autocorrelation_time_of_a_trending_chain_has_not_settled():
+    """AR(1) walkers with a = 0.9 (tau = 19): their tau settles; the same with a slow drift added does not."""
+    from granmix.fitting.sampler import TAU_STABLE, tau_change_over_last_doubling
+
+    rng = np.random.default_rng(0)
+    n, w = 40000, 8
+    x = np.zeros((n, w, 1))
+    for i in range(1, n):
+        x[i] = 0.9 * x[i - 1] + rng.standard_normal((w, 1))
+
+    class Fake:
+        def __init__(self, chain):
+            self.chain = chain
+
+        def get_chain(self):
+            return self.chain
+
+    import emcee
+
+    tau = emcee.autocorr.integrated_time(x, quiet=True, tol=0)
+    assert tau[0] == pytest.approx(19.0, rel=0.15)
+    assert tau_change_over_last_doubling(Fake(x), tau)[0] < TAU_STABLE
+    drift = x + np.linspace(0, 30, n)[:, None, None]
+    tau_d = emcee.autocorr.integrated_time(drift, quiet=True, tol=0)
+    assert tau_change_over_last_doubling(Fake(drift), tau_d)[0] > TAU_STABLE
