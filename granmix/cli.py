@@ -48,6 +48,7 @@ def _json_default(o):
 
 # -- presets / eval ---------------------------------------------------------------
 def cmd_presets(args: argparse.Namespace) -> None:
+    """``granmix presets``: the parameter sets, with what the paper gives and what was assumed."""
     from .model import presets
     from .model.friction import appendix_tan_phi_ss
 
@@ -110,6 +111,7 @@ EVAL_COLUMNS = [
 
 
 def cmd_eval(args: argparse.Namespace) -> None:
+    """``granmix eval``: the model's stresses for a preset at the given ``nu`` and rates, as a table."""
     from .model import presets, steady_shear, steady_shear_star
 
     m = presets.get(args.preset)
@@ -141,6 +143,7 @@ def _add_output_flags(p):
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``granmix`` argument parser, with every part's subcommands (each part's ``cli.register``)."""
     ap = argparse.ArgumentParser(
         prog="granmix",
         description="Calibrate and validate the two-phase model of dry and saturated granular flows in steady "
@@ -215,6 +218,7 @@ def _log_handler(args) -> logging.Handler:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run the command line; returns the exit status (2 for a user error, one line on stderr)."""
     ap = build_parser()
     args = ap.parse_args(argv)
     logger = logging.getLogger("granmix")

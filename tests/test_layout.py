@@ -137,3 +137,37 @@ def test_importing_the_calibration_module_leaves_the_calibrate_function_callable
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert "usage" in r.stdout
+
+
+def test_every_public_callable_of_the_library_has_a_docstring():
+    """Public functions, classes and their public methods (modules starting with ``_`` are private)."""
+    missing = []
+    for path in sorted(ROOT.rglob("*.py")):
+        if any(p.startswith("_") and p != "__init__.py" for p in path.relative_to(ROOT).parts):
+            continue
+        for node in ast.parse(path.read_text()).body:
+            if isinstance(node, (ast.FunctionDef, ast.ClassDef)) and not node.name.startswith("_"):
+                if ast.get_docstring(node) is None:
+                    missing.append(f"{path.relative_to(ROOT.parent)}:{node.lineno} {node.name}")
+                if isinstance(node, ast.ClassDef):
+                    missing += [
+                        f"{path.relative_to(ROOT.parent)}:{m.lineno} {node.name}.{m.name}"
+                        for m in node.body
+                        if isinstance(m, ast.FunctionDef)
+                        and not m.name.startswith("_")
+                        and ast.get_docstring(m) is None
+                    ]
+    assert not missing, "no docstring:\n" + "\n".join(missing)
+
+
+def test_no_file_of_the_repository_points_outside_it():
+    """Docs and code cite the project's own copies (docs/model-notes.md, ...), never the workspace's."""
+    repo = ROOT.parent
+    bad = []
+    for path in list(repo.glob("*.md")) + list((repo / "docs").glob("*.md")) + list(ROOT.rglob("*.py")):
+        for ln, line in enumerate(path.read_text().splitlines(), 1):
+            if "../shared" in line or "shared/docs" in line or "shared/data" in line or "shared/seed" in line:
+                bad.append(f"{path.relative_to(repo)}:{ln}: {line.strip()[:100]}")
+    for path in (repo / "scripts").glob("*.py"):
+        bad += [f"{path.relative_to(repo)}: ../shared" for line in path.read_text().splitlines() if "../shared" in line]
+    assert not bad, "\n".join(bad)

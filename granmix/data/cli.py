@@ -12,6 +12,7 @@ from pathlib import Path
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``data`` subcommands (list, show, validate, import-wpd, import-table) to ``sub``."""
     p = sub.add_parser("data", help="datasets: list, show, validate, import digitised curves")
     dsub = p.add_subparsers(dest="data_command", required=True)
     q = dsub.add_parser("list", help="list datasets (shipped and on GRANMIX_DATA_PATH)")
@@ -74,6 +75,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def cmd_list(args: argparse.Namespace) -> int:
+    """``granmix data list``: every dataset found, with its kind and points."""
     from . import list_datasets
 
     rows = list_datasets()
@@ -90,6 +92,7 @@ def cmd_list(args: argparse.Namespace) -> int:
 
 
 def cmd_show(args: argparse.Namespace) -> int:
+    """``granmix data show ID``: one dataset's metadata, provenance and table."""
     from . import load
 
     d = load(args.id)
@@ -137,6 +140,7 @@ def cmd_show(args: argparse.Namespace) -> int:
 
 
 def cmd_validate(args: argparse.Namespace) -> int:
+    """``granmix data validate PATH``: check dataset folders; exit 1 naming every problem."""
     from .dataset import validate_dataset_folder
 
     path = Path(args.path)
@@ -164,6 +168,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
 
 
 def cmd_import(args: argparse.Namespace) -> int:
+    """``granmix data import-wpd``: a WebPlotDigitizer project or CSV into a dataset of kind ``digitised``."""
     from .dataset import check_dataset_id, write_dataset
     from .wpd import WPDError, read_wpd_csv, read_wpd_project, to_dataset
 
@@ -219,6 +224,7 @@ def cmd_import(args: argparse.Namespace) -> int:
 
 
 def cmd_import_table(args: argparse.Namespace) -> int:
+    """``granmix data import-table``: another authors' plain-text table into a dataset of kind ``tabulated``."""
     from .dataset import write_dataset
     from .tables import block_to_dataset, read_table_blocks
 

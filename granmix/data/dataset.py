@@ -113,18 +113,22 @@ class Dataset:
 
     @property
     def kind(self) -> str:
+        """What the data are: ``simulated``, ``tabulated``, ``digitised`` or ``published-law``."""
         return self.metadata["kind"]
 
     @property
     def is_empty(self) -> bool:
+        """Whether the dataset is an empty slot (a digitised figure not filled yet)."""
         return len(self.table) == 0
 
     @property
     def n_points(self) -> int:
+        """Number of rows of the table."""
         return len(self.table)
 
     @property
     def citation_text(self) -> str:
+        """The citation as one line: authors, year, title, journal."""
         c = self.metadata.get("citation", {})
         if isinstance(c, str):
             return c
@@ -149,6 +153,7 @@ class Dataset:
         return Material(**{k: v for k, v in spec.items() if k != "note"})
 
     def require_points(self) -> Dataset:
+        """The dataset itself; :class:`EmptyDatasetError` (with how to fill it) if it is an empty slot."""
         if self.is_empty:
             raise EmptyDatasetError(
                 f"dataset {self.id!r} is an empty slot: {self.metadata.get('how_to_fill', 'no points yet')}"
@@ -201,12 +206,14 @@ class Dataset:
         return df
 
     def content_hash(self) -> str:
+        """SHA-256 (16 hex digits) of ``metadata.json`` and ``data.csv``: what a calibration records it used."""
         h = hashlib.sha256()
         for name in ("metadata.json", "data.csv"):
             h.update((self.path / name).read_bytes())
         return h.hexdigest()[:16]
 
     def summary(self) -> dict:
+        """A short dict for listings: id, kind, title, points, citation."""
         return {
             "id": self.id,
             "kind": self.kind,

@@ -100,6 +100,7 @@ def boyer_table(phi: ArrayLike | None = None) -> pd.DataFrame:
 
 
 def boyer_metadata() -> dict:
+    """Metadata of the ``boyer-2011-law`` dataset: the law, its constants and where they are stated."""
     cols = {
         "nu": {"unit": "-", "description": "particle volume fraction phi"},
         "relative_viscosity": {"unit": "-", "description": "eta_s(phi) = tau / (eta_f gammadot), constant volume"},

@@ -39,6 +39,7 @@ def add_path(path: str | Path) -> None:
 
 
 def search_path() -> list[Path]:
+    """Folders searched for datasets, first match wins: added folders, ``GRANMIX_DATA_PATH``, the shipped ones."""
     env = [Path(p) for p in os.environ.get("GRANMIX_DATA_PATH", "").split(os.pathsep) if p]
     return [*_extra_paths, *env, SHIPPED]
 
@@ -55,6 +56,7 @@ def _candidates():
 
 
 def find(dataset_id: str) -> Path:
+    """The folder of dataset ``dataset_id`` on the search path; :class:`UnknownDatasetError` listing the known ids."""
     for d in _candidates():
         if d.name == dataset_id:
             return d

@@ -46,6 +46,8 @@ __all__ = ["WPDError", "read_wpd_project", "read_wpd_csv", "parse_series_label",
 
 
 class WPDError(GranmixError):
+    """A WebPlotDigitizer file is malformed or does not fit the options; the message names the file and what."""
+
     pass
 
 

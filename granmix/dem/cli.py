@@ -9,6 +9,7 @@ from pathlib import Path
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``dem`` subcommands (plan, run, stop, status, collect, collect-paired, reduce) to ``sub``."""
     p = sub.add_parser("dem", help="reference DEM campaigns with LAMMPS")
     dsub = p.add_subparsers(dest="dem_command", required=True)
     q = dsub.add_parser("plan", help="write a campaign plan (the issue's grid by default)")
@@ -89,6 +90,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def cmd_plan(args: argparse.Namespace) -> int:
+    """``granmix dem plan``: write or extend a campaign's plan (refused at plan time if a point is unstable)."""
     from dataclasses import replace
 
     from .plan import default_points, plan_campaign
@@ -138,6 +140,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
+    """``granmix dem run``: run a campaign's pending points, one job per core, resuming stopped ones."""
     from .runner import run_campaign
 
     st = run_campaign(
@@ -166,6 +169,7 @@ def _key(entry: object) -> str:
 
 
 def cmd_stop(args: argparse.Namespace) -> int:
+    """``granmix dem stop``: stop a running campaign cleanly (each point resumes from its checkpoint)."""
     from .runner import stop_campaign
 
     keys = stop_campaign(args.folder)
@@ -179,6 +183,7 @@ def cmd_stop(args: argparse.Namespace) -> int:
 
 
 def cmd_status(args: argparse.Namespace) -> int:
+    """``granmix dem status``: points done, failed and pending, and the machine time still to run."""
     from .plan import campaign_status
 
     st = campaign_status(args.folder)
@@ -239,6 +244,7 @@ def cmd_status(args: argparse.Namespace) -> int:
 
 
 def cmd_collect(args: argparse.Namespace) -> int:
+    """``granmix dem collect``: a campaign's finished points as a dataset of kind ``simulated``."""
     from .collect import collect_dataset
 
     out = collect_dataset(args.folder, dataset_id=args.id, out_root=Path(args.out), protocol=args.protocol)
@@ -247,6 +253,7 @@ def cmd_collect(args: argparse.Namespace) -> int:
 
 
 def cmd_collect_paired(args: argparse.Namespace) -> int:
+    """``granmix dem collect-paired``: the paired differences of two protocols as a dataset."""
     from .plan import load_plan
     from .paired import collect_paired_dataset
 
@@ -259,6 +266,7 @@ def cmd_collect_paired(args: argparse.Namespace) -> int:
 
 
 def cmd_reduce(args: argparse.Namespace) -> int:
+    """``granmix dem reduce``: reduce every finished point again from its kept series."""
     from .runner import rereduce_campaign
 
     keys = rereduce_campaign(args.folder)

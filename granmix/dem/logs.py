@@ -22,6 +22,7 @@ def segments_done(work: Path) -> int:
 
 
 def progress_text(work: Path) -> str:
+    """How far a point's work folder got, in words (the last measurement or transient segment)."""
     seg, tr = point_progress(work)
     return f"segment {seg}" if seg else (f"transient segment {tr}" if tr else "nothing (starts again)")
 

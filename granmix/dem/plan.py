@@ -101,10 +101,12 @@ DEFAULT_GRIDS = {
 def measure_strain(rate: ArrayLike) -> float:
     # at least 10 strain units after the transient at the low rates (issue 4);
     # cheaper rates get more strain
+    """Measured strain of the default grids: 10 at ``gammadot* <= 1e-4``, 20 up to ``1e-3``, 50 above."""
     return 10.0 if rate <= 1e-4 else (20.0 if rate <= 1e-3 else 50.0)
 
 
 def default_points(protocol: str, n_particles: int = 1000, seeds: tuple[int, ...] = (1,)) -> list[StatePoint]:
+    """The default grid of a protocol (``DEFAULT_GRIDS``), at the time step its lubrication allows."""
     from .protocols import BASES, stable_dt_fraction
 
     g = DEFAULT_GRIDS[BASES.get(protocol, protocol)]
@@ -201,6 +203,9 @@ def plan_campaign(folder: str | Path, points: list, *, name: str = None, time_li
 
 
 def load_plan(folder: str | Path) -> dict:
+    """Read ``folder/campaign.json`` and register the custom protocols it defines (so that its points resolve).
+
+    A missing, corrupted or non-JSON plan is a :class:`GranmixError` naming the file (and line)."""
     path = Path(folder) / "campaign.json"
     try:
         with open(path) as fh:
@@ -246,6 +251,7 @@ def _register_plan_protocols(plan):
 
 
 def result_path(folder: str | Path, point: StatePoint) -> Path:
+    """Where the result of ``point`` is (or will be) written: ``folder/points/KEY.json``."""
     return Path(folder) / "points" / f"{point.key}.json"
 
 
@@ -264,6 +270,7 @@ def read_result(path: Path) -> dict | None:
 
 
 def campaign_status(folder: str | Path) -> dict:
+    """``{points, done, failed, pending, corrupted}`` of a campaign, read from its plan and result files."""
     plan = load_plan(folder)
     pts = [StatePoint(**p) for p in plan["points"]]
     done, failed, pending = [], [], []

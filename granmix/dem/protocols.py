@@ -66,6 +66,8 @@ __all__ = [
 
 @dataclass(frozen=True)
 class Protocol:
+    """A DEM protocol's micro-parameters: contacts, sizes, liquid (``eta0*``, lubrication gaps, modes)."""
+
     name: str
     mu: float
     e_n: float
@@ -85,6 +87,7 @@ class Protocol:
     flagfld: int = 0
 
     def as_dict(self) -> dict:
+        """The protocol as a plain dict (what plans and results store)."""
         return asdict(self)
 
 
@@ -300,6 +303,7 @@ class StatePoint:
         ).replace("+", "")
 
     def as_dict(self) -> dict:
+        """The point as a plain dict, without ``extra`` (what plans store; ``StatePoint(**d)`` reads it back)."""
         d = asdict(self)
         d.pop("extra")
         return d
@@ -704,4 +708,5 @@ def write_input(point: StatePoint) -> str:
 
 
 def input_hash(text: str) -> str:
+    """SHA-256 (16 hex digits) of a LAMMPS input: a resume continues only the same input."""
     return hashlib.sha256(text.encode()).hexdigest()[:16]

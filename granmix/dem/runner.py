@@ -62,10 +62,13 @@ _log = logging.getLogger(__name__)
 
 
 class LammpsNotFound(GranmixError, RuntimeError):
+    """No LAMMPS binary: the message says how to install one (``apt-get install -y lammps``)."""
+
     pass
 
 
 def lammps_binary(explicit: str | None = None) -> str:
+    """The LAMMPS binary to run: ``explicit``, else ``$GRANMIX_LMP``, else ``lmp`` on the PATH."""
     exe = explicit or os.environ.get("GRANMIX_LMP") or shutil.which("lmp") or shutil.which("lmp_serial")
     if not exe or not shutil.which(exe):
         raise LammpsNotFound(f"LAMMPS binary not found ({explicit or 'lmp'}); {INSTALL_HINT}")
@@ -73,6 +76,7 @@ def lammps_binary(explicit: str | None = None) -> str:
 
 
 def lammps_version(exe: str) -> str:
+    """The version line LAMMPS prints (``LAMMPS 29 Sep 2021 - Update 2``), recorded with every result."""
     out = subprocess.run([exe, "-h"], capture_output=True, text=True, timeout=60).stdout
     for line in out.splitlines():
         if "Large-scale Atomic/Molecular" in line:

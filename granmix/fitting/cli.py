@@ -6,6 +6,7 @@ import argparse
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``calibrate`` subcommand to ``sub``."""
     p = sub.add_parser("calibrate", help="calibrate a0 and C_eta (least squares + posterior) from a YAML config")
     p.add_argument(
         "config",
@@ -43,6 +44,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def overrides_from(args: argparse.Namespace) -> dict:
+    """The sampling options given on the command line, as overrides of the config's ``sampling``."""
     o = {}
     if args.until_converged:
         o["until_converged"] = True
@@ -56,6 +58,7 @@ def overrides_from(args: argparse.Namespace) -> dict:
 
 
 def cmd_calibrate(args: argparse.Namespace) -> int:
+    """``granmix calibrate``: run a config, write a results folder, print the headlines."""
     from granmix.fitting import calibrate, load_results
     from granmix.fitting.summary import summary_lines
 

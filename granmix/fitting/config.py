@@ -72,6 +72,7 @@ def _unknown(keys, allowed, where):
 
 
 def load_config(path: str | Path = None) -> dict:
+    """Read a YAML config (a path, or a name of ``granmix/fitting/configs``); duplicate keys are refused."""
     path = Path(path) if path else DEFAULT_CONFIG
     shipped = DEFAULT_CONFIG.parent / f"{path}.yaml"
     if not path.exists() and path.suffix == "" and shipped.exists():  # a shipped config by name: "friction"
@@ -127,6 +128,7 @@ def check_sampling(samp: dict, where: str, n_varying: int) -> None:
 
 
 def problem_from_config(cfg: dict) -> CalibrationProblem:
+    """A :class:`CalibrationProblem` from a config dict, every key checked before any work."""
     where = cfg.get("_path", "config")
     if not isinstance(cfg, dict):
         raise ConfigError(f"{where}: a config is a mapping with keys {sorted(_TOP)}")

@@ -20,6 +20,8 @@ __all__ = ["LeastSquaresResult", "fit_least_squares"]
 
 @dataclass
 class LeastSquaresResult:
+    """The least-squares optimum of the exact likelihood: the chain's start, labelled so wherever shown."""
+
     best: dict  #: all parameter values at the optimum
     stderr: dict  #: standard errors of the varying parameters (None if not estimable)
     correl: dict  #: correlation coefficients, {(a, b): r}
@@ -37,6 +39,7 @@ class LeastSquaresResult:
     result: object = None
 
     def as_dict(self) -> dict:
+        """The result as plain data for ``summary.json`` (best values, errors, correlations, fit statistics)."""
         return {
             "best": self.best,
             "stderr": self.stderr,

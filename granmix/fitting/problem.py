@@ -80,6 +80,8 @@ class ConfigError(GranmixError):
 
 @dataclass
 class ParameterSpec:
+    """A parameter: start value, bounds, prior (uniform, log-uniform or normal), and the paper's value if any."""
+
     name: str
     value: float
     vary: bool = True
@@ -94,6 +96,7 @@ class ParameterSpec:
     also_in: dict | None = None
 
     def check(self, sampling: bool) -> None:
+        """Refuse, naming the parameter, a prior or start value that cannot be sampled."""
         if self.prior not in PRIOR_KINDS:
             raise ConfigError(f"parameter {self.name}: prior {self.prior!r} not one of {PRIOR_KINDS}")
         if self.vary and sampling and not (math.isfinite(self.min) and math.isfinite(self.max)):
@@ -111,6 +114,7 @@ class ParameterSpec:
             )
 
     def log_prior(self, x: ArrayLike) -> np.ndarray:
+        """``ln p(x)`` up to a constant (``-inf`` outside the bounds); vectorised."""
         x = np.asarray(x, dtype=float)
         inside = (x >= self.min) & (x <= self.max)
         if self.prior == "uniform":
@@ -166,6 +170,7 @@ class DatasetTerm:
         return self.paired and self.residual == "linear"
 
     def prepare(self) -> DatasetTerm:
+        """Load the dataset, apply the filters and flags, and set the points and their errors; returns ``self``."""
         from granmix.model import presets
 
         if self.quantity not in QUANTITIES:
@@ -348,6 +353,7 @@ class CalibrationProblem:
 
     # -- set-up ---------------------------------------------------------------
     def check(self, sampling: bool = False) -> CalibrationProblem:
+        """Check every parameter (``sampling``: bounds finite for sampling); returns ``self``."""
         for p in self.parameters.values():
             p.check(sampling)
         if not any(p.vary for p in self.parameters.values()):
@@ -355,6 +361,7 @@ class CalibrationProblem:
         return self
 
     def prepare(self) -> CalibrationProblem:
+        """Prepare every term once (datasets loaded and filtered); returns ``self``."""
         if not self._prepared:
             for t in self.terms:
                 t.prepare()
@@ -370,10 +377,12 @@ class CalibrationProblem:
 
     @property
     def varying(self) -> list[str]:
+        """Names of the parameters that vary, in the order of ``theta``."""
         return [n for n, p in self.parameters.items() if p.vary]
 
     @property
     def n_points(self) -> int:
+        """Number of points fitted, over all terms."""
         return sum(t.y.size for t in self.terms)
 
     def values(self, theta: ArrayLike) -> dict:
@@ -400,6 +409,7 @@ class CalibrationProblem:
             yield t, model, r, s2
 
     def terms_model(self, t: DatasetTerm, vals: dict) -> np.ndarray:
+        """The model at a term's points for parameter values ``vals``."""
         return t.model(vals, self._use_basis)
 
     def residual_vector(self, theta: ArrayLike) -> np.ndarray:
@@ -424,6 +434,7 @@ class CalibrationProblem:
         return float(total) if np.isfinite(total) else -np.inf
 
     def log_likelihood(self, theta: ArrayLike) -> np.ndarray:
+        """``ln L(theta)`` (the module docstring's likelihood); vectorised over walkers."""
         self.prepare()
         total = 0.0
         for _, _, r, s2 in self.term_parts(self.values(theta)):
@@ -431,6 +442,7 @@ class CalibrationProblem:
         return np.where(np.isfinite(total), total, -np.inf)
 
     def log_prior(self, theta: ArrayLike) -> np.ndarray | float:
+        """``ln p(theta)``, the sum of each varying parameter's prior."""
         theta = np.asarray(theta, dtype=float)
         lp = 0.0
         for k, n in enumerate(self.varying):
@@ -438,6 +450,7 @@ class CalibrationProblem:
         return lp
 
     def log_probability(self, theta: ArrayLike) -> np.ndarray | float:
+        """``ln p(theta) + ln L(theta)``; the likelihood is evaluated only where the prior allows."""
         lp = self.log_prior(theta)
         ok = np.isfinite(lp)
         out = np.full(np.shape(lp), -np.inf)

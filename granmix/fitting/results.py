@@ -26,6 +26,8 @@ __all__ = ["CalibrationResults", "write_results", "load_results", "ResultsError"
 
 @dataclass
 class CalibrationResults:
+    """A results folder, loaded: summary, config, points, posterior, credibility and the rest."""
+
     path: Path
     summary: dict
     config: dict
@@ -39,6 +41,7 @@ class CalibrationResults:
 
     @property
     def best(self) -> dict:
+        """The least-squares values (the chain's start) of every parameter."""
         return self.summary["least_squares"]["best"]
 
 

@@ -35,6 +35,8 @@ _log = logging.getLogger(__name__)
 
 @dataclass
 class SamplingResult:
+    """A posterior sample and how it was obtained: ``tau``, acceptance, burn-in, thinning, convergence."""
+
     names: list
     samples: np.ndarray  #: flat, burnt-in and thinned (n, ndim)
     tau: np.ndarray
@@ -56,6 +58,7 @@ class SamplingResult:
         return self.n_steps / self.tau
 
     def summary_frame(self) -> pd.DataFrame:
+        """One row per parameter: mean, sd, median, 68 and 95 % HDIs (in ``ln x`` for log parameters), ``tau``."""
         import pandas as pd
 
         rows = []
@@ -82,6 +85,7 @@ class SamplingResult:
         return pd.DataFrame(rows)
 
     def diagnostics(self) -> dict:
+        """Plain data for ``summary.json``: ``tau``, ``N / tau``, acceptance, convergence and its rule."""
         return {
             "tau": dict(zip(self.names, map(float, self.tau))),
             "acceptance_fraction": self.acceptance,
@@ -117,6 +121,7 @@ class BufferedHDFBackend(emcee.backends.HDFBackend):
         self._buf = []
 
     def save_step(self, state: emcee.State, accepted: np.ndarray) -> None:
+        """Keep the step in memory; write the buffer every ``flush_every`` steps."""
         self._buf.append(
             (np.array(state.coords), np.array(state.log_prob), np.array(accepted, dtype=int), state.random_state)
         )
@@ -124,6 +129,7 @@ class BufferedHDFBackend(emcee.backends.HDFBackend):
             self.flush()
 
     def flush(self) -> None:
+        """Write the buffered steps to the file (emcee's layout), so a stopped run resumes from them."""
         if not self._buf:
             return
         with self.open("a") as f:

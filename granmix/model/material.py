@@ -170,6 +170,7 @@ class Material:
 
     @property
     def is_dry(self) -> bool:
+        """Whether there is no liquid (``eta0 = 0``)."""
         return self.eta0 == 0.0
 
     # -- copies ----------------------------------------------------------------

@@ -24,6 +24,8 @@ SEED_PAPER = (
 
 @dataclass(frozen=True)
 class Preset:
+    """A named parameter set: the material, its citation, and which values the paper gives."""
+
     name: str
     material: Material
     citation: str
@@ -34,6 +36,7 @@ class Preset:
     units: str = "SI"
 
     def provenance(self, param: str) -> str:
+        """Whether ``param`` is ``given`` by the source, ``derived`` from given values, or ``assumed``."""
         if param in self.given:
             return "given"
         if param in self.derived:

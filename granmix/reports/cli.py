@@ -14,6 +14,7 @@ _log = logging.getLogger(__name__)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``run`` and ``report`` subcommands to ``sub``."""
     p = sub.add_parser("run", help="the main job: calibrate on the shipped data, validate, write the report")
     p.add_argument(
         "--config",
@@ -40,6 +41,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
+    """``granmix run``: calibrate on the shipped data, validate once, write the report, print the headlines."""
     from granmix.fitting import calibrate, load_results
 
     from granmix.validation import validate_results
@@ -91,6 +93,7 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 
 def cmd_report(args: argparse.Namespace) -> int:
+    """``granmix report RESULTS``: the HTML report of a results folder (which it does not change)."""
     from .report import make_report
 
     out = args.out or str(Path(args.results).with_name(Path(args.results).name + "-report"))

@@ -10,6 +10,7 @@ import argparse
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``validate`` subcommand to ``sub``."""
     p = sub.add_parser("validate", help="score a results folder by regime")
     p.add_argument("results", help="a results folder written by granmix calibrate or run")
     g = p.add_mutually_exclusive_group()
@@ -19,6 +20,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def cmd_validate(args: argparse.Namespace) -> int:
+    """``granmix validate RESULTS``: score the model regime by regime and write the scores into RESULTS."""
     from granmix.fitting import load_results
 
     from .results import validate_results

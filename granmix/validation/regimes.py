@@ -47,11 +47,16 @@ HIGH_RATE = 1e-2
 
 
 def classify_model_regime(res: SteadyShearResult) -> np.ndarray:
+    """The model's regime at each point: its dominant stress, and ``soft/high-rate`` above ``HIGH_RATE``."""
     lab = np.asarray(res.regime, dtype=object)  # solid-like / Bagnoldian / Newtonian: the dominant stress
     return np.where(res.shear_rate_star > HIGH_RATE, "soft/high-rate", lab).astype(object)
 
 
 def classify_data_regime(nu: ArrayLike, rate: ArrayLike, tau: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """The data's regime at each point from the local exponent of ``tau*`` in the rate.
+
+    Returns ``(labels, slope)``: ``d ln tau* / d ln gammadot*`` below 0.5 is solid-like, below 1.5
+    Newtonian, else Bagnoldian; ``soft/high-rate`` above ``HIGH_RATE``; ``unknown`` with one rate."""
     nu, rate, tau = map(np.asarray, (nu, rate, tau))
     slope = np.full(nu.shape, np.nan)
     for v in np.unique(nu):

@@ -85,6 +85,7 @@ def fig_autocorr(chain: np.ndarray, names: list, ax: Axes | None = None) -> Figu
 
 
 def fig_traces(chain: np.ndarray, names: list, ax: Axes | None = None) -> Figure:
+    """Each parameter's walker traces against the step (convergence at a glance)."""
     k = len(names)
     fig, axes = _axes(ax, (6.4, 1.3 * k), n=k, rows=True, sharex=True)
     for i, ax in enumerate(axes):
