@@ -1,7 +1,7 @@
 """Named parameter sets: ``granmix.presets.get(name)``.  See :mod:`granmix.model.presets`.
 
 ``for_friction(mu)`` gives a dry material for any friction in [0, 1] from granmix's own friction
-laws (:mod:`granmix.data.friction_laws`, issue 14).
+laws (:mod:`granmix.data.friction_laws`).
 """
 
 from .model.presets import SEED_PAPER, Preset, describe, get, names

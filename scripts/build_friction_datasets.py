@@ -1,4 +1,4 @@
-"""Ship the dry friction campaign of issue 14 as datasets (run from the repository root).
+"""Ship the dry friction campaign of the friction series as datasets (run from the repository root).
 
 ``python scripts/build_friction_datasets.py [--campaign campaigns/friction] [--out granmix/data/datasets]``
 
@@ -51,7 +51,7 @@ ROOT = Path(__file__).resolve().parent.parent
 CONFIG = ROOT / "granmix/fitting/configs/friction.yaml"
 MADE_BY = "python scripts/pipeline.py --step friction (scripts/build_friction_datasets.py)"
 HEADER = """\
-# Friction series (issue 14): one a0 per friction from granmix's own dry DEM (kind: simulated,
+# Friction series: one a0 per friction from granmix's own dry DEM (kind: simulated,
 # protocol of granmix-dem-dry, e_n = 0.7, 1000 spheres, diameters 1 +- 5 %), each dataset's
 # nu_c at the jamming point MEASURED on its own low-rate pressure (friction_series in its
 # metadata) and its tan_phi_ss the measured quasi-static stress ratio. Points above nu_c at
@@ -114,7 +114,7 @@ def main(argv=None):
         block["material_before"] = ds.metadata["material"]
         meta = json.loads(
             json.dumps(ds.metadata).replace(
-                USER_NOTE, f"friction mu = {mu:g} instead of 0.5 (granmix's friction series, issue 14)"
+                USER_NOTE, f"friction mu = {mu:g} instead of 0.5 (granmix's friction series)"
             )
         )
         try:

@@ -1,4 +1,4 @@
-"""Fit and ship the friction laws of issue 14 from a calibration of the ``friction`` config.
+"""Fit and ship the friction laws of the friction series from a calibration of the ``friction`` config.
 
 ``granmix calibrate friction --out friction-results`` (or ``granmix run --config friction``), then
 ``python scripts/build_friction_laws.py friction-results``: writes

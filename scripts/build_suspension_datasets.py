@@ -1,4 +1,4 @@
-"""Ship the suspension-reference campaign of issue 11 as datasets (run from the repository root).
+"""Ship the suspension-reference campaign of the saturated reference as datasets (run from the repository root).
 
 ``python scripts/build_suspension_datasets.py [--campaign campaigns/suspension] [--out granmix/data/datasets]``
 
@@ -167,7 +167,7 @@ def main(argv=None):
         meta["superseded_because"] = (
             "squeeze-only lubrication with cutoffs of 0.001 and 0.05 d_ij is not a suspension: its relative viscosity "
             "at St = 0.047 is 1.7, 4.1 and 9.5 at nu = 0.50, 0.55, 0.58 (Boyer et al. 2011: 32, 145, 4550), it "
-            "never reaches a Newtonian plateau, and its agitation grows as St falls (issue 11). Kept as shipped for "
+            "never reaches a Newtonian plateau, and its agitation grows as St falls. Kept as shipped for "
             "reproducibility; the default calibration no longer uses it"
         )
         write_dataset(old, meta, ds.table)

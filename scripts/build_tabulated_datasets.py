@@ -1,4 +1,4 @@
-"""Ship the Chialvo & Sundaresan (2013) tables as datasets of kind ``tabulated`` (issue 12).
+"""Ship the Chialvo & Sundaresan (2013) tables as datasets of kind ``tabulated``.
 
 ``python scripts/build_tabulated_datasets.py [--source FOLDER] [--out granmix/data/datasets]``
 

@@ -1,4 +1,4 @@
-"""Plan the dry friction campaign of issue 14 (``campaigns/friction``), run from the repository root.
+"""Plan the dry friction campaign of the friction series (``campaigns/friction``), run from the repository root.
 
 ``python scripts/plan_friction_campaign.py``, then ``granmix dem run campaigns/friction``;
 ``python scripts/plan_friction_campaign.py --second-seeds`` adds, for every finished point whose

@@ -1,4 +1,4 @@
-"""Plan the suspension-reference campaign of issue 11 (``campaigns/suspension``).
+"""Plan the suspension-reference campaign of the saturated reference (``campaigns/suspension``).
 
 Run from the repository root: ``python scripts/plan_suspension_campaign.py``; then
 ``granmix dem run campaigns/suspension``. Re-running it adds nothing that is already planned.

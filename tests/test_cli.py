@@ -1,4 +1,4 @@
-"""The command line as a whole (issue 16): JSON on every command that prints results, --quiet, one
+"""The command line as a whole: JSON on every command that prints results, --quiet, one
 regime vocabulary, and the line between a user's error (exit 2, one line) and a bug (a traceback)."""
 
 import json
@@ -76,7 +76,7 @@ def test_a_bug_keeps_its_traceback_and_a_user_error_is_one_line(monkeypatch, cap
 
 
 def test_data_validate_and_dem_run_print_json(tmp_path, capsys, monkeypatch):
-    """Issue 16: ``--json`` on every command that prints results."""
+    """``--json`` on every command that prints results."""
     import shutil
 
     from granmix.data.registry import find

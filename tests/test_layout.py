@@ -65,7 +65,7 @@ def _public_functions(path: Path):
 
 
 def test_every_public_function_of_the_package_is_fully_annotated():
-    """Issue 16: type hints on the public API (``py.typed`` promises them); modules whose name starts
+    """type hints on the public API (``py.typed`` promises them); modules whose name starts
     with ``_`` are private and exempt."""
     missing = []
     for path in sorted(ROOT.rglob("*.py")):
@@ -80,7 +80,7 @@ def test_every_public_function_of_the_package_is_fully_annotated():
 
 
 def test_no_module_imports_another_modules_private_name():
-    """Issue 16: private names (``_x``) stay in their module; the package's private helper modules
+    """private names (``_x``) stay in their module; the package's private helper modules
     (``granmix._atomic``, ``granmix._errors``, ...) are there to be shared and are exempt."""
     bad = []
     for path in sorted(ROOT.rglob("*.py")):

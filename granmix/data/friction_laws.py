@@ -1,4 +1,4 @@
-"""A material for any friction, from granmix's friction laws (issue 14): ``for_friction(mu)``.
+"""A material for any friction, from granmix's friction laws: ``for_friction(mu)``.
 
 The laws are fitted by ``scripts/build_friction_laws.py`` to a calibration of the shipped
 ``friction`` config (granmix's own dry DEM at ``e_n = 0.7``, one ``a0`` per friction) and
@@ -127,7 +127,7 @@ def for_friction(mu: float, e_n: float = 0.7, *, laws: dict | None = None) -> Pr
     return Preset(
         name=m.name,
         material=m,
-        citation="granmix friction laws (issue 14): granmix's own dry DEM, kind simulated; " + src,
+        citation="granmix friction laws: granmix's own dry DEM, kind simulated; " + src,
         description=f"dry frictional spheres, mu = {mu:g}, e_n = {e_n:g}, from granmix's friction laws",
         given=("e_n", "mu"),
         derived=derived,

@@ -1,4 +1,4 @@
-"""Macro-parameters against friction from dry DEM series (issue 14): ``nu_J(mu)``, ``a0(mu)``, ``tan_phi_ss(mu)``.
+"""Macro-parameters against friction from dry DEM series: ``nu_J(mu)``, ``a0(mu)``, ``tan_phi_ss(mu)``.
 
 For one friction, :func:`friction_point` takes the dry DEM dataset of that material and returns
 

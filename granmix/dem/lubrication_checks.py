@@ -1,4 +1,4 @@
-"""Small LAMMPS checks of the liquid's representation (issue 11, part 1).
+"""Small LAMMPS checks of the liquid's representation (the saturated reference's first part).
 
 Each check runs a LAMMPS job of a few particles (or a short sheared box) and returns what it
 measured, so that a test can compare it with a stated law:

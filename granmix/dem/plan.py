@@ -79,7 +79,7 @@ def write_json_atomic(path: Path, obj: object) -> None:
     write_text_atomic(path, json.dumps(obj, indent=1, sort_keys=True))
 
 
-#: The grids of issue 4 (measure strain grows at high rate, where strain is cheap).
+#: The default grids (measure strain grows at high rate, where strain is cheap).
 DEFAULT_GRIDS = {
     "dry": {
         "nu": [0.50, 0.54, 0.56, 0.57, 0.58, 0.59, 0.60, 0.61, 0.62, 0.64],
@@ -90,7 +90,7 @@ DEFAULT_GRIDS = {
         "shear_rate_star": [1e-4, 1e-3, 1e-2, 1e-1],
         "extra": [(0.50, 1e-5), (0.55, 1e-5), (0.58, 1e-5)],
     },
-    # issue 11: the suspension references (the hand-made plan of the shipped campaign, with the Stokes
+    # the saturated references: the suspension references (the hand-made plan of the shipped campaign, with the Stokes
     # number set through eta0*, is scripts/plan_suspension_campaign.py)
     "ns2015": {"nu": [0.50, 0.55, 0.57, 0.58, 0.59, 0.60, 0.62], "shear_rate_star": [1e-4, 1e-3]},
     "ns2015-drag": {"nu": [0.50, 0.55, 0.57, 0.58], "shear_rate_star": [1e-4, 1e-3]},
@@ -99,7 +99,7 @@ DEFAULT_GRIDS = {
 
 
 def measure_strain(rate: ArrayLike) -> float:
-    # at least 10 strain units after the transient at the low rates (issue 4);
+    # at least 10 strain units after the transient at the low rates;
     # cheaper rates get more strain
     """Measured strain of the default grids: 10 at ``gammadot* <= 1e-4``, 20 up to ``1e-3``, 50 above."""
     return 10.0 if rate <= 1e-4 else (20.0 if rate <= 1e-3 else 50.0)

@@ -91,7 +91,7 @@ class Protocol:
         return asdict(self)
 
 
-# issue 11: the suspension references. Gaps in units of the mean radius a_ij = d_ij / 2 of the pair,
+# the saturated references: the suspension references. Gaps in units of the mean radius a_ij = d_ij / 2 of the pair,
 # as Ness & Sun state them: h_min = 0.001 a_ij, outer cutoff 0.05 a_ij
 _NS2015 = Protocol(
     name="ns2015",

@@ -1,4 +1,4 @@
-"""Does a saturated DEM reference behave like a suspension? The acceptance checks of issue 11.
+"""Does a saturated DEM reference behave like a suspension? The acceptance checks of the saturated reference.
 
 For rigid grains the relative viscosity ``eta_r = tau* / (eta0* gammadot*)`` depends on ``nu``
 and the Stokes number ``St = gammadot* / eta0*`` only, so the points of one liquid variant run at

@@ -1,4 +1,4 @@
-"""``a0``, ``nu_J`` and ``tan_phi_ss`` against friction, and smooth laws through them (issue 14).
+"""``a0``, ``nu_J`` and ``tan_phi_ss`` against friction, and smooth laws through them.
 
 :func:`friction_series` reads a calibration of one ``a0`` per friction (the shipped
 ``friction.yaml``): for every dry DEM dataset of the calibration whose ``a0`` is a parameter of

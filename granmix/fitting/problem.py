@@ -14,7 +14,7 @@ units), estimated with the physical parameters: the model has known
 structural error, and a likelihood without it yields posteriors that are far
 too narrow.  ``ln L = -1/2 sum_i [r_i^2 + ln(2 pi s_i^2)]``.
 
-Paired differences (``quantity: paired_difference``, issue 11): the measured
+Paired differences (``quantity: paired_difference``): the measured
 liquid stress ``D_i = tau*_lub - tau*_dry`` of a lubricated run and its dry
 partner on the same packing can be small or of either sign, so its residual is
 linear::

@@ -216,7 +216,7 @@ def make_report(
             add(
                 "suspension_acceptance",
                 "Does the saturated DEM reference behave like a suspension? Relative "
-                "viscosity and agitation against the Stokes number for each liquid variant (issue 11 acceptance "
+                "viscosity and agitation against the Stokes number for each liquid variant (acceptance "
                 "checks; hollow squares on grey edge: flagged points; dotted: Boyer et al. 2011 at the same distance "
                 "from the measured jamming point)",
                 partial(F.fig_suspension_acceptance, susp["frames"], susp["nu_J"]),

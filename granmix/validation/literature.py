@@ -1,4 +1,4 @@
-"""Our reproduction DEM against other authors' tables of the same material (issue 12, item 7)."""
+"""Our reproduction DEM against other authors' tables of the same material."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Issue 14: the friction analysis, checked on data made from stated laws and on shipped DEM."""
+"""The friction series: the friction analysis, checked on data made from stated laws and on shipped DEM."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""Issue 12: other authors' tabulated DEM numbers: the reader, the conversion, the shipped tables.
+"""other authors' tabulated DEM numbers: the reader, the conversion, the shipped tables.
 
 Expected numbers come from the files themselves (PROVENANCE.md's conversion, done by hand here)
 and from the seed paper's definitions (``gammadot* = K^(-1/2)``, ``tau* = s / (K rhop d^2 gammadot^2)``).

@@ -73,7 +73,7 @@ def _shipped(did):
     return gd.load(did)  # shipped with the package: missing is a failure, not a skip
 
 
-#: the grids of issue 4: (nu values, shear rates), and the extra lowest rate of the lubricated one
+#: the default grids: (nu values, shear rates), and the extra lowest rate of the lubricated one
 ISSUE_4_GRIDS = {
     "granmix-dem-dry": [((0.50, 0.54, 0.56, 0.57, 0.58, 0.59, 0.60, 0.61, 0.62, 0.64), (1e-4, 1e-3, 1e-2, 1e-1, 1.0))],
     "granmix-dem-lubricated": [
@@ -154,7 +154,7 @@ def test_shipped_lubricated_dem_at_low_rate_grows_more_slowly_than_rate_squared(
 
 
 def test_shipped_dem_relative_errors_are_below_10_percent_or_the_point_is_flagged():
-    # issue 4: relative standard error of tau* below 10 %, or say why not; a point that misses is
+    # relative standard error of tau* below 10 %, or say why not; a point that misses is
     # flagged by the reducer (too few blocks, or not a steady state) and needs more strain or seeds
     for did in ("granmix-dem-dry", "granmix-dem-lubricated"):
         t = _shipped(did).table

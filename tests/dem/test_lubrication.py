@@ -1,4 +1,4 @@
-"""Issue 11, part 1: what LAMMPS's lubrication does, checked on two spheres and a short sheared box.
+"""The saturated reference: what LAMMPS's lubrication does, checked on two spheres and a short sheared box.
 
 Expected values come from stated laws: the Ball & Melrose squeeze force, the Jeffrey & Onishi
 (1984) resistance X11A of two equal spheres (``1/(4 xi) + (9/40) ln(1/xi) + (3/112) xi ln(1/xi)``,

@@ -1,4 +1,4 @@
-"""Issue 11: the suspension acceptance checks, the jamming-point fit and the paired-run dataset.
+"""The saturated reference: the suspension acceptance checks, the jamming-point fit and the paired-run dataset.
 
 Expected values: Boyer et al.'s (2011) law as stated in the data plan, the eq (17)/(19) form
 ``p = a (nu - nu_J)^(2/3)`` with chosen constants, and differences computed by hand from the

@@ -1,4 +1,4 @@
-"""Issue 11: physical claims checked on the shipped suspension-reference datasets (our DEM)."""
+"""The saturated reference: physical claims checked on the shipped suspension-reference datasets (our DEM)."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""Bad inputs tried as a hostile new user would (issue 15): each case and how its outcome is classed.
+"""Bad inputs tried as a hostile new user would: each case and how its outcome is classed.
 
 ``python -m tests.reliability.probe`` runs every case in a scratch folder and prints the counts per class
 of the issue's list; ``tests/reliability/test_probe.py`` runs each case as a test. A case is a

@@ -1,4 +1,4 @@
-"""Issue 15, case 8 (and issue 13, item 10): configs are checked for type and range before any work."""
+"""configs are checked for type and range before any work."""
 
 import pytest
 

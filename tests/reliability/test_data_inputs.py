@@ -1,4 +1,4 @@
-"""Issue 15, cases 9 and 10: dataset ids, folders and files that would lose or hide data are refused."""
+"""dataset ids, folders and files that would lose or hide data are refused."""
 
 import json
 

@@ -1,4 +1,4 @@
-"""Issue 15, cases 2-7: DEM plans that cannot collide or poison, checkpoints that resume, runners safe to kill."""
+"""DEM plans that cannot collide or poison, checkpoints that resume, runners safe to kill."""
 
 import os
 import shutil
@@ -107,7 +107,7 @@ def test_killing_the_runner_takes_lammps_with_it_and_a_new_run_finishes_the_poin
 
 @pytest.mark.parametrize("content", ["[]", '"done"', "null", '{"status": "done"}', '{"point": 3, "status": "done"}'])
 def test_a_point_result_of_the_wrong_shape_is_reported_and_the_point_counts_as_pending(tmp_path, caplog, content):
-    """Issue 15, case 12: a points/KEY.json that is JSON but not a result is named, not a traceback."""
+    """a points/KEY.json that is JSON but not a result is named, not a traceback."""
     from granmix.dem.plan import campaign_status, result_path
 
     pt = StatePoint("dry", 0.6, 1e-1, n_particles=200)
@@ -122,7 +122,7 @@ def test_a_point_result_of_the_wrong_shape_is_reported_and_the_point_counts_as_p
 
 @pytest.mark.lammps
 def test_a_checkpoint_whose_box_tilt_passed_half_the_box_resumes(tmp_path):
-    """Issue 15, case 4: LAMMPS refuses to read a restart whose tilt exceeds L/2 unless 'box tilt large'
+    """LAMMPS refuses to read a restart whose tilt exceeds L/2 unless 'box tilt large'
     comes first; the resume input's own preamble (everything up to read_restart) reads one."""
     from granmix.dem.protocols import write_resume_input
 
@@ -144,7 +144,7 @@ def test_a_checkpoint_whose_box_tilt_passed_half_the_box_resumes(tmp_path):
 
 
 def test_a_hand_given_grid_is_planned_with_the_current_protocol_version(tmp_path, capsys):
-    """Issue 15, case 7: points from --nu/--shear-rate-star get the default grid's protocol version (5 since
+    """points from --nu/--shear-rate-star get the default grid's protocol version (5 since
     the checkpoint drift was found: docs/dem.md, "The drift at segment boundaries")."""
     import json
 

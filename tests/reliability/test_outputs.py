@@ -1,4 +1,4 @@
-"""Issue 15, case 1 and 13: outputs never destroy what granmix did not write, and leave nothing behind."""
+"""outputs never destroy what granmix did not write, and leave nothing behind."""
 
 import json
 import os
@@ -152,7 +152,7 @@ def test_a_damaged_results_folder_is_named_in_one_line_and_no_report_is_half_wri
 
 
 def test_a_chain_left_by_a_killed_calibration_is_removed_by_the_next_one_into_the_same_out(tmp_path):
-    """Issue 15, case 13: the chain is written beside --out (not in the system temp folder), so a
+    """the chain is written beside --out (not in the system temp folder), so a
     SIGKILLed run's leftover is found and removed once its writer is gone."""
     import subprocess
     import sys
@@ -168,7 +168,7 @@ def test_a_chain_left_by_a_killed_calibration_is_removed_by_the_next_one_into_th
 
 
 def test_ctrl_c_during_a_calibration_exits_130_in_one_line_and_leaves_nothing_behind(tmp_path):
-    """Issue 15, case 12: SIGINT while the chain runs: exit 130, one line, no output and no temporaries."""
+    """SIGINT while the chain runs: exit 130, one line, no output and no temporaries."""
     import signal
     import subprocess
     import sys
@@ -194,7 +194,7 @@ def test_ctrl_c_during_a_calibration_exits_130_in_one_line_and_leaves_nothing_be
 
 
 def test_a_sigint_that_lands_inside_the_log_probability_is_taken_after_the_step_without_emcee_printing(capfd):
-    """Issue 15, case 12 (found by CI): emcee prints its own traceback for any exception raised in
+    """Found by CI: emcee prints its own traceback for any exception raised in
     the log-probability, so a Ctrl-C that lands there must be deferred to the end of the step. The
     signal is sent from inside the function, at a known step, so the case cannot be missed by timing."""
     import signal

@@ -1,4 +1,4 @@
-"""Issue 15: every case of the bad-input probe (``python -m tests.reliability.probe``) is a clear refusal.
+"""every case of the bad-input probe (``python -m tests.reliability.probe``) is a clear refusal.
 
 Each case is a command line on files it writes (a WebPlotDigitizer project, a config, a dataset
 folder, a campaign plan, a damaged results folder); a clear refusal exits 2 with one line that

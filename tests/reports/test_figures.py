@@ -1,4 +1,4 @@
-"""Every figure function draws into axes the user gives (``ax=``) and returns that figure (issue 16)."""
+"""Every figure function draws into axes the user gives (``ax=``) and returns that figure."""
 
 import inspect
 

@@ -1,4 +1,4 @@
-"""Issue 14: the report's friction section, from the shipped friction config on the shipped data."""
+"""The friction series: the report's friction section, from the shipped friction config on the shipped data."""
 
 from granmix.fitting import calibrate, load_results
 from granmix.fitting.friction import friction_series

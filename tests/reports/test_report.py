@@ -44,7 +44,7 @@ def test_main_job_runs_on_the_shipped_data_and_writes_the_report(tmp_path, capsy
     assert any(c["parameter"] == "a0_dry" for c in out["credibility"])
     kinds = {s["kind"] for s in out["scores"]}
     assert "simulated" in kinds and "published-law" in kinds and "tabulated" in kinds
-    # every literature table is scored in tau*, p* and T (issue 12)
+    # every literature table is scored in tau*, p* and T
     tab = [s for s in out["scores"] if s["kind"] == "tabulated"]
     assert len({s["dataset"] for s in tab}) == 15 and {s["quantity"] for s in tab} == {"tau_star", "p_star", "T_scaled"}
     # C_eta comes from the paired terms, one per liquid, each with its identifiability in the headline

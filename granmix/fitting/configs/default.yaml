@@ -53,7 +53,7 @@ c_eta:
 # enter: their materials take nu_c from eq (1) and tan_phi_ss from the appendix formula where
 # Table 1 has no row for their friction.
 validation:
-  # the saturated reference, both liquid variants at each eta0* (issue 11)
+  # the saturated reference, both liquid variants at each eta0*
   # the liquids at 2.15e-3 and 4.3e-3 with their own secant C_eta; the others with Table 1's 247
   - {id: granmix-dem-ns2015, parameters: {a0: a0_mu1}, note: "C_eta = 247 (Table 1)"}
   - {id: granmix-dem-ns2015-eta0.00215, parameters: {a0: a0_mu1, C_eta: C_eta_x10}}

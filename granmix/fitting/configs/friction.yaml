@@ -1,4 +1,4 @@
-# Friction series (issue 14): one a0 per friction from granmix's own dry DEM (kind: simulated,
+# Friction series: one a0 per friction from granmix's own dry DEM (kind: simulated,
 # protocol of granmix-dem-dry, e_n = 0.7, 1000 spheres, diameters 1 +- 5 %), each dataset's
 # nu_c at the jamming point MEASURED on its own low-rate pressure (friction_series in its
 # metadata) and its tan_phi_ss the measured quasi-static stress ratio. Points above nu_c at

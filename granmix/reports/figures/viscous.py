@@ -141,7 +141,7 @@ _VARIANT_STYLE = {"ns2015": dict(marker="s", mfc=None, ls="-"), "ns2015-drag": d
 
 
 def fig_suspension_acceptance(frames: dict, nu_J: float | None = None, ax: Axes | None = None) -> Figure:
-    """Relative viscosity and agitation against St for each liquid variant (issue 11 acceptance).
+    """Relative viscosity and agitation against St for each liquid variant (saturated-reference acceptance).
 
     ``frames`` maps a variant name to its :func:`granmix.dem.suspension.suspension_frame`.
     Left: ``eta_r = tau*/(eta0* gammadot*)`` with standard errors, one colour per ``nu``, one
