@@ -10,13 +10,13 @@ copy beside the output path, never nothing.
 
 from __future__ import annotations
 
-from granmix._errors import GranmixError
-
 import json
 import os
 import shutil
 import tempfile
 from pathlib import Path
+
+from granmix._errors import GranmixError
 
 __all__ = ["MARKER", "OutputExistsError", "replace_folder", "is_granmix_output", "temporary_sibling"]
 

@@ -6,16 +6,15 @@ one line ``granmix: error: ...`` and exit with status 2.
 
 from __future__ import annotations
 
-from granmix._errors import GranmixError
-
 import argparse
 import json
 import logging
 import sys
 
-from granmix._table import print_table
-
 import numpy as np
+
+from granmix._errors import GranmixError
+from granmix._table import print_table
 
 __all__ = ["main"]
 
@@ -183,7 +182,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _extra_commands():
     """Each part's ``register``: its ``cli`` module imports only argparse (the work is imported when a
-    command runs), so ``--help`` stays fast; a part that fails to import is a bug and says so."""
+    command runs), so ``--help`` stays fast; a part that fails to import is a bug and says so.
+    """
     regs = []
     for modname in (
         "granmix.data.cli",

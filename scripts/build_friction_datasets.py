@@ -25,12 +25,11 @@ import os
 from pathlib import Path
 
 from granmix.data.dataset import read_dataset, write_dataset
-from granmix.dem.plan import campaign_status, load_plan
 from granmix.dem.collect import collect_dataset
 from granmix.dem.friction import FRICTION_METHOD, friction_point
+from granmix.dem.plan import campaign_status, load_plan
 from granmix.dem.protocols import PROTOCOLS
 from granmix.model import nu_c_from_friction
-
 
 NO_MATERIAL = (
     "no model material: the jamming point of these spheres (eq (1) for mu = 0: 0.640) is at or above 0.64, where "

@@ -24,9 +24,9 @@ from pathlib import Path
 import numpy as np
 
 from granmix.data.dataset import read_dataset, write_dataset
-from granmix.dem.plan import campaign_status, load_plan  # noqa: F401 (registers protocols)
 from granmix.dem.collect import collect_dataset
 from granmix.dem.paired import collect_paired_dataset, direct_C_eta, pair_results
+from granmix.dem.plan import campaign_status, load_plan  # noqa: F401 (registers protocols)
 from granmix.dem.protocols import BASES, PROTOCOLS
 from granmix.dem.suspension import (
     acceptance_checks,

@@ -29,8 +29,9 @@ FIGURES = {
 
 
 def scores_table(scores: list[dict]) -> str:
-    from granmix.reports.markdown import markdown_table
     import pandas as pd
+
+    from granmix.reports.markdown import markdown_table
 
     t = pd.DataFrame(scores)
     t = t[t["kind"] == "simulated"]

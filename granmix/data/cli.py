@@ -3,10 +3,8 @@
 from __future__ import annotations
 
 import argparse
-
-import math
-
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -252,8 +250,8 @@ def cmd_import_table(args: argparse.Namespace) -> int:
 
 def _empty_slot(dataset_id: str):
     """The shipped empty slot of that id, or ``None``."""
-    from .registry import SHIPPED
     from .dataset import read_dataset
+    from .registry import SHIPPED
 
     folder = Path(SHIPPED) / dataset_id
     if not (folder / "metadata.json").exists():

@@ -30,8 +30,6 @@ if TYPE_CHECKING:  # annotations only
 
     from granmix.model import Material
 
-from granmix._errors import GranmixError
-
 import csv
 import hashlib
 import io
@@ -40,9 +38,10 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from granmix._atomic import replace_folder, temporary_sibling
-
 import numpy as np
+
+from granmix._atomic import replace_folder, temporary_sibling
+from granmix._errors import GranmixError
 
 __all__ = [
     "KINDS",
@@ -438,7 +437,8 @@ def _json_num(o):
 
 def flagged(table: pd.DataFrame, quantity: str) -> np.ndarray:
     """Boolean mask of rows whose ``flags`` column marks ``quantity`` as not a steady state
-    (``<quantity> non-stationary``) or as biased by the drift of the DEM box (``<quantity> drift-biased``)."""
+    (``<quantity> non-stationary``) or as biased by the drift of the DEM box (``<quantity> drift-biased``).
+    """
     import numpy as np
 
     if "flags" not in table:

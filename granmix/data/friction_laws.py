@@ -8,8 +8,9 @@ they were fitted to. Each has the form of eq (1), ``y_inf + (y_0 - y_inf) exp(-m
 
 from __future__ import annotations
 
-from numpy.typing import ArrayLike
 from typing import TYPE_CHECKING
+
+from numpy.typing import ArrayLike
 
 if TYPE_CHECKING:  # annotations only
     from granmix.model.presets import Preset
@@ -19,6 +20,7 @@ import math
 from pathlib import Path
 
 import numpy as np
+
 from granmix._errors import GranmixError
 
 __all__ = [

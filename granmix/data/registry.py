@@ -9,10 +9,10 @@ exactly like a shipped one.  The first folder that has an id wins.
 
 from __future__ import annotations
 
-from granmix._errors import GranmixError
-
 import os
 from pathlib import Path
+
+from granmix._errors import GranmixError
 
 from .dataset import Dataset, DatasetError, read_dataset
 

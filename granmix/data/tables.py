@@ -25,8 +25,6 @@ none, and a calibration on them must say so (``error_model: discrepancy-only``).
 
 from __future__ import annotations
 
-from granmix._errors import GranmixError
-
 import math
 import re
 from dataclasses import dataclass, field
@@ -34,6 +32,8 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+
+from granmix._errors import GranmixError
 
 __all__ = ["TableBlock", "TableError", "read_table_blocks", "block_to_dataset", "TABLE_COLUMNS", "HEADER_PARAMETERS"]
 
@@ -200,7 +200,8 @@ def read_table_blocks(path: str | Path, extra_columns: tuple[str, ...] | list[st
 
 def _material(mu: float, e: float) -> dict:
     """The dataset's material: ``nu_c`` from eq (1) and ``tan_phi_ss`` from the appendix formula when
-    ``mu`` is not a Table 1 friction (the paper: both follow from ``mu``); Table 1's otherwise."""
+    ``mu`` is not a Table 1 friction (the paper: both follow from ``mu``); Table 1's otherwise.
+    """
     from granmix.model import nu_c_from_friction, presets
     from granmix.model.friction import appendix_tan_phi_ss
 

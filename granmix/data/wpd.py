@@ -27,17 +27,17 @@ the x error as its own column.
 
 from __future__ import annotations
 
-from granmix._errors import GranmixError
-
 import csv
 import io
 import json
 import math
 import re
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-from typing import TYPE_CHECKING
+
+from granmix._errors import GranmixError
 
 if TYPE_CHECKING:
     import pandas as pd

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-
 import json
 from pathlib import Path
 
@@ -254,8 +253,8 @@ def cmd_collect(args: argparse.Namespace) -> int:
 
 def cmd_collect_paired(args: argparse.Namespace) -> int:
     """``granmix dem collect-paired``: the paired differences of two protocols as a dataset."""
-    from .plan import load_plan
     from .paired import collect_paired_dataset
+    from .plan import load_plan
 
     load_plan(args.folder)  # registers the plan's custom protocols
     out = collect_paired_dataset(

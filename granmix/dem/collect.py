@@ -4,17 +4,18 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
 
+from granmix._errors import GranmixError
+
 from ..data.dataset import write_dataset
 from .logs import loop_time, point_progress
 from .plan import campaign_status
-from .records import VERSION6_COLUMNS, machine_time_s, point_to_record
 from .protocols import PREPARATION_STEPS, PROTOCOLS, WITHDRAWN_VERSIONS
-from granmix._errors import GranmixError
-from typing import TYPE_CHECKING
+from .records import VERSION6_COLUMNS, machine_time_s, point_to_record
 
 if TYPE_CHECKING:
     from .protocols import StatePoint
@@ -202,7 +203,8 @@ def _withdrawn_runs(folder) -> list:
 
 def _status_of_protocol(folder, protocol: str | None, dt_fraction: float | None = None) -> dict:
     """``campaign_status`` restricted to the points of ``protocol`` (all points if ``None``) and, if
-    given, of one time step ``dt_fraction``."""
+    given, of one time step ``dt_fraction``.
+    """
     st = campaign_status(folder)
     if dt_fraction is not None:
         st = dict(

@@ -21,9 +21,10 @@ if TYPE_CHECKING:  # annotations only
 import numpy as np
 import pandas as pd
 
+from granmix._errors import GranmixError
+
 from ..data.dataset import flagged
 from .suspension import jamming_point
-from granmix._errors import GranmixError
 
 __all__ = [
     "FRICTION_METHOD",

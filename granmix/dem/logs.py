@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+from granmix._errors import GranmixError
 
 from .reduce import read_series
-from granmix._errors import GranmixError
-from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     import numpy as np

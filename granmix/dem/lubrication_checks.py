@@ -26,10 +26,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .runner import lammps_binary
+from granmix._errors import GranmixError
+
 from .protocols import PROTOCOLS, Protocol, StatePoint, lubricated_pair_coeffs, splits_log_terms, write_input
 from .reduce import read_series
-from granmix._errors import GranmixError
+from .runner import lammps_binary
 
 __all__ = ["ball_melrose_squeeze_force", "two_sphere_forces", "TwoSphereForces", "stress_split", "stokes_drag_force"]
 

@@ -18,12 +18,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..data.dataset import write_dataset
-from .plan import campaign_status
-from .records import drift_flags, machine_time_s
-from .collect import material_spec
-from .protocols import PROTOCOLS
 from granmix._errors import GranmixError
+
+from ..data.dataset import write_dataset
+from .collect import material_spec
+from .plan import campaign_status
+from .protocols import PROTOCOLS
+from .records import drift_flags, machine_time_s
 
 __all__ = ["pair_results", "collect_paired_dataset", "PAIR_FIELDS", "direct_C_eta"]
 

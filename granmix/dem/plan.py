@@ -7,19 +7,18 @@ loses nothing that was finished) and ``work/<key>/`` (inputs and raw logs, never
 
 from __future__ import annotations
 
-from numpy.typing import ArrayLike
-
-import logging
-
 import json
+import logging
 import math
 import os
 import tempfile
 from pathlib import Path
 
-from .protocols import PROTOCOLS, StatePoint, refuse_withdrawn
+from numpy.typing import ArrayLike
+
 from granmix._errors import GranmixError
 
+from .protocols import PROTOCOLS, StatePoint, refuse_withdrawn
 
 __all__ = [
     "write_text_atomic",
@@ -58,7 +57,8 @@ def write_text_atomic(path: Path, text: str) -> None:
 
 def previous_wall_time(path: Path) -> float:
     """The wall time carried over from earlier runs of a point; 0 (with a warning naming the file)
-    if the file is missing, empty or not a number (a stop while it was written)."""
+    if the file is missing, empty or not a number (a stop while it was written).
+    """
     try:
         v = float(path.read_text().strip())
     except FileNotFoundError:
@@ -205,7 +205,8 @@ def plan_campaign(folder: str | Path, points: list, *, name: str = None, time_li
 def load_plan(folder: str | Path) -> dict:
     """Read ``folder/campaign.json`` and register the custom protocols it defines (so that its points resolve).
 
-    A missing, corrupted or non-JSON plan is a :class:`GranmixError` naming the file (and line)."""
+    A missing, corrupted or non-JSON plan is a :class:`GranmixError` naming the file (and line).
+    """
     path = Path(folder) / "campaign.json"
     try:
         with open(path) as fh:

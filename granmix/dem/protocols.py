@@ -34,11 +34,11 @@ Provenance choices that are ours, not the authors' (stated in every dataset):
 
 from __future__ import annotations
 
-from typing import NamedTuple
-
 import hashlib
 import math
 from dataclasses import asdict, dataclass, field, replace
+from typing import NamedTuple
+
 from granmix._errors import GranmixError
 
 __all__ = [
@@ -410,7 +410,8 @@ def _channel_computes(point: StatePoint) -> list[str]:
     imposed flow), ``ppair`` all pair forces; with a liquid, ``pcont`` the contacts alone, so that
     the lubrication is ``ppair - pcont`` (this LAMMPS build cannot name one of two instances of
     ``lubricate/poly`` in ``compute pressure``; the difference is checked against the single style
-    measured by name in ``tests/dem/test_lubrication.py``)."""
+    measured by name in ``tests/dem/test_lubrication.py``).
+    """
     lines = ["compute pkin all pressure tdef ke", "compute ppair all pressure NULL pair"]
     if PROTOCOLS[point.protocol].eta0_star > 0:
         lines.append("compute pcont all pressure NULL pair/hybrid gran/hooke/history")
@@ -459,13 +460,15 @@ def _measurement(point, block, sample_every, seg_steps, n_segments, first_segmen
 
 def _checkpoint(point: StatePoint, name: str) -> list:
     """``write_restart name``; from version 5 after a ``run 0 post no``, whose set-up rebuilds the
-    neighbour list so that the restart does not scramble the contact histories (LAMMPS issue 3022)."""
+    neighbour list so that the restart does not scramble the contact histories (LAMMPS issue 3022).
+    """
     return (["run 0 post no"] if point.protocol_version >= 5 else []) + [f"write_restart {name}"]
 
 
 def transient_segments(point: StatePoint) -> list:
     """Step counts of the transient's runs: one run up to version 3, segments of at most
-    :data:`SEGMENT_STEPS` (as even as possible) from version 4."""
+    :data:`SEGMENT_STEPS` (as even as possible) from version 4.
+    """
     n_transient = measurement_plan(point).n_transient
     if point.protocol_version < 4:
         return [n_transient]
@@ -559,7 +562,8 @@ def stable_dt_fraction(
     protocol: str, candidates: tuple[float, ...] = (0.02, 0.016, 0.008, 0.004, 0.002, 0.001)
 ) -> float:
     """The largest time step (as a fraction of ``t_c``) of ``candidates`` that keeps the squeeze
-    damping of ``protocol`` stable (:data:`MAX_DAMPING_PER_STEP`): ``t_c / 50`` when it allows."""
+    damping of ``protocol`` stable (:data:`MAX_DAMPING_PER_STEP`): ``t_c / 50`` when it allows.
+    """
     p = PROTOCOLS[protocol]
     for frac in candidates:
         if lubrication_damping_per_step(p, _contact_constants(p, frac)[1]) <= MAX_DAMPING_PER_STEP:

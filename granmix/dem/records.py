@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-
 __all__ = [
     "machine_time_s",
     "point_to_record",
@@ -60,7 +59,8 @@ def drift_stress_fraction(res: dict) -> float | None:
 def drift_flags(res: dict) -> list[str]:
     """``tau_star``, ``p_star`` and ``stress_ratio`` flagged ``drift-biased`` when the drift carries at
     least :data:`DRIFT_LIMIT` of ``p*`` (:func:`drift_stress_fraction`); ``T_star`` is measured about
-    the drift from version 2 and is not flagged."""
+    the drift from version 2 and is not flagged.
+    """
     f = drift_stress_fraction(res)
     if f is None or f < DRIFT_LIMIT:
         return []

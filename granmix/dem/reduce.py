@@ -12,10 +12,10 @@ one row), and report the mean, the standard error of the block means,
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
-from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from pathlib import Path

@@ -9,10 +9,7 @@ template: :func:`launch_command`).
 
 from __future__ import annotations
 
-from functools import partial
-
 import logging
-
 import os
 import platform
 import shutil
@@ -21,10 +18,10 @@ import socket
 import subprocess
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from functools import partial
 from pathlib import Path
 
-from .protocols import PROTOCOLS, StatePoint, input_hash, write_input, write_resume_input
-from .reduce import reduce_series
+from granmix._errors import GranmixError
 
 from .logs import loop_time, merged_series, point_progress, progress_text
 from .plan import (
@@ -37,7 +34,8 @@ from .plan import (
     write_json_atomic,
     write_text_atomic,
 )
-from granmix._errors import GranmixError
+from .protocols import PROTOCOLS, StatePoint, input_hash, write_input, write_resume_input
+from .reduce import reduce_series
 
 __all__ = [
     "STOP_FILE",
@@ -321,7 +319,8 @@ def _run_point_locked(point, folder, work, exe, time_limit_s, mpi_ranks, launche
 
 def point_overlaps(point: StatePoint, work: Path) -> dict:
     """The contact overlaps of a version 6 point (:func:`granmix.dem.overlaps.overlap_statistics`);
-    nothing for older versions, which wrote no snapshots."""
+    nothing for older versions, which wrote no snapshots.
+    """
     if point.protocol_version < 6:
         return {}
     from .overlaps import overlap_statistics
@@ -332,7 +331,8 @@ def point_overlaps(point: StatePoint, work: Path) -> dict:
 
 def _run_lammps(cmd, work: Path, timeout_s: float) -> subprocess.CompletedProcess:
     """``subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=timeout_s)`` that
-    also keeps the child's pid in ``work/.lmp_pid`` while it runs, for ``granmix dem stop``."""
+    also keeps the child's pid in ``work/.lmp_pid`` while it runs, for ``granmix dem stop``.
+    """
     pid_file = work / ".lmp_pid"
     # LAMMPS (or mpirun and its ranks) runs in a process group of its own, and gets SIGTERM if its
     # runner dies, however it dies (Linux PR_SET_PDEATHSIG): a killed runner leaves no orphan that
@@ -416,7 +416,8 @@ def rereduce_campaign(folder: str | Path) -> list:
 
 def _queue(folder, exclude, retry_failed):
     """Pending points, re-read from disk: the plan's ``run_first`` keys in their order, then cheapest
-    first, densest first."""
+    first, densest first.
+    """
     st = campaign_status(folder)
     todo = [p for p in st["pending"] if p.key not in exclude]
     if retry_failed:

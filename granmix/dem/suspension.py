@@ -23,17 +23,19 @@ the miss and its numbers.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from numpy.typing import ArrayLike
-from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from granmix.data.dataset import Dataset
 import pandas as pd
 
+from granmix._errors import GranmixError
+
 from ..data.dataset import flagged
 from ..data.laws import BOYER_2011, boyer_relative_viscosity
-from granmix._errors import GranmixError
 
 __all__ = [
     "suspension_frame",

@@ -3,18 +3,20 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING, Iterable
 
 import emcee
 import numpy as np
-from .problem import CalibrationProblem
 from numpy.typing import ArrayLike
-from typing import TYPE_CHECKING, Iterable
+
+from .problem import CalibrationProblem
 
 if TYPE_CHECKING:
-    from .sampler import SamplingResult
     from pathlib import Path
 
     import arviz as az
+
+    from .sampler import SamplingResult
 from .summaries import chain_in_parameters
 
 __all__ = ["to_arviz", "arviz_diagnostics", "pointwise_log_likelihood", "to_inference_data"]

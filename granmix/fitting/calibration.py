@@ -2,27 +2,26 @@
 
 from __future__ import annotations
 
-from granmix._atomic import temporary_sibling
-
 import logging
-
 import shutil
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import pandas as pd
 
+from granmix._atomic import temporary_sibling
+
 from .config import load_config, problem_from_config
-from .problem import ConfigError
 from .least_squares import fit_least_squares
 from .paper_method import eq40_calibration
+from .problem import ConfigError
+from .results import write_results
 from .sampler import sample_posterior
 from .summaries import credibility_table, identifiability_table, posterior_predictive_table
-from .results import write_results
-from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from .sampler import SamplingResult
     from .problem import CalibrationProblem
+    from .sampler import SamplingResult
 
 __all__ = ["calibrate", "write_chain_parameters", "check_chain_parameters", "write_friction_laws", "FRICTION_LAWS"]
 
@@ -67,7 +66,8 @@ FRICTION_LAWS = "friction_laws.json"
 
 def write_friction_laws(folder: Path) -> None:
     """Write :data:`FRICTION_LAWS` into a results folder whose calibration has two or more frictions
-    (:func:`granmix.fitting.friction.laws_document`, without the refits of the ``nu_c`` sensitivity)."""
+    (:func:`granmix.fitting.friction.laws_document`, without the refits of the ``nu_c`` sensitivity).
+    """
     import json
 
     from .friction import friction_series, laws_document

@@ -16,6 +16,8 @@ the fit is exact (``dof = 0``) and its band says nothing about misfit, which the
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 import pandas as pd
 
@@ -24,7 +26,6 @@ from granmix.data.friction_laws import fit_saturating_law, law_band
 from granmix.dem.friction import friction_point, in_friction_series
 from granmix.model import nu_c_from_friction
 from granmix.model.friction import appendix_tan_phi_ss
-from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from .results import CalibrationResults

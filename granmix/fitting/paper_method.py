@@ -13,13 +13,13 @@ the spread (standard deviation over ``nu``).
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from granmix.data import load
 from granmix.data.dataset import flagged
 from granmix.model.kinetic_theory import J_jammed_limit
-from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     import pandas as pd

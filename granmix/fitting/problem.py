@@ -49,20 +49,19 @@ because ``a0`` depends on the friction of the material (paper: 0.20 for
 
 from __future__ import annotations
 
-from granmix._errors import GranmixError
-
 import copy
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Iterator
 
 import numpy as np
+from numpy.typing import ArrayLike
 
+from granmix._errors import GranmixError
 from granmix.data import load
 from granmix.data.dataset import flagged
 from granmix.model import StressBasis, steady_shear_star
 from granmix.model.kinetic_theory import viscosity_function
-from numpy.typing import ArrayLike
-from typing import TYPE_CHECKING, Iterator
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -253,7 +252,8 @@ class DatasetTerm:
 
     def _combine_seeds(self, u: np.ndarray) -> None:
         """One point per (nu, gammadot*): the weighted mean of its seeds, with the larger of the
-        propagated error and the seeds' scatter ``sd / sqrt(n)`` (the seeds are packings of one state)."""
+        propagated error and the seeds' scatter ``sd / sqrt(n)`` (the seeds are packings of one state).
+        """
         keys = np.round(np.column_stack([self.nu, np.log10(self.rate)]), 6)
         _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
         inverse = np.asarray(inverse).ravel()

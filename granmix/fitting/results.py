@@ -2,24 +2,23 @@
 
 from __future__ import annotations
 
-from granmix._errors import GranmixError
-
 import json
 import platform
 import shutil
 from dataclasses import dataclass
 from pathlib import Path
-
-from granmix._atomic import replace_folder, temporary_sibling
+from typing import TYPE_CHECKING, Callable
 
 import pandas as pd
 import yaml
-from typing import TYPE_CHECKING, Callable
+
+from granmix._atomic import replace_folder, temporary_sibling
+from granmix._errors import GranmixError
 
 if TYPE_CHECKING:
     from .least_squares import LeastSquaresResult
-    from .sampler import SamplingResult
     from .problem import CalibrationProblem
+    from .sampler import SamplingResult
 
 __all__ = ["CalibrationResults", "write_results", "load_results", "ResultsError", "check_chain_file"]
 

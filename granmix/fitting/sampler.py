@@ -15,11 +15,14 @@ import math
 import sys
 import warnings
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
 import emcee
 import numpy as np
-from .problem import CalibrationProblem
+
 from granmix._errors import GranmixError
-from typing import TYPE_CHECKING
+
+from .problem import CalibrationProblem
 
 if TYPE_CHECKING:
     from pathlib import Path
@@ -247,7 +250,8 @@ TAU_STABLE = 0.05
 
 def tau_change_over_last_doubling(sampler: emcee.EnsembleSampler, tau: np.ndarray) -> np.ndarray:
     """``|tau(N) - tau(N / 2)| / tau(N)`` per parameter: emcee's documentation advises watching the
-    estimate settle as the chain grows, not only ``N > 50 tau``."""
+    estimate settle as the chain grows, not only ``N > 50 tau``.
+    """
     chain = sampler.get_chain()
     half = chain[: chain.shape[0] // 2]
     if half.shape[0] < 20:

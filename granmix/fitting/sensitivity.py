@@ -10,14 +10,15 @@ example ``nu_c`` fixed against ``nu_c`` free) by PSIS-LOO with ArviZ.
 from __future__ import annotations
 
 import copy
+from typing import Iterable
 
 import numpy as np
 import pandas as pd
 
+from granmix._errors import GranmixError
+
 from .config import problem_from_config
 from .least_squares import fit_least_squares
-from granmix._errors import GranmixError
-from typing import Iterable
 
 __all__ = ["nu_c_sensitivity", "loo_comparison"]
 

@@ -1,17 +1,21 @@
 """What a posterior says: HDIs, identifiability (a value or a bound), credibility of reference values,
-posterior predictive tables."""
+posterior predictive tables.
+"""
 
 from __future__ import annotations
 
 import math
-import numpy as np
-from .problem import CalibrationProblem
-from numpy.typing import ArrayLike
 from typing import TYPE_CHECKING, Iterable
 
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .problem import CalibrationProblem
+
 if TYPE_CHECKING:
-    from .sampler import SamplingResult
     import pandas as pd
+
+    from .sampler import SamplingResult
 
 __all__ = [
     "hdi",

@@ -4,9 +4,9 @@ Pure, vectorised functions; this part imports nothing from the other parts of
 granmix.  Equation numbers refer to the seed paper.
 """
 
-from .material import Material, effective_restitution, nu_c_from_friction
-from .stresses import REGIMES, StressBasis, SteadyShearResult, steady_shear, steady_shear_star
 from . import presets
+from .material import Material, effective_restitution, nu_c_from_friction
+from .stresses import REGIMES, SteadyShearResult, StressBasis, steady_shear, steady_shear_star
 
 __all__ = [
     "Material",

@@ -17,12 +17,11 @@ Units: ``f_1, f_3`` in kg/m^3, ``f_2`` in kg/m^2, ``g_1, g_3`` in kg/(m^2 s),
 
 from __future__ import annotations
 
-from numpy.typing import ArrayLike
-
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
-from typing import TYPE_CHECKING
+from numpy.typing import ArrayLike
 
 if TYPE_CHECKING:
     from .material import Material

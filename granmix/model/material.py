@@ -29,9 +29,10 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from dataclasses import dataclass, field
 
 import numpy as np
-from dataclasses import dataclass, field
+
 from granmix._errors import GranmixError
 
 __all__ = ["Material", "nu_c_from_friction", "effective_restitution", "E_P_DIMENSIONLESS"]

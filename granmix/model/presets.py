@@ -11,8 +11,9 @@ from __future__ import annotations
 import difflib
 from dataclasses import dataclass, field
 
-from .material import E_P_DIMENSIONLESS, Material
 from granmix._errors import GranmixError
+
+from .material import E_P_DIMENSIONLESS, Material
 
 __all__ = ["Preset", "get", "describe", "names", "SEED_PAPER"]
 

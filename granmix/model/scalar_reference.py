@@ -10,9 +10,9 @@ residual of eq (27).  The tests compare the fast solver with it, and
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 from scipy.optimize import brentq
-from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from .material import Material

@@ -15,17 +15,17 @@ the granular normal stress ``sigma_g = sigma_qs + sigma_col`` (eq (15)).
 
 from __future__ import annotations
 
-from numpy.typing import ArrayLike
-
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
+
+from granmix._errors import GranmixError
 
 from .kinetic_theory import CollisionalCoefficients, harmonic_F, viscosity_function
 from .material import Material
 from .temperature import solve_sqrt_temperature
-from granmix._errors import GranmixError
-from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -168,7 +168,8 @@ class SteadyShearResult:
     @property
     def regime(self) -> np.ndarray:
         """The regime of the dominant contribution to ``tau``: ``solid-like`` (quasi-static), ``Bagnoldian``
-        (collisional) or ``Newtonian`` (viscous)."""
+        (collisional) or ``Newtonian`` (viscous).
+        """
         idx = np.argmax(np.stack([self.tau_qs, self.tau_col, self.tau_l]), axis=0)
         return np.asarray(REGIMES, dtype=object)[idx]
 
@@ -252,7 +253,8 @@ def _solve(material, nu, rate, nu_b, rate_b):
 
 def _check_representable(res):
     """``ValueError`` naming the first point where ``T`` or a stress is not a positive finite number
-    in double precision (a rate so extreme that ``T`` under- or overflows); else ``res``."""
+    in double precision (a rate so extreme that ``T`` under- or overflows); else ``res``.
+    """
     with np.errstate(all="ignore"):
         ok = np.isfinite(res.T) & (res.T > 0) & np.isfinite(res.tau_col) & np.isfinite(res.tau_l)
     if not ok.all():

@@ -36,8 +36,9 @@ result agrees with a per-point ``brentq`` on the unreduced ``R(x)`` to about
 
 from __future__ import annotations
 
-from numpy.typing import ArrayLike
 from typing import TYPE_CHECKING
+
+from numpy.typing import ArrayLike
 
 if TYPE_CHECKING:  # annotations only
     from granmix.model.material import Material

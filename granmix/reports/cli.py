@@ -3,12 +3,9 @@
 from __future__ import annotations
 
 import argparse
-
 import logging
-
 import time
 from pathlib import Path
-
 
 _log = logging.getLogger(__name__)
 
@@ -43,10 +40,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 def cmd_run(args: argparse.Namespace) -> int:
     """``granmix run``: calibrate on the shipped data, validate once, write the report, print the headlines."""
     from granmix.fitting import calibrate, load_results
-
-    from granmix.validation import validate_results
-
     from granmix.fitting.summary import summary_lines
+    from granmix.validation import validate_results
 
     from .report import make_report
 

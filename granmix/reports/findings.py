@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
-import pandas as pd
-from granmix.data import load
 from typing import TYPE_CHECKING
+
+import pandas as pd
+
+from granmix.data import load
 
 if TYPE_CHECKING:
     from granmix.fitting.results import CalibrationResults

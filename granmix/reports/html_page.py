@@ -11,7 +11,7 @@ if TYPE_CHECKING:
 
     from granmix.fitting.results import CalibrationResults
 from .findings import findings
-from .sections import KIND_TEXT, FRICTION_COLUMNS, law_lines, param_table, superseded, acceptance_table, data_status
+from .sections import FRICTION_COLUMNS, KIND_TEXT, acceptance_table, data_status, law_lines, param_table, superseded
 
 __all__ = ["c_eta_html", "render_html"]
 

@@ -2,17 +2,19 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 import pandas as pd
+
 from granmix.fitting.summary import summary_lines
-from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     import pandas as pd
 
     from granmix.fitting.results import CalibrationResults
 from .findings import findings
-from .sections import KIND_TEXT, FRICTION_COLUMNS, law_lines, param_table, superseded, acceptance_table, data_status
+from .sections import FRICTION_COLUMNS, KIND_TEXT, acceptance_table, data_status, law_lines, param_table, superseded
 
 __all__ = ["render_markdown", "markdown_table"]
 

@@ -2,23 +2,26 @@
 
 from __future__ import annotations
 
-import os
-from functools import partial
-import logging
 import base64
 import io
 import json
+import logging
+import os
 import shutil
+from functools import partial
 from pathlib import Path
-from granmix._atomic import replace_folder, temporary_sibling
+from typing import TYPE_CHECKING, Callable
+
 import numpy as np
 import pandas as pd
+
+from granmix._atomic import replace_folder, temporary_sibling
 from granmix.data import load
 from granmix.fitting.results import load_results
 from granmix.model import presets
 from granmix.validation import validate_results
+
 from . import figures as F
-from typing import TYPE_CHECKING, Callable
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -27,7 +30,7 @@ if TYPE_CHECKING:
 
 from .html_page import render_html
 from .markdown import render_markdown
-from .sections import datasets_of_results, dem_vs_literature, parameter_value, friction_section, suspension_references
+from .sections import datasets_of_results, dem_vs_literature, friction_section, parameter_value, suspension_references
 
 __all__ = ["make_report"]
 

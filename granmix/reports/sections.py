@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
+
 from granmix.data import load
-from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from granmix.data.dataset import Dataset
@@ -31,7 +32,8 @@ __all__ = [
 
 def friction_section(res: CalibrationResults) -> dict | None:
     """The friction series and laws the calibration stored (``friction_laws.json`` of the results);
-    ``None`` where it stored none (fewer than two frictions). The report fits nothing itself."""
+    ``None`` where it stored none (fewer than two frictions). The report fits nothing itself.
+    """
     import json
 
     path = Path(res.path) / "friction_laws.json"

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 import pandas as pd
 
-from granmix.data.dataset import flagged
 from granmix._errors import GranmixError
-from typing import TYPE_CHECKING
+from granmix.data.dataset import flagged
 
 if TYPE_CHECKING:
     from granmix.data.dataset import Dataset

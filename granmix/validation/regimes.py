@@ -19,13 +19,14 @@ reported (``agree = False``): a finding, not an error.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any, NamedTuple
+
 import numpy as np
 import pandas as pd
+from numpy.typing import ArrayLike
 
 from granmix.data.dataset import flagged
 from granmix.model import steady_shear_star
-from numpy.typing import ArrayLike
-from typing import TYPE_CHECKING, Any, NamedTuple
 
 if TYPE_CHECKING:
     from granmix.data.dataset import Dataset
@@ -56,7 +57,8 @@ def classify_data_regime(nu: ArrayLike, rate: ArrayLike, tau: ArrayLike) -> tupl
     """The data's regime at each point from the local exponent of ``tau*`` in the rate.
 
     Returns ``(labels, slope)``: ``d ln tau* / d ln gammadot*`` below 0.5 is solid-like, below 1.5
-    Newtonian, else Bagnoldian; ``soft/high-rate`` above ``HIGH_RATE``; ``unknown`` with one rate."""
+    Newtonian, else Bagnoldian; ``soft/high-rate`` above ``HIGH_RATE``; ``unknown`` with one rate.
+    """
     nu, rate, tau = map(np.asarray, (nu, rate, tau))
     slope = np.full(nu.shape, np.nan)
     for v in np.unique(nu):

@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 
 import granmix.data as gd
-from granmix.dem.plan import campaign_status, plan_campaign
-from granmix.dem.runner import run_campaign
 from granmix.dem.collect import collect_dataset
+from granmix.dem.plan import campaign_status, plan_campaign
 from granmix.dem.protocols import StatePoint
 from granmix.dem.reduce import block_statistics, integrated_autocorrelation_time
+from granmix.dem.runner import run_campaign
 
 
 def test_autocorrelation_time_of_ar1_series_matches_its_closed_form():
@@ -488,8 +488,8 @@ def test_two_seeds_scatter_is_reported_as_reduced_chi2_with_each_seeds_flags(tmp
 
 
 def test_cost_still_to_run_uses_the_nearest_finished_points_speed_and_skips_checkpointed_steps(tmp_path):
-    from granmix.dem.plan import result_path, write_json_atomic
     from granmix.dem.collect import estimated_cost_s, measured_speeds
+    from granmix.dem.plan import result_path, write_json_atomic
     from granmix.dem.protocols import measurement_plan, transient_segments
 
     def pt(rate, seed):

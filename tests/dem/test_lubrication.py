@@ -7,6 +7,7 @@ Expected values come from stated laws: the Ball & Melrose squeeze force, the Jef
 
 import math
 import shutil
+
 import numpy as np
 import pytest
 

@@ -120,10 +120,10 @@ def test_equal_stokes_points_at_two_viscosities_are_compared_by_their_errors():
 @needs_lammps
 @pytest.mark.lammps
 def test_paired_dataset_holds_the_lubricated_minus_dry_stress_of_runs_on_the_same_packing(tmp_path):
-    from granmix.dem.plan import plan_campaign
-    from granmix.dem.runner import run_campaign
     from granmix.dem.paired import collect_paired_dataset
+    from granmix.dem.plan import plan_campaign
     from granmix.dem.protocols import StatePoint
+    from granmix.dem.runner import run_campaign
 
     kw = dict(n_particles=100, transient_strain=0.2, measure_strain=0.3, protocol_version=4, dt_fraction=0.016)
     pts = [StatePoint(p, 0.60, 1e-3, **kw) for p in ("ns2015", "bidisperse-dry")]

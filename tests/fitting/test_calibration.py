@@ -10,8 +10,8 @@ from granmix.fitting import (
     eq40_calibration,
     fit_least_squares,
     load_results,
-    sample_posterior,
     problem_from_config,
+    sample_posterior,
 )
 
 from .synthetic import make_synthetic

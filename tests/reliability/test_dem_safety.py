@@ -10,8 +10,8 @@ import time
 import pytest
 
 from granmix.dem.plan import plan_campaign, previous_wall_time
-from granmix.dem.runner import _acquire, run_campaign
 from granmix.dem.protocols import StatePoint
+from granmix.dem.runner import _acquire, run_campaign
 
 needs_lammps = pytest.mark.skipif(
     shutil.which("lmp") is None, reason="LAMMPS (lmp) not installed: apt-get install -y lammps"

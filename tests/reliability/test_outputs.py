@@ -9,7 +9,6 @@ import pytest
 
 from granmix._atomic import MARKER, OutputExistsError, replace_folder
 from granmix.cli import main
-
 from tests.reliability.probe import WPD  # one WebPlotDigitizer project for the probe and these tests
 
 

@@ -1,26 +1,27 @@
 """Figures in the manner of the paper's (each function returns a matplotlib Figure).
 
 Importing this module does not change the user's plotting backend (a notebook keeps its own);
-without a display matplotlib picks a non-interactive one by itself."""
+without a display matplotlib picks a non-interactive one by itself.
+"""
 
+from .c_eta import fig_c_eta_estimators, fig_eq40_c_eta
 from .flow_curves import (
-    fig_flow_curves,
     fig_apparent_viscosity,
-    fig_validation_map,
-    fig_tabulated_apparent_viscosity,
     fig_dem_vs_literature,
+    fig_flow_curves,
+    fig_tabulated_apparent_viscosity,
+    fig_validation_map,
 )
+from .friction import fig_friction
+from .model_parts import fig_eq40_lines, fig_eta0_effect, fig_stress_parts, fig_temperature
+from .sampling import fig_autocorr, fig_corner, fig_traces
 from .viscous import (
     fig_newtonian_viscosity,
-    fig_viscosity_functions,
+    fig_paired_differences,
     fig_stokes,
     fig_suspension_acceptance,
-    fig_paired_differences,
+    fig_viscosity_functions,
 )
-from .model_parts import fig_eq40_lines, fig_temperature, fig_stress_parts, fig_eta0_effect
-from .sampling import fig_corner, fig_autocorr, fig_traces
-from .c_eta import fig_c_eta_estimators, fig_eq40_c_eta
-from .friction import fig_friction
 
 __all__ = [
     "fig_flow_curves",

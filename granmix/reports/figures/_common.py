@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
-from numpy.typing import ArrayLike
 from typing import TYPE_CHECKING
+
+from numpy.typing import ArrayLike
 
 if TYPE_CHECKING:  # annotations only
     from granmix.model.material import Material
 import matplotlib.pyplot as plt
 import numpy as np
+
 from granmix.model import steady_shear_star
 
 __all__ = []

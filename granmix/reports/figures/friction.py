@@ -5,9 +5,9 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:  # annotations only
+    import pandas as pd
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
-    import pandas as pd
 import matplotlib.pyplot as plt
 import numpy as np
 

@@ -2,19 +2,23 @@
 
 from __future__ import annotations
 
-from numpy.typing import ArrayLike
 from typing import TYPE_CHECKING
 
+from numpy.typing import ArrayLike
+
 if TYPE_CHECKING:  # annotations only
-    from matplotlib.axes import Axes
-    from granmix.data.dataset import Dataset
-    from matplotlib.figure import Figure
-    from granmix.model.material import Material
     import pandas as pd
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+    from granmix.data.dataset import Dataset
+    from granmix.model.material import Material
 import matplotlib.pyplot as plt
 import numpy as np
+
 from granmix.data.dataset import flagged
 from granmix.model import steady_shear_star
+
 from ._common import _axes
 
 __all__ = ["fig_eq40_lines", "fig_temperature", "fig_stress_parts", "fig_eta0_effect"]

@@ -2,14 +2,16 @@
 
 from __future__ import annotations
 
-from numpy.typing import ArrayLike
 from typing import TYPE_CHECKING
+
+from numpy.typing import ArrayLike
 
 if TYPE_CHECKING:  # annotations only
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 import matplotlib.pyplot as plt
 import numpy as np
+
 from ._common import _axes
 
 __all__ = ["fig_corner", "fig_autocorr", "fig_traces"]

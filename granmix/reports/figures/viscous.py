@@ -2,19 +2,23 @@
 
 from __future__ import annotations
 
-from numpy.typing import ArrayLike
 from typing import TYPE_CHECKING
 
+from numpy.typing import ArrayLike
+
 if TYPE_CHECKING:  # annotations only
+    import pandas as pd
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
+
     from granmix.model.material import Material
-    import pandas as pd
 import matplotlib.pyplot as plt
 import numpy as np
+
 from granmix.data.dataset import flagged
 from granmix.model import steady_shear_star
 from granmix.model.kinetic_theory import f_eta, viscosity_function
+
 from ._common import _axes, predictive_band
 
 __all__ = [
