@@ -28,7 +28,8 @@ class OutputExistsError(GranmixError):
     """An output path exists and was not written by granmix: it is not replaced."""
 
 
-def _pid_alive(pid: int) -> bool:
+def pid_alive(pid: int) -> bool:
+    """Whether process ``pid`` exists (one we may not signal counts as alive)."""
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
@@ -52,7 +53,7 @@ def temporary_sibling(out: Path) -> Path:
             pid = int(stale.name[len(prefix) :].split("-", 1)[0])
         except ValueError:
             continue
-        if stale.is_dir() and pid != os.getpid() and not _pid_alive(pid):
+        if stale.is_dir() and pid != os.getpid() and not pid_alive(pid):
             shutil.rmtree(stale, ignore_errors=True)
     return Path(tempfile.mkdtemp(dir=out.parent, prefix=f"{prefix}{os.getpid()}-"))
 
@@ -108,3 +109,35 @@ def replace_folder(tmp: Path, out: Path, *, kind: str = "output", force: bool = 
         os.replace(old, out)
         raise
     shutil.rmtree(old, ignore_errors=True)
+
+
+def write_text_atomic(path: str | Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file in the same folder, synced, then a rename:
+    a reader, or a run killed at any moment, sees the old file or the new one, never half of one.
+    """
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", newline="") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.chmod(tmp, 0o666 & ~_umask())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def write_json_atomic(path: str | Path, obj: object) -> None:
+    """:func:`write_text_atomic` of ``obj`` as indented JSON with sorted keys (the folder is made if needed)."""
+    import json
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    write_text_atomic(path, json.dumps(obj, indent=1, sort_keys=True))
+
+
+def write_csv_atomic(frame: object, path: str | Path) -> None:
+    """:func:`write_text_atomic` of a pandas ``DataFrame`` as CSV without its index."""
+    write_text_atomic(path, frame.to_csv(index=False))

@@ -111,7 +111,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
             for nu in nus
             for r in rates
         ]
-    from .protocols import stable_dt_fraction, write_input
+    from .deck import write_input
+    from .protocols import stable_dt_fraction
 
     dt = args.dt_fraction if args.dt_fraction is not None else stable_dt_fraction(proto)
     pts = [replace(p, dt_fraction=dt) for p in pts]

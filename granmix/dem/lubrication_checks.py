@@ -28,9 +28,10 @@ import numpy as np
 
 from granmix._errors import GranmixError
 
-from .protocols import PROTOCOLS, Protocol, StatePoint, lubricated_pair_coeffs, splits_log_terms, write_input
+from .deck import lubricated_pair_coeffs, write_input
+from .launch import lammps_binary
+from .protocols import PROTOCOLS, Protocol, StatePoint, splits_log_terms
 from .reduce import read_series
-from .runner import lammps_binary
 
 __all__ = ["ball_melrose_squeeze_force", "two_sphere_forces", "TwoSphereForces", "stress_split", "stokes_drag_force"]
 

@@ -10,12 +10,11 @@ from __future__ import annotations
 import json
 import logging
 import math
-import os
-import tempfile
 from pathlib import Path
 
 from numpy.typing import ArrayLike
 
+from granmix._atomic import write_json_atomic, write_text_atomic
 from granmix._errors import GranmixError
 
 from .protocols import PROTOCOLS, StatePoint, refuse_withdrawn
@@ -39,22 +38,6 @@ __all__ = [
 _log = logging.getLogger(__name__)
 
 
-def write_text_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` via a temporary file in the same folder and a rename."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def previous_wall_time(path: Path) -> float:
     """The wall time carried over from earlier runs of a point; 0 (with a warning naming the file)
     if the file is missing, empty or not a number (a stop while it was written).
@@ -70,13 +53,6 @@ def previous_wall_time(path: Path) -> float:
         )
         return 0.0
     return v if math.isfinite(v) and v >= 0 else 0.0
-
-
-def write_json_atomic(path: Path, obj: object) -> None:
-    """Write JSON to ``path`` via a temporary file in the same folder and a rename."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    write_text_atomic(path, json.dumps(obj, indent=1, sort_keys=True))
 
 
 #: The default grids (measure strain grows at high rate, where strain is cheap).

@@ -1,28 +1,21 @@
-"""Running a campaign's points with LAMMPS: one process group per point, locks, stops, executors.
-
-A point whose result file exists is skipped; a failed point gets a result file with ``status:
-failed`` and the reason, and the campaign goes on. Executors: ``local`` (a process pool, one
-LAMMPS process per worker) and ``dask`` (the same job list on a ``dask.distributed`` cluster).
-One job can use MPI ranks with ``mpi_ranks > 1`` under a launcher (``mpirun``, ``mpiexec``, ``srun`` or a
-template: :func:`launch_command`).
-"""
+"""Running a campaign's points: one LAMMPS job per point, resumable, on a process pool or Dask."""
 
 from __future__ import annotations
 
 import logging
 import os
 import platform
-import shutil
 import signal
 import socket
 import subprocess
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-from functools import partial
 from pathlib import Path
 
 from granmix._errors import GranmixError
 
+from .launch import die_with_parent, lammps_binary, lammps_version, launch_command, run_lammps
+from .locks import acquire
 from .logs import loop_time, merged_series, point_progress, progress_text
 from .plan import (
     campaign_status,
@@ -34,81 +27,19 @@ from .plan import (
     write_json_atomic,
     write_text_atomic,
 )
-from .protocols import PROTOCOLS, StatePoint, input_hash, write_input, write_resume_input
+from .protocols import PROTOCOLS, StatePoint, input_hash
 from .reduce import reduce_series
 
-__all__ = [
-    "STOP_FILE",
-    "INSTALL_HINT",
-    "LammpsNotFound",
-    "lammps_binary",
-    "lammps_version",
-    "run_point",
-    "rereduce_campaign",
-    "run_campaign",
-    "stop_campaign",
-]
+__all__ = ["STOP_FILE", "run_point", "rereduce_campaign", "run_campaign", "stop_campaign"]
 
-#: a file in the campaign folder that tells runners to start no more points (``granmix dem stop``)
+
+#: a file in the campaign folder that tells runners to start no more points ``granmix dem stop``
+from .deck import write_input, write_resume_input
+
 STOP_FILE = "STOP"
 
 
-INSTALL_HINT = "install LAMMPS with: apt-get update && apt-get install -y lammps (Debian; binary 'lmp')"
-
-
 _log = logging.getLogger(__name__)
-
-
-class LammpsNotFound(GranmixError, RuntimeError):
-    """No LAMMPS binary: the message says how to install one (``apt-get install -y lammps``)."""
-
-    pass
-
-
-def lammps_binary(explicit: str | None = None) -> str:
-    """The LAMMPS binary to run: ``explicit``, else ``$GRANMIX_LMP``, else ``lmp`` on the PATH."""
-    exe = explicit or os.environ.get("GRANMIX_LMP") or shutil.which("lmp") or shutil.which("lmp_serial")
-    if not exe or not shutil.which(exe):
-        raise LammpsNotFound(f"LAMMPS binary not found ({explicit or 'lmp'}); {INSTALL_HINT}")
-    return exe
-
-
-def lammps_version(exe: str) -> str:
-    """The version line LAMMPS prints (``LAMMPS 29 Sep 2021 - Update 2``), recorded with every result."""
-    out = subprocess.run([exe, "-h"], capture_output=True, text=True, timeout=60).stdout
-    for line in out.splitlines():
-        if "Large-scale Atomic/Molecular" in line:
-            return "LAMMPS " + line.split(" - ", 1)[1].strip()
-    return "unknown"
-
-
-#: how each MPI launcher is told the number of ranks; ``{n}`` is replaced (a custom template may be given)
-LAUNCHERS = {"mpirun": "mpirun -np {n}", "mpiexec": "mpiexec -n {n}", "srun": "srun --ntasks {n}"}
-
-
-def launch_command(cmd: list, ranks: int, launcher: str | None = None) -> list:
-    """``cmd`` (the LAMMPS command line) under an MPI launcher with ``ranks`` ranks; ``cmd`` itself for one rank.
-
-    ``launcher``: ``mpirun`` (the default, or ``$GRANMIX_LAUNCHER``), ``mpiexec``, ``srun`` (inside a
-    SLURM allocation), or a template with ``{n}``, e.g. ``"mpirun -np {n} --bind-to core"``. Open MPI's
-    ``mpirun`` refuses to run as root without ``--allow-run-as-root``, which is added for root only.
-    """
-    import shlex
-
-    if isinstance(ranks, bool) or not isinstance(ranks, int) or ranks < 1:
-        raise GranmixError(f"MPI ranks = {ranks!r}: a whole number from 1")
-    if ranks == 1:
-        return list(cmd)
-    launcher = launcher or os.environ.get("GRANMIX_LAUNCHER") or "mpirun"
-    template = LAUNCHERS.get(launcher, launcher)
-    if "{n}" not in template:
-        raise GranmixError(
-            f"launcher {launcher!r}: not one of {', '.join(LAUNCHERS)}, nor a template with {{n}} for the rank count"
-        )
-    words = shlex.split(template.replace("{n}", str(ranks)))
-    if words[0] == "mpirun" and hasattr(os, "geteuid") and os.geteuid() == 0 and "--allow-run-as-root" not in words:
-        words.insert(1, "--allow-run-as-root")
-    return words + list(cmd)
 
 
 def run_point(
@@ -134,7 +65,7 @@ def run_point(
         }
     work = folder / "work" / point.key
     work.mkdir(parents=True, exist_ok=True)
-    lock = _acquire(work)
+    lock = acquire(work)
     if lock is None:  # another runner works on this point: leave it to that one
         return {
             "key": point.key,
@@ -147,60 +78,6 @@ def run_point(
         return _run_point_locked(point, folder, work, exe, time_limit_s, mpi_ranks, launcher)
     finally:
         lock.unlink(missing_ok=True)
-
-
-def _start_time(pid: int):
-    """The start time of process ``pid`` (clock ticks since boot, Linux ``/proc``), or ``None``."""
-    try:
-        return int(Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[19])
-    except (OSError, IndexError, ValueError):
-        return None
-
-
-def _lock_holder_alive(lock: Path) -> bool:
-    """Whether the runner named in ``lock`` (``pid start_time``) still runs.
-
-    A pid whose process started at another time is a reused pid: the lock is stale. An empty or
-    unreadable lock is stale once it is older than 10 s (a runner writes its pid right after
-    creating the file).
-    """
-    try:
-        text = lock.read_text().split()
-    except FileNotFoundError:
-        return False
-    try:
-        pid = int(text[0])
-        start = int(text[1]) if len(text) > 1 else None
-    except (IndexError, ValueError):
-        try:
-            return time.time() - lock.stat().st_mtime < 10.0
-        except FileNotFoundError:
-            return False
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    now = _start_time(pid)
-    return start is None or now is None or now == start
-
-
-def _acquire(work: Path):
-    """Create ``work/.lock`` with our pid and start time, atomically; ``None`` if a live runner holds it."""
-    lock = work / ".lock"
-    for _ in range(2):
-        try:
-            fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
-        except FileExistsError:
-            if _lock_holder_alive(lock):
-                return None
-            lock.unlink(missing_ok=True)  # stale: its runner is gone (or the pid was reused)
-            continue
-        with os.fdopen(fd, "w") as fh:
-            fh.write(f"{os.getpid()} {_start_time(os.getpid()) or ''}".strip())
-        return lock
-    return None
 
 
 def _run_point_locked(point, folder, work, exe, time_limit_s, mpi_ranks, launcher=None):
@@ -246,7 +123,7 @@ def _run_point_locked(point, folder, work, exe, time_limit_s, mpi_ranks, launche
     prev = work / "wall_time_previous_s.txt"
     wall_before = previous_wall_time(prev) if (done_before or transient_before) else 0.0
     try:
-        proc = _run_lammps(cmd, work, time_limit_s)
+        proc = run_lammps(cmd, work, time_limit_s)
         result["wall_time_s"] = wall_before + time.perf_counter() - t0
         log = (work / log_name).read_text() if (work / log_name).exists() else proc.stdout
         if proc.returncode < 0:  # killed by a signal (a stop, not a failure of the run): leave it pending
@@ -327,63 +204,6 @@ def point_overlaps(point: StatePoint, work: Path) -> dict:
 
     p = PROTOCOLS[point.protocol]
     return overlap_statistics(work, p.h_min if p.eta0_star > 0 else None)
-
-
-def _run_lammps(cmd, work: Path, timeout_s: float) -> subprocess.CompletedProcess:
-    """``subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=timeout_s)`` that
-    also keeps the child's pid in ``work/.lmp_pid`` while it runs, for ``granmix dem stop``.
-    """
-    pid_file = work / ".lmp_pid"
-    # LAMMPS (or mpirun and its ranks) runs in a process group of its own, and gets SIGTERM if its
-    # runner dies, however it dies (Linux PR_SET_PDEATHSIG): a killed runner leaves no orphan that
-    # a second runner would then duplicate. A time limit kills the whole group.
-    with subprocess.Popen(
-        cmd,
-        cwd=work,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        start_new_session=True,
-        preexec_fn=partial(_die_with_parent, os.getpid()),
-    ) as proc:
-        write_text_atomic(pid_file, str(proc.pid))
-        try:
-            out, err = proc.communicate(timeout=timeout_s)
-        except subprocess.TimeoutExpired:
-            _kill_group(proc.pid, signal.SIGKILL)
-            proc.communicate()
-            raise
-        except BaseException:  # the runner is being stopped (SIGINT, SIGTERM as an exception): take LAMMPS along
-            _kill_group(proc.pid, signal.SIGTERM)
-            proc.communicate()
-            raise
-        finally:
-            pid_file.unlink(missing_ok=True)
-    return subprocess.CompletedProcess(cmd, proc.returncode, out, err)
-
-
-def _die_with_parent(parent_pid: int | None = None):  # pragma: no cover (runs in the child)
-    """Ask the kernel to send this process SIGTERM when its parent dies (Linux; elsewhere nothing).
-
-    Used for LAMMPS (between fork and exec) and for the pool's worker processes (their
-    initializer), so that a killed runner takes its workers, and they their LAMMPS, along. A parent
-    that died before the request took effect is caught by comparing ``parent_pid``: then exit.
-    """
-    try:
-        import ctypes
-
-        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG = 1
-    except Exception:
-        return
-    if parent_pid is not None and os.getppid() != parent_pid:
-        os._exit(1)
-
-
-def _kill_group(pgid: int, sig) -> None:
-    try:
-        os.killpg(pgid, sig)
-    except (ProcessLookupError, PermissionError):
-        pass
 
 
 def rereduce_campaign(folder: str | Path) -> list:
@@ -507,7 +327,7 @@ def run_campaign(
                     break
                 report(run_point(*batch[0]))
         else:
-            with ProcessPoolExecutor(max_workers=jobs, initializer=_die_with_parent, initargs=(os.getpid(),)) as pool:
+            with ProcessPoolExecutor(max_workers=jobs, initializer=die_with_parent, initargs=(os.getpid(),)) as pool:
                 inflight = {pool.submit(run_point, *a) for a in next_args(jobs)}
                 while inflight:
                     finished, inflight = wait(inflight, return_when=FIRST_COMPLETED)

@@ -9,35 +9,17 @@ a run killed while writing leaves the old file or the new one.
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
+
+from granmix._atomic import write_csv_atomic
 
 from .regimes import RegimeScores, score_all
 
 if TYPE_CHECKING:
-    import pandas as pd
+    pass
 
 __all__ = ["validate_results"]
-
-
-def _write_csv_atomic(frame: pd.DataFrame, path: Path) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", newline="") as fh:
-            frame.to_csv(fh, index=False)
-        os.chmod(tmp, 0o666 & ~_umask())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
 
 
 def validate_results(results: Any, folder: str | Path | None = None) -> RegimeScores:
@@ -59,6 +41,6 @@ def validate_results(results: Any, folder: str | Path | None = None) -> RegimeSc
     scored = score_all(results)
     if folder is not None:
         folder = Path(folder)
-        _write_csv_atomic(scored.scores, folder / "scores.csv")
-        _write_csv_atomic(scored.points, folder / "scored_points.csv")
+        write_csv_atomic(scored.scores, folder / "scores.csv")
+        write_csv_atomic(scored.points, folder / "scored_points.csv")
     return scored

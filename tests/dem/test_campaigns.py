@@ -186,7 +186,7 @@ def test_a_campaign_runs_on_a_dask_cluster_object_as_a_slurm_cluster_would_be_pa
 
 
 def test_missing_lammps_says_how_to_install(tmp_path, monkeypatch):
-    from granmix.dem.runner import LammpsNotFound, lammps_binary
+    from granmix.dem.launch import LammpsNotFound, lammps_binary
 
     monkeypatch.setenv("PATH", str(tmp_path))
     monkeypatch.delenv("GRANMIX_LMP", raising=False)
@@ -228,8 +228,9 @@ def test_one_job_can_use_two_mpi_ranks(tmp_path):
 def test_point_stopped_after_a_segment_resumes_from_its_restart_file(tmp_path, monkeypatch):
     import subprocess
 
-    from granmix.dem import protocols
-    from granmix.dem.runner import lammps_binary, run_point
+    from granmix.dem import deck, protocols
+    from granmix.dem.launch import lammps_binary
+    from granmix.dem.runner import run_point
 
     monkeypatch.setattr(protocols, "SEGMENT_STEPS", 300)
     pt = StatePoint("dry", 0.6, 1e-1, n_particles=150, transient_strain=1, measure_strain=3)
@@ -237,7 +238,7 @@ def test_point_stopped_after_a_segment_resumes_from_its_restart_file(tmp_path, m
     assert n_segments >= 3
     work = tmp_path / "c" / "work" / pt.key
     work.mkdir(parents=True)
-    full = protocols.write_input(pt)
+    full = deck.write_input(pt)
     (work / "in.lmp").write_text(full)
     cut = full[: full.index("write_restart restart.1")] + "write_restart restart.1\n"  # a run stopped after segment 1
     (work / "in.partial").write_text(cut)
@@ -363,17 +364,17 @@ def test_protocol_version_2_measures_temperature_about_the_mean_velocity(tmp_pat
 
 
 def test_withdrawn_protocol_version_3_is_refused_with_its_reason(tmp_path):
-    from granmix.dem import protocols
+    from granmix.dem import deck
 
     with pytest.raises(ValueError, match="dry_nu0.600.*version 3 is withdrawn"):
         plan_campaign(tmp_path / "c", [StatePoint("dry", 0.6, 1e-4, protocol_version=3)])
     assert not (tmp_path / "c" / "campaign.json").exists()
 
     with pytest.raises(ValueError, match="version 3 is withdrawn.*virial"):
-        protocols.write_input(StatePoint("dry", 0.6, 1e-4, protocol_version=3))
+        deck.write_input(StatePoint("dry", 0.6, 1e-4, protocol_version=3))
     with pytest.raises(ValueError, match="withdrawn"):
-        protocols.write_resume_input(StatePoint("dry", 0.6, 1e-4, protocol_version=3), 1)
-    assert "pre no" not in protocols.write_input(StatePoint("dry", 0.6, 1e-4, protocol_version=2))
+        deck.write_resume_input(StatePoint("dry", 0.6, 1e-4, protocol_version=3), 1)
+    assert "pre no" not in deck.write_input(StatePoint("dry", 0.6, 1e-4, protocol_version=2))
 
 
 @pytest.mark.lammps
@@ -568,8 +569,9 @@ def test_run_first_points_are_queued_in_the_listed_order_before_the_rest(tmp_pat
 def test_version_4_point_stopped_in_its_transient_resumes_from_the_transient_checkpoint(tmp_path, monkeypatch):
     import subprocess
 
-    from granmix.dem import protocols
-    from granmix.dem.runner import lammps_binary, run_point
+    from granmix.dem import deck, protocols
+    from granmix.dem.launch import lammps_binary
+    from granmix.dem.runner import run_point
 
     monkeypatch.setattr(protocols, "SEGMENT_STEPS", 150)
     pt = StatePoint("dry", 0.6, 1e-1, n_particles=150, transient_strain=1, measure_strain=1, protocol_version=4)
@@ -580,7 +582,7 @@ def test_version_4_point_stopped_in_its_transient_resumes_from_the_transient_che
     ]  # earlier versions: one run
     work = tmp_path / "c" / "work" / pt.key
     work.mkdir(parents=True)
-    full = protocols.write_input(pt)
+    full = deck.write_input(pt)
     (work / "in.lmp").write_text(full)
     cut = full[: full.index("write_restart restart.t1")] + "write_restart restart.t1\n"  # stopped in the transient
     (work / "in.partial").write_text(cut)
@@ -600,13 +602,13 @@ def test_version_4_point_stopped_in_its_transient_resumes_from_the_transient_che
 
 @pytest.mark.lammps
 def test_a_truncated_checkpoint_fails_once_and_the_retry_starts_before_it(tmp_path):
-    from granmix.dem import protocols
+    from granmix.dem import deck
 
     pt = StatePoint("dry", 0.6, 1e-1, n_particles=150, transient_strain=1, measure_strain=1, protocol_version=4)
     plan_campaign(tmp_path / "c", [pt])
     work = tmp_path / "c" / "work" / pt.key
     work.mkdir(parents=True)
-    (work / "in.lmp").write_text(protocols.write_input(pt))
+    (work / "in.lmp").write_text(deck.write_input(pt))
     (work / "restart.t1").write_bytes(b"LammpS RestartT" + bytes(40))  # as if killed while writing it
     st = run_campaign(tmp_path / "c", jobs=1, progress=False)
     assert st["failed"] and "restart.t1, now restart.t1.failed" in st["failed"][0]["reason"]
@@ -700,7 +702,7 @@ def test_extending_a_plan_keeps_its_time_limit_unless_a_new_one_is_given(tmp_pat
     ],
 )
 def test_the_mpi_launcher_is_configurable(launcher, expected, monkeypatch):
-    from granmix.dem.runner import launch_command
+    from granmix.dem.launch import launch_command
 
     monkeypatch.setattr("os.geteuid", lambda: 1000)  # not root: no --allow-run-as-root
     assert launch_command(["lmp", "-in", "x"], 4, launcher) == expected
@@ -708,7 +710,7 @@ def test_the_mpi_launcher_is_configurable(launcher, expected, monkeypatch):
 
 
 def test_mpirun_as_root_gets_allow_run_as_root_and_the_environment_names_the_default(monkeypatch):
-    from granmix.dem.runner import launch_command
+    from granmix.dem.launch import launch_command
 
     monkeypatch.setattr("os.geteuid", lambda: 0)
     assert launch_command(["lmp"], 2) == ["mpirun", "--allow-run-as-root", "-np", "2", "lmp"]
@@ -720,7 +722,7 @@ def test_mpirun_as_root_gets_allow_run_as_root_and_the_environment_names_the_def
     "launcher, ranks, match", [("qsub", 2, "qsub"), ("mpirun", 0, "ranks"), ("mpirun", 1.5, "ranks")]
 )
 def test_a_bad_launcher_or_rank_count_is_refused_by_name(launcher, ranks, match):
-    from granmix.dem.runner import launch_command
+    from granmix.dem.launch import launch_command
 
     with pytest.raises(ValueError, match=match):
         launch_command(["lmp"], ranks, launcher)

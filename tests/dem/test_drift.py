@@ -16,7 +16,8 @@ import pandas as pd
 import pytest
 
 from granmix.data.dataset import flagged
-from granmix.dem.protocols import StatePoint, write_input, write_resume_input
+from granmix.dem.deck import write_input, write_resume_input
+from granmix.dem.protocols import StatePoint
 from granmix.dem.records import DRIFT_LIMIT, drift_flags, drift_stress_fraction, point_to_record
 
 
@@ -87,9 +88,10 @@ def test_version_4_checkpoint_gives_the_box_a_drift_and_version_5_does_not(tmp_p
     """The state where the drift was found, with a one-strain measurement: version 4 drifts (its
     mean drift speed over the strain is ~gammadot* V_y t ~ 0.02), version 5 keeps it at the noise
     level (~1e-5). About two minutes of LAMMPS; run with --run-slow."""
+    from granmix.dem.launch import lammps_binary
     from granmix.dem.plan import plan_campaign
     from granmix.dem.protocols import custom_protocol
-    from granmix.dem.runner import lammps_binary, run_campaign
+    from granmix.dem.runner import run_campaign
 
     if shutil.which("lmp") is None:
         pytest.skip("LAMMPS not installed")

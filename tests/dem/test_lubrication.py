@@ -11,6 +11,7 @@ import shutil
 import numpy as np
 import pytest
 
+from granmix.dem.deck import write_input
 from granmix.dem.lubrication_checks import (
     ball_melrose_squeeze_force,
     stokes_drag_force,
@@ -21,10 +22,9 @@ from granmix.dem.protocols import (
     MAX_DAMPING_PER_STEP,
     PROTOCOLS,
     StatePoint,
-    _contact_constants,
+    contact_constants,
     custom_protocol,
     lubrication_damping_per_step,
-    write_input,
 )
 
 needs_lammps = pytest.mark.skipif(
@@ -118,7 +118,7 @@ def test_cutoffs_are_in_units_of_the_pair_mean_radius_as_ness_and_sun_state_them
 
 def test_time_step_that_would_make_the_squeeze_damping_unstable_is_refused():
     p = custom_protocol("ns2015", name="ns2015-check-eta6.45e-3", eta0_star=6.45e-3)
-    dt = _contact_constants(p, 0.02)[1]
+    dt = contact_constants(p, 0.02)[1]
     # independent: 6 pi eta (a_i a_j/(a_i+a_j))^2 / h_min * dt / m_red for the 1-1 pair
     a, m = 0.5, math.pi / 6
     c = 6 * math.pi * 6.45e-3 * (a * a / (2 * a)) ** 2 / (0.0005 * 1.0)
@@ -126,7 +126,7 @@ def test_time_step_that_would_make_the_squeeze_damping_unstable_is_refused():
     with pytest.raises(ValueError, match="dt_fraction <="):
         write_input(StatePoint(p.name, 0.55, 1e-3, n_particles=100, protocol_version=4))
     ok = StatePoint(p.name, 0.55, 1e-3, n_particles=100, protocol_version=4, dt_fraction=0.005)
-    assert lubrication_damping_per_step(p, _contact_constants(p, 0.005)[1]) <= MAX_DAMPING_PER_STEP
+    assert lubrication_damping_per_step(p, contact_constants(p, 0.005)[1]) <= MAX_DAMPING_PER_STEP
     assert "lubricate/poly 0.00645 1 0" in write_input(ok)
 
 

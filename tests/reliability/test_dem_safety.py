@@ -9,9 +9,10 @@ import time
 
 import pytest
 
+from granmix.dem.locks import acquire as _acquire
 from granmix.dem.plan import plan_campaign, previous_wall_time
 from granmix.dem.protocols import StatePoint
-from granmix.dem.runner import _acquire, run_campaign
+from granmix.dem.runner import run_campaign
 
 needs_lammps = pytest.mark.skipif(
     shutil.which("lmp") is None, reason="LAMMPS (lmp) not installed: apt-get install -y lammps"
@@ -124,7 +125,7 @@ def test_a_point_result_of_the_wrong_shape_is_reported_and_the_point_counts_as_p
 def test_a_checkpoint_whose_box_tilt_passed_half_the_box_resumes(tmp_path):
     """LAMMPS refuses to read a restart whose tilt exceeds L/2 unless 'box tilt large'
     comes first; the resume input's own preamble (everything up to read_restart) reads one."""
-    from granmix.dem.protocols import write_resume_input
+    from granmix.dem.deck import write_resume_input
 
     make = (
         "units lj\natom_style sphere\nbox tilt large\nregion b prism 0 10 0 10 0 10 7 0 0\ncreate_box 1 b\n"

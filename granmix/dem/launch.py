@@ -1,0 +1,139 @@
+"""Starting LAMMPS: the binary, its version, MPI launchers, and a child that dies with its parent."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import subprocess
+from functools import partial
+from pathlib import Path
+
+from granmix._errors import GranmixError
+
+from .plan import (
+    write_text_atomic,
+)
+
+__all__ = [
+    "LammpsNotFound",
+    "lammps_binary",
+    "lammps_version",
+    "launch_command",
+    "run_lammps",
+    "die_with_parent",
+    "INSTALL_HINT",
+    "LAUNCHERS",
+]
+
+
+INSTALL_HINT = "install LAMMPS with: apt-get update && apt-get install -y lammps (Debian; binary 'lmp')"
+
+
+class LammpsNotFound(GranmixError, RuntimeError):
+    """No LAMMPS binary: the message says how to install one (``apt-get install -y lammps``)."""
+
+    pass
+
+
+def lammps_binary(explicit: str | None = None) -> str:
+    """The LAMMPS binary to run: ``explicit``, else ``$GRANMIX_LMP``, else ``lmp`` on the PATH."""
+    exe = explicit or os.environ.get("GRANMIX_LMP") or shutil.which("lmp") or shutil.which("lmp_serial")
+    if not exe or not shutil.which(exe):
+        raise LammpsNotFound(f"LAMMPS binary not found ({explicit or 'lmp'}); {INSTALL_HINT}")
+    return exe
+
+
+def lammps_version(exe: str) -> str:
+    """The version line LAMMPS prints (``LAMMPS 29 Sep 2021 - Update 2``), recorded with every result."""
+    out = subprocess.run([exe, "-h"], capture_output=True, text=True, timeout=60).stdout
+    for line in out.splitlines():
+        if "Large-scale Atomic/Molecular" in line:
+            return "LAMMPS " + line.split(" - ", 1)[1].strip()
+    return "unknown"
+
+
+#: how each MPI launcher is told the number of ranks; ``{n}`` is replaced (a custom template may be given)
+LAUNCHERS = {"mpirun": "mpirun -np {n}", "mpiexec": "mpiexec -n {n}", "srun": "srun --ntasks {n}"}
+
+
+def launch_command(cmd: list, ranks: int, launcher: str | None = None) -> list:
+    """``cmd`` (the LAMMPS command line) under an MPI launcher with ``ranks`` ranks; ``cmd`` itself for one rank.
+
+    ``launcher``: ``mpirun`` (the default, or ``$GRANMIX_LAUNCHER``), ``mpiexec``, ``srun`` (inside a
+    SLURM allocation), or a template with ``{n}``, e.g. ``"mpirun -np {n} --bind-to core"``. Open MPI's
+    ``mpirun`` refuses to run as root without ``--allow-run-as-root``, which is added for root only.
+    """
+    import shlex
+
+    if isinstance(ranks, bool) or not isinstance(ranks, int) or ranks < 1:
+        raise GranmixError(f"MPI ranks = {ranks!r}: a whole number from 1")
+    if ranks == 1:
+        return list(cmd)
+    launcher = launcher or os.environ.get("GRANMIX_LAUNCHER") or "mpirun"
+    template = LAUNCHERS.get(launcher, launcher)
+    if "{n}" not in template:
+        raise GranmixError(
+            f"launcher {launcher!r}: not one of {', '.join(LAUNCHERS)}, nor a template with {{n}} for the rank count"
+        )
+    words = shlex.split(template.replace("{n}", str(ranks)))
+    if words[0] == "mpirun" and hasattr(os, "geteuid") and os.geteuid() == 0 and "--allow-run-as-root" not in words:
+        words.insert(1, "--allow-run-as-root")
+    return words + list(cmd)
+
+
+def run_lammps(cmd: list, work: Path, timeout_s: float) -> subprocess.CompletedProcess:
+    """``subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=timeout_s)`` that
+    also keeps the child's pid in ``work/.lmp_pid`` while it runs, for ``granmix dem stop``.
+    """
+    pid_file = work / ".lmp_pid"
+    # LAMMPS (or mpirun and its ranks) runs in a process group of its own, and gets SIGTERM if its
+    # runner dies, however it dies (Linux PR_SET_PDEATHSIG): a killed runner leaves no orphan that
+    # a second runner would then duplicate. A time limit kills the whole group.
+    with subprocess.Popen(
+        cmd,
+        cwd=work,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        preexec_fn=partial(die_with_parent, os.getpid()),
+    ) as proc:
+        write_text_atomic(pid_file, str(proc.pid))
+        try:
+            out, err = proc.communicate(timeout=timeout_s)
+        except subprocess.TimeoutExpired:
+            _kill_group(proc.pid, signal.SIGKILL)
+            proc.communicate()
+            raise
+        except BaseException:  # the runner is being stopped (SIGINT, SIGTERM as an exception): take LAMMPS along
+            _kill_group(proc.pid, signal.SIGTERM)
+            proc.communicate()
+            raise
+        finally:
+            pid_file.unlink(missing_ok=True)
+    return subprocess.CompletedProcess(cmd, proc.returncode, out, err)
+
+
+def die_with_parent(parent_pid: int | None = None) -> None:  # pragma: no cover (runs in the child)
+    """Ask the kernel to send this process SIGTERM when its parent dies (Linux; elsewhere nothing).
+
+    Used for LAMMPS (between fork and exec) and for the pool's worker processes (their
+    initializer), so that a killed runner takes its workers, and they their LAMMPS, along. A parent
+    that died before the request took effect is caught by comparing ``parent_pid``: then exit.
+    """
+    try:
+        import ctypes
+
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG = 1
+    except Exception:
+        return
+    if parent_pid is not None and os.getppid() != parent_pid:
+        os._exit(1)
+
+
+def _kill_group(pgid: int, sig) -> None:
+    try:
+        os.killpg(pgid, sig)
+    except (ProcessLookupError, PermissionError):
+        pass
