@@ -25,13 +25,13 @@ import numpy as np
 
 from granmix.data.dataset import read_dataset, write_dataset
 from granmix.dem.collect import collect_dataset
+from granmix.dem.jamming import jamming_point
 from granmix.dem.paired import collect_paired_dataset, direct_C_eta, pair_results
-from granmix.dem.plan import campaign_status, load_plan  # noqa: F401 (registers protocols)
+from granmix.dem.plan import campaign_status, load_plan
 from granmix.dem.protocols import BASES, PROTOCOLS
 from granmix.dem.suspension import (
     acceptance_checks,
     equal_stokes_pairs,
-    jamming_point,
     passed_count,
     suspension_frame,
 )
@@ -69,7 +69,7 @@ def measured_jamming(folder) -> dict:
     fit = jamming_point(nu, p, s)
     fit.update(
         method="p* = a (nu - nu_J)^(2/3), weighted least squares over the dry partners above 0.585 at "
-        "gammadot* = 1e-3 (granmix.dem.suspension.jamming_point); a is the model's a0 of eq (19) "
+        "gammadot* = 1e-3 (granmix.dem.jamming.jamming_point); a is the model's a0 of eq (19) "
         "for this packing (mu = 1, diameters 1 and 1.4, stresses in units of the small diameter)",
         points=[{"nu": float(a), "p_star": float(b), "p_star_sem": float(c)} for a, b, c in zip(nu, p, s)],
     )

@@ -5,6 +5,7 @@ Steps, in dependency order (``--list`` prints them with their inputs):
 =============  ======================================================================================
 ``tabulated``  the Chialvo & Sundaresan (2013) tables, from the copies the datasets keep in ``source/``
 ``laws``       the published-law dataset (Boyer et al. 2011) and the empty digitised slots
+``boyer``      Boyer et al. (2011) Fig. 3(b), 51 points digitised by a third party, from their kept copy
 ``dry``        ``granmix-dem-dry`` and ``granmix-dem-lubricated`` from their campaigns (drift flags)
 ``friction``   the friction series ``granmix-dem-dry-mu*`` and the ``friction`` config
 ``suspension`` the saturated reference, its paired runs and acceptance checks
@@ -50,6 +51,7 @@ STEPS = {
         True,
     ),
     "laws": ("build_shipped_datasets.py", ["granmix/data/laws.py"], True),
+    "boyer": ("build_boyer_points.py", ["granmix/data/datasets/boyer-2011-fig3b/source/*"], True),
     "dry": (
         "reflag_drift.py",
         [
@@ -100,6 +102,8 @@ STEPS = {
             "granmix/data/friction_laws.json",
             "granmix/data/datasets/granmix-dem-ns2015*/metadata.json",
             "granmix/data/datasets/granmix-dem-paired-*/data.csv",
+            "granmix/data/datasets/granmix-dem-eq40-*/data.csv",
+            "campaigns/ceta/checks.json",
         ],
         False,
     ),
@@ -165,7 +169,7 @@ def run_step(step: str) -> None:
             subprocess.run([sys.executable, "-m", "granmix", "calibrate", "friction", "--out", str(res)], check=True)
             _module("build_friction_laws.py").main([str(res)])
     elif step == "docs":
-        for script in ("friction_tables.py", "suspension_tables.py"):
+        for script in ("friction_tables.py", "suspension_tables.py", "ceta_tables.py"):
             subprocess.run([sys.executable, str(SCRIPTS / script), "--docs", str(ROOT / "docs/dem.md")], check=True)
     elif step == "readme":
         subprocess.run([sys.executable, str(SCRIPTS / "readme_blocks.py")], check=True)

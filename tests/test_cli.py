@@ -26,7 +26,8 @@ def test_calibrate_and_report_print_json_that_names_what_they_wrote(tmp_path, ca
     assert main(["--quiet", "calibrate", str(cfg), "--out", str(tmp_path / "r"), "--no-sampling", "--json"]) == 0
     out, err = capsys.readouterr()
     doc = json.loads(out)
-    assert doc["results"] == str(tmp_path / "r") and 0.1 < doc["best"]["a0"] < 0.4
+    assert doc["results"] == str(tmp_path / "r")
+    assert doc["best"]["a0"] == pytest.approx(0.20, rel=0.1)  # Table 1, mu = 0.5: our dry DEM above nu_c
     assert err == ""  # --quiet: no progress lines
     assert main(["--quiet", "report", str(tmp_path / "r"), "--out", str(tmp_path / "rep"), "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)

@@ -29,7 +29,6 @@ __all__ = [
     "friction_law_values",
     "for_friction",
     "saturating_law",
-    "fit_saturating_law",
     "law_band",
 ]
 
@@ -141,42 +140,6 @@ def for_friction(mu: float, e_n: float = 0.7, *, laws: dict | None = None) -> Pr
 def saturating_law(mu: ArrayLike, y_inf: float, y_0: float, mu_s: float) -> np.ndarray:
     """``y_inf + (y_0 - y_inf) exp(-mu / mu_s)``: eq (1)'s form (``nu_c``: 0.582, 0.640, 0.2)."""
     return y_inf + (y_0 - y_inf) * np.exp(-np.asarray(mu, dtype=float) / mu_s)
-
-
-def fit_saturating_law(
-    mu: ArrayLike, y: ArrayLike, y_err: ArrayLike, p0: tuple[float, float, float] | None = None
-) -> dict:
-    """Weighted least-squares fit of :func:`saturating_law`; ``{y_inf, y_0, mu_s, covariance, chi2, dof}``."""
-    from scipy.optimize import curve_fit
-
-    mu, y, e = (np.asarray(v, dtype=float) for v in (mu, y, y_err))
-    if mu.size < 3:
-        raise GranmixError(f"a three-constant law needs at least 3 frictions, got {mu.size}")
-    p0 = p0 or (float(y[np.argmax(mu)]), float(y[np.argmin(mu)]), 0.2)
-    popt, pcov = curve_fit(
-        saturating_law,
-        mu,
-        y,
-        p0=p0,
-        sigma=e,
-        absolute_sigma=True,
-        bounds=([-np.inf, -np.inf, 1e-3], [np.inf, np.inf, 10.0]),
-    )
-    chi2 = float(np.sum(((y - saturating_law(mu, *popt)) / e) ** 2))
-    dof = int(mu.size - 3)
-    # a scatter beyond the error bars widens the band: the covariance times chi2/dof where that exceeds 1
-    scale = max(1.0, chi2 / dof) if dof > 0 else 1.0
-    return {
-        "y_inf": float(popt[0]),
-        "y_0": float(popt[1]),
-        "mu_s": float(popt[2]),
-        "covariance": (pcov * scale).tolist(),
-        "covariance_scale": scale,
-        "chi2": chi2,
-        "dof": dof,
-        # the decay length at a bound: the data show no saturation (mu_s -> 10: a straight line)
-        "mu_s_at_bound": bool(popt[2] > 0.99 * 10.0 or popt[2] < 1.01e-3),
-    }
 
 
 def law_band(fit: dict, mu: ArrayLike) -> tuple:

@@ -32,6 +32,7 @@ __all__ = [
     "result_path",
     "read_result",
     "campaign_status",
+    "register_plan_protocols",
 ]
 
 
@@ -179,7 +180,7 @@ def plan_campaign(folder: str | Path, points: list, *, name: str = None, time_li
 
 
 def load_plan(folder: str | Path) -> dict:
-    """Read ``folder/campaign.json`` and register the custom protocols it defines (so that its points resolve).
+    """Read ``folder/campaign.json``, registering the custom protocols it defines (:func:`register_plan_protocols`).
 
     A missing, corrupted or non-JSON plan is a :class:`GranmixError` naming the file (and line).
     """
@@ -202,7 +203,7 @@ def load_plan(folder: str | Path) -> dict:
     if not isinstance(plan.get("run_first", []), list):
         raise GranmixError(f"{path}: 'run_first' must be a list of point keys")
     try:
-        _register_plan_protocols(plan)
+        register_plan_protocols(plan)
     except (TypeError, KeyError, AttributeError) as exc:
         raise GranmixError(f"{path}: a custom protocol is malformed ({type(exc).__name__}: {exc})") from None
     for i, p in enumerate(plan.get("points", [])):
@@ -217,14 +218,26 @@ def load_plan(folder: str | Path) -> dict:
     return plan
 
 
-def _register_plan_protocols(plan):
+def register_plan_protocols(plan: dict) -> list[str]:
+    """Register the custom protocols a plan defines (``plan["protocols"]``); returns their names.
+
+    A plan's points name protocols that only the plan defines (a user's friction, a liquid's
+    ``eta0*``), so :func:`load_plan` calls this before it validates the points: every function
+    that reads a campaign folder goes through :func:`load_plan` (``campaign_status``, the
+    runner, the collectors), and nothing has to be imported for its side effects. Registering a
+    name again with the same definition is a no-op; another definition under a known name is an
+    error (:func:`granmix.dem.protocols.register_protocol`).
+    """
     from .protocols import Protocol, register_protocol
 
+    names = []
     for spec in (plan.get("protocols") or {}).values():
         spec = dict(spec)
         base = spec.pop("base")
         spec["diameters"] = tuple(spec["diameters"])
         register_protocol(Protocol(**spec), base)
+        names.append(spec["name"])
+    return names
 
 
 def result_path(folder: str | Path, point: StatePoint) -> Path:

@@ -11,7 +11,7 @@ The checks, each returned with the numbers it rests on (:func:`acceptance_checks
 2. ``eta_r`` at the lowest common ``St`` increases with ``nu`` below jamming;
 3. ``eta_r`` there is within a factor 2 of Boyer et al.'s (2011) ``eta_s`` at the same distance
    from jamming: ``eta_s(phi_m - (nu_J - nu))``, with ``nu_J`` measured from our own runs
-   (:func:`jamming_point`) and Boyer's ``phi_m = 0.585``; points closer than
+   (:func:`granmix.dem.jamming.jamming_point`) and Boyer's ``phi_m = 0.585``; points closer than
    :data:`BOYER_MIN_DISTANCE` to ``nu_J`` are left out of this one (there ``eta_s`` grows as
    ``(nu_J - nu)^-2`` and the comparison says more about ``nu_J`` than about the liquid);
 4. the agitation ``T / (d gammadot)^2`` falls as ``St`` falls in the viscous regime (at ``nu``
@@ -26,7 +26,6 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import numpy as np
-from numpy.typing import ArrayLike
 
 if TYPE_CHECKING:
     from granmix.data.dataset import Dataset
@@ -39,7 +38,6 @@ from ..data.laws import BOYER_2011, boyer_relative_viscosity
 
 __all__ = [
     "suspension_frame",
-    "jamming_point",
     "acceptance_checks",
     "passed_count",
     "equal_stokes_pairs",
@@ -91,42 +89,6 @@ def suspension_frame(datasets: list[Dataset]) -> pd.DataFrame:
     return pd.concat(frames, ignore_index=True).sort_values(["nu", "St"]).reset_index(drop=True)
 
 
-def jamming_point(
-    nu: ArrayLike, p_star: ArrayLike, p_sem: ArrayLike, *, exponent: float = 2.0 / 3.0, nu_min: float = 0.50
-) -> dict:
-    """``nu_J`` and ``a`` of ``p* = a (nu - nu_J)^exponent`` fitted to points above jamming.
-
-    The eq (17)/(19) form of the quasi-static pressure (``a`` is then the model's ``a0``; the
-    points should be at a rate low enough that the collisional part is small). Weighted least
-    squares, profiled over ``nu_J`` on a fine grid below the smallest ``nu`` (``a`` is linear);
-    the interval is where ``chi2`` rises by 1 (by the reduced chi2 if that exceeds 1, so that a
-    scatter larger than the error bars widens it). Returns ``nu_J``, ``nu_J_low``, ``nu_J_high``,
-    ``a``, ``chi2``, ``dof``, ``n``.
-    """
-    nu, y, s = (np.asarray(v, dtype=float) for v in (nu, p_star, p_sem))
-    if nu.size < 2:
-        raise GranmixError(f"jamming point: {nu.size} point(s) above jamming; at least 2 are needed")
-    grid = np.linspace(nu_min, nu.min() - 1e-5, 4000)
-    x = np.clip(nu[None, :] - grid[:, None], 0.0, None) ** exponent
-    w = 1.0 / s**2
-    a = np.sum(w * x * y, axis=1) / np.sum(w * x * x, axis=1)
-    chi2 = np.sum(w * (y - a[:, None] * x) ** 2, axis=1)
-    k = int(np.argmin(chi2))
-    dof = nu.size - 2
-    scale = max(1.0, chi2[k] / dof) if dof > 0 else 1.0
-    inside = grid[chi2 <= chi2[k] + scale]
-    return {
-        "nu_J": float(grid[k]),
-        "nu_J_low": float(inside.min()),
-        "nu_J_high": float(inside.max()),
-        "a": float(a[k]),
-        "chi2": float(chi2[k]),
-        "dof": dof,
-        "n": int(nu.size),
-        "at_grid_edge": bool(k in (0, grid.size - 1)),
-    }
-
-
 def _plateau(sub: pd.DataFrame) -> dict:
     """Widest St window (ratio >= 10) whose eta_r stay within the band; ``sub`` sorted by St."""
     st, eta = sub["St"].to_numpy(), sub["eta_r"].to_numpy()
@@ -146,7 +108,7 @@ def acceptance_checks(
     frame: pd.DataFrame, nu_J: float | None, *, plateau_nu: tuple[float, float] = (0.50, 0.55)
 ) -> dict:
     """The four checks of the module docstring on a :func:`suspension_frame`; ``nu_J`` from
-    :func:`jamming_point` (``None``: check 3 is not made, and says why).
+    :func:`granmix.dem.jamming.jamming_point` (``None``: check 3 is not made, and says why).
 
     Returns ``{check: {"passed": bool | None, "text": str, ...numbers}}``; ``passed`` is ``None``
     where the data do not reach the check (named points missing).

@@ -7,7 +7,7 @@ quasi-static stress ratio ``tan_phi_ss`` measured on the same data
 (:func:`granmix.dem.friction.friction_point`), beside eq (1) and the appendix formula.
 
 :func:`friction_laws` fits the form of eq (1), ``y(mu) = y_inf + (y_0 - y_inf) exp(-mu / mu_s)``,
-to each of the three (weighted least squares, :func:`granmix.data.friction_laws.fit_saturating_law`).
+to each of the three (weighted least squares, :func:`fit_saturating_law`).
 Why this form: eq (1) uses it for ``nu_c``; the quasi-static friction of frictional spheres rises
 from its frictionless value and saturates at large ``mu``, and so, with the jamming point, does
 the scale of the quasi-static pressure. It has three constants: with fewer than four frictions
@@ -20,9 +20,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
+from numpy.typing import ArrayLike
 
+from granmix._errors import GranmixError
 from granmix.data import load
-from granmix.data.friction_laws import fit_saturating_law, law_band
+from granmix.data.friction_laws import law_band, saturating_law
 from granmix.dem.friction import friction_point, in_friction_series
 from granmix.model import nu_c_from_friction
 from granmix.model.friction import appendix_tan_phi_ss
@@ -30,7 +32,7 @@ from granmix.model.friction import appendix_tan_phi_ss
 if TYPE_CHECKING:
     from .results import CalibrationResults
 
-__all__ = ["friction_series", "friction_laws", "laws_document", "LAW_FORM"]
+__all__ = ["fit_saturating_law", "friction_series", "friction_laws", "laws_document", "LAW_FORM"]
 
 LAW_FORM = "y(mu) = y_inf + (y_0 - y_inf) exp(-mu / mu_s)  (the form of eq (1))"
 #: a 95 % interval is +-1.96 sd for a normal posterior: how an HDI becomes a weight
@@ -204,4 +206,40 @@ def laws_document(res: CalibrationResults, *, sensitivity: bool = True) -> dict:
         "laws": laws,
         "series": json.loads(series.to_json(orient="records")),
         "nu_c_sensitivity": sens,
+    }
+
+
+def fit_saturating_law(
+    mu: ArrayLike, y: ArrayLike, y_err: ArrayLike, p0: tuple[float, float, float] | None = None
+) -> dict:
+    """Weighted least-squares fit of :func:`saturating_law`; ``{y_inf, y_0, mu_s, covariance, chi2, dof}``."""
+    from scipy.optimize import curve_fit
+
+    mu, y, e = (np.asarray(v, dtype=float) for v in (mu, y, y_err))
+    if mu.size < 3:
+        raise GranmixError(f"a three-constant law needs at least 3 frictions, got {mu.size}")
+    p0 = p0 or (float(y[np.argmax(mu)]), float(y[np.argmin(mu)]), 0.2)
+    popt, pcov = curve_fit(
+        saturating_law,
+        mu,
+        y,
+        p0=p0,
+        sigma=e,
+        absolute_sigma=True,
+        bounds=([-np.inf, -np.inf, 1e-3], [np.inf, np.inf, 10.0]),
+    )
+    chi2 = float(np.sum(((y - saturating_law(mu, *popt)) / e) ** 2))
+    dof = int(mu.size - 3)
+    # a scatter beyond the error bars widens the band: the covariance times chi2/dof where that exceeds 1
+    scale = max(1.0, chi2 / dof) if dof > 0 else 1.0
+    return {
+        "y_inf": float(popt[0]),
+        "y_0": float(popt[1]),
+        "mu_s": float(popt[2]),
+        "covariance": (pcov * scale).tolist(),
+        "covariance_scale": scale,
+        "chi2": chi2,
+        "dof": dof,
+        # the decay length at a bound: the data show no saturation (mu_s -> 10: a straight line)
+        "mu_s_at_bound": bool(popt[2] > 0.99 * 10.0 or popt[2] < 1.01e-3),
     }

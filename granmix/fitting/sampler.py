@@ -54,6 +54,8 @@ class SamplingResult:
     log_parameters: list = None  #: sampled as ln x (the chain file stores ln x for these)
     #: relative change of each tau between the chain's first half and the whole chain
     tau_change: np.ndarray | None = None
+    #: the same for the largest tau: the convergence rule's number
+    max_tau_change: float | None = None
 
     @property
     def n_over_tau(self) -> np.ndarray:
@@ -101,7 +103,8 @@ class SamplingResult:
             "tau_change_last_doubling": (
                 dict(zip(self.names, map(float, self.tau_change))) if self.tau_change is not None else None
             ),
-            "convergence_rule": f"N > 50 tau and tau within {100 * TAU_STABLE:.0f} % of its value at N / 2",
+            "max_tau_change_last_doubling": self.max_tau_change,
+            "convergence_rule": f"N > 50 max(tau), and max(tau) within {100 * TAU_STABLE:.0f} % of its value at N / 2",
             "n_samples": int(self.samples.shape[0]),
             "log_parameters": list(self.log_parameters or []),
             "wall_time_s": self.wall_time_s,
@@ -260,6 +263,22 @@ def tau_change_over_last_doubling(sampler: emcee.EnsembleSampler, tau: np.ndarra
     return np.abs(np.asarray(tau) - tau_half) / np.asarray(tau)
 
 
+def max_tau_change(sampler: emcee.EnsembleSampler, tau: np.ndarray) -> float:
+    """``|max tau(N) - max tau(N / 2)| / max tau(N)``: whether the longest autocorrelation has settled.
+
+    The convergence rule of :func:`sample_posterior` uses it, not the per-parameter changes: each
+    parameter's estimate carries a noise of several per cent at ``N / tau`` of order 100 with 32
+    walkers, so requiring every one of a dozen to move by under 5 % would extend a settled chain
+    to its step limit.
+    """
+    chain = sampler.get_chain()
+    half = chain[: chain.shape[0] // 2]
+    if half.shape[0] < 20:
+        return float("inf")
+    tau_half = emcee.autocorr.integrated_time(half, quiet=True, tol=0)
+    return float(abs(np.max(tau) - np.max(tau_half)) / np.max(tau))
+
+
 def sample_posterior(
     problem: CalibrationProblem,
     start: dict,
@@ -287,8 +306,8 @@ def sample_posterior(
     walkers, steps : int
         Ensemble size (at least twice the varying parameters) and the first run's length.
     until_converged : bool
-        Extend the chain until ``N > 50 tau`` and ``tau`` has settled (within :data:`TAU_STABLE`
-        of its value at ``N / 2``), or ``max_steps``.
+        Extend the chain until ``N > 50 max(tau)`` and ``max(tau)`` has settled (within
+        :data:`TAU_STABLE` of its value at ``N / 2``), or ``max_steps``.
     seed : int
         Seeds both the start ball and emcee's moves: a run is reproducible.
     chain_file : path, optional
@@ -348,15 +367,15 @@ def sample_posterior(
     sampler.random_state = np.random.RandomState(seed).get_state()
     t0 = time.perf_counter()
     initial = p0 if (backend is None or backend.iteration == 0) else backend.get_last_sample()  # resume
-    show = progress and _has_tqdm()
+    show = progress and _has_tqdm() and sys.stderr.isatty()  # a bar only on a terminal, never in a log
     try:
         state = _run_steps(sampler, initial, max(0, steps - sampler.iteration), show)
         _flush(backend)
         tau = sampler.get_autocorr_time(quiet=True, tol=0)
-        change = tau_change_over_last_doubling(sampler, tau)
+        change = max_tau_change(sampler, tau)
         while (
             until_converged
-            and (sampler.iteration < 50 * np.max(tau) or np.max(change) > TAU_STABLE)
+            and (sampler.iteration < 50 * np.max(tau) or change > TAU_STABLE)
             and sampler.iteration < max_steps
         ):
             # at least 50 tau, and long enough that the estimate of tau can be seen to settle
@@ -369,14 +388,15 @@ def sample_posterior(
             state = _run_steps(sampler, state, more, show)
             _flush(backend)
             tau = sampler.get_autocorr_time(quiet=True, tol=0)
-            change = tau_change_over_last_doubling(sampler, tau)
+            change = max_tau_change(sampler, tau)
     finally:
         _flush(backend)
         if use_pool is not None:
             use_pool.close()
     n = sampler.iteration
     long_enough = bool(n > 50 * np.max(tau))
-    stable = bool(np.max(change) <= TAU_STABLE)
+    stable = bool(change <= TAU_STABLE)
+    per_parameter = tau_change_over_last_doubling(sampler, tau)
     converged = long_enough and stable
     if not long_enough:
         warnings.warn(
@@ -388,7 +408,7 @@ def sample_posterior(
         )
     elif not stable:
         warnings.warn(
-            f"the autocorrelation time is still changing: it moved by {100 * np.max(change):.0f} % over the last "
+            f"the longest autocorrelation time is still changing: it moved by {100 * change:.0f} % over the last "
             f"doubling of the chain (at most {100 * TAU_STABLE:.0f} % is taken as settled); extend the chain",
             RuntimeWarning,
             stacklevel=2,
@@ -408,7 +428,8 @@ def sample_posterior(
         thin=thin,
         acceptance=float(np.mean(sampler.acceptance_fraction)),
         converged=converged,
-        tau_change=np.asarray(change),
+        tau_change=np.asarray(per_parameter),
+        max_tau_change=float(change),
         chain_file=str(chain_file) if chain_file else None,
         wall_time_s=time.perf_counter() - t0,
         log_parameters=[names[k] for k in log_idx],

@@ -76,11 +76,14 @@ def summary_lines(res: CalibrationResults, scores: pd.DataFrame) -> list[str]:
             )
     d = s.get("sampling")
     if d:
-        change = d.get("tau_change_last_doubling") or {}
-        rule = "N > 50 tau, tau settled within 5 % over the last doubling" if change else "N > 50 tau"
+        change = d.get("max_tau_change_last_doubling")
+        rule = (
+            "N > 50 tau, the longest tau settled within 5 % over the last doubling"
+            if change is not None
+            else "N > 50 tau"
+        )
         lines.append(
             f"chain: {int(d['n_steps'])} steps x {int(d['n_walkers'])} walkers, converged ({rule}): "
-            f"{d['converged_N_gt_50_tau']}"
-            + (f"; largest change of tau {100 * max(change.values()):.1f} %" if change else "")
+            f"{d['converged_N_gt_50_tau']}" + (f" (it moved {100 * change:.1f} %)" if change is not None else "")
         )
     return lines

@@ -4,8 +4,9 @@ import numpy as np
 import pytest
 
 import granmix.data as gd
-from granmix.data.friction_laws import fit_saturating_law, law_band, saturating_law
+from granmix.data.friction_laws import law_band, saturating_law
 from granmix.dem.friction import friction_point
+from granmix.fitting.friction import fit_saturating_law
 
 
 def test_the_saturating_law_fit_recovers_eq_1_and_its_band_covers_it():
@@ -26,7 +27,7 @@ def test_nu_J_a0_and_tan_phi_of_the_shipped_dry_dem_are_near_table_1_for_mu_one_
     assert p["mu"] == 0.5 and p["shear_rate_star"] <= 1e-3
     assert p["nu_J"] == pytest.approx(0.587, abs=0.01)
     assert p["tan_phi_ss"] == pytest.approx(0.386, rel=0.05)
-    assert 0.1 < p["a0"] < 0.4
+    assert p["a0"] == pytest.approx(0.20, rel=0.1)  # Table 1, mu = 0.5
 
 
 def _synthetic(nu_J=0.60, a0=0.25, ratio=0.40, mu=0.3):

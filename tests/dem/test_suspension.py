@@ -13,7 +13,8 @@ import pandas as pd
 import pytest
 
 from granmix.data.dataset import read_dataset
-from granmix.dem.suspension import acceptance_checks, equal_stokes_pairs, jamming_point
+from granmix.dem.jamming import jamming_point
+from granmix.dem.suspension import acceptance_checks, equal_stokes_pairs
 
 needs_lammps = pytest.mark.skipif(
     shutil.which("lmp") is None, reason="LAMMPS (lmp) not installed: apt-get install -y lammps"

@@ -545,7 +545,7 @@ def test_inference_data_has_one_chain_per_walker_and_finite_r_hat(synthetic_root
 
 def test_the_autocorrelation_time_of_a_trending_chain_has_not_settled():
     """AR(1) walkers with a = 0.9 (tau = 19): their tau settles; the same with a slow drift added does not."""
-    from granmix.fitting.sampler import TAU_STABLE, tau_change_over_last_doubling
+    from granmix.fitting.sampler import TAU_STABLE, max_tau_change, tau_change_over_last_doubling
 
     rng = np.random.default_rng(0)
     n, w = 40000, 8
@@ -564,7 +564,8 @@ def test_the_autocorrelation_time_of_a_trending_chain_has_not_settled():
 
     tau = emcee.autocorr.integrated_time(x, quiet=True, tol=0)
     assert tau[0] == pytest.approx(19.0, rel=0.15)
-    assert tau_change_over_last_doubling(Fake(x), tau)[0] < TAU_STABLE
+    assert tau_change_over_last_doubling(Fake(x), tau)[0] < TAU_STABLE and max_tau_change(Fake(x), tau) < TAU_STABLE
     drift = x + np.linspace(0, 30, n)[:, None, None]
     tau_d = emcee.autocorr.integrated_time(drift, quiet=True, tol=0)
     assert tau_change_over_last_doubling(Fake(drift), tau_d)[0] > TAU_STABLE
+    assert max_tau_change(Fake(drift), tau_d) > TAU_STABLE

@@ -402,7 +402,7 @@ def _cases() -> list:
         ("a rate of nan", ["--shear-rate-star", "nan"], "rate"),
         ("rho_p = 1e300", ["--shear-rate", "1", "--param", "rho_p=1e300", "--json"], "rho_p"),
         ("E_p = 1e308", ["--shear-rate", "1", "--param", "E_p=1e308", "--json"], "e_p"),
-        ("d = 1e-300", ["--shear-rate", "1", "--param", "d=1e-300", "--json"], "d"),
+        ("d = 1e-300", ["--shear-rate", "1", "--param", "d=1e-300", "--json"], "d = 1e-300"),
         ("a0 = -1", ["--shear-rate-star", "1e-3", "--param", "a0=-1"], "a0"),
         ("an unknown parameter", ["--shear-rate-star", "1e-3", "--param", "colour=1"], "colour"),
         ("a parameter without =", ["--shear-rate-star", "1e-3", "--param", "a0"], "a0"),

@@ -1,0 +1,103 @@
+"""The tables of docs/dem.md's ``C_eta`` section, from the shipped datasets and the campaign's checks.
+
+``python scripts/ceta_tables.py [--docs docs/dem.md]``: prints them, or writes them between the
+``ceta-results`` markers of that file (the pipeline's ``docs`` step).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import granmix.data as gd
+from granmix.fitting.c_eta import eq40_estimators, secant_groups
+from granmix.reports.markdown import markdown_table
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def tables() -> str:
+    out = []
+    checks = ROOT / "campaigns/ceta/checks.json"
+    if checks.exists():
+        doc = json.loads(checks.read_text())
+        out.append("Numerical checks at `nu = 0.60`, `gammadot* = 1e-3` (`campaigns/ceta/checks.json`):\n")
+        for kind in ("time_step", "h_min"):
+            out += [f"- {c.get('text') or c.get('note')}" for c in doc.get(kind, [])]
+        for o in doc.get("overlaps", []):
+            vals = ", ".join(f"{v:.3g}" for v in o["overlap_over_hmin_mean"])
+            out.append(f"- mean `delta / h_min` at `eta0* = {o['eta0_star']:g}`, {o['time_step']} time step: {vals}")
+        out.append("")
+    ids = {r["id"] for r in gd.list_datasets()}
+    if "granmix-dem-eq40-ns2015" in ids:
+        lub = gd.load("granmix-dem-eq40-ns2015")
+        pairs = gd.load("granmix-dem-eq40-paired-ns2015") if "granmix-dem-eq40-paired-ns2015" in ids else None
+        table, s = eq40_estimators(lub, pairs)
+        if len(table):
+            cols = [
+                c
+                for c in (
+                    "nu",
+                    "n_points",
+                    "n_seeds",
+                    "rates",
+                    "slope_lubricated",
+                    "slope_lubricated_err",
+                    "granular_slope_model",
+                    "C_eta_paper",
+                    "C_eta_paper_err",
+                    "C_eta_measured",
+                    "C_eta_measured_err",
+                )
+                if c in table
+            ]
+            out.append("The paper's estimator, eq (40), at `eta0* = 2.15e-4` (`granmix-dem-eq40-ns2015`):\n")
+            out.append(markdown_table(table[cols]))
+            p = s["paper"]
+            out.append(
+                f"\nPooled over `nu`: `C_eta` = {p['median']:.4g}, 95 % HDI [{p['hdi95'][0]:.4g}, {p['hdi95'][1]:.4g}]"
+                f" (Cochran's p = {p['p_agree']:.2g}); the paper's average over `nu` on these data: "
+                f"{s['C_eta_paper_average']:.4g}.\n"
+            )
+        else:
+            out.append(f"The paper's estimator: {s.get('note', 'no line yet')}.\n")
+        pending = lub.metadata.get("provenance", {}).get("pending_points") or []
+        out.append(f"Points of the `C_eta` campaign still pending: {len(pending)}.\n")
+    else:
+        out.append("The paper's estimator: its runs at `eta0* = 2.15e-4` have not finished yet.\n")
+    sec = [gd.load(i) for i in ("granmix-dem-paired-ns2015-eta0.00215", "granmix-dem-paired-ns2015-eta0.0043")]
+    table, s = secant_groups(sec)
+    out.append(
+        "The secant per `eta0*` (paired runs at `gammadot* = 1e-3`, seeds averaged per condition, above `nu_c`):\n"
+    )
+    out.append(markdown_table(table.drop(columns=["dataset"])))
+    for k, g in s["groups"].items():
+        out.append(
+            f"- `eta0* = {k}`: {g['median']:.4g}, 95 % HDI [{g['hdi95'][0]:.4g}, {g['hdi95'][1]:.4g}] over {g['n']} "
+            f"conditions; the conditions agree: {'yes' if g['p_agree'] >= 0.05 else 'no'} (p = {g['p_agree']:.2g})"
+        )
+    if s.get("across"):
+        a = s["across"]
+        out.append(
+            f"- pooled over the two liquids: {a['median']:.4g}, 95 % HDI [{a['hdi95'][0]:.4g}, {a['hdi95'][1]:.4g}], "
+            f"predictive 95 % for a new `eta0*` [{a['predictive95'][0]:.4g}, {a['predictive95'][1]:.4g}]; "
+            f"P(first > second) = {s['p_first_above_second']:.3f}"
+        )
+    return "\n".join(out)
+
+
+def main() -> int:
+    if "--docs" in sys.argv:
+        doc = Path(sys.argv[sys.argv.index("--docs") + 1])
+        sys.path.insert(0, str(Path(__file__).resolve().parent))
+        from doc_blocks import replace_block
+
+        replace_block(doc, "ceta-results", tables())
+        return 0
+    print(tables())
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
