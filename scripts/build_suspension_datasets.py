@@ -31,6 +31,7 @@ from granmix.dem.plan import campaign_status, load_plan
 from granmix.dem.protocols import BASES, PROTOCOLS
 from granmix.dem.suspension import (
     acceptance_checks,
+    agitation_finding,
     equal_stokes_pairs,
     passed_count,
     suspension_frame,
@@ -128,6 +129,9 @@ def main(argv=None):
             "jamming_point": jam,
             "acceptance": checks,
             "acceptance_summary": passed_count(checks),
+            "model_findings": {
+                "agitation": agitation_finding(frame, read_dataset(out / dataset_id(members[0])).material)
+            },
             "hard_particle_scaling": {
                 "claim": "for rigid grains eta_r depends on nu and St = gammadot*/eta0* only; the St range is "
                 "spanned with eta0* (ten, one and a tenth of the paper's 2.15e-4)",

@@ -60,6 +60,25 @@ def pair_tables() -> str:
     return "\n\n".join(out)
 
 
+def check_table() -> str:
+    """The acceptance checks of each liquid variant (from the datasets' suspension_reference)."""
+    lines = ["| variant | check | passed | numbers |", "|---|---|---|---|"]
+    findings = []
+    for variant in ("ns2015", "ns2015-drag"):
+        block = gd.load(f"granmix-dem-{variant}-eta0.00215").metadata["suspension_reference"]
+        for name, c in block["acceptance"].items():
+            passed = {True: "yes", False: "NO", None: "not reached"}[c["passed"]]
+            lines.append(f"| {variant} | {name.replace('_', ' ')} | {passed} | {c['text']} |")
+        ag = (block.get("model_findings") or {}).get("agitation")
+        if ag:
+            findings.append(f"- {variant}: {ag['text']}")
+    return (
+        "\n".join(lines)
+        + "\n\nThe agitation, a finding about the model (eq (26)), not a check of the data:\n\n"
+        + "\n".join(findings)
+    )
+
+
 def main():
     import sys
 
@@ -70,6 +89,7 @@ def main():
 
         replace_block(doc, "suspension-variants", variant_tables())
         replace_block(doc, "suspension-pairs", pair_tables())
+        replace_block(doc, "suspension-checks", check_table())
         return
     print(variant_tables())
     print(pair_tables())

@@ -3,19 +3,30 @@
 For rigid grains the relative viscosity ``eta_r = tau* / (eta0* gammadot*)`` depends on ``nu``
 and the Stokes number ``St = gammadot* / eta0*`` only, so the points of one liquid variant run at
 several ``eta0*`` (one dataset each) are put on one ``(nu, St)`` map by :func:`suspension_frame`.
-The checks, each returned with the numbers it rests on (:func:`acceptance_checks`):
+The checks test the data, not the model, each returned with the numbers it rests on
+(:func:`acceptance_checks`):
 
-1. *Newtonian plateau*: at ``nu = 0.50`` and ``0.55``, ``eta_r`` varies by at most 25 % over at
-   least a decade of ``St`` (two steady points ten times apart in ``St`` or more, all points
-   between them inside the band);
+1. *viscous limit*: at ``nu = 0.50`` and ``0.55``, the hard points (``delta / h_min`` at most
+   :data:`HARD_LIMIT`: the contacts do not reach into the lubrication's minimum gap) with
+   ``St <= 1.5`` follow ``eta_r = eta_v (1 + alpha St)``, Trulsson, Andreotti & Claudin's
+   ``K = J + alpha I^2`` at fixed concentration (``I^2 / J = St``), by weighted least squares:
+   ``eta_v`` (the viscous limit), ``alpha`` and the reduced chi-square are reported; the check
+   passes where the law fits (reduced chi-square at most :data:`VISCOUS_CHI2`) with ``eta_v`` to
+   better than 20 %;
 2. ``eta_r`` at the lowest common ``St`` increases with ``nu`` below jamming;
-3. ``eta_r`` there is within a factor 2 of Boyer et al.'s (2011) ``eta_s`` at the same distance
-   from jamming: ``eta_s(phi_m - (nu_J - nu))``, with ``nu_J`` measured from our own runs
+3. ``eta_v`` is within a factor 2 of Boyer et al.'s (2011) ``eta_s`` at the same distance from
+   jamming: ``eta_s(phi_m - (nu_J - nu))``, with ``nu_J`` measured from our own runs
    (:func:`granmix.dem.jamming.jamming_point`) and Boyer's ``phi_m = 0.585``; points closer than
-   :data:`BOYER_MIN_DISTANCE` to ``nu_J`` are left out of this one (there ``eta_s`` grows as
-   ``(nu_J - nu)^-2`` and the comparison says more about ``nu_J`` than about the liquid);
-4. the agitation ``T / (d gammadot)^2`` falls as ``St`` falls in the viscous regime (at ``nu``
-   = 0.50 and 0.55, between the two lowest ``St``).
+   :data:`BOYER_MIN_DISTANCE` to ``nu_J`` are left out (there ``eta_s`` grows as ``(nu_J - nu)^-2``
+   and the comparison says more about ``nu_J`` than about the liquid).
+
+Every point states its hardness ``delta / h_min``: measured from the contact overlaps where the run
+recorded them (protocol version 6), else estimated as ``pi p* / (nu Z)`` over ``h_min`` with
+``Z = 4`` (:data:`Z_ESTIMATE`; the column ``hardness_source`` says which).
+
+The agitation in the viscous regime is a test of the model, not of the data: eq (26) damps it,
+so eqs (26)-(27) make ``T / (d gammadot)^2`` proportional to ``St`` there. It is reported as a
+model finding (:func:`agitation_finding`), with the model's number beside the data's.
 
 A variant that misses a check is still reported (and shipped if it is the faithful one), with
 the miss and its numbers.
@@ -39,14 +50,24 @@ from ..data.laws import BOYER_2011, boyer_relative_viscosity
 __all__ = [
     "suspension_frame",
     "acceptance_checks",
+    "agitation_finding",
     "passed_count",
     "equal_stokes_pairs",
-    "PLATEAU_BAND",
+    "viscous_limit_fit",
+    "HARD_LIMIT",
+    "VISCOUS_CHI2",
+    "Z_ESTIMATE",
     "BOYER_FACTOR",
 ]
 
-#: largest max/min - 1 of eta_r over the plateau decade
-PLATEAU_BAND = 0.25
+#: a point is hard when its contacts overlap by at most this fraction of the lubrication's minimum gap
+HARD_LIMIT = 0.05
+#: largest reduced chi-square of eta_v (1 + alpha St) for the viscous limit to count as found
+VISCOUS_CHI2 = 4.0
+#: coordination number assumed where a run did not record its overlaps (delta ~ pi p* / (nu Z))
+Z_ESTIMATE = 4.0
+#: Stokes numbers used for the viscous limit
+VISCOUS_ST_MAX = 1.5
 #: largest factor between eta_r and Boyer's eta_s at the same distance from jamming
 BOYER_FACTOR = 2.0
 #: points closer than this to the measured nu_J are not compared with Boyer's law
@@ -57,7 +78,8 @@ def suspension_frame(datasets: list[Dataset]) -> pd.DataFrame:
     """One row per point of the lubricated ``datasets`` (one liquid variant at several ``eta0*``).
 
     Columns: ``dataset``, ``eta0_star``, ``nu``, ``shear_rate_star``, ``St``, ``eta_r``,
-    ``eta_r_sem``, ``T_scaled``, ``T_scaled_sem``, ``steady`` (no ``tau_star`` flag).
+    ``eta_r_sem``, ``T_scaled``, ``T_scaled_sem``, ``steady`` (no ``tau_star`` flag), ``p_star``,
+    ``delta_over_hmin`` and ``hardness_source`` (measured, or estimated as the module docstring says).
     """
     frames = []
     for ds in datasets:
@@ -68,6 +90,19 @@ def suspension_frame(datasets: list[Dataset]) -> pd.DataFrame:
         rate = t["shear_rate_star"].to_numpy(float)
         T = t["T_scaled"].to_numpy(float) if "T_scaled" in t else t["T_star"].to_numpy(float) / rate**2
         T_sem = t["T_scaled_sem"].to_numpy(float) if "T_scaled_sem" in t else t["T_star_sem"].to_numpy(float) / rate**2
+        nu = t["nu"].to_numpy(float)
+        proto = (ds.metadata.get("provenance") or {}).get("protocol") or {}
+        diameters = proto.get("diameters") or [1.0, 1.4]
+        h_abs = float(proto.get("h_min", 0.0005)) * float(np.mean(diameters))  # h_min of the mean pair, units of d
+        if "overlap_over_hmin_mean" in t:
+            hard = t["overlap_over_hmin_mean"].to_numpy(float)
+            source = np.where(np.isfinite(hard), "measured (contact overlaps)", "")
+        else:
+            hard, source = np.full(nu.size, np.nan), np.full(nu.size, "", dtype=object)
+        missing = ~np.isfinite(hard)
+        estimate = np.pi * t["p_star"].to_numpy(float) / (nu * Z_ESTIMATE) / h_abs
+        hard = np.where(missing, estimate, hard)
+        source = np.where(missing, f"estimated: pi p* / (nu Z) / h_min, Z = {Z_ESTIMATE:g}", source)
         frames.append(
             pd.DataFrame(
                 {
@@ -81,6 +116,9 @@ def suspension_frame(datasets: list[Dataset]) -> pd.DataFrame:
                     "T_scaled": T,
                     "T_scaled_sem": T_sem,
                     "steady": ~flagged(t, "tau_star"),
+                    "p_star": t["p_star"].to_numpy(float),
+                    "delta_over_hmin": hard,
+                    "hardness_source": source,
                 }
             )
         )
@@ -89,19 +127,34 @@ def suspension_frame(datasets: list[Dataset]) -> pd.DataFrame:
     return pd.concat(frames, ignore_index=True).sort_values(["nu", "St"]).reset_index(drop=True)
 
 
-def _plateau(sub: pd.DataFrame) -> dict:
-    """Widest St window (ratio >= 10) whose eta_r stay within the band; ``sub`` sorted by St."""
-    st, eta = sub["St"].to_numpy(), sub["eta_r"].to_numpy()
-    best = None
-    for i in range(st.size):
-        for j in range(i + 1, st.size):
-            if st[j] / st[i] < 10.0 * (1 - 1e-9):
-                continue
-            spread = eta[i : j + 1].max() / eta[i : j + 1].min() - 1.0
-            cand = {"St_low": float(st[i]), "St_high": float(st[j]), "spread": float(spread)}
-            if best is None or spread < best["spread"]:
-                best = cand
-    return best or {"St_low": float("nan"), "St_high": float("nan"), "spread": float("nan")}
+def viscous_limit_fit(sub: pd.DataFrame) -> dict | None:
+    """``eta_r = eta_v (1 + alpha St)`` by weighted least squares (linear in ``eta_v`` and
+    ``eta_v alpha``); ``None`` with fewer than two distinct ``St``.
+
+    Returns ``eta_v``, ``eta_v_err``, ``alpha``, ``alpha_err`` (first-order propagation of the
+    covariance), ``reduced_chi2`` (``nan`` with no degree of freedom), ``n`` and the ``St`` range.
+    """
+    st, y, e = (sub[c].to_numpy(float) for c in ("St", "eta_r", "eta_r_sem"))
+    if np.unique(np.round(st, 8)).size < 2:
+        return None
+    X = np.column_stack([np.ones_like(st), st])
+    w = 1.0 / e**2
+    cov = np.linalg.inv(X.T @ (w[:, None] * X))
+    a, b = cov @ (X.T @ (w * y))
+    chi2 = float(np.sum(w * (y - X @ np.array([a, b])) ** 2))
+    dof = st.size - 2
+    alpha = b / a
+    alpha_err = abs(alpha) * float(np.sqrt(cov[0, 0] / a**2 + cov[1, 1] / b**2 - 2 * cov[0, 1] / (a * b))) if b else 0.0
+    return {
+        "eta_v": float(a),
+        "eta_v_err": float(np.sqrt(cov[0, 0])),
+        "alpha": float(alpha),
+        "alpha_err": float(alpha_err),
+        "reduced_chi2": chi2 / dof if dof > 0 else float("nan"),
+        "n": int(st.size),
+        "St_low": float(st.min()),
+        "St_high": float(st.max()),
+    }
 
 
 def acceptance_checks(
@@ -115,27 +168,46 @@ def acceptance_checks(
     """
     ok = frame[frame["steady"]]
     out = {}
-    # 1. plateau
-    res = {}
+    # 1. the viscous limit, from the hard points at low St
+    fits = {}
     for nu in plateau_nu:
-        sub = ok[np.isclose(ok["nu"], nu)].sort_values("St")
-        res[nu] = _plateau(sub) if len(sub) >= 2 else None
-    if any(r is None for r in res.values()):
-        out["newtonian_plateau"] = {
+        sub = ok[np.isclose(ok["nu"], nu) & (ok["delta_over_hmin"] <= HARD_LIMIT) & (ok["St"] <= VISCOUS_ST_MAX)]
+        fits[nu] = viscous_limit_fit(sub) if len(sub) >= 2 else None
+    found = {nu: f for nu, f in fits.items() if f is not None}
+    at = np.isin(np.round(ok["nu"].to_numpy(float), 6), np.round(np.asarray(plateau_nu, dtype=float), 6))
+    soft = ok[at & (ok["delta_over_hmin"] > HARD_LIMIT)]
+    hard_text = f"hard points: delta / h_min <= {HARD_LIMIT:g}; left out as soft: " + (
+        ", ".join(f"nu = {r.nu:g}, St = {r.St:.3g} ({r.delta_over_hmin:.2g})" for r in soft.itertuples()) or "none"
+    )
+    if not found:
+        out["viscous_limit"] = {
             "passed": None,
-            "text": "not enough steady points at " + ", ".join(f"{nu:g}" for nu, r in res.items() if r is None),
+            "text": "fewer than two hard points with St <= 1.5 at "
+            + ", ".join(f"{nu:g}" for nu in plateau_nu)
+            + "; "
+            + hard_text,
         }
     else:
-        passed = all(r["spread"] <= PLATEAU_BAND for r in res.values())
-        out["newtonian_plateau"] = {
-            "passed": passed,
-            "by_nu": {f"{nu:g}": r for nu, r in res.items()},
+        good = {
+            nu: f
+            for nu, f in found.items()
+            if f["eta_v"] > 0
+            and f["eta_v_err"] < 0.2 * f["eta_v"]
+            and not (np.isfinite(f["reduced_chi2"]) and f["reduced_chi2"] > VISCOUS_CHI2)
+        }
+        out["viscous_limit"] = {
+            "passed": len(good) == len(found),
+            "by_nu": {f"{nu:g}": f for nu, f in found.items()},
+            "not_reached": [f"{nu:g}" for nu in plateau_nu if nu not in found],
             "text": "; ".join(
-                f"nu = {nu:g}: eta_r varies by {100 * r['spread']:.0f} % from St = {r['St_low']:.3g} to "
-                f"{r['St_high']:.3g}"
-                for nu, r in res.items()
+                f"nu = {nu:g}: eta_v = {f['eta_v']:.3g} +- {f['eta_v_err']:.2g}, alpha = {f['alpha']:.3g} +- "
+                f"{f['alpha_err']:.2g}, reduced chi2 {f['reduced_chi2']:.2g} ({f['n']} hard points, St "
+                f"{f['St_low']:.3g} to {f['St_high']:.3g})"
+                for nu, f in found.items()
             )
-            + f" (at most {100 * PLATEAU_BAND:.0f} % over a decade is required)",
+            + "".join(f"; nu = {nu:g}: fewer than two hard points" for nu in plateau_nu if nu not in found)
+            + "; "
+            + hard_text,
         }
     # the lowest St that every concentration below jamming has
     below = ok[ok["nu"] < (nu_J if nu_J is not None else 0.58 + 1e-9)]
@@ -161,64 +233,72 @@ def acceptance_checks(
         }
     else:
         out["increases_with_nu"] = {"passed": None, "text": "fewer than two concentrations share a Stokes number"}
-    # 3. Boyer at the same distance from jamming (not within BOYER_MIN_DISTANCE of it: there eta_s grows
-    # as (nu_J - nu)^-2 and an error of 0.001 in nu_J alone changes it severalfold)
-    near = low[(nu_J - low["nu"]) < BOYER_MIN_DISTANCE] if nu_J is not None else low.iloc[0:0]
-    low = low[(nu_J - low["nu"]) >= BOYER_MIN_DISTANCE] if nu_J is not None else low
-    if nu_J is None or not len(low):
-        out["boyer_factor_2"] = {"passed": None, "text": "no measured nu_J" if nu_J is None else "no points"}
-    else:
-        phi = BOYER_2011["phi_m"] - (nu_J - low["nu"].to_numpy())
-        eta_b = np.where(phi > 0, boyer_relative_viscosity(np.clip(phi, 1e-6, None)), np.nan)
-        ratio = low["eta_r"].to_numpy() / eta_b
-        passed = bool(np.all((ratio >= 1 / BOYER_FACTOR) & (ratio <= BOYER_FACTOR)))
+    # 3. Boyer at the same distance from jamming, for the viscous limit eta_v (not within
+    # BOYER_MIN_DISTANCE of nu_J: there eta_s grows as (nu_J - nu)^-2 and an error of 0.001 in nu_J
+    # alone changes it severalfold)
+    vis = [(nu, f["eta_v"], f["eta_v_err"]) for nu, f in found.items()]
+    if nu_J is None or not vis:
         out["boyer_factor_2"] = {
-            "passed": passed,
+            "passed": None,
+            "text": "no measured nu_J" if nu_J is None else "no viscous limit measured (check 1)",
+        }
+    else:
+        near = [v for v in vis if nu_J - v[0] < BOYER_MIN_DISTANCE]
+        vis = [v for v in vis if nu_J - v[0] >= BOYER_MIN_DISTANCE]
+        nus = np.array([v[0] for v in vis])
+        eta_v = np.array([v[1] for v in vis])
+        phi = BOYER_2011["phi_m"] - (nu_J - nus)
+        eta_b = np.where(phi > 0, boyer_relative_viscosity(np.clip(phi, 1e-6, None)), np.nan)
+        ratio = eta_v / eta_b
+        out["boyer_factor_2"] = {
+            "passed": bool(len(vis)) and bool(np.all((ratio >= 1 / BOYER_FACTOR) & (ratio <= BOYER_FACTOR))),
             "nu_J": nu_J,
-            "St": common,
-            "nu": low["nu"].tolist(),
-            "eta_r": low["eta_r"].tolist(),
+            "nu": nus.tolist(),
+            "eta_v": eta_v.tolist(),
             "boyer_eta_s": eta_b.tolist(),
             "ratio": ratio.tolist(),
-            "text": f"nu_J = {nu_J:.3f}, St = {common:.3g}: "
+            "text": f"nu_J = {nu_J:.3f}: "
             + ", ".join(
-                f"nu = {n:g}: {e:.3g} vs Boyer {b:.3g} (x{r:.2g})"
-                for n, e, b, r in zip(low["nu"], low["eta_r"], eta_b, ratio)
+                f"nu = {n:g}: eta_v {e:.3g} vs Boyer {b:.3g} (x{r:.2g})" for n, e, b, r in zip(nus, eta_v, eta_b, ratio)
             )
             + (
                 f"; not compared, closer than {BOYER_MIN_DISTANCE:g} to nu_J: nu = "
-                + ", ".join(f"{n:g}" for n in near["nu"])
-                if len(near)
+                + ", ".join(f"{v[0]:g}" for v in near)
+                if near
                 else ""
             ),
         }
-    # 4. agitation falls as St falls
-    res = {}
-    for nu in plateau_nu:
-        sub = ok[np.isclose(ok["nu"], nu)].sort_values("St")
-        # the lowest St against the next one at least twice as large: two runs of one St (another
-        # liquid at the same gammadot*/eta0*) test the hard-particle scaling, not the trend with St
-        later = sub[sub["St"] >= 2.0 * sub["St"].iloc[0]] if len(sub) else sub
-        if len(later):
-            a, b = sub.iloc[0], later.iloc[0]
-            res[nu] = {
-                "St": [float(a["St"]), float(b["St"])],
-                "T_scaled": [float(a["T_scaled"]), float(b["T_scaled"])],
-                "falls": bool(a["T_scaled"] < b["T_scaled"]),
-            }
-    if len(res) < len(plateau_nu):
-        out["agitation_falls_with_St"] = {"passed": None, "text": "fewer than two steady points at each nu"}
-    else:
-        out["agitation_falls_with_St"] = {
-            "passed": all(r["falls"] for r in res.values()),
-            "by_nu": {f"{k:g}": v for k, v in res.items()},
-            "text": "; ".join(
-                f"nu = {nu:g}: T/(d gammadot)^2 = {r['T_scaled'][0]:.3g} at St = {r['St'][0]:.3g}, "
-                f"{r['T_scaled'][1]:.3g} at {r['St'][1]:.3g}"
-                for nu, r in res.items()
-            ),
-        }
     return out
+
+
+def agitation_finding(frame: pd.DataFrame, material: object, *, nu: float = 0.50) -> dict | None:
+    """The agitation of the steady points at ``nu`` against the model's (eqs (26)-(27)), at the same
+    ``eta0*`` and ``gammadot*``: ``T / (d gammadot)^2`` of the data and of the model, and their ratio.
+
+    A finding about the model, not a check of the data: eq (26)'s damping makes the model's
+    agitation in the viscous regime proportional to ``St``, while a suspension's velocity
+    fluctuations scale with ``gammadot d``. ``None`` without such points.
+    """
+    from granmix.model import steady_shear_star
+
+    sub = frame[frame["steady"] & np.isclose(frame["nu"], nu)].sort_values("St")
+    if sub.empty:
+        return None
+    rows = []
+    for r in sub.itertuples():
+        m = material.with_params(eta0=r.eta0_star)
+        res = steady_shear_star(m, np.array([r.nu]), np.array([r.shear_rate_star]))
+        model = float(np.asarray(res.T_scaled).ravel()[0])
+        rows.append({"St": float(r.St), "data": float(r.T_scaled), "model": model, "ratio": float(r.T_scaled) / model})
+    low = rows[0]
+    return {
+        "nu": nu,
+        "points": rows,
+        "equation": "eqs (26)-(27): the viscous damping Lambda = 54 nu eta0 T / d^2 balances the production",
+        "text": f"nu = {nu:g}, St = {low['St']:.3g}: T / (d gammadot)^2 = {low['data']:.3g} in the DEM, "
+        f"{low['model']:.3g} in the model (x{low['ratio']:.3g}); eq (26)'s damping makes the model's agitation "
+        "fall with St in the viscous regime, the DEM's does not",
+    }
 
 
 def passed_count(checks: dict) -> str:

@@ -36,7 +36,7 @@ def test_jamming_point_fit_recovers_nu_J_and_a0_of_the_quasi_static_pressure():
     assert fit["nu_J_low"] <= fit["nu_J"] <= fit["nu_J_high"]
 
 
-def _frame(nu, st, eta_r, T, steady=True):
+def _frame(nu, st, eta_r, T, steady=True, hardness=0.01):
     return pd.DataFrame(
         {
             "dataset": "syn",
@@ -49,52 +49,68 @@ def _frame(nu, st, eta_r, T, steady=True):
             "T_scaled": T,
             "T_scaled_sem": 0.01 * np.asarray(T),
             "steady": steady,
+            "p_star": 1e-6,
+            "delta_over_hmin": hardness,
+            "hardness_source": "set by the test",
         }
     )
 
 
-def test_a_newtonian_suspension_at_boyer_viscosity_passes_every_check():
+def test_a_suspension_on_trulssons_law_at_boyer_viscosity_passes_every_check():
+    """eta_r = eta_v (1 + alpha St) with eta_v Boyer's eta_s at the same distance from jamming."""
     nu_J = 0.60
     rows = []
     for nu in (0.50, 0.55, 0.57):
-        eta = boyer(0.585 - (nu_J - nu))  # Boyer's law at the same distance from jamming
-        st = np.array([0.05, 0.5, 5.0])
-        # a plateau up to St = 0.5, then a Bagnold rise; agitation growing with St
-        rows.append(_frame(nu, st, eta * np.array([1.0, 1.05, 3.0]), 0.1 * st))
+        eta_v = boyer(0.585 - (nu_J - nu))
+        st = np.array([0.05, 0.15, 0.5, 1.5, 5.0])
+        rows.append(_frame(nu, st, eta_v * (1 + 0.56 * st), 0.5 + 0 * st))
     checks = acceptance_checks(pd.concat(rows, ignore_index=True), nu_J)
+    assert set(checks) == {"viscous_limit", "increases_with_nu", "boyer_factor_2"}
     assert all(c["passed"] is True for c in checks.values()), {k: c["text"] for k, c in checks.items()}
+    fit = checks["viscous_limit"]["by_nu"]["0.5"]
+    assert fit["eta_v"] == pytest.approx(boyer(0.485), rel=1e-9) and fit["alpha"] == pytest.approx(0.56, rel=1e-9)
+    assert fit["n"] == 4  # St <= 1.5 only
+    assert checks["boyer_factor_2"]["ratio"][0] == pytest.approx(1.0, rel=1e-9)
 
 
-def test_lubricated_dry_grains_fail_the_plateau_boyer_and_agitation_checks():
-    """The behaviour measured on the squeeze-only protocol: eta_r far below Boyer, rising with St
-    everywhere, agitation growing as St falls."""
+def test_soft_points_are_left_out_of_the_viscous_limit_and_named():
+    nu_J = 0.60
+    eta_v = boyer(0.585 - (nu_J - 0.50))
     rows = [
-        _frame(nu, [0.05, 0.5, 5.0], np.array([1.7, 3.0, 9.0]) * k, [1.0, 0.4, 0.2])
+        _frame(0.50, [0.05, 0.5], eta_v * np.array([1.0, 1.3]), [0.5, 0.5]),
+        _frame(0.50, [0.15], eta_v * np.array([10.0]), [0.5], hardness=3.9),  # a soft point far off the law
+    ]
+    c = acceptance_checks(pd.concat(rows, ignore_index=True), nu_J, plateau_nu=(0.50,))["viscous_limit"]
+    assert c["by_nu"]["0.5"]["n"] == 2 and "St = 0.15 (3.9)" in c["text"]
+
+
+def test_lubricated_dry_grains_fail_the_boyer_check_by_their_viscous_limit():
+    """The squeeze-only protocol: a viscous limit far below Boyer's; the reported ratio is eta_v over
+    Boyer's eta_s at phi_m - (nu_J - nu)."""
+    rows = [
+        _frame(nu, [0.05, 0.5, 1.5], np.array([1.7, 1.75, 1.8]) * k, [1.0, 0.4, 0.2])
         for nu, k in ((0.50, 1.0), (0.55, 2.4))
     ]
     checks = acceptance_checks(pd.concat(rows, ignore_index=True), 0.60)
-    assert checks["newtonian_plateau"]["passed"] is False
-    assert checks["boyer_factor_2"]["passed"] is False
-    assert checks["agitation_falls_with_St"]["passed"] is False
-    assert checks["increases_with_nu"]["passed"] is True
-    # the reported ratio is eta_r over Boyer's eta_s at phi_m - (nu_J - nu)
-    r = checks["boyer_factor_2"]["ratio"][0]
-    assert r == pytest.approx(1.7 / boyer(0.585 - 0.10), rel=1e-9)
+    assert checks["boyer_factor_2"]["passed"] is False and checks["increases_with_nu"]["passed"] is True
+    eta_v = checks["viscous_limit"]["by_nu"]["0.5"]["eta_v"]
+    assert checks["boyer_factor_2"]["ratio"][0] == pytest.approx(eta_v / boyer(0.585 - 0.10), rel=1e-9)
 
 
-def test_the_agitation_trend_is_read_across_distinct_stokes_numbers_not_two_runs_of_one():
-    """Two liquids at one St (0.465 here, T 1.18 and 0.80) say nothing about the trend with St; the
-    check compares the lowest St with the next at least twice as large (4.65, T 1.5): it rises."""
-    nu_J = 0.60
-    eta = boyer(0.585 - (nu_J - 0.55))
-    f = pd.concat(
-        [
-            _frame(0.55, [0.465, 0.465, 4.65], eta * np.array([1.0, 1.02, 1.1]), [1.18, 0.80, 1.5]),
-        ],
-        ignore_index=True,
-    )
-    a = acceptance_checks(f, nu_J, plateau_nu=(0.55,))["agitation_falls_with_St"]
-    assert a["by_nu"]["0.55"]["St"] == [0.465, 4.65] and a["passed"] is True
+def test_the_models_agitation_in_the_viscous_regime_is_a_finding_with_the_models_own_number():
+    """Eqs (26)-(27) at the point's eta0* and rate give the model's T / (d gammadot)^2 (computed here
+    with granmix.model directly): the finding reports it beside the data's."""
+    import granmix
+    from granmix.dem.suspension import agitation_finding
+
+    m = granmix.presets.get("ness-sun-2015")
+    f = _frame(0.50, [0.05], [7.0], [0.73])
+    f["eta0_star"] = 2.15e-3
+    f["shear_rate_star"] = 0.05 * 2.15e-3
+    out = agitation_finding(f, m)
+    direct = granmix.steady_shear_star(m.with_params(eta0=2.15e-3), np.array([0.5]), np.array([0.05 * 2.15e-3]))
+    assert out["points"][0]["model"] == pytest.approx(float(np.ravel(direct.T_scaled)[0]), rel=1e-12)
+    assert out["points"][0]["data"] == 0.73 and "eq (26)" in out["text"]
 
 
 def test_equal_stokes_points_at_two_viscosities_are_compared_by_their_errors():

@@ -40,12 +40,9 @@ def test_every_shipped_saturated_reference_carries_its_acceptance_checks(variant
     ds = gd.load(f"granmix-dem-{variant}-eta0.00215")
     block = ds.metadata["suspension_reference"]
     assert block["variant"] == variant and block["role"]
-    assert set(block["acceptance"]) == {
-        "newtonian_plateau",
-        "increases_with_nu",
-        "boyer_factor_2",
-        "agitation_falls_with_St",
-    }
+    assert set(block["acceptance"]) == {"viscous_limit", "increases_with_nu", "boyer_factor_2"}
+    # the agitation is a finding about the model (eq (26)), with the model's number beside the data's
+    assert block["model_findings"]["agitation"]["points"][0]["model"] > 0
     assert all(c["text"] for c in block["acceptance"].values())
 
 
