@@ -164,6 +164,16 @@ def _suspension_html(susp) -> str:
     return (
         "<h2>Saturated reference: does it behave like a suspension?</h2><p>The acceptance checks of each "
         "liquid variant of the saturated DEM reference (granmix's own runs, kind simulated). The measured "
-        f"jamming point of the packing: {jtxt}. A variant that misses a check is shown with the miss.</p>"
+        f"jamming point of the packing: {jtxt}. A variant that misses a check is shown with the miss. The checks "
+        "test the data (the viscous limit over the hard points, Boyer's law for it); each point's hardness "
+        "delta / h_min is stated in the numbers.</p>"
         + acceptance_table(susp).to_html(index=False, table_id="acceptance")
+        + "<h3>What the reference says about the model</h3><ul id='model_findings'>"
+        + "".join(
+            f"<li>{esc(v)}: {esc(f['text'])} ({esc(f['equation'])})</li>"
+            for v, b in susp["blocks"].items()
+            for f in ((b.get("model_findings") or {}).get("agitation"),)
+            if f
+        )
+        + "</ul>"
     )
