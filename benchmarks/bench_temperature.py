@@ -28,7 +28,7 @@ def main(argv=None):
 
     m = granmix.presets.get(args.preset)
     rng = np.random.default_rng(2026)
-    nu = rng.uniform(0.01, 0.99, args.points)
+    nu = rng.uniform(0.01, 0.74, args.points)
     rate_star = 10.0 ** rng.uniform(-12.0, 2.0, args.points)
 
     granmix.steady_shear_star(m, nu, rate_star)  # warm-up: first-touch page faults of the allocator

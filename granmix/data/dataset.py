@@ -61,7 +61,7 @@ KINDS = ("digitised", "simulated", "published-law", "experiment", "tabulated")
 
 #: Known quantities: unit expected, whether it must be positive (log axis), physical bounds.
 KNOWN_COLUMNS = {
-    "nu": ("-", "concentration", (0.0, 1.0)),
+    "nu": ("-", "concentration", (0.0, 0.7406)),  # the densest packing of spheres is pi / sqrt(18) = 0.7405
     "shear_rate_star": ("-", "dimensionless shear rate gammadot d sqrt(rho_p d / k_n)", (0.0, math.inf)),
     "shear_rate": ("1/s", "shear rate", (0.0, math.inf)),
     "tau_star": ("-", "dimensionless shear stress tau d / k_n", (0.0, math.inf)),

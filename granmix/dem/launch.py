@@ -46,7 +46,12 @@ def lammps_binary(explicit: str | None = None) -> str:
 
 def lammps_version(exe: str) -> str:
     """The version line LAMMPS prints (``LAMMPS 29 Sep 2021 - Update 2``), recorded with every result."""
-    out = subprocess.run([exe, "-h"], capture_output=True, text=True, timeout=60).stdout
+    try:
+        out = subprocess.run([exe, "-h"], capture_output=True, text=True, timeout=60, errors="replace").stdout
+    except subprocess.TimeoutExpired:
+        raise LammpsNotFound(f"{exe} -h did not answer within 60 s: not a working LAMMPS; {INSTALL_HINT}") from None
+    except OSError as exc:
+        raise LammpsNotFound(f"{exe} cannot be run ({exc.strerror}); {INSTALL_HINT}") from None
     for line in out.splitlines():
         if "Large-scale Atomic/Molecular" in line:
             return "LAMMPS " + line.split(" - ", 1)[1].strip()

@@ -62,6 +62,9 @@ def merged_series(work: Path) -> tuple[list[str] | None, np.ndarray]:
         cols = c
         for r in arr:
             rows[int(r[0])] = r
+    # a block of one step (gammadot* above about 0.45) makes fix ave/time write a row at the measurement's
+    # first step, 0, before anything was measured: it is not a block of the measurement
+    rows.pop(0, None)
     if not rows:
         raise GranmixError(f"{work}: the measurement series hold no rows")
     return cols, np.array([rows[k] for k in sorted(rows)])

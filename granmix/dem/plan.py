@@ -17,7 +17,7 @@ from numpy.typing import ArrayLike
 from granmix._atomic import write_json_atomic, write_text_atomic
 from granmix._errors import GranmixError
 
-from .protocols import PROTOCOLS, StatePoint, refuse_withdrawn
+from .protocols import PROTOCOLS, StatePoint, measurement_plan, refuse_withdrawn
 
 __all__ = [
     "write_text_atomic",
@@ -149,6 +149,7 @@ def plan_campaign(folder: str | Path, points: list, *, name: str = None, time_li
     for pt in points:
         refuse_withdrawn(pt)
         refuse_unstable_time_step(pt)
+        measurement_plan(pt)  # refuses, naming the point, a run longer than MAX_STEPS_PER_POINT
         if pt.protocol not in ("dry", "lubricated"):
             existing.setdefault("protocols", {})[pt.protocol] = dict(
                 PROTOCOLS[pt.protocol].as_dict(), base=BASES[pt.protocol]

@@ -64,6 +64,10 @@ __all__ = [
     "SEGMENT_STEPS",
     "PREPARATION_STEPS",
     "MAX_DAMPING_PER_STEP",
+    "MAX_SEED",
+    "MAX_PARTICLES",
+    "MAX_STRAIN",
+    "MAX_STEPS_PER_POINT",
 ]
 
 
@@ -224,6 +228,14 @@ WITHDRAWN_VERSIONS = {
 }
 
 
+#: limits of one state point, with their reasons in the refusals
+MAX_SEED = 20000
+MAX_PARTICLES = 1_000_000
+MAX_STRAIN = 1000.0
+#: at most this many MD steps in one point (about two core-weeks at 1000 spheres)
+MAX_STEPS_PER_POINT = 5_000_000_000
+
+
 @dataclass(frozen=True)
 class StatePoint:
     """One DEM job: protocol, concentration, dimensionless shear rate, seed, size and strains."""
@@ -270,8 +282,11 @@ class StatePoint:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int):
                 raise GranmixError(f"DEM state point {name} = {v!r} is not a whole number")
-        if self.seed < 1:  # LAMMPS's random seeds are positive integers
-            raise GranmixError(f"DEM seed {self.seed}: seeds are whole numbers from 1")
+        if not (1 <= self.seed <= MAX_SEED):  # LAMMPS's random seeds are positive 32-bit integers
+            raise GranmixError(
+                f"DEM seed {self.seed}: seeds are whole numbers from 1 to {MAX_SEED} (the input derives LAMMPS "
+                "seeds as seed * 104729 + 11, which must stay below 2^31)"
+            )
         if self.samples_per_strain < 1:
             raise GranmixError(f"samples_per_strain = {self.samples_per_strain}: at least 1 per unit strain")
         if self.protocol not in PROTOCOLS:
@@ -280,8 +295,11 @@ class StatePoint:
             raise GranmixError(f"DEM state point nu = {self.nu} is outside the range 0.05..0.70 this protocol supports")
         if not (0 < self.shear_rate_star <= 10 and math.isfinite(self.shear_rate_star)):
             raise GranmixError(f"DEM shear rate gammadot* = {self.shear_rate_star} must be in (0, 10]")
-        if self.n_particles < 50:
-            raise GranmixError(f"n_particles = {self.n_particles}: at least 50 are needed")
+        if not (50 <= self.n_particles <= MAX_PARTICLES):
+            raise GranmixError(
+                f"n_particles = {self.n_particles}: from 50 to {MAX_PARTICLES} (one job of this protocol; larger "
+                "boxes need MPI ranks and a plan of their own)"
+            )
         if self.protocol_version not in (1, 2, 3, 4, 5, 6):
             raise GranmixError(f"protocol_version {self.protocol_version} not 1, 2, 3, 4, 5 or 6")
         if (
@@ -292,6 +310,11 @@ class StatePoint:
             raise GranmixError(
                 f"strains must be finite, the transient >= 0 and the measurement > 0: got transient "
                 f"{self.transient_strain}, measurement {self.measure_strain}"
+            )
+        if self.transient_strain + self.measure_strain > MAX_STRAIN:
+            raise GranmixError(
+                f"strains {self.transient_strain} + {self.measure_strain}: at most {MAX_STRAIN:g} in all (a steady "
+                "state needs a few; more is a typing error or a job that never ends)"
             )
         if not (0 < self.dt_fraction <= 0.1 and math.isfinite(self.dt_fraction)):
             raise GranmixError(
@@ -359,6 +382,13 @@ def measurement_plan(point: StatePoint) -> MeasurementPlan:
     _, dt, _ = contact_constants(p, point.dt_fraction)
     L_target = _box_length(point)
     steps_per_strain = 1.0 / (point.shear_rate_star * dt)
+    total = steps_per_strain * (point.transient_strain + point.measure_strain)
+    if total > MAX_STEPS_PER_POINT:
+        raise GranmixError(
+            f"{point.key}: gammadot* = {point.shear_rate_star:g} over strain "
+            f"{point.transient_strain + point.measure_strain:g} is {total:.3g} MD steps at dt = {dt:.3g}, more "
+            f"than {MAX_STEPS_PER_POINT:.0e} (about two core-weeks); choose a higher rate or a shorter strain"
+        )
     n_transient = max(1, int(round(point.transient_strain * steps_per_strain)))
     n_measure = max(1, int(round(point.measure_strain * steps_per_strain)))
     block = max(1, int(round(steps_per_strain / point.samples_per_strain)))

@@ -125,19 +125,38 @@ def _run_point_locked(point, folder, work, exe, time_limit_s, mpi_ranks, launche
     try:
         proc = run_lammps(cmd, work, time_limit_s)
         result["wall_time_s"] = wall_before + time.perf_counter() - t0
-        log = (work / log_name).read_text() if (work / log_name).exists() else proc.stdout
-        if proc.returncode < 0:  # killed by a signal (a stop, not a failure of the run): leave it pending
+        # a log is text, but a damaged one must not stop the runner with a decode error
+        log = (work / log_name).read_text(errors="replace") if (work / log_name).exists() else proc.stdout
+        if proc.returncode < 0 and -proc.returncode in STOP_SIGNALS:
+            # a stop (granmix dem stop, Ctrl-C, the session's end): not a failure; leave it pending
             write_text_atomic(work / "wall_time_previous_s.txt", str(result["wall_time_s"]))
             return {
                 "key": point.key,
                 "status": "interrupted",
                 "point": point.as_dict(),
-                "reason": f"LAMMPS stopped by signal {-proc.returncode}; resumes after {progress_text(work)}",
+                "reason": f"LAMMPS stopped by {_signal_name(-proc.returncode)}; resumes after {progress_text(work)}",
                 "wall_time_s": time.perf_counter() - t0,
             }
+        if proc.returncode < 0:  # a crash (SIGSEGV), or the kernel's OOM killer (SIGKILL): failed, with why
+            write_text_atomic(work / "wall_time_previous_s.txt", str(result["wall_time_s"]))
+            result.update(
+                status="failed",
+                reason=f"LAMMPS was killed by {_signal_name(-proc.returncode)} (a crash, or the system ran out of "
+                f"memory); its checkpoints are kept: dem run --retry-failed resumes after {progress_text(work)}",
+                wall_time_s=result["wall_time_s"],
+            )
+            return _write_result(folder, point, result)
         if proc.returncode != 0 or "GRANMIX_DONE" not in log:
             err = [ln for ln in (log + proc.stderr).splitlines() if "ERROR" in ln]
-            raise RuntimeError(err[-1] if err else f"LAMMPS exited with status {proc.returncode}")
+            if err:
+                raise RuntimeError(err[-1])
+            if proc.returncode == 0:  # the log ends before the input does: say where
+                last = next((ln for ln in reversed(log.splitlines()) if ln.strip()), "(empty log)")
+                raise RuntimeError(
+                    f"LAMMPS exited with status 0 before the end of its input (no GRANMIX_DONE); the log ends with: "
+                    f"{last.strip()[:120]}"
+                )
+            raise RuntimeError(f"LAMMPS exited with status {proc.returncode}")
         done = [ln for ln in log.splitlines() if ln.startswith("GRANMIX_DONE")][-1]
         meta = dict(kv.split("=") for kv in done.split()[1:])
         cols, arr = merged_series(work)
@@ -187,6 +206,21 @@ def _run_point_locked(point, folder, work, exe, time_limit_s, mpi_ranks, launche
                 f" (resumed from {used.name}, now {used.name}.failed: a retry starts from the checkpoint before it)"
             )
         result.update(status="failed", reason=reason, wall_time_s=wall_before + time.perf_counter() - t0)
+    return _write_result(folder, point, result)
+
+
+#: signals that stop a run (a stop asked for), as against signals that end it (a crash)
+STOP_SIGNALS = (signal.SIGTERM, signal.SIGINT, signal.SIGHUP)
+
+
+def _signal_name(num: int) -> str:
+    try:
+        return f"{signal.Signals(num).name} ({num})"
+    except ValueError:
+        return f"signal {num}"
+
+
+def _write_result(folder: Path, point: StatePoint, result: dict) -> dict:
     rp = result_path(folder, point)
     if rp.exists() and read_result(rp) is None:  # a damaged or foreign file is kept as evidence, not overwritten
         os.replace(rp, rp.with_name(f"{rp.name}.unreadable-{int(time.time())}"))

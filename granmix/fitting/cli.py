@@ -16,7 +16,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--out", default="results/default", help="results folder (with --resume: that folder)")
     p.add_argument("--no-sampling", action="store_true", help="least squares only")
-    p.add_argument("--until-converged", action="store_true", default=None, help="extend the chain until N > 50 tau")
+    p.add_argument(
+        "--until-converged",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="extend the chain until N > 50 tau and tau has settled (the config's choice by default); "
+        "--no-until-converged runs exactly --steps",
+    )
     p.add_argument("--steps", type=int, default=None, help="chain steps before any extension (config: sampling.steps)")
     p.add_argument("--seed", type=int, default=None, help="random seed of the sampler (config: sampling.seed)")
     p.add_argument(
@@ -46,8 +52,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 def overrides_from(args: argparse.Namespace) -> dict:
     """The sampling options given on the command line, as overrides of the config's ``sampling``."""
     o = {}
-    if args.until_converged:
-        o["until_converged"] = True
+    if args.until_converged is not None:
+        o["until_converged"] = bool(args.until_converged)
     if args.steps is not None:
         o["steps"] = args.steps
     if args.seed is not None:

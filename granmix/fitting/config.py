@@ -71,6 +71,22 @@ def _unknown(keys, allowed, where):
         raise ConfigError(f"{where}: unknown key(s) {bad}; allowed: {sorted(allowed)}")
 
 
+class UniqueKeyLoader(yaml.SafeLoader):
+    """YAML's safe loader, refusing a key given twice in one mapping (plain YAML keeps the last)."""
+
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict:
+        """The mapping of ``node``; a repeated key is an error naming its line."""
+        seen = {}
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"the key {key!r} is given twice (also on line {seen[key] + 1})", key_node.start_mark
+                )
+            seen[key] = key_node.start_mark.line
+        return super().construct_mapping(node, deep=deep)
+
+
 def load_config(path: str | Path = None) -> dict:
     """Read a YAML config (a path, or a name of ``granmix/fitting/configs``); duplicate keys are refused."""
     path = Path(path) if path else DEFAULT_CONFIG
@@ -78,9 +94,13 @@ def load_config(path: str | Path = None) -> dict:
     if not path.exists() and path.suffix == "" and shipped.exists():  # a shipped config by name: "friction"
         path = shipped
     try:
-        cfg = yaml.safe_load(path.read_text())
+        cfg = yaml.load(path.read_text(), Loader=UniqueKeyLoader)  # noqa: S506 (a SafeLoader)
     except FileNotFoundError:
         raise ConfigError(f"{path}: no such config file") from None
+    except UnicodeDecodeError:
+        raise ConfigError(f"{path}: not a text file (a config is YAML in UTF-8)") from None
+    except RecursionError:
+        raise ConfigError(f"{path}: nested too deep to be a config") from None
     except yaml.YAMLError as exc:
         line = getattr(getattr(exc, "problem_mark", None), "line", None)
         raise ConfigError(f"{path}:{'' if line is None else line + 1}: invalid YAML ({exc})") from None
@@ -104,22 +124,44 @@ def _bool(v, where):
     return v
 
 
-def _int(v, where, minimum=None):
+def _int(v, where, minimum=None, maximum=None, why=""):
     if isinstance(v, bool) or not isinstance(v, int):
         raise ConfigError(f"{where}: {v!r} is not a whole number")
     if minimum is not None and v < minimum:
         raise ConfigError(f"{where}: {v} is below the smallest allowed, {minimum}")
+    if maximum is not None and v > maximum:
+        raise ConfigError(f"{where}: {v} is above the largest allowed, {maximum}" + (f" ({why})" if why else ""))
     return v
+
+
+#: limits of a sampling run, with their reasons (a value beyond them is refused, not attempted)
+MAX_WALKERS = 2000  #: the ensemble's memory and each step's cost grow with it; 32 to 200 is the usual range
+MAX_STEPS = 10_000_000  #: a chain of 32 walkers at this length holds 320 million parameter vectors
+MAX_SEED = 2**32 - 1  #: numpy's legacy RandomState (emcee's moves) takes seeds below 2^32
 
 
 def check_sampling(samp: dict, where: str, n_varying: int) -> None:
     """Every sampling value of the right type and range, before any work."""
-    _int(samp["walkers"], f"{where}: sampling.walkers", minimum=max(2 * n_varying, 4))
+    _int(
+        samp["walkers"],
+        f"{where}: sampling.walkers",
+        minimum=max(2 * n_varying, 4),
+        maximum=MAX_WALKERS,
+        why="each step evaluates every walker, and the chain file holds them all",
+    )
     if samp["walkers"] % 2:
         raise ConfigError(f"{where}: sampling.walkers = {samp['walkers']} must be even (emcee's stretch move)")
-    _int(samp["steps"], f"{where}: sampling.steps", minimum=1)
-    _int(samp["max_steps"], f"{where}: sampling.max_steps", minimum=samp["steps"])
-    _int(samp["seed"], f"{where}: sampling.seed", minimum=0)
+    _int(
+        samp["steps"], f"{where}: sampling.steps", minimum=1, maximum=MAX_STEPS, why="the chain would not fit in memory"
+    )
+    _int(
+        samp["max_steps"],
+        f"{where}: sampling.max_steps",
+        minimum=samp["steps"],
+        maximum=MAX_STEPS,
+        why="the chain would not fit in memory",
+    )
+    _int(samp["seed"], f"{where}: sampling.seed", minimum=0, maximum=MAX_SEED, why="numpy's RandomState seeds")
     _int(samp["thin_target"], f"{where}: sampling.thin_target", minimum=1)
     _bool(samp["until_converged"], f"{where}: sampling.until_converged")
     _bool(samp["vectorize"], f"{where}: sampling.vectorize")
@@ -208,4 +250,7 @@ def problem_from_config(cfg: dict) -> CalibrationProblem:
     check_sampling(samp, where, sum(1 for p in params if p.vary))
     clean = copy.deepcopy({k: v for k, v in cfg.items() if k != "_path"})
     clean["sampling"] = samp
-    return CalibrationProblem(terms, params, name=cfg.get("name", "calibration"), config=clean)
+    name = cfg.get("name", "calibration")
+    if not isinstance(name, str) or not (0 < len(name) <= 200):
+        raise ConfigError(f"{where}: name must be a string of 1 to 200 characters, found {type(name).__name__}")
+    return CalibrationProblem(terms, params, name=name, config=clean)

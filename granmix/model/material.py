@@ -41,12 +41,19 @@ __all__ = ["Material", "nu_c_from_friction", "effective_restitution", "E_P_DIMEN
 E_P_DIMENSIONLESS = 4.0 / math.pi
 
 
+#: the densest packing of equal spheres, pi / sqrt(18) (Kepler's, proved by Hales): no concentration
+#: of spheres exceeds it; every input that is a concentration is checked against it
+NU_MAX = math.pi / math.sqrt(18.0)
+
+
 def nu_c_from_friction(mu: float) -> float:
     """Critical concentration in steady simple shear, eq (1).
 
     ``nu_c = 0.582 + 0.058 exp(-5 mu)``.  A default only: the Table 1 values
-    of the paper take precedence in the presets.
+    of the paper take precedence in the presets. A friction coefficient is not negative.
     """
+    if isinstance(mu, bool) or not isinstance(mu, (int, float)) or not (math.isfinite(mu) and mu >= 0):
+        raise GranmixError(f"friction mu = {mu!r} must be a finite number >= 0 (eq (1))")
     return 0.582 + 0.058 * math.exp(-5.0 * mu)
 
 

@@ -47,14 +47,21 @@ REGIMES = ("solid-like", "Bagnoldian", "Newtonian")
 
 
 def check_concentration(nu: ArrayLike, name: str = "nu") -> np.ndarray:
-    """Return ``nu`` as a float array; ``ValueError`` naming the first value outside (0, 1)."""
-    arr = np.asarray(nu, dtype=float)
-    bad = ~(np.isfinite(arr) & (arr > 0.0) & (arr < 1.0))
+    """Return ``nu`` as a float array; an error naming the first value outside ``(0, NU_MAX]``
+    (:data:`granmix.model.material.NU_MAX`, the densest packing of spheres, 0.7405).
+    """
+    from .material import NU_MAX
+
+    try:
+        arr = np.asarray(nu, dtype=float)
+    except (TypeError, ValueError):
+        raise GranmixError(f"concentration {name} = {nu!r} is not a number or an array of numbers") from None
+    bad = ~(np.isfinite(arr) & (arr > 0.0) & (arr <= NU_MAX))
     if bad.any():
         idx = np.flatnonzero(bad.ravel())[0]
         raise GranmixError(
-            f"concentration {name} must lie strictly between 0 and 1 and be finite; "
-            f"got {float(arr.ravel()[idx])!r} at index {idx}"
+            f"concentration {name} must be finite, above 0 and at most {NU_MAX:.4f} (no packing of spheres is "
+            f"denser); got {float(arr.ravel()[idx])!r} at index {idx}"
         )
     return arr
 

@@ -16,7 +16,7 @@ PRESETS = granmix.presets.names()
 def test_temperature_matches_scalar_brentq_to_1e12_over_whole_range(name):
     m = granmix.presets.get(name)
     rng = np.random.default_rng(sum(map(ord, name)))  # deterministic (hash() is salted per process)
-    nu = np.concatenate([rng.uniform(0.01, 0.999, 300), [0.01, 0.4, m.nu_c - 1e-9, m.nu_c, m.nu_c + 1e-9, 0.999]])
+    nu = np.concatenate([rng.uniform(0.01, 0.74, 300), [0.01, 0.4, m.nu_c - 1e-9, m.nu_c, m.nu_c + 1e-9, 0.74]])
     rate_star = 10.0 ** rng.uniform(-12.0, 2.0, nu.size)
     rate_star[:4] = [1e-12, 1e2, 1e-12, 1e2]
     res = granmix.steady_shear_star(m, nu, rate_star)
@@ -64,7 +64,7 @@ def test_contact_corrections_of_F2_and_F3_coincide():
 def test_solver_handles_a_million_points_in_one_call_and_agrees_with_brentq_on_a_sample():
     m = granmix.presets.get("fall-2010")
     rng = np.random.default_rng(0)
-    nu, rate = rng.uniform(0.01, 0.99, 1_000_000), 10 ** rng.uniform(-12, 2, 1_000_000)
+    nu, rate = rng.uniform(0.01, 0.74, 1_000_000), 10 ** rng.uniform(-12, 2, 1_000_000)
     res = granmix.steady_shear_star(m, nu, rate)
     assert res.T.shape == (1_000_000,) and np.all(np.isfinite(res.T)) and np.all(res.T > 0)
     for i in rng.choice(nu.size, 20, replace=False):  # the independent scalar solution, on a sample
@@ -76,7 +76,7 @@ def test_solver_handles_a_million_points_in_one_call_and_agrees_with_brentq_on_a
 def test_temperature_matches_scalar_brentq_on_twenty_thousand_points(name):
     m = granmix.presets.get(name)
     rng = np.random.default_rng(7)
-    nu = rng.uniform(0.01, 0.999, 20_000)
+    nu = rng.uniform(0.01, 0.74, 20_000)
     rate = 10.0 ** rng.uniform(-12.0, 2.0, nu.size) * m.rate_scale
     res = granmix.steady_shear(m, nu, rate)
     ref = np.array([reference_point(m, float(a), float(b))["T"] for a, b in zip(nu, rate)])

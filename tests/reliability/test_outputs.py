@@ -95,12 +95,14 @@ def test_calibrate_refuses_a_foreign_out_before_any_work_and_leaves_no_chain_beh
     foreign = tmp_path / "mine"
     foreign.mkdir()
     (foreign / "notes.txt").write_text("n")
-    assert main(["calibrate", "--out", str(foreign), "--steps", "50"]) == 2
+    assert main(["calibrate", "--out", str(foreign), "--steps", "50", "--no-until-converged"]) == 2
     assert (foreign / "notes.txt").read_text() == "n"
     err = capsys.readouterr().err
     assert "was not written by granmix" in err and "[calibrate]" not in err  # refused before the fit began
     before = {p for p in os.listdir(tempfile.gettempdir()) if p.startswith("granmix-chain-")}
-    assert main(["calibrate", "--out", str(tmp_path / "r"), "--steps", "60", "--seed", "2"]) == 0
+    assert (
+        main(["calibrate", "--out", str(tmp_path / "r"), "--steps", "60", "--seed", "2", "--no-until-converged"]) == 0
+    )
     after = {p for p in os.listdir(tempfile.gettempdir()) if p.startswith("granmix-chain-")}
     assert after <= before
     assert (tmp_path / "r" / "chain.h5").is_file() and (tmp_path / "r" / MARKER).is_file()
@@ -116,7 +118,19 @@ def test_a_calibration_killed_at_any_moment_leaves_the_old_result_or_the_new_and
     from granmix.fitting import load_results
 
     out = tmp_path / "res"
-    cmd = [sys.executable, "-m", "granmix.cli", "calibrate", "--out", str(out), "--steps", "400", "--seed", "3"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "granmix.cli",
+        "calibrate",
+        "--out",
+        str(out),
+        "--steps",
+        "400",
+        "--seed",
+        "3",
+        "--no-until-converged",
+    ]
     assert subprocess.run(cmd, capture_output=True).returncode == 0
     for delay in (0.8, 2.5, 4.5):
         proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -138,7 +152,19 @@ def test_a_damaged_results_folder_is_named_in_one_line_and_no_report_is_half_wri
     import sys
 
     res = tmp_path / "r"
-    cmd = [sys.executable, "-m", "granmix.cli", "calibrate", "--out", str(res), "--steps", "300", "--seed", "1"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "granmix.cli",
+        "calibrate",
+        "--out",
+        str(res),
+        "--steps",
+        "300",
+        "--seed",
+        "1",
+        "--no-until-converged",
+    ]
     assert subprocess.run(cmd, capture_output=True).returncode == 0
     target = {"samples": "samples.csv.gz", "summary": "summary.json", "chain": "chain.h5"}[damage]
     data = (res / target).read_bytes()
@@ -161,7 +187,22 @@ def test_a_chain_left_by_a_killed_calibration_is_removed_by_the_next_one_into_th
     stale = tmp_path / f".r.chain.tmp-{pid}-abc"
     stale.mkdir()
     (stale / "chain.h5").write_bytes(b"x")
-    assert main(["--quiet", "calibrate", "--out", str(tmp_path / "r"), "--steps", "40", "--seed", "3"]) == 0
+    assert (
+        main(
+            [
+                "--quiet",
+                "calibrate",
+                "--out",
+                str(tmp_path / "r"),
+                "--steps",
+                "40",
+                "--seed",
+                "3",
+                "--no-until-converged",
+            ]
+        )
+        == 0
+    )
     assert not stale.exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r"]
 
