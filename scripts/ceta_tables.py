@@ -66,12 +66,14 @@ def tables() -> str:
         out.append(f"Points of the `C_eta` campaign still pending: {len(pending)}.\n")
     else:
         out.append("The paper's estimator: its runs at `eta0* = 2.15e-4` have not finished yet.\n")
-    sec = [gd.load(i) for i in ("granmix-dem-paired-ns2015-eta0.00215", "granmix-dem-paired-ns2015-eta0.0043")]
+    from granmix.fitting.config import load_config
+
+    sec = [gd.load(i) for i in load_config()["c_eta"]["secant"] if i in ids]
     table, s = secant_groups(sec)
     out.append(
         "The secant per `eta0*` (paired runs at `gammadot* = 1e-3`, seeds averaged per condition, above `nu_c`):\n"
     )
-    out.append(markdown_table(table.drop(columns=["dataset"])))
+    out.append(markdown_table(table.drop(columns=["datasets"])))
     for k, g in s["groups"].items():
         out.append(
             f"- `eta0* = {k}`: {g['median']:.4g}, 95 % HDI [{g['hdi95'][0]:.4g}, {g['hdi95'][1]:.4g}] over {g['n']} "

@@ -93,7 +93,7 @@ def point_to_record(res: dict) -> dict:
         row[f"{q}_sem"] = res[f"{q}_sem"]
     row["tau_star_tau_int_strain"] = res["tau_star_tau_int_strain"]
     for q in VERSION6_COLUMNS:  # the stress by channel and the overlaps (protocol version 6)
-        if q in res:
+        if res.get(q) is not None:  # a dry run has no h_min: no ratio, rather than an empty cell
             row[q] = res[q]
     row["tau_star_n_blocks"] = res["tau_star_n_blocks"]
     row["strain_transient"] = res["strain_window"][0]

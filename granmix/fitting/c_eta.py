@@ -285,7 +285,8 @@ def eq40_estimators(
 def secant_groups(paired: list[Dataset], *, nu_c: float | None = None) -> tuple[pd.DataFrame, dict]:
     """The secant ``C_eta = (tau_lub - tau_dry) / (eta0* gammadot*)`` per ``eta0*`` group.
 
-    Within a group, the seeds of each ``(nu, gammadot*)`` condition are averaged (error: the larger
+    Datasets of one ``eta0*`` form one group. Within a group, the seeds of each ``(nu, gammadot*)``
+    condition are averaged (error: the larger
     of the propagated one and the seeds' scatter), and the conditions pooled in ``ln C_eta`` by
     :func:`hierarchical_normal`. The groups are then pooled the same way, and tested for agreement.
 
@@ -297,13 +298,19 @@ def secant_groups(paired: list[Dataset], *, nu_c: float | None = None) -> tuple[
     """
     rows = []
     groups = {}
+    # datasets of one eta0* (campaigns that ran the same liquid) form one group: their seeds are
+    # packings of the same conditions
+    by_eta: dict = {}
     for ds in paired:
         m = ds.material
         cut = m.nu_c if nu_c is None else nu_c
-        df = _usable(ds, "delta_tau_star", cut, math.inf)
+        by_eta.setdefault(m.eta0_star, []).append((ds, _usable(ds, "delta_tau_star", cut, math.inf)))
+    for eta, members in by_eta.items():
+        df = pd.concat([d for _, d in members], ignore_index=True)
+        ids = ", ".join(ds.id for ds, _ in members)
         cond = []
         for (nu, rate), g in df.groupby(["nu", "shear_rate_star"]):
-            x = m.eta0_star * rate
+            x = eta * rate
             w = 1.0 / g["_u"].to_numpy(float) ** 2
             d = g["delta_tau_star"].to_numpy(float)
             mean = float(np.sum(w * d) / np.sum(w))
@@ -314,8 +321,8 @@ def secant_groups(paired: list[Dataset], *, nu_c: float | None = None) -> tuple[
         for nu, rate, n, c, e in cond:
             rows.append(
                 {
-                    "dataset": ds.id,
-                    "eta0_star": m.eta0_star,
+                    "datasets": ids,
+                    "eta0_star": eta,
                     "nu": nu,
                     "shear_rate_star": rate,
                     "n_seeds": n,
@@ -324,7 +331,7 @@ def secant_groups(paired: list[Dataset], *, nu_c: float | None = None) -> tuple[
                 }
             )
         if cond and all(c[3] > 0 for c in cond):
-            groups[m.eta0_star] = hierarchical_normal([c[3] for c in cond], [c[4] for c in cond], log=True)
+            groups[eta] = hierarchical_normal([c[3] for c in cond], [c[4] for c in cond], log=True)
     table = pd.DataFrame(rows)
     out: dict = {"groups": {f"{k:g}": v._asdict() for k, v in groups.items()}, "across": None}
     if len(groups) >= 2:

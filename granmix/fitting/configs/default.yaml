@@ -44,7 +44,10 @@ datasets:
     combine_seeds: true
 c_eta:
   eq40: {lubricated: granmix-dem-eq40-ns2015, paired: granmix-dem-eq40-paired-ns2015}
-  secant: [granmix-dem-paired-ns2015-eta0.00215, granmix-dem-paired-ns2015-eta0.0043]
+  # the shipped pairs and the C_eta campaign's pairs of the same liquids (more seeds of nu = 0.60;
+  # halving the time step moved tau* by less than its error there, so both time steps count)
+  secant: [granmix-dem-paired-ns2015-eta0.00215, granmix-dem-paired-ns2015-eta0.0043,
+           granmix-dem-ceta-paired-ns2015-eta0.00215, granmix-dem-ceta-paired-ns2015-eta0.0043]
   reference: 247.0
   reference_source: "Table 1, eq (40) on Ness & Sun 2015 data above nu_c at eta0* = 2.15e-4"
   checks: granmix-dem-ceta-ns2015-eta0.00215   # the time-step and h_min checks of the campaign
