@@ -15,8 +15,12 @@ import os
 import shutil
 import tempfile
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from granmix._errors import GranmixError
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 __all__ = ["MARKER", "OutputExistsError", "replace_folder", "is_granmix_output", "temporary_sibling"]
 
@@ -138,6 +142,6 @@ def write_json_atomic(path: str | Path, obj: object) -> None:
     write_text_atomic(path, json.dumps(obj, indent=1, sort_keys=True))
 
 
-def write_csv_atomic(frame: object, path: str | Path) -> None:
+def write_csv_atomic(frame: pd.DataFrame, path: str | Path) -> None:
     """:func:`write_text_atomic` of a pandas ``DataFrame`` as CSV without its index."""
     write_text_atomic(path, frame.to_csv(index=False))

@@ -76,7 +76,7 @@ class UniqueKeyLoader(yaml.SafeLoader):
 
     def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict:
         """The mapping of ``node``; a repeated key is an error naming its line."""
-        seen = {}
+        seen: dict = {}
         for key_node, _ in node.value:
             key = self.construct_object(key_node, deep=deep)
             if key in seen:
@@ -87,7 +87,7 @@ class UniqueKeyLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep=deep)
 
 
-def load_config(path: str | Path = None) -> dict:
+def load_config(path: str | Path | None = None) -> dict:
     """Read a YAML config (a path, or a name of ``granmix/fitting/configs``); duplicate keys are refused."""
     path = Path(path) if path else DEFAULT_CONFIG
     shipped = DEFAULT_CONFIG.parent / f"{path}.yaml"
