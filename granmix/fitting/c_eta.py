@@ -44,6 +44,7 @@ __all__ = [
     "secant_groups",
     "reference_statement",
     "c_eta_analysis",
+    "ladder_fit",
     "CONFIG_KEYS",
 ]
 
@@ -444,3 +445,43 @@ def c_eta_analysis(spec: dict) -> tuple[dict, dict]:
         if ds is not None:
             summary["numerical_checks"] = ds.metadata.get("numerical_checks")
     return tables, summary
+
+
+def ladder_fit(sigma: ArrayLike, excess: ArrayLike, err: ArrayLike) -> dict:
+    """Fit the liquid's excess over the dry partner, ``tau*_lub - tau*_dry = Y + A Sigma^n``.
+
+    ``Sigma = eta0* gammadot*``, the viscous stress scale of the ``eta0*`` ladder at one ``nu``.
+    Eq (36) says ``Y = 0`` and ``n = 1`` (the excess is ``C_eta Sigma``); a yield-like ``Y > 0`` or
+    ``n < 1`` says the liquid changes the contact network (as soft grains sitting on the minimum
+    gap would). Weighted least squares (``scipy.optimize.curve_fit``, absolute errors); the errors
+    of ``Y``, ``A`` and ``n`` are from the covariance, widened by ``sqrt(chi2 / dof)`` where that
+    exceeds 1. Needs at least four points (three parameters and one degree of freedom).
+
+    Returns
+    -------
+    dict
+        ``Y``, ``A``, ``n`` with ``_err`` and 95 % intervals (``+- 1.96 err``), ``chi2``, ``dof``, and
+        ``eq36_n_within_95``, ``eq36_Y_within_95``: whether eq (36)'s values lie inside them.
+    """
+    from scipy.optimize import curve_fit
+
+    x, y, e = (np.asarray(v, dtype=float) for v in (sigma, excess, err))
+    if x.size < 4:
+        raise GranmixError(f"the ladder fit Y + A Sigma^n needs at least 4 points, got {x.size}")
+
+    def law(s, Y, A, n):
+        return Y + A * s**n
+
+    slope0 = float(np.sum(x * y / e**2) / np.sum(x * x / e**2))
+    p, cov = curve_fit(law, x, y, p0=(0.0, slope0, 1.0), sigma=e, absolute_sigma=True, maxfev=20000)
+    chi2 = float(np.sum(((y - law(x, *p)) / e) ** 2))
+    dof = int(x.size - 3)
+    scale = max(1.0, chi2 / dof) if dof > 0 else 1.0
+    sd = np.sqrt(np.diag(cov) * scale)
+    out = {"chi2": chi2, "dof": dof, "n_points": int(x.size), "covariance_scale": scale}
+    for k, name in enumerate(("Y", "A", "n")):
+        out[name], out[f"{name}_err"] = float(p[k]), float(sd[k])
+        out[f"{name}_95"] = (float(p[k] - 1.96 * sd[k]), float(p[k] + 1.96 * sd[k]))
+    out["eq36_n_within_95"] = bool(out["n_95"][0] <= 1.0 <= out["n_95"][1])
+    out["eq36_Y_within_95"] = bool(out["Y_95"][0] <= 0.0 <= out["Y_95"][1])
+    return out

@@ -149,3 +149,18 @@ def test_secant_groups_pool_seeds_per_condition_and_say_when_the_groups_agree(tm
     assert out["across"]["p_agree"] > 0.5 and out["p_first_above_second"] == pytest.approx(0.5, abs=0.05)
     text = reference_statement(247.0, out["across"], "C_eta, secant")
     assert "lies below it" in text and "disagree" not in text
+
+
+def test_the_ladder_fit_recovers_a_stated_law_and_says_whether_eq_36_holds():
+    """Points made from Y + A Sigma^n: eq (36)'s (Y = 0, n = 1) is recovered as such, and a
+    sub-linear law with a yield-like offset (the soft-contact reading) is told from it."""
+    from granmix.fitting.c_eta import ladder_fit
+
+    sigma = np.array([0.0, 5.4e-7, 1.08e-6, 2.15e-6, 4.3e-6, 8.6e-6])
+    err = np.full(sigma.size, 2e-5)
+    linear = ladder_fit(sigma, 247.0 * sigma, err)
+    assert linear["n"] == pytest.approx(1.0, abs=1e-6) and linear["eq36_n_within_95"] and linear["eq36_Y_within_95"]
+    soft = 1e-3 + 3.0 * sigma**0.5
+    fit = ladder_fit(sigma, soft, err)
+    assert fit["n"] == pytest.approx(0.5, rel=1e-4) and fit["Y"] == pytest.approx(1e-3, rel=1e-4)
+    assert not fit["eq36_n_within_95"] and not fit["eq36_Y_within_95"]
