@@ -87,8 +87,48 @@ def tables() -> str:
             f"P(first > second) = {s['p_first_above_second']:.3f}"
         )
     out.append("")
+    out.append(channel_text(ids))
+    out.append("")
     out.append(ladder_text(ids))
     return "\n".join(out)
+
+
+def channel_text(ids: set) -> str:
+    """Where the liquid's excess stress sits: the lubrication forces themselves, or the contacts."""
+    import numpy as np
+
+    lines = [
+        "Where the liquid's stress sits (stress by channel, protocol version 6; `nu = 0.60`, `gammadot* = 1e-3`):\n",
+        "| liquid | runs | tau* | contacts | lubrication | lubrication / (eta0* gammadot*) | contacts per grain | "
+        "mean overlap / d |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    rows = [("dry partners", "granmix-dem-eq40-bidisperse-dry", None)]
+    rows += [(f"eta0* = {i.split('eta')[-1]}", i, None) for i in sorted(ids) if i.startswith("granmix-dem-ceta-ns2015")]
+    import json
+    from pathlib import Path as _P
+
+    pts = sorted(_P(ROOT / "campaigns/ceta/points").glob("bidisperse-dry_nu0.600_g1e-03_*.json"))
+    dry = [json.loads(p.read_text()) for p in pts]
+    if dry:
+        lines.append(
+            f"| dry partners | {len(dry)} | {np.mean([d['tau_star'] for d in dry]):.4g} | "
+            f"{np.mean([d.get('tau_star_contacts', d['tau_star']) for d in dry]):.4g} | 0 | - | "
+            f"{np.mean([d['contacts_per_particle'] for d in dry if 'contacts_per_particle' in d]):.3g} | "
+            f"{np.mean([d['overlap_mean'] for d in dry if 'overlap_mean' in d]):.3g} |"
+        )
+    for label, i, _ in rows[1:]:
+        ds = gd.load(i)
+        t = ds.table[(ds.table["nu"] == 0.60) & (ds.table["shear_rate_star"] == 1e-3)]
+        if t.empty or "tau_star_lubrication" not in t:
+            continue
+        x = ds.material.eta0_star * 1e-3
+        lines.append(
+            f"| {label} | {len(t)} | {t['tau_star'].mean():.4g} | {t['tau_star_contacts'].mean():.4g} | "
+            f"{t['tau_star_lubrication'].mean():.3g} | {t['tau_star_lubrication'].mean() / x:.3g} | "
+            f"{t['contacts_per_particle'].mean():.3g} | {t['overlap_mean'].mean():.3g} |"
+        )
+    return "\n".join(lines)
 
 
 def ladder_text(ids: set) -> str:
