@@ -76,7 +76,42 @@ def check_table() -> str:
         "\n".join(lines)
         + "\n\nThe agitation, a finding about the model (eq (26)), not a check of the data:\n\n"
         + "\n".join(findings)
+        + "\n\n"
+        + boyer_frame_text()
     )
+
+
+def boyer_frame_text() -> str:
+    """The reference and the model in Boyer's frame, mu(J), scored against his law."""
+    import granmix
+    from granmix.validation.boyer_frame import model_in_boyer_frame, reference_in_boyer_frame, score_against_boyer_law
+
+    rows = [r["id"] for r in gd.list_datasets()]
+    out = [
+        "In Boyer's own frame, `mu = tau / P_p` against `J = eta0 gammadot / P_p` (RMS and bias of `log10 mu` "
+        "about his law, points below jamming):",
+        "",
+    ]
+    faithful = None
+    for variant in ("ns2015", "ns2015-drag"):
+        ids = [i for i in rows if i == f"granmix-dem-{variant}" or i.startswith(f"granmix-dem-{variant}-eta")]
+        pts = reference_in_boyer_frame(suspension_frame([gd.load(i) for i in ids]))
+        pts = pts[pts["nu"] < 0.58]
+        faithful = pts if variant == "ns2015" else faithful
+        s = score_against_boyer_law(pts, variant)
+        out.append(
+            f"- granmix DEM `{variant}`: {s['rmse_log10_mu']:.3f} RMS, bias {s['bias_log10_mu']:+.3f}, "
+            f"{s['n_points']} points, J from {s['J_range'][0]:.2g} to {s['J_range'][1]:.2g}"
+        )
+    m = granmix.presets.get("ness-sun-2015")
+    s = score_against_boyer_law(model_in_boyer_frame(m, faithful), "model")
+    out.append(
+        "- the model (Table 1's ness-sun-2015 material) at the faithful reference's states, its granular normal "
+        f"stress as `P_p`: {s['rmse_log10_mu']:.3f} RMS, bias {s['bias_log10_mu']:+.3f}, J up to "
+        f"{s['J_range'][1]:.2g}: below jamming its particle pressure is collisional only (eq (20)), which the "
+        "damping of eq (26) removes, so its viscous states leave Boyer's curve"
+    )
+    return "\n".join(out)
 
 
 def main():

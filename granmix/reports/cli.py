@@ -26,13 +26,23 @@ def register(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="replace OUT and the results folder even if granmix did not write them (default: refuse)",
     )
-    p.add_argument("--svg", action="store_true", help="also write an SVG copy of each figure")
+    p.add_argument(
+        "--svg",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="an SVG copy of each figure beside its PNG (the default; --no-svg skips it)",
+    )
     p.set_defaults(func=cmd_run)
     p = sub.add_parser("report", help="write the HTML report of a results folder")
     p.add_argument("results", help="a results folder written by granmix calibrate or run")
     p.add_argument("--out", default=None, help="report folder (default: RESULTS-report beside it)")
     p.add_argument("--force", action="store_true", help="replace OUT even if granmix did not write it")
-    p.add_argument("--svg", action="store_true", help="also write an SVG copy of each figure")
+    p.add_argument(
+        "--svg",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="an SVG copy of each figure beside its PNG (the default; --no-svg skips it)",
+    )
     p.add_argument("--json", action="store_true", help="print the paths written as JSON")
     p.set_defaults(func=cmd_report)
 

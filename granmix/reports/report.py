@@ -64,9 +64,14 @@ def _posterior_draws(res, mats, n=200, seed=0):
     return out
 
 
+#: resolution of the report's PNGs (a journal's minimum for line art is about 300 at print size; these
+#: are drawn at 6.4 x 4.8 in and shown at half a page, so 200 dpi gives about 300 where they are shown)
+PNG_DPI = 200
+
+
 def _png(fig):
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
+    fig.savefig(buf, format="png", dpi=PNG_DPI, bbox_inches="tight")
     return buf.getvalue()
 
 
@@ -143,16 +148,17 @@ def make_report(
     out_dir: str | Path,
     *,
     force: bool = False,
-    svg: bool = False,
+    svg: bool = True,
     progress: bool = False,
     jobs: int | None = None,
     scored: RegimeScores | None = None,
 ) -> Path:
     """Write the self-contained HTML report of ``results_path`` and its Markdown summary into ``out_dir``.
 
-    Figures are embedded as PNG and kept in ``figures/``; ``svg=True`` also writes an SVG copy of
-    each (one more drawing per figure). ``progress`` logs each figure. ``jobs``: processes that
-    draw the figures (default: one per core, or ``$GRANMIX_REPORT_JOBS``; 1 draws in this process).
+    Figures are embedded as PNG (:data:`PNG_DPI`) and kept in ``figures/`` with an SVG copy of each
+    (the vector copy a journal takes; ``svg=False`` skips it, one drawing less per figure).
+    ``progress`` logs each figure. ``jobs``: processes that draw the figures (default: one per core,
+    or ``$GRANMIX_REPORT_JOBS``; 1 draws in this process).
     ``scored``: the scores of these results, if already computed (``granmix run`` validates once).
     The report reads the results folder and writes nothing into it.
     """
@@ -238,6 +244,31 @@ def make_report(
                 "packing) against eta0* gammadot*: eq (36) makes it a line of slope C_eta above nu_c; each "
                 "liquid's calibrated secant slope with its 95 % HDI; hollow: flagged pairs, left out",
                 partial(F.fig_paired_differences, susp["paired"], *(c if c else (None, None)), group_slopes=groups),
+            )
+        boyer_frame = None
+        if susp["frames"] and "boyer-2011-fig3b" in all_datasets and all_datasets["boyer-2011-fig3b"][0] is not None:
+            from granmix.validation.boyer_frame import (
+                model_in_boyer_frame,
+                reference_in_boyer_frame,
+                score_against_boyer_law,
+            )
+
+            ref = {v: reference_in_boyer_frame(f) for v, f in susp["frames"].items()}
+            ref = {v: p[p["nu"] < 0.58] for v, p in ref.items()}  # below jamming, where Boyer's law holds
+            pv = parameter_value(res, "a0_mu1")
+            base = presets.get("ness-sun-2015")
+            base = base.with_params(a0=pv[0] if pv else res.summary["least_squares"]["best"].get("a0_mu1", base.a0))
+            model = model_in_boyer_frame(base, ref.get("ns2015", next(iter(ref.values()))))
+            bscores = [score_against_boyer_law(p, f"DEM {v}") for v, p in ref.items()]
+            bscores.append(score_against_boyer_law(model, "model"))
+            boyer_frame = pd.DataFrame(bscores)
+            add(
+                "boyer_frame",
+                "Boyer's frame, mu = tau / P_p against J = eta0 gammadot / P_p: Boyer et al.'s points (digitised by a "
+                "third party) and law, the saturated DEM reference below jamming (its own p* as P_p) and the model at "
+                "the faithful reference's own states (its granular normal stress as P_p); RMS of log10 mu about the "
+                "law in the legend",
+                partial(F.fig_boyer_frame, all_datasets["boyer-2011-fig3b"][0].table, ref, model, bscores),
             )
         c_eta = res.summary.get("c_eta") or {}
         eq40_file, secant_file = Path(results_path) / "c_eta_eq40.csv", Path(results_path) / "c_eta_secant.csv"
@@ -364,6 +395,8 @@ def make_report(
         (tmp / "report.html").write_text(html_text)
         (tmp / "summary.md").write_text(render_markdown(res, scores, all_datasets, susp, fric))
         scores.to_csv(tmp / "scores.csv", index=False)
+        if boyer_frame is not None:
+            boyer_frame.to_csv(tmp / "boyer_frame_scores.csv", index=False)
         if fric is not None:  # the calibration's laws, as granmix.presets.for_friction(mu, laws=...) reads them
             (tmp / "friction_laws.json").write_text(json.dumps(fric["document"], indent=1) + "\n")
         replace_folder(tmp, out_dir, kind="report", force=force)

@@ -15,6 +15,9 @@ _WHERE = {
     "compare_with_table": "literature",
     "validate_results": "results",
     "RegimeScores": "regimes",
+    "reference_in_boyer_frame": "boyer_frame",
+    "model_in_boyer_frame": "boyer_frame",
+    "score_against_boyer_law": "boyer_frame",
 }
 __all__ = list(_WHERE)
 

@@ -30,6 +30,12 @@ def test_report_embeds_all_figures_and_tables(synthetic_root, tmp_path):  # noqa
     assert "NOT the authors' data" in rows["syn-dry"] and "fitted" in rows["syn-dry"]
     assert (tmp_path / "rep" / "summary.md").exists()
     assert len(list((tmp_path / "rep" / "figures").glob("*.svg"))) == len(figs)
+    # journal figures: at least 200 dpi (the PNG's own resolution record), a vector copy beside each
+    from PIL import Image
+
+    for f in figs:
+        dpi = Image.open(f).info.get("dpi", (0, 0))[0]
+        assert dpi >= 199, (f.name, dpi)
 
 
 def test_main_job_runs_on_the_shipped_data_and_writes_the_report(tmp_path, capsys):

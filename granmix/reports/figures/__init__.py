@@ -4,6 +4,7 @@ Importing this module does not change the user's plotting backend (a notebook ke
 without a display matplotlib picks a non-interactive one by itself.
 """
 
+from .boyer import fig_boyer_frame
 from .c_eta import fig_c_eta_estimators, fig_eq40_c_eta
 from .flow_curves import (
     fig_apparent_viscosity,
@@ -44,4 +45,5 @@ __all__ = [
     "fig_friction",
     "fig_eq40_c_eta",
     "fig_c_eta_estimators",
+    "fig_boyer_frame",
 ]
