@@ -78,7 +78,64 @@ def _umask() -> int:
     return mask
 
 
-def replace_folder(tmp: Path, out: Path, *, kind: str = "output", force: bool = False) -> None:
+def marker_of(folder: Path) -> dict | None:
+    """The marker granmix wrote in ``folder`` (its ``kind`` and ``files``), or ``None``."""
+    try:
+        doc = json.loads((Path(folder) / MARKER).read_text())
+    except (OSError, ValueError, UnicodeDecodeError):
+        return None
+    return doc if isinstance(doc, dict) else None
+
+
+def check_output(out: Path, kind: str, *, force: bool = False, reading: tuple = (), protected: tuple = ()) -> None:
+    """Refuse, before any work, an output folder granmix must not replace; nothing is changed.
+
+    ``out`` may not be (or be inside, or contain) a folder the command reads (``reading``): a report
+    written over its results destroys what it renders. An existing ``out`` must be granmix's own
+    output (its marker) of the same ``kind`` (a calibration does not replace a dataset), holding
+    no file granmix did not write there (a user's notes inside a results folder are not deleted
+    with it). ``force`` overrides the last three, never the first. Nor does it a folder inside one of
+    ``protected`` (the shipped datasets: a command's output is never written into the package).
+    """
+    out = Path(out).resolve()
+    for p in protected:
+        p = Path(p).resolve()
+        if out == p or p in out.parents:
+            raise OutputExistsError(f"{out}: inside {p}, granmix's shipped data; write your output elsewhere")
+    for r in reading:
+        r = Path(r).resolve()
+        if out == r or r in out.parents or out in r.parents:
+            raise OutputExistsError(
+                f"{out}: the output would replace {r}, which this command reads; choose another output"
+            )
+    if force or not out.exists():
+        return
+    if not out.is_dir():
+        raise OutputExistsError(f"{out}: exists and is not a folder; choose another output path")
+    mark = marker_of(out)
+    if mark is None:
+        raise OutputExistsError(
+            f"{out}: the folder exists and was not written by granmix (it has no {MARKER}); "
+            "nothing was changed. Choose another output path, or pass --force to replace it"
+        )
+    if mark.get("kind") not in (None, kind):
+        raise OutputExistsError(
+            f"{out}: the folder holds granmix's {mark.get('kind')}, not a {kind}; nothing was changed. Choose another "
+            "output path, or pass --force to replace it"
+        )
+    known = set(mark.get("files") or []) | {MARKER}
+    foreign = sorted(
+        str(p.relative_to(out)) for p in out.rglob("*") if p.is_file() and str(p.relative_to(out)) not in known
+    )
+    if foreign and mark.get("files") is not None:
+        shown = ", ".join(foreign[:5]) + (f" and {len(foreign) - 5} more" if len(foreign) > 5 else "")
+        raise OutputExistsError(
+            f"{out}: holds files granmix did not write there ({shown}); nothing was changed. Move them, choose "
+            "another output path, or pass --force to replace the folder with them"
+        )
+
+
+def replace_folder(tmp: Path, out: Path, *, kind: str = "output", force: bool = False, reading: tuple = ()) -> None:
     """Move the finished folder ``tmp`` to ``out``; an existing ``out`` must be granmix's own.
 
     Writes the marker into ``tmp`` first (with ``kind`` and the files written), gives ``tmp`` the
@@ -96,14 +153,10 @@ def replace_folder(tmp: Path, out: Path, *, kind: str = "output", force: bool = 
     os.chmod(tmp, 0o777 & ~_umask())
     if out.is_symlink() or (out.exists() and not out.is_dir()):
         raise OutputExistsError(f"{out}: exists and is not a folder; choose another output path")
+    check_output(out, kind, force=force, reading=reading)
     if not out.exists():
         os.replace(tmp, out)
         return
-    if not force and not is_granmix_output(out):
-        raise OutputExistsError(
-            f"{out}: the folder exists and was not written by granmix (it has no {MARKER}); "
-            "nothing was changed. Choose another output path, or pass --force to replace it"
-        )
     old = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.old-"))
     os.rmdir(old)
     os.replace(out, old)

@@ -100,8 +100,6 @@ def calibrate(
     ignored); the chain runs on to the requested ``steps`` (and, with ``until_converged``, beyond),
     and the results are written back to that folder unless ``out`` names another.
     """
-    from granmix._atomic import OutputExistsError, is_granmix_output
-
     resume_chain = None
     if resume is not None:
         import yaml
@@ -113,11 +111,10 @@ def calibrate(
         resume_chain = rpath / "chain.h5"
         out = rpath if out in (None, "results/default") else out
     outp = Path(out)
-    if outp.exists() and not force and not is_granmix_output(outp):
-        raise OutputExistsError(
-            f"{outp}: the folder exists and was not written by granmix; nothing was changed. "
-            "Choose another --out, or pass --force to replace it"
-        )
+    from granmix._atomic import check_output
+    from granmix.data.registry import SHIPPED
+
+    check_output(outp, "calibration results", force=force, protected=(SHIPPED,))  # before any work
     cfg = load_config(config) if not isinstance(config, dict) else dict(config)
     problem = problem_from_config(cfg)
     samp_cfg = dict(problem.config["sampling"])

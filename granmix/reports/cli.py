@@ -58,13 +58,13 @@ def cmd_run(args: argparse.Namespace) -> int:
     t0 = time.time()
     out = Path(args.out)
     results = Path(args.results) if args.results else out.with_name(out.name + "-results")
-    from granmix._atomic import OutputExistsError, is_granmix_output
 
-    if out.exists() and not args.force and not is_granmix_output(out):  # checked before any work
-        raise OutputExistsError(
-            f"{out}: the folder exists and was not written by granmix; nothing was changed. "
-            "Choose another --out, or pass --force to replace it"
-        )
+    from granmix._atomic import check_output
+    from granmix.data.registry import SHIPPED
+
+    # checked before any work: the report never replaces its own results, nor either the shipped data
+    check_output(out, "report", force=args.force, reading=(results,), protected=(SHIPPED,))
+    check_output(results, "calibration results", force=args.force, reading=(out,), protected=(SHIPPED,))
     _log.info("[run] 1/3 calibrating")
     calibrate(args.config, out=results, force=args.force, progress=not getattr(args, "quiet", False))
     _log.info("[run] 2/3 validating")

@@ -162,6 +162,11 @@ def make_report(
     ``scored``: the scores of these results, if already computed (``granmix run`` validates once).
     The report reads the results folder and writes nothing into it.
     """
+    from granmix._atomic import check_output
+    from granmix.data.registry import SHIPPED
+
+    # before any work: never over the results it reads, never into the shipped data, never over another kind
+    check_output(Path(out_dir), "report", force=force, reading=(Path(results_path),), protected=(SHIPPED,))
     res = load_results(results_path)
     if (Path(results_path) / "chain.h5").exists():  # a damaged chain is refused before any drawing
         from granmix.fitting.results import check_chain_file
@@ -399,7 +404,7 @@ def make_report(
             boyer_frame.to_csv(tmp / "boyer_frame_scores.csv", index=False)
         if fric is not None:  # the calibration's laws, as granmix.presets.for_friction(mu, laws=...) reads them
             (tmp / "friction_laws.json").write_text(json.dumps(fric["document"], indent=1) + "\n")
-        replace_folder(tmp, out_dir, kind="report", force=force)
+        replace_folder(tmp, out_dir, kind="report", force=force, reading=(Path(results_path),))
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise

@@ -179,7 +179,7 @@ def _cases() -> list:
                 keep=("out/mine/thesis.tex",),
             )
         )
-    c[-1].expect = "results"  # report: the results folder does not exist; the foreign folder survives
+    c[-1].expect = "not written by granmix"  # report: the output is checked first, before the missing results
     # 2: plans that would drop points
     c += [
         Case("dem plan with two nu that round to one key", 2, PLAN[:5] + ["--nu", "0.5001", "0.5004"], "one key"),
