@@ -381,7 +381,11 @@ def check_dataset_id(dataset_id: str) -> str:
     """A dataset id is a folder name: letters, digits, '.', '_', '-', not starting with '.' or '-'."""
     import re
 
-    if not isinstance(dataset_id, str) or not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9._-]{0,127}", dataset_id):
+    if (
+        not isinstance(dataset_id, str)
+        or not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9._-]{0,127}", dataset_id)
+        or ".." in dataset_id
+    ):
         raise DatasetError(
             f"dataset id {dataset_id!r}: use letters, digits, '.', '_' and '-', starting with a "
             "letter or digit (it names a folder, which must not be hidden or a path)"

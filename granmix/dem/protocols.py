@@ -213,7 +213,14 @@ BASES: dict = {b: b for b in BASE_NAMES}
 
 
 def register_protocol(proto: Protocol, base: str) -> None:
-    """Make ``proto`` known by name (an existing different definition under that name is an error)."""
+    """Make ``proto`` known by name (an existing different definition under that name is an error).
+
+    The name becomes part of every point's file names, so it must be a plain name
+    (:func:`granmix._names.plain_name`).
+    """
+    from granmix._names import plain_name
+
+    plain_name(proto.name, "protocol name")
     if proto.name in PROTOCOLS and PROTOCOLS[proto.name] != proto:
         raise GranmixError(f"protocol name {proto.name!r} is already defined differently")
     PROTOCOLS[proto.name] = proto

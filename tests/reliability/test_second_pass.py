@@ -135,3 +135,10 @@ def test_a_point_whose_block_is_one_step_runs_on_real_lammps(tmp_path):
     r = run_point(pt.as_dict(), str(folder), "lmp", 300)
     assert r["status"] == "done", r.get("reason")
     assert r["n_rows"] == measurement_plan(pt).n_measure // measurement_plan(pt).block
+
+
+def test_a_protocol_name_that_is_a_path_is_refused_and_nothing_is_planned_outside(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    argv = ["dem", "plan", "camp", "--protocol", "dry", "--mu", "0.3", "--protocol-name", "../../../escaped"]
+    _refused(argv + ["--nu", "0.6", "--shear-rate-star", "1e-2"], capsys, "protocol name", "'..'")
+    assert sorted(p.name for p in tmp_path.iterdir()) == []
