@@ -118,7 +118,17 @@ _COLUMNS = {
     "T_star_sem": ("-", "standard error"),
     "T_scaled": ("-", "T / (d gammadot)^2"),
     "T_scaled_sem": ("-", "standard error"),
-    "tau_star_tau_int_strain": ("-", "integrated autocorrelation time of tau*, in strain units"),
+    "tau_star_tau_int_strain": (
+        "-",
+        "integrated autocorrelation time of tau*, in strain units (1 + 2 sum rho for sem_method acf; half that "
+        "for blocks-1tau)",
+    ),
+    "sem_method": (
+        "text",
+        "acf: standard errors sqrt(var tau / n) with emcee's tau, checked by batch means over blocks of 5 tau; "
+        "blocks-1tau: the scatter of block means one autocorrelation time long (results reduced before "
+        "2026-12-18, whose series are not kept: about a quarter too small for these series)",
+    ),
     "tau_star_contacts": ("-", "the contacts' part of tau* (protocol version 6; empty before)"),
     "tau_star_contacts_sem": ("-", "standard error"),
     "tau_star_lubrication": ("-", "the lubrication's part of tau*: all pair forces less the contacts (version 6)"),

@@ -92,6 +92,9 @@ def point_to_record(res: dict) -> dict:
         row[q] = res[q]
         row[f"{q}_sem"] = res[f"{q}_sem"]
     row["tau_star_tau_int_strain"] = res["tau_star_tau_int_strain"]
+    # which standard errors: "acf" (sqrt(var tau / n), emcee's tau, checked by blocks of 5 tau) from
+    # 2026-12-18 on; "blocks-1tau" before (block means of one autocorrelation time: about a quarter too small)
+    row["sem_method"] = "acf" if res.get("sem_method") else "blocks-1tau"
     for q in VERSION6_COLUMNS:  # the stress by channel and the overlaps (protocol version 6)
         if res.get(q) is not None:  # a dry run has no h_min: no ratio, rather than an empty cell
             row[q] = res[q]

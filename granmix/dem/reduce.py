@@ -1,12 +1,15 @@
 """Reduce a LAMMPS time series to means with standard errors from block averages.
 
 The series rows are already short-time averages (``fix ave/time``).  For each
-quantity we estimate the integrated autocorrelation time ``tau_int`` (in rows)
-with Sokal's automatic window (window ``M`` grows until ``M >= 5 tau_int``),
-then group the rows into blocks of at least ``2 tau_int`` rows (and at least
-one row), and report the mean, the standard error of the block means,
-``tau_int`` and the number of blocks.  Fewer than 8 blocks is flagged in
-``warnings``: the error bar is then unreliable.
+quantity the integrated autocorrelation time ``tau = 1 + 2 sum_t rho(t)`` (in rows) is
+emcee's estimate (``emcee.autocorr.integrated_time``, Sokal's automatic window with
+``c = 5``): one convention in the whole project, the chains' and the DEM's. The standard
+error of the mean is ``sqrt(var tau / n)``, checked by batch means over blocks of at least
+``5 tau`` rows (block means that far apart are nearly independent); the larger of the two is
+reported where there are 8 such blocks or more. Fewer than 8 is flagged in ``warnings``: the
+error bar is then unreliable. (Until 2026-12-18 the error was the scatter of blocks of one
+autocorrelation time, which underestimates it by about a quarter for these series: the
+``sem_method`` of each result says which.)
 """
 
 from __future__ import annotations
@@ -60,31 +63,47 @@ def read_series(path: str | Path) -> tuple[list[str], np.ndarray]:
     return header, arr
 
 
+#: how the standard errors of a result were computed (recorded with every result)
+SEM_METHOD = (
+    "sqrt(var tau / n), tau = 1 + 2 sum rho (emcee.autocorr.integrated_time, c = 5), checked by batch means over "
+    "blocks >= 5 tau (the larger is reported)"
+)
+#: the method of results reduced before 2026-12-18 (they do not record one)
+OLD_SEM_METHOD = "scatter of block means, blocks of one autocorrelation time (granmix before 2026-12-18)"
+
+
 def integrated_autocorrelation_time(x: ArrayLike, c: float = 5.0) -> float:
-    """Integrated autocorrelation time of the series ``x`` in samples (>= 0.5), Sokal window."""
+    """Integrated autocorrelation time ``tau = 1 + 2 sum_t rho(t)`` of ``x`` in samples (>= 1): emcee's
+    estimator with Sokal's window (``emcee.autocorr.integrated_time``, ``c``, no length check).
+    """
+    import emcee
+
     x = np.asarray(x, dtype=float)
-    n = x.size
-    if n < 4 or np.ptp(x) == 0:
-        return 0.5
-    y = x - x.mean()
-    f = np.fft.rfft(y, n=2 * n)
-    acf = np.fft.irfft(f * np.conj(f))[:n]
-    acf /= acf[0]
-    taus = 2.0 * np.cumsum(acf) - 1.0  # tau(M) = 1 + 2 sum_{t=1..M} rho(t)
-    m = np.arange(n) < c * taus
-    window = int(np.argmin(m)) if not m.all() else n - 1
-    return max(0.5, float(taus[window]) / 2.0)
+    if x.size < 4 or np.ptp(x) == 0:
+        return 1.0
+    return max(1.0, float(emcee.autocorr.integrated_time(x, c=c, tol=0, quiet=True)[0]))
+
+
+#: batch-means blocks are at least this many autocorrelation times long
+BLOCK_TAUS = 5.0
 
 
 def block_statistics(x: ArrayLike, tau_int: float) -> tuple[float, float, int, int]:
-    """Mean, standard error, block length and number of blocks for series ``x``."""
+    """Mean, standard error, block length and number of blocks of series ``x`` with autocorrelation
+    time ``tau_int`` (the module docstring's rule: ``sqrt(var tau / n)``, or the batch means over
+    blocks of at least :data:`BLOCK_TAUS` ``tau`` where there are 8 or more and they give more).
+    """
     x = np.asarray(x, dtype=float)
-    blen = max(1, int(math.ceil(2.0 * tau_int)))
-    nb = x.size // blen
-    if nb < 2:
-        return float(x.mean()), float("nan"), blen, nb
-    means = x[: nb * blen].reshape(nb, blen).mean(axis=1)
-    return float(x.mean()), float(means.std(ddof=1) / math.sqrt(nb)), blen, nb
+    n = x.size
+    if n < 2:
+        return float(x.mean()), float("nan"), 1, n
+    se = math.sqrt(float(np.var(x, ddof=1)) * tau_int / n)
+    blen = max(1, int(math.ceil(BLOCK_TAUS * tau_int)))
+    nb = n // blen
+    if nb >= 8:
+        means = x[: nb * blen].reshape(nb, blen).mean(axis=1)
+        se = max(se, float(means.std(ddof=1) / math.sqrt(nb)))
+    return float(x.mean()), se, blen, nb
 
 
 def reduce_series(columns: list[str], arr: np.ndarray, rows_per_strain: float) -> dict:
@@ -108,6 +127,7 @@ def reduce_series(columns: list[str], arr: np.ndarray, rows_per_strain: float) -
     out = {
         "n_rows": int(arr.shape[0]),
         "warnings": [],
+        "sem_method": SEM_METHOD,
         "T_definition": (
             "variance of v - u(y) about its mean (drift removed)"
             if "v_Tvar" in col
@@ -125,7 +145,7 @@ def reduce_series(columns: list[str], arr: np.ndarray, rows_per_strain: float) -
         out[f"{name}_tau_int_strain"] = tau / rows_per_strain
         out[f"{name}_n_blocks"] = nb
         if nb < 8:
-            out["warnings"].append(f"{name}: only {nb} blocks longer than 2 tau_int; its error bar is unreliable")
+            out["warnings"].append(f"{name}: only {nb} blocks longer than 5 tau; its error bar is unreliable")
         drift = stationarity(x, tau)
         if drift is not None:
             out["warnings"].append(f"{name} non-stationary: {drift}")
@@ -174,7 +194,7 @@ def stationarity(x: ArrayLike, tau_int: float) -> str | None:
         return f"jump: the means of ten consecutive chunks range from {chunks.min():.3g} to {chunks.max():.3g}"
     a, b = x[: x.size // 2], x[x.size // 2 :]
     # a drifting series has a meaningless (huge) tau_int: keep at least 10 blocks per half
-    t = min(tau_int, a.size / 20.0)
+    t = min(tau_int, a.size / (10.0 * BLOCK_TAUS))
     ma, sa, _, _ = block_statistics(a, t)
     mb, sb, _, _ = block_statistics(b, t)
     if not (np.isfinite(sa) and np.isfinite(sb)):

@@ -14,20 +14,40 @@ from granmix.dem.reduce import block_statistics, integrated_autocorrelation_time
 from granmix.dem.runner import run_campaign
 
 
-def test_autocorrelation_time_of_ar1_series_matches_its_closed_form():
-    # AR(1) x_t = a x_{t-1} + e: tau_int = (1 + a) / (2 (1 - a)) in the 1/2-convention used here
-    rng = np.random.default_rng(0)
-    a, n = 0.9, 200_000
-    e = rng.standard_normal(n)
-    x = np.empty(n)
+def _ar1(rng, a, n, burn=500):
+    e = rng.standard_normal(n + burn)
+    x = np.empty(n + burn)
     x[0] = 0
-    for i in range(1, n):
+    for i in range(1, n + burn):
         x[i] = a * x[i - 1] + e[i]
+    return x[burn:]
+
+
+def test_autocorrelation_time_of_ar1_series_matches_its_closed_form():
+    """AR(1) ``x_t = a x_{t-1} + e``: ``tau = (1 + a) / (1 - a)`` (emcee's convention, 19 at a = 0.9), and
+    the variance of the mean ``var tau / n`` with ``var = 1 / (1 - a^2)``."""
+    a, n = 0.9, 200_000
+    x = _ar1(np.random.default_rng(0), a, n)
     tau = integrated_autocorrelation_time(x)
-    assert tau == pytest.approx((1 + a) / (2 * (1 - a)), rel=0.1)
+    assert tau == pytest.approx((1 + a) / (1 - a), rel=0.1)
     mean, sem, blen, nb = block_statistics(x, tau)
-    # true standard error of the mean: sqrt(2 tau var / n)
-    assert sem == pytest.approx(np.sqrt(2 * tau * x.var() / n), rel=0.25)
+    assert sem == pytest.approx(np.sqrt((1 + a) / (1 - a) / (1 - a * a) / n), rel=0.1)
+    assert blen >= 5 * tau and nb >= 8
+
+
+def test_standard_errors_match_the_scatter_of_independent_series_as_long_as_a_dem_run():
+    """300 AR(1) series (a = 0.9, tau = 19) of 3000 rows, about as many autocorrelation times as a DEM
+    series has: the scatter of their means is what their standard errors say (within 10 %). The old
+    rule (blocks of one autocorrelation time) gave 0.77 of it."""
+    rng = np.random.default_rng(1)
+    means, sems = [], []
+    for _ in range(300):
+        x = _ar1(rng, 0.9, 3000)
+        m, s, _, _ = block_statistics(x, integrated_autocorrelation_time(x))
+        means.append(m)
+        sems.append(s)
+    ratio = np.sqrt(np.mean(np.square(sems))) / np.std(means, ddof=1)
+    assert ratio == pytest.approx(1.0, abs=0.1)
 
 
 def test_state_point_outside_physical_range_is_refused():
