@@ -177,7 +177,24 @@ def build_parser() -> argparse.ArgumentParser:
 
     for register in _extra_commands():
         register(sub)
+    for p in sub.choices.values():
+        _global_options_after(p)
     return ap
+
+
+def _global_options_after(parser: argparse.ArgumentParser) -> None:
+    """``--quiet`` and ``--debug`` after a subcommand too (``granmix run --quiet``), and after its own
+    subcommands (``granmix dem run --quiet``); absent there, the value given before it stands.
+    """
+    names = {o for a in parser._actions for o in a.option_strings}
+    if "--quiet" not in names:
+        parser.add_argument("--quiet", action="store_true", default=argparse.SUPPRESS, help=argparse.SUPPRESS)
+    if "--debug" not in names:
+        parser.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help=argparse.SUPPRESS)
+    for a in parser._actions:
+        if isinstance(a, argparse._SubParsersAction):
+            for child in a.choices.values():
+                _global_options_after(child)
 
 
 def _extra_commands():

@@ -119,3 +119,13 @@ def test_data_validate_and_dem_run_print_json(tmp_path, capsys, monkeypatch):
     assert main(["--quiet", "dem", "run", str(tmp_path / "c"), "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
     assert doc["done"] == [pt.key] and doc["failed"] == [] and doc["pending"] == []
+
+
+def test_global_options_work_after_the_subcommand_too(tmp_path, capsys):
+    """``granmix run --quiet`` was refused: --quiet and --debug stood only before the subcommand."""
+    assert main(["presets", "--quiet", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)
+    with pytest.raises(FileNotFoundError, match="no campaign plan"):  # --debug after it: the error is raised
+        main(["dem", "status", str(tmp_path / "none"), "--debug"])
+    assert main(["dem", "status", str(tmp_path / "none")]) == 2  # without it: one line, exit 2
+    assert "no campaign plan" in capsys.readouterr().err
