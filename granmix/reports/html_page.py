@@ -99,9 +99,7 @@ def render_html(
             else "<p id='paper_method'>Not applicable: no nu &gt; nu_c has two or more rates below 1e-2 in "
             "these data.</p>"
         ),
-        "<h2>Convergence</h2><pre id='convergence'>"
-        + esc(json.dumps(res.summary.get("sampling", {}), indent=1))
-        + "</pre>",
+        "<h2>Convergence</h2>" + convergence_table(res).to_html(index=False, table_id="convergence", na_rep="-"),
         "<h2>Scores by regime</h2>",
         scores.to_html(index=False, float_format=lambda v: f"{v:.3g}", table_id="scores", na_rep="-"),
         "<h2>Figures</h2>",
@@ -111,9 +109,72 @@ def render_html(
         f"</figcaption></figure>"
         for n, c, b in figs
     ]
-    parts.append("<h2>Config</h2><pre>" + esc(json.dumps(res.config, indent=1, default=str)) + "</pre>")
+    parts.append(
+        "<h2>Config</h2>"
+        + "".join(
+            f"<h3>{esc(name)}</h3>" + t.to_html(index=False, na_rep="-") for name, t in config_tables(res).items()
+        )
+    )
     parts.append("<h2>Software</h2><pre>" + esc(json.dumps(res.summary["versions"], indent=1)) + "</pre></body></html>")
     return "\n".join(parts)
+
+
+def convergence_table(res: CalibrationResults) -> pd.DataFrame:
+    """The chain's diagnostics, one row per parameter (tau, N / tau, its change over the last doubling,
+    R-hat and ESS where ArviZ gave them), with the run's totals in a last row.
+    """
+    import pandas as pd
+
+    d = res.summary.get("sampling") or {}
+    tau = d.get("tau") or {}
+    rows = []
+    az = d.get("arviz") if isinstance(d.get("arviz"), dict) else {}
+    for n, t in tau.items():
+        rows.append(
+            {
+                "parameter": n,
+                "tau": round(float(t), 1),
+                "N / tau": round(float(d.get("N_over_tau", {}).get(n, float("nan"))), 1),
+                "tau change over the last doubling": (d.get("tau_change_last_doubling") or {}).get(n),
+                "R-hat": (az.get("rhat") or {}).get(n),
+                "ESS (bulk)": (az.get("ess_bulk") or {}).get(n),
+            }
+        )
+    t = pd.DataFrame(rows)
+    if len(t):
+        t.attrs["note"] = (
+            f"{int(d.get('n_steps', 0))} steps x {int(d.get('n_walkers', 0))} walkers, burn-in {d.get('burn')}, "
+            f"thinning {d.get('thin')}, acceptance {d.get('acceptance_fraction', float('nan')):.2f}; converged: "
+            f"{d.get('converged_N_gt_50_tau')} ({d.get('convergence_rule', 'N > 50 tau')})"
+        )
+        t.loc[len(t)] = {"parameter": t.attrs["note"]}
+    return t
+
+
+def config_tables(res: CalibrationResults) -> dict:
+    """The config as tables: datasets fitted, datasets scored, parameters, sampling."""
+    import pandas as pd
+
+    cfg = res.config
+    out = {}
+    for key, title in (("datasets", "datasets fitted"), ("validation", "datasets scored (not fitted)")):
+        rows = []
+        for d in cfg.get(key) or []:
+            row = {
+                k: (", ".join(f"{a} -> {b}" for a, b in v.items()) if isinstance(v, dict) else v) for k, v in d.items()
+            }
+            rows.append(row)
+        if rows:
+            out[title] = pd.DataFrame(rows)
+    params = [
+        dict({"parameter": n}, **{k: (json.dumps(v) if isinstance(v, dict) else v) for k, v in (p or {}).items()})
+        for n, p in (cfg.get("parameters") or {}).items()
+    ]
+    if params:
+        out["parameters"] = pd.DataFrame(params)
+    if cfg.get("sampling"):
+        out["sampling"] = pd.DataFrame([cfg["sampling"]])
+    return out
 
 
 def c_eta_html(res: CalibrationResults) -> str:
