@@ -94,8 +94,9 @@ def calibrate(
     """Run the calibration of ``config`` (path or dict; default config if None); returns the results path.
 
     ``out`` is replaced only if it is granmix's own output (or with ``force``); that is checked
-    before any work. ``prior_sensitivity``: sample again with each physical parameter's prior
-    widened tenfold and write ``prior_sensitivity.csv`` (how far each headline moves).
+    before any work. ``prior_sensitivity``: sample again with each prior (the discrepancy scales'
+    too) widened tenfold and reshaped, and write ``prior_sensitivity.csv`` (how far each physical
+    headline moves, with the Monte Carlo error of the shift).
     ``resume``: a results folder whose chain to continue, with its own config (``config`` is then
     ignored); the chain runs on to the requested ``steps`` (and, with ``until_converged``, beyond),
     and the results are written back to that folder unless ``out`` names another.
@@ -161,12 +162,13 @@ def calibrate(
             if prior_sensitivity:
                 from .sampler import prior_sensitivity as _sensitivity
 
-                kw = dict(samp_cfg, progress=False, until_converged=False)
+                kw = dict(samp_cfg, progress=False)  # to convergence, as the base run
                 sens = _sensitivity(problem, samp, lsq.best, lsq.stderr, **kw)
                 for _, r in sens.iterrows():
                     log(
-                        f"[calibrate] prior of {r['parameter']} widened to {r['widened_prior']}: median "
-                        f"{r['median']:.4g} -> {r['median_widened']:.4g} ({r['shift_in_sd']:+.2f} sd)"
+                        f"[calibrate] prior of {r['changed_prior_of']} {r['change']} to {r['changed_prior']}: "
+                        f"{r['parameter']} median {r['median']:.4g} -> {r['median_changed']:.4g} "
+                        f"({r['shift_in_sd']:+.2f} sd, Monte Carlo error {r['mc_error_in_sd']:.2f} sd)"
                     )
         frames, summaries = [], []
         for t in problem.terms:

@@ -459,14 +459,17 @@ def prior_sensitivity(
     factor: float = 10.0,
     **sample_kw,
 ) -> pd.DataFrame:
-    """How far each physical parameter's headline moves when its prior is widened.
+    """How far each physical parameter's headline moves when a prior is widened or changes shape.
 
-    For each varying parameter not named ``sigma*`` (the discrepancy scales), the prior range is
-    widened: a log-uniform prior to ``[min / factor, max * factor]``, a uniform one by ``factor - 1``
-    times its width on each side (not below 0 if it started at 0 or above); a normal prior's sd is
-    multiplied by ``factor``. The posterior is sampled again with ``sample_kw``. Returns one row
-    per parameter: the base and widened median and 95 % HDI, and the shift of the median in units
-    of the base posterior sd. A parameter the data identify barely moves; one the prior holds moves.
+    Every varying parameter's prior is changed in turn, the discrepancy scales' included (they trade
+    off with the physical parameters): *widened* (a log-uniform prior to ``[min / factor, max *
+    factor]``, a uniform one by ``factor - 1`` widths on each side, not below 0 if it started at 0
+    or above, a normal prior's sd times ``factor``) and *reshaped* (uniform and log-uniform swapped
+    over the same bounds, where both are proper). The posterior is sampled again with ``sample_kw``
+    (to convergence unless they say otherwise). One row per change and physical parameter: the
+    base and changed median and 95 % HDI, the shift of the median in base posterior sd, and the
+    Monte Carlo error of that shift (``1.25 sqrt(1 / ESS_base + 1 / ESS_changed)`` sd, with ESS the
+    number of thinned samples over 2): a shift below it is noise, not prior dependence.
     """
     import copy
 
@@ -474,39 +477,59 @@ def prior_sensitivity(
 
     rows = []
     base_frame = base.summary_frame().set_index("parameter")
+    physical = [n for n in base.names if not n.startswith("sigma")]
+    changes = []
     for n in base.names:
-        if n.startswith("sigma"):
-            continue
         spec = problem.parameters[n]
-        wide = copy.deepcopy(problem)
-        ws = wide.parameters[n]
         if spec.prior == "log-uniform":
-            ws.min, ws.max = spec.min / factor, spec.max * factor
-            what = f"log-uniform [{ws.min:g}, {ws.max:g}]"
+            changes.append((n, "widened", dict(min=spec.min / factor, max=spec.max * factor), None))
+            changes.append((n, "reshaped", {}, "uniform"))
         elif spec.prior == "normal":
-            ws.prior_sd = spec.prior_sd * factor
-            what = f"normal sd {ws.prior_sd:g}"
+            changes.append((n, "widened", dict(prior_sd=spec.prior_sd * factor), None))
         else:
             width = spec.max - spec.min
             lo = spec.min - (factor - 1) * width
-            ws.min = max(lo, 0.0) if spec.min >= 0 else lo
-            ws.max = spec.max + (factor - 1) * width
-            what = f"uniform [{ws.min:g}, {ws.max:g}]"
-        samp = sample_posterior(wide, start, stderr, **sample_kw)
-        k = samp.names.index(n)
-        x = samp.samples[:, k]
-        log = spec.prior == "log-uniform"
-        lo95, hi95 = hdi_in(x, 0.95, log=log)
-        b = base_frame.loc[n]
-        rows.append(
-            {
-                "parameter": n,
-                "widened_prior": what,
-                "median": float(b["median"]),
-                "hdi95": f"[{b['hdi95_low']:.4g}, {b['hdi95_high']:.4g}]",
-                "median_widened": float(np.median(x)),
-                "hdi95_widened": f"[{lo95:.4g}, {hi95:.4g}]",
-                "shift_in_sd": float((np.median(x) - b["median"]) / b["sd"]) if b["sd"] > 0 else float("nan"),
-            }
-        )
+            changes.append(
+                (
+                    n,
+                    "widened",
+                    dict(min=max(lo, 0.0) if spec.min >= 0 else lo, max=spec.max + (factor - 1) * width),
+                    None,
+                )
+            )
+            if spec.min > 0:
+                changes.append((n, "reshaped", {}, "log-uniform"))
+    kw = dict(sample_kw)
+    kw.setdefault("until_converged", True)
+    for n, kind, bounds, shape in changes:
+        wide = copy.deepcopy(problem)
+        ws = wide.parameters[n]
+        for k, v in bounds.items():
+            setattr(ws, k, v)
+        if shape:
+            ws.prior = shape
+        what = f"{ws.prior} [{ws.min:g}, {ws.max:g}]" if ws.prior != "normal" else f"normal sd {ws.prior_sd:g}"
+        samp = sample_posterior(wide, start, stderr, **kw)
+        for m in physical:
+            k = samp.names.index(m)
+            x = samp.samples[:, k]
+            log = problem.parameters[m].prior == "log-uniform"
+            lo95, hi95 = hdi_in(x, 0.95, log=log)
+            b = base_frame.loc[m]
+            ess_b, ess_c = max(1.0, base.samples.shape[0] / 2.0), max(1.0, samp.samples.shape[0] / 2.0)
+            rows.append(
+                {
+                    "changed_prior_of": n,
+                    "change": kind,
+                    "changed_prior": what,
+                    "parameter": m,
+                    "median": float(b["median"]),
+                    "hdi95": f"[{b['hdi95_low']:.4g}, {b['hdi95_high']:.4g}]",
+                    "median_changed": float(np.median(x)),
+                    "hdi95_changed": f"[{lo95:.4g}, {hi95:.4g}]",
+                    "shift_in_sd": float((np.median(x) - b["median"]) / b["sd"]) if b["sd"] > 0 else float("nan"),
+                    "mc_error_in_sd": float(1.25 * math.sqrt(1.0 / ess_b + 1.0 / ess_c)),
+                    "converged": bool(samp.converged),
+                }
+            )
     return pd.DataFrame(rows)

@@ -435,17 +435,23 @@ def test_inference_data_has_pointwise_log_likelihood_that_sums_to_the_problems_a
 
 
 def test_prior_sensitivity_moves_an_identified_parameter_little_and_reports_each_shift(synthetic_root):
+    """Every prior changes in turn, the discrepancy scales' too, widened and reshaped; each physical
+    headline's shift is reported with its Monte Carlo error."""
     from granmix.fitting import prior_sensitivity
 
     prob = problem_from_config(config())
     lsq = fit_least_squares(prob)
     kw = dict(walkers=24, steps=1200, until_converged=False, progress=False, seed=8)
     base = sample_posterior(prob, lsq.best, lsq.stderr, **kw)
-    sens = prior_sensitivity(prob, base, lsq.best, lsq.stderr, **kw).set_index("parameter")
-    assert set(sens.index) == {"a0_dry", "C_eta"}  # the discrepancy scales are not physical headlines
-    assert sens.loc["C_eta", "widened_prior"] == "log-uniform [0.1, 200000]"
-    # well identified by 60 points at 1-3 % noise: widening the prior moves it by well under one sd
-    assert abs(sens.loc["a0_dry", "shift_in_sd"]) < 0.5
+    sens = prior_sensitivity(prob, base, lsq.best, lsq.stderr, **kw)
+    assert set(sens["parameter"]) == {"a0_dry", "C_eta"}  # the headlines: the physical parameters
+    assert {"sigma_dry", "sigma_lub"} <= set(sens["changed_prior_of"])  # the discrepancy priors are varied
+    assert set(sens["change"]) == {"widened", "reshaped"}
+    c = sens[(sens["changed_prior_of"] == "C_eta") & (sens["change"] == "widened") & (sens["parameter"] == "C_eta")]
+    assert c["changed_prior"].item() == "log-uniform [0.1, 200000]"
+    # well identified by 60 points at 1-3 % noise: no prior moves a0 by more than half a posterior sd
+    a0 = sens[sens["parameter"] == "a0_dry"]
+    assert (a0["shift_in_sd"].abs() < 0.5).all() and (a0["mc_error_in_sd"] > 0).all()
 
 
 def test_a0_moves_with_the_nu_c_it_is_calibrated_with_and_the_true_nu_c_fits_best(synthetic_root):
