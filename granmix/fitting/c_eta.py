@@ -418,23 +418,24 @@ def c_eta_analysis(spec: dict) -> tuple[dict, dict]:
             f"95 % HDI [{m['hdi95'][0]:.4g}, {m['hdi95'][1]:.4g}] over {m['n']} conditions (not compared with the "
             "paper's value: another estimator)"
         )
-    sec = summary.get("secant") or {}
-    for k, g in (sec.get("groups") or {}).items():
+    sec_summary: dict = summary.get("secant") or {}
+    for k, g in (sec_summary.get("groups") or {}).items():
         statements.append(
             f"C_eta secant at eta0* = {k}: {g['median']:.4g}, 95 % HDI [{g['hdi95'][0]:.4g}, {g['hdi95'][1]:.4g}] over "
             f"{g['n']} conditions"
             + ("" if g["n"] < 2 or g["p_agree"] >= 0.05 else f" (they disagree, p = {g['p_agree']:.2g})")
         )
-    if sec.get("across"):
-        a = sec["across"]
+    if sec_summary.get("across"):
+        a = sec_summary["across"]
         statements.append(
             f"C_eta secant, eta0* groups pooled: {a['median']:.4g}, "
             f"95 % HDI [{a['hdi95'][0]:.4g}, {a['hdi95'][1]:.4g}], "
             f"predictive for a new eta0* [{a['predictive95'][0]:.4g}, {a['predictive95'][1]:.4g}]; groups agree: "
             f"{'yes' if a['p_agree'] >= 0.05 else 'no'} (p = {a['p_agree']:.2g}"
             + (
-                f", P(C_eta at {sec['pair_order'][0]} > at {sec['pair_order'][1]}) = {sec['p_first_above_second']:.3f}"
-                if sec.get("p_first_above_second") is not None
+                f", P(C_eta at {sec_summary['pair_order'][0]} > at {sec_summary['pair_order'][1]}) = "
+                f"{sec_summary['p_first_above_second']:.3f}"
+                if sec_summary.get("p_first_above_second") is not None
                 else ""
             )
             + ")"
@@ -478,7 +479,7 @@ def ladder_fit(sigma: ArrayLike, excess: ArrayLike, err: ArrayLike) -> dict:
     dof = int(x.size - 3)
     scale = max(1.0, chi2 / dof) if dof > 0 else 1.0
     sd = np.sqrt(np.diag(cov) * scale)
-    out = {"chi2": chi2, "dof": dof, "n_points": int(x.size), "covariance_scale": scale}
+    out: dict = {"chi2": chi2, "dof": dof, "n_points": int(x.size), "covariance_scale": scale}
     for k, name in enumerate(("Y", "A", "n")):
         out[name], out[f"{name}_err"] = float(p[k]), float(sd[k])
         out[f"{name}_95"] = (float(p[k] - 1.96 * sd[k]), float(p[k] + 1.96 * sd[k]))

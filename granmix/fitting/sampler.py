@@ -478,14 +478,14 @@ def prior_sensitivity(
     rows = []
     base_frame = base.summary_frame().set_index("parameter")
     physical = [n for n in base.names if not n.startswith("sigma")]
-    changes = []
+    changes: list[tuple[str, str, dict, str | None]] = []
     for n in base.names:
         spec = problem.parameters[n]
         if spec.prior == "log-uniform":
             changes.append((n, "widened", dict(min=spec.min / factor, max=spec.max * factor), None))
             changes.append((n, "reshaped", {}, "uniform"))
         elif spec.prior == "normal":
-            changes.append((n, "widened", dict(prior_sd=spec.prior_sd * factor), None))
+            changes.append((n, "widened", dict(prior_sd=float(spec.prior_sd or 1.0) * factor), None))
         else:
             width = spec.max - spec.min
             lo = spec.min - (factor - 1) * width
@@ -511,8 +511,8 @@ def prior_sensitivity(
         what = f"{ws.prior} [{ws.min:g}, {ws.max:g}]" if ws.prior != "normal" else f"normal sd {ws.prior_sd:g}"
         samp = sample_posterior(wide, start, stderr, **kw)
         for m in physical:
-            k = samp.names.index(m)
-            x = samp.samples[:, k]
+            km = samp.names.index(m)
+            x = samp.samples[:, km]
             log = problem.parameters[m].prior == "log-uniform"
             lo95, hi95 = hdi_in(x, 0.95, log=log)
             b = base_frame.loc[m]

@@ -128,7 +128,7 @@ def convergence_table(res: CalibrationResults) -> pd.DataFrame:
     d = res.summary.get("sampling") or {}
     tau = d.get("tau") or {}
     rows = []
-    az = d.get("arviz") if isinstance(d.get("arviz"), dict) else {}
+    az: dict = d["arviz"] if isinstance(d.get("arviz"), dict) else {}
     for n, t in tau.items():
         rows.append(
             {
