@@ -102,7 +102,7 @@ def run_lammps(cmd: list, work: Path, timeout_s: float) -> subprocess.CompletedP
         stderr=subprocess.PIPE,
         text=True,
         start_new_session=True,
-        preexec_fn=partial(die_with_parent, os.getpid()),
+        preexec_fn=partial(die_with_parent, os.getpid(), signal.SIGKILL),
     ) as proc:
         write_text_atomic(pid_file, str(proc.pid))
         try:
@@ -113,28 +113,39 @@ def run_lammps(cmd: list, work: Path, timeout_s: float) -> subprocess.CompletedP
             raise
         except BaseException:  # the runner is being stopped (SIGINT, SIGTERM as an exception): take LAMMPS along
             _kill_group(proc.pid, signal.SIGTERM)
-            proc.communicate()
+            try:
+                proc.communicate(timeout=KILL_GRACE_S)
+            except subprocess.TimeoutExpired:  # a LAMMPS that ignores SIGTERM does not outlive its runner
+                _kill_group(proc.pid, signal.SIGKILL)
+                proc.communicate()
             raise
         finally:
             pid_file.unlink(missing_ok=True)
     return subprocess.CompletedProcess(cmd, proc.returncode, out, err)
 
 
-def die_with_parent(parent_pid: int | None = None) -> None:  # pragma: no cover (runs in the child)
-    """Ask the kernel to send this process SIGTERM when its parent dies (Linux; elsewhere nothing).
+def die_with_parent(parent_pid: int | None = None, sig: int = signal.SIGTERM) -> None:  # pragma: no cover
+    """Ask the kernel to send this process ``sig`` when its parent dies (Linux; elsewhere nothing).
 
-    Used for LAMMPS (between fork and exec) and for the pool's worker processes (their
-    initializer), so that a killed runner takes its workers, and they their LAMMPS, along. A parent
-    that died before the request took effect is caught by comparing ``parent_pid``: then exit.
+    Used for LAMMPS (between fork and exec, with SIGKILL: a LAMMPS that ignores SIGTERM must not
+    outlive its runner, and LAMMPS writes nothing on SIGTERM that SIGKILL would lose, its
+    checkpoints being written at segment ends) and for the pool's worker processes (their
+    initializer, with SIGTERM, so that they take their LAMMPS along), so that a killed runner takes
+    its workers, and they their LAMMPS, along. A parent that died before the request took effect
+    is caught by comparing ``parent_pid``: then exit. Runs in the child.
     """
     try:
         import ctypes
 
-        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG = 1
+        ctypes.CDLL(None, use_errno=True).prctl(1, int(sig))  # PR_SET_PDEATHSIG = 1
     except Exception:
         return
     if parent_pid is not None and os.getppid() != parent_pid:
         os._exit(1)
+
+
+#: seconds a LAMMPS gets to end after SIGTERM before SIGKILL follows
+KILL_GRACE_S = 10.0
 
 
 def _kill_group(pgid: int, sig) -> None:

@@ -19,6 +19,14 @@ def _start_time(pid: int):
         return None
 
 
+def _is_zombie(pid: int) -> bool:
+    """Whether ``pid`` has exited and waits to be reaped (state Z or X in Linux ``/proc``)."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] in ("Z", "X")
+    except (OSError, IndexError):
+        return False
+
+
 def _lock_holder_alive(lock: Path) -> bool:
     """Whether the runner named in ``lock`` (``pid start_time``) still runs.
 
@@ -38,7 +46,7 @@ def _lock_holder_alive(lock: Path) -> bool:
             return time.time() - lock.stat().st_mtime < 10.0
         except FileNotFoundError:
             return False
-    if not pid_alive(pid):
+    if not pid_alive(pid) or _is_zombie(pid):  # a killed runner's worker not yet reaped holds nothing
         return False
     now = _start_time(pid)
     return start is None or now is None or now == start

@@ -422,4 +422,16 @@ def stop_campaign(folder: str | Path, *, wait_s: float = 60.0) -> list:
     deadline = time.time() + wait_s
     while time.time() < deadline and any(lk.exists() for lk in locks):
         time.sleep(0.2)
+    # a LAMMPS that ignored SIGTERM gets SIGKILL once the grace is over (its checkpoints stay)
+    for lock in locks:
+        if lock.exists():
+            try:
+                lmp_pid = int((lock.parent / ".lmp_pid").read_text().strip() or 0)
+            except (OSError, ValueError):
+                continue
+            if lmp_pid:
+                try:
+                    os.kill(lmp_pid, signal.SIGKILL)
+                except (ProcessLookupError, PermissionError):
+                    pass
     return stopped

@@ -142,3 +142,39 @@ def test_a_protocol_name_that_is_a_path_is_refused_and_nothing_is_planned_outsid
     argv = ["dem", "plan", "camp", "--protocol", "dry", "--mu", "0.3", "--protocol-name", "../../../escaped"]
     _refused(argv + ["--nu", "0.6", "--shear-rate-star", "1e-2"], capsys, "protocol name", "'..'")
     assert sorted(p.name for p in tmp_path.iterdir()) == []
+
+
+def test_a_lammps_that_ignores_sigterm_does_not_outlive_its_runner(tmp_path):
+    """The runner, stopped by SIGTERM, passes it on to LAMMPS; SIGKILL follows after the grace period."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    pt = StatePoint("dry", 0.55, 1e-2, n_particles=60, transient_strain=0.5, measure_strain=1.0, protocol_version=6)
+    folder = tmp_path / "c"
+    plan_campaign(folder, [pt], name="t")
+    exe = _fake_lmp(tmp_path, "trap '' TERM\necho $$ > \"$PWD/fake.pid\"\nwhile true; do sleep 1; done\n")
+    code = (
+        "import sys; from granmix.dem.runner import run_point; "
+        f"run_point({pt.as_dict()!r}, {str(folder)!r}, {exe!r}, 600)"
+    )
+    runner = subprocess.Popen([sys.executable, "-c", code])
+    pid_file = folder / "work" / pt.key / "fake.pid"
+    for _ in range(100):
+        if pid_file.exists() and pid_file.read_text().strip():
+            break
+        time.sleep(0.1)
+    fake = int(pid_file.read_text())
+    runner.send_signal(signal.SIGTERM)
+    runner.wait(timeout=60)
+    deadline = time.time() + 30
+    alive = True
+    while time.time() < deadline and alive:
+        try:
+            os.kill(fake, 0)
+            time.sleep(0.2)
+        except ProcessLookupError:
+            alive = False
+    assert not alive, "the LAMMPS that ignored SIGTERM is still running"
