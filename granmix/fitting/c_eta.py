@@ -355,6 +355,12 @@ def reference_statement(value: float, pooled: dict, what: str) -> str:
     lo, hi = pooled["hdi95"]
     where = "inside" if lo <= value <= hi else ("below" if value < lo else "above")
     agree = pooled["p_agree"] >= 0.05 or pooled["n"] < 2
+    if lo <= 0.0:  # the data do not resolve it: an interval that reaches zero says nothing for the reference
+        return (
+            f"{what}: not resolved yet, {pooled['median']:.4g} with a 95 % HDI [{lo:.4g}, {hi:.4g}] that reaches "
+            f"below zero over {pooled['n']} conditions: at most {hi:.4g}, so the reference {value:g} is neither "
+            "supported nor excluded"
+        )
     return (
         f"{what}: {pooled['median']:.4g}, 95 % HDI [{lo:.4g}, {hi:.4g}] over {pooled['n']} conditions; "
         f"the reference {value:g} lies {where} it"

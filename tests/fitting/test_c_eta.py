@@ -164,3 +164,8 @@ def test_the_ladder_fit_recovers_a_stated_law_and_says_whether_eq_36_holds():
     fit = ladder_fit(sigma, soft, err)
     assert fit["n"] == pytest.approx(0.5, rel=1e-4) and fit["Y"] == pytest.approx(1e-3, rel=1e-4)
     assert not fit["eq36_n_within_95"] and not fit["eq36_Y_within_95"]
+
+
+def test_an_estimate_whose_interval_reaches_zero_is_a_bound_not_a_confirmation_of_the_reference():
+    text = reference_statement(247.0, hierarchical_normal([6000.0, 8000.0], [7000.0, 9000.0])._asdict(), "C_eta")
+    assert "not resolved" in text and "neither supported nor excluded" in text and "lies inside" not in text
