@@ -80,6 +80,23 @@ def write_friction_laws(folder: Path) -> None:
     (Path(folder) / FRICTION_LAWS).write_text(json.dumps(doc, indent=1) + "\n")
 
 
+def _rheology_comparison(spec: dict, tables: dict, log) -> dict:
+    """Run the config's ``compare`` section into ``tables``; its summary, or why it was left out."""
+    try:
+        import arviz  # noqa: F401
+    except ImportError:
+        note = "left out: PSIS-LOO needs ArviZ (pip install 'granmix[arviz]')"
+        log(f"[calibrate] rheology comparison {note}")
+        return {"skipped": note}
+    from .rheology_comparison import rheology_comparison
+
+    c_tables, summary = rheology_comparison(spec)
+    tables.update(c_tables)
+    for line in summary["statements"]:
+        log(f"[calibrate] {line}")
+    return summary
+
+
 def calibrate(
     config: str | Path | dict | None = None,
     out: str | Path = "results/default",
@@ -189,6 +206,14 @@ def calibrate(
             extra.update(c_tables)
             for line in c_eta_summary.get("statements", []):
                 log(f"[calibrate] {line}")
+        compare_summary = None
+        if problem.config.get("compare"):
+            compare_summary = _rheology_comparison(problem.config["compare"], extra, log)
+        summary_extra = {}
+        if c_eta_summary is not None:
+            summary_extra["c_eta"] = c_eta_summary
+        if compare_summary is not None:
+            summary_extra["rheology_comparison"] = compare_summary
         path = write_results(
             out,
             problem=problem,
@@ -202,7 +227,7 @@ def calibrate(
             identifiability=ident,
             force=force,
             extra_tables=extra or None,
-            extra_summary={"c_eta": c_eta_summary} if c_eta_summary is not None else None,
+            extra_summary=summary_extra or None,
             finalize=write_friction_laws,
         )
     finally:  # the chain is copied into the results; its temporary folder goes

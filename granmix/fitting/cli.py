@@ -1,4 +1,4 @@
-"""``granmix calibrate CONFIG``."""
+"""``granmix calibrate CONFIG`` and ``granmix compare CONFIG``."""
 
 from __future__ import annotations
 
@@ -47,6 +47,22 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--json", action="store_true", help="print the results path, summary and posterior as JSON")
     p.set_defaults(func=cmd_calibrate)
+    p = sub.add_parser(
+        "compare",
+        help="rank the paper's model against other rheologies (PSIS-LOO), regime by regime",
+        description="Calibrate the paper's model and the rheologies of the config's compare section on the same "
+        "points and rank them by PSIS-LOO (needs ArviZ: pip install 'granmix[arviz]'). granmix run does this too.",
+    )
+    p.add_argument(
+        "config",
+        nargs="?",
+        default=None,
+        help="YAML config with a compare section, or a shipped one by name (default: default)",
+    )
+    p.add_argument("--out", default=None, help="folder for the comparison's tables (default: print only)")
+    p.add_argument("--force", action="store_true", help="replace --out even if granmix did not write it")
+    p.add_argument("--json", action="store_true", help="print the statements and the ranking as JSON")
+    p.set_defaults(func=cmd_compare)
 
 
 def overrides_from(args: argparse.Namespace) -> dict:
@@ -91,4 +107,50 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     for ln in lines:
         print(ln)
     print(f"results: {path}")
+    return 0
+
+
+def cmd_compare(args: argparse.Namespace) -> int:
+    """``granmix compare``: the config's rheology comparison, printed (and written with ``--out``)."""
+    from pathlib import Path
+
+    from granmix._atomic import check_output, replace_folder, temporary_sibling, write_csv_atomic, write_json_atomic
+    from granmix._errors import GranmixError
+    from granmix.data.registry import SHIPPED
+
+    from .config import load_config, problem_from_config
+    from .rheology_comparison import rheology_comparison
+
+    cfg = load_config(args.config)
+    problem_from_config(cfg)  # the whole config is checked before any work
+    if not cfg.get("compare"):
+        raise GranmixError(f"{args.config or 'default'}: the config has no compare section")
+    out = Path(args.out) if args.out else None
+    if out is not None:
+        check_output(out, "rheology comparison", force=args.force, protected=(SHIPPED,))
+    tables, summary = rheology_comparison(cfg["compare"])
+    if out is not None:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        tmp = temporary_sibling(out)
+        try:
+            for name, frame in tables.items():
+                write_csv_atomic(frame, tmp / name)
+            write_json_atomic(tmp / "summary.json", summary)
+            replace_folder(tmp, out, kind="rheology comparison", force=args.force)
+        except BaseException:
+            import shutil
+
+            shutil.rmtree(tmp, ignore_errors=True)
+            raise
+    ranking = tables["rheology_comparison.csv"]
+    if args.json:
+        import json
+
+        cols = ["group", "point_set", "rheology", "rank", "elpd_loo", "se", "elpd_diff", "dse", "n_points"]
+        print(json.dumps({"summary": summary, "ranking": ranking[cols].to_dict("records")}, indent=1, default=str))
+        return 0
+    for line in summary["statements"] + summary["regime_statements"]:
+        print(line)
+    if out is not None:
+        print(f"tables: {out}")
     return 0

@@ -13,7 +13,7 @@ from .problem import CalibrationProblem, ConfigError, DatasetTerm, ParameterSpec
 __all__ = ["load_config", "problem_from_config", "DEFAULT_CONFIG", "SAMPLING_DEFAULTS"]
 
 DEFAULT_CONFIG = Path(__file__).parent / "configs" / "default.yaml"
-_TOP = {"name", "datasets", "parameters", "sampling", "reference_values", "validation", "c_eta"}
+_TOP = {"name", "datasets", "parameters", "sampling", "reference_values", "validation", "c_eta", "compare"}
 #: keys of a ``validation`` entry: a dataset scored with the calibrated parameters, not fitted
 _VAL = {"id", "parameters", "material", "note"}
 _DS = {
@@ -246,6 +246,15 @@ def problem_from_config(cfg: dict) -> CalibrationProblem:
     samp = dict(SAMPLING_DEFAULTS)
     _unknown(cfg.get("sampling") or {}, set(SAMPLING_DEFAULTS), f"{where}: sampling")
     _check_c_eta(cfg.get("c_eta"), where)
+    if cfg.get("compare") is not None:
+        from granmix._errors import GranmixError
+
+        from .rheology_comparison import check_compare_spec
+
+        try:
+            check_compare_spec(cfg["compare"], where)
+        except GranmixError as exc:
+            raise ConfigError(str(exc)) from None
     samp.update(cfg.get("sampling") or {})
     check_sampling(samp, where, sum(1 for p in params if p.vary))
     clean = copy.deepcopy({k: v for k, v in cfg.items() if k != "_path"})

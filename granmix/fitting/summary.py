@@ -64,6 +64,10 @@ def summary_lines(res: CalibrationResults, scores: pd.DataFrame) -> list[str]:
     lines += list(c_eta.get("statements") or [])
     if c_eta.get("pending"):
         lines.append(f"C_eta estimators pending (datasets not shipped yet): {len(c_eta['pending'])}")
+    cmp = s.get("rheology_comparison") or {}
+    if cmp.get("skipped"):
+        lines.append(f"rheology comparison {cmp['skipped']}")
+    lines += list(cmp.get("statements") or [])
     if len(scores):
         # every scored quantity, and only regimes with at least three points (one point is no regime)
         ranked = scores.dropna(subset=["rmse_log10"])

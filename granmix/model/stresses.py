@@ -332,7 +332,9 @@ class StressBasis:
         self.nu = res.nu
         self.shear_rate_star = res.shear_rate_star
         self.tau_col_star = res.tau_col_star
-        self._qs_per_a0 = np.where(res.nu > m.nu_c, np.abs(res.nu - m.nu_c) ** (2.0 / 3.0), 0.0) * m.tan_phi_ss
+        self._sigma_qs_per_a0 = np.where(res.nu > m.nu_c, np.abs(res.nu - m.nu_c) ** (2.0 / 3.0), 0.0)
+        self._qs_per_a0 = self._sigma_qs_per_a0 * m.tan_phi_ss
+        self.sigma_col_star = res.sigma_col / m.stress_scale
         self._eta_rate = m.eta0_star * res.shear_rate_star
         #: below nu_c F_eta needs eq (30); at and above it F_eta = C_eta, folded in without evaluating eq (30)
         self._below = res.nu < m.nu_c
@@ -350,3 +352,9 @@ class StressBasis:
             F_eta[...] = C
             F_eta[..., self._below] = viscosity_function(self._nu_below, self.material.nu_c, C)
         return a0 * self._qs_per_a0 + self.tau_col_star + self._eta_rate * F_eta
+
+    def pressure_star(self, a0: ArrayLike) -> np.ndarray:
+        """The granular normal stress ``sigma_g* = sigma_qs* + sigma_col*`` (eqs (15), (17), (19), (20)) at the
+        stored points for the given ``a0`` (arrays broadcast: walkers x points); it does not depend on ``C_eta``.
+        """
+        return np.asarray(a0, dtype=float) * self._sigma_qs_per_a0 + self.sigma_col_star

@@ -13,7 +13,7 @@ if TYPE_CHECKING:
 from .findings import findings
 from .sections import FRICTION_COLUMNS, KIND_TEXT, acceptance_table, data_status, law_lines, param_table, superseded
 
-__all__ = ["c_eta_html", "render_html"]
+__all__ = ["c_eta_html", "rheology_comparison_html", "render_html"]
 
 
 def _friction_html(fric) -> str:
@@ -92,6 +92,7 @@ def render_html(
             else "<p>no posterior</p>"
         ),
         c_eta_html(res),
+        rheology_comparison_html(res),
         "<h2>The paper's method, eq (40)</h2>",
         (
             pm.to_html(index=False, float_format=lambda v: f"{v:.4g}", table_id="paper_method")
@@ -208,6 +209,64 @@ def c_eta_html(res: CalibrationResults) -> str:
         out.append(
             "<h3>Numerical checks</h3><ul id='c_eta_checks'>" + "".join(f"<li>{esc(t)}</li>" for t in items) + "</ul>"
         )
+    return "".join(out)
+
+
+def rheology_comparison_html(res: CalibrationResults) -> str:
+    """The model comparison: each rheology's PSIS-LOO ranking, the regime-by-regime evidence, and how."""
+    esc = html.escape
+    c = res.summary.get("rheology_comparison")
+    if not c:
+        return ""
+    if c.get("skipped"):
+        return f"<h2 id='rheology_comparison'>The model against other rheologies</h2><p>{esc(c['skipped'])}</p>"
+    import pandas as pd
+
+    out = [
+        "<h2 id='rheology_comparison'>The model against other rheologies</h2><p>Each rheology is calibrated on "
+        "the same DEM points (granmix's own runs, kind simulated) with the same error model: ln tau* and ln p* "
+        "normal about the rheology, with the DEM's standard errors and one discrepancy scale per quantity and "
+        "regime. They are ranked by PSIS-LOO (ArviZ), the expected log predictive density of a new point: higher "
+        "is better; a difference counts when it exceeds twice its standard error (dse). Regimes are labelled from "
+        "the controls, not from any model: soft/high-rate above gammadot* = 1e-2, solid-like at nu &ge; nu_c, "
+        "Newtonian at St = gammadot*/eta0* &lt; 1, Bagnoldian otherwise. A Pareto k above 0.7 marks a point whose "
+        "leave-one-out estimate is unreliable; their number is in the table.</p><ul id='rheology_statements'>"
+        + "".join(f"<li>{esc(t)}</li>" for t in (c.get("statements") or []) + (c.get("regime_statements") or []))
+        + "</ul>"
+    ]
+    for name, title, cols in (
+        (
+            "rheology_comparison.csv",
+            "Ranking",
+            [
+                "group",
+                "point_set",
+                "rheology",
+                "n_points",
+                "n_parameters",
+                "rank",
+                "elpd_loo",
+                "se",
+                "elpd_diff",
+                "dse",
+                "elpd_loo_tau",
+                "elpd_loo_p",
+                "p_loo",
+                "n_pareto_k_over_0.7",
+                "converged",
+                "rms_log10_tau",
+                "rms_log10_p",
+                "parameters",
+            ],
+        ),
+        ("rheology_comparison_regimes.csv", "By regime", None),
+    ):
+        path = res.path / name
+        if path.exists():
+            t = pd.read_csv(path)
+            t = t[[k for k in cols if k in t]] if cols else t
+            out.append(f"<h3>{esc(title)}</h3>")
+            out.append(t.to_html(index=False, float_format=lambda v: f"{v:.4g}", na_rep="-"))
     return "".join(out)
 
 

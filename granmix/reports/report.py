@@ -298,6 +298,20 @@ def make_report(
                     c_eta,
                 ),
             )
+        cmp_reg, cmp_pts = (
+            Path(results_path) / f for f in ("rheology_comparison_regimes.csv", "rheology_comparison_points.csv")
+        )
+        if cmp_reg.exists() and cmp_pts.exists():
+            reg_table, pts_table = pd.read_csv(cmp_reg), pd.read_csv(cmp_pts)
+            for point_set in dict.fromkeys(reg_table["point_set"]):
+                add(
+                    f"rheology_comparison_{point_set}",
+                    f"The paper's model against the rheologies a user would pick instead ({point_set} points, each "
+                    "calibrated on the same points): top, PSIS-LOO elpd of each alternative less the paper's model's, "
+                    "regime by regime, with two standard errors; bottom, each one's miss of tau* at its posterior "
+                    "median",
+                    partial(F.fig_rheology_comparison, reg_table, pts_table, point_set),
+                )
         tables = [d for d, _ in all_datasets.values() if d is not None and d.kind == "tabulated" and not d.is_empty]
         literature = None
         if tables:

@@ -51,6 +51,20 @@ c_eta:
   reference: 247.0
   reference_source: "Table 1, eq (40) on Ness & Sun 2015 data above nu_c at eta0* = 2.15e-4"
   checks: granmix-dem-ceta-ns2015-eta0.00215   # the time-step and h_min checks of the campaign
+# The paper's model against the rheologies a user would pick instead, each calibrated on the same
+# points and ranked by PSIS-LOO (granmix.fitting.rheology_comparison; needs ArviZ). "flowing":
+# the points below nu_c, where the alternatives have a branch; "all" adds the solid-like ones.
+compare:
+  sets: [flowing]
+  groups:
+    - name: dry
+      datasets: [granmix-dem-dry]
+      rheologies: [paper, boyer-trulsson, mu-I]
+    - name: saturated
+      datasets: [granmix-dem-ns2015, granmix-dem-ns2015-eta2.15e-05, granmix-dem-ns2015-eta0.00215,
+                 granmix-dem-ns2015-eta0.0043, granmix-dem-eq40-ns2015]
+      rheologies: [paper, boyer-trulsson, boyer]
+  sampling: {seed: 1}
 # Scored with the calibrated parameters, not fitted. The Chialvo & Sundaresan (2013) tables
 # (other authors' DEM, kind tabulated, no error bars) are all below jamming, where a0 does not
 # enter: their materials take nu_c from eq (1) and tan_phi_ss from the appendix formula where
