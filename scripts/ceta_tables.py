@@ -132,41 +132,21 @@ def channel_text(ids: set) -> str:
 
 
 def ladder_text(ids: set) -> str:
-    """``tau*_lub - tau*_dry = Y + A Sigma^n`` per ``nu`` over every paired dataset of the ns2015 liquid."""
-    import numpy as np
-    import pandas as pd
+    """``tau*_lub - tau*_dry = Y + A Sigma^n`` per ``nu``, over the default config's ladder datasets."""
+    from granmix.fitting.c_eta import ladder_analysis, ladder_statement
+    from granmix.fitting.config import load_config
 
-    rows = []
-    for i in sorted(ids):
-        if i.startswith(("granmix-dem-paired-ns2015", "granmix-dem-ceta-paired-ns2015", "granmix-dem-eq40-paired")):
-            if "hmin" in i:
-                continue  # another minimum gap: another liquid
-            ds = gd.load(i)
-            t = ds.table
-            ok = ~t["flags"].fillna("").str.contains("tau_star") if "flags" in t else np.ones(len(t), bool)
-            rows.append(t[ok].assign(Sigma=ds.material.eta0_star * t["shear_rate_star"]))
-    if not rows:
+    wanted = load_config(None)["c_eta"].get("ladder") or []
+    paired = [gd.load(i) for i in wanted if i in ids]
+    cond, fits = ladder_analysis(paired) if paired else (None, [])
+    if not fits:
         return "The eta0* ladder: no paired runs yet."
-    df = pd.concat(rows, ignore_index=True)
     lines = [
         "The `eta0*` ladder, `tau*_lub - tau*_dry = Y + A Sigma^n` with `Sigma = eta0* gammadot*` (eq (36): "
-        "`Y = 0`, `n = 1`):\n"
+        f"`Y = 0`, `n = 1`), over {len(paired)} paired datasets of the liquid "
+        f"({len(wanted) - len(paired)} more pending):\n"
     ]
-    for nu, g in df[df["nu"] > 0.582].groupby("nu"):
-        cond = g.groupby("Sigma").agg(d=("delta_tau_star", "mean"), e=("delta_tau_star_sem", "max"), k=("seed", "size"))
-        if len(cond) < 4:
-            lines.append(
-                f"- `nu = {nu:g}`: {len(cond)} values of `Sigma` so far (the fit needs 4; the ladder's runs "
-                "are pending)"
-            )
-            continue
-        f = ladder_fit(cond.index.to_numpy(float), cond["d"].to_numpy(float), cond["e"].to_numpy(float))
-        lines.append(
-            f"- `nu = {nu:g}`: n = {f['n']:.3g} [{f['n_95'][0]:.3g}, {f['n_95'][1]:.3g}], Y = {f['Y']:.3g} "
-            f"[{f['Y_95'][0]:.3g}, {f['Y_95'][1]:.3g}] over {f['n_points']} values of Sigma; eq (36)'s n = 1 "
-            f"{'inside' if f['eq36_n_within_95'] else 'outside'}, "
-            f"Y = 0 {'inside' if f['eq36_Y_within_95'] else 'outside'}"
-        )
+    lines += [f"- {ladder_statement(f)}" for f in fits]
     return "\n".join(lines)
 
 

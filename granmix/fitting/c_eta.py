@@ -46,6 +46,7 @@ __all__ = [
     "c_eta_analysis",
     "ladder_fit",
     "CONFIG_KEYS",
+    "ladder_analysis",
 ]
 
 
@@ -374,7 +375,7 @@ def reference_statement(value: float, pooled: dict, what: str) -> str:
 
 
 #: keys of a config's ``c_eta`` section
-CONFIG_KEYS = {"eq40", "secant", "reference", "reference_source", "checks"}
+CONFIG_KEYS = {"eq40", "secant", "reference", "reference_source", "checks", "ladder"}
 
 
 def c_eta_analysis(spec: dict) -> tuple[dict, dict]:
@@ -395,7 +396,8 @@ def c_eta_analysis(spec: dict) -> tuple[dict, dict]:
         try:
             return load(i)
         except (DatasetError, KeyError, FileNotFoundError) as exc:
-            summary.setdefault("pending", []).append(f"{i}: {exc}")
+            why = "not shipped yet (its campaign points are pending)" if isinstance(exc, KeyError) else str(exc)
+            summary.setdefault("pending", []).append(f"{i}: {why}")
             return None
 
     eq = spec.get("eq40")
@@ -446,6 +448,13 @@ def c_eta_analysis(spec: dict) -> tuple[dict, dict]:
             )
             + ")"
         )
+    lad = [d for d in (get(i) for i in spec.get("ladder") or []) if d is not None and not d.is_empty]
+    if lad:
+        cond, fits = ladder_analysis(lad)
+        if len(cond):
+            tables["c_eta_ladder.csv"] = cond
+            summary["ladder"] = fits
+            statements += [ladder_statement(f) for f in fits]
     summary["statements"] = statements
     if spec.get("checks"):  # the numerical checks a campaign's builder stored in a dataset's metadata
         ds = get(spec["checks"])
@@ -492,3 +501,73 @@ def ladder_fit(sigma: ArrayLike, excess: ArrayLike, err: ArrayLike) -> dict:
     out["eq36_n_within_95"] = bool(out["n_95"][0] <= 1.0 <= out["n_95"][1])
     out["eq36_Y_within_95"] = bool(out["Y_95"][0] <= 0.0 <= out["Y_95"][1])
     return out
+
+
+def ladder_analysis(paired: list[Dataset], *, nu_c: float | None = None) -> tuple[pd.DataFrame, list[dict]]:
+    """The ``eta0*`` ladder above jamming: :func:`ladder_fit` per ``nu`` over paired datasets of one liquid.
+
+    ``paired``: paired-difference datasets (each at its own ``eta0*``) of one liquid and one minimum
+    gap. Their unflagged pairs above ``nu_c`` (default: each material's) are averaged per condition
+    (``nu``, ``eta0*``, ``gammadot*``; ``Sigma = eta0* gammadot*``): the mean of the seeds, with the
+    larger of the propagated error and the seeds' standard error. Returns ``(conditions, fits)``: the
+    conditions table, and one entry per ``nu`` with the fit (or, with fewer than four values of
+    ``Sigma``, why not).
+    """
+    rows = []
+    for ds in paired:
+        m = ds.material
+        t = ds.table
+        if m is None or "delta_tau_star" not in t:
+            raise GranmixError(f"{ds.id}: not a paired-difference dataset (no delta_tau_star column)")
+        ok = ~flagged(t, "tau_star") & (t["nu"] > (m.nu_c if nu_c is None else nu_c))
+        g = t[ok]
+        rows.append(
+            pd.DataFrame(
+                {
+                    "dataset": ds.id,
+                    "nu": g["nu"].to_numpy(float),
+                    "eta0_star": m.eta0_star,
+                    "shear_rate_star": g["shear_rate_star"].to_numpy(float),
+                    "Sigma": m.eta0_star * g["shear_rate_star"].to_numpy(float),
+                    "delta_tau_star": g["delta_tau_star"].to_numpy(float),
+                    "delta_tau_star_sem": g["delta_tau_star_sem"].to_numpy(float),
+                }
+            )
+        )
+    if not rows:
+        return pd.DataFrame(), []
+    df = pd.concat(rows, ignore_index=True)
+    cond = (
+        df.groupby(["nu", "eta0_star", "shear_rate_star"])  # one condition: equal Sigma at another St stays apart
+        .agg(
+            Sigma=("Sigma", "first"),
+            delta_tau_star=("delta_tau_star", "mean"),
+            propagated=("delta_tau_star_sem", lambda e: float(np.sqrt(np.sum(np.square(e)))) / len(e)),
+            scatter=("delta_tau_star", lambda d: float(np.std(d, ddof=1) / np.sqrt(len(d))) if len(d) > 1 else 0.0),
+            n_seeds=("delta_tau_star", "size"),
+        )
+        .reset_index()
+    )
+    cond["delta_tau_star_err"] = np.maximum(cond["propagated"], cond["scatter"])
+    fits = []
+    for nu, g in cond.groupby("nu"):
+        entry: dict = {"nu": float(nu), "n_sigma": int(len(g)), "n_runs": int(g["n_seeds"].sum())}
+        if len(g) < 4:
+            entry["note"] = f"{len(g)} values of Sigma so far: the fit needs 4"
+        else:
+            entry.update(ladder_fit(g["Sigma"], g["delta_tau_star"], g["delta_tau_star_err"]))
+        fits.append(entry)
+    return cond.drop(columns=["propagated", "scatter"]), fits
+
+
+def ladder_statement(fit: dict) -> str:
+    """One line of a :func:`ladder_analysis` fit."""
+    if "n" not in fit:
+        return f"eta0* ladder at nu = {fit['nu']:g}: {fit['note']}"
+    return (
+        f"eta0* ladder at nu = {fit['nu']:g}: tau*_lub - tau*_dry = Y + A Sigma^n with n = {fit['n']:.3g} "
+        f"[{fit['n_95'][0]:.3g}, {fit['n_95'][1]:.3g}], Y = {fit['Y']:.3g} [{fit['Y_95'][0]:.3g}, "
+        f"{fit['Y_95'][1]:.3g}] over {fit['n_points']} values of Sigma (chi2 {fit['chi2']:.3g} on {fit['dof']} dof); "
+        f"eq (36)'s n = 1 {'inside' if fit['eq36_n_within_95'] else 'outside'}, Y = 0 "
+        f"{'inside' if fit['eq36_Y_within_95'] else 'outside'} the 95 % interval"
+    )

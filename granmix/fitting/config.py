@@ -59,6 +59,9 @@ def _check_c_eta(spec, where: str) -> None:
     sec = spec.get("secant")
     if sec is not None and (not isinstance(sec, list) or not all(isinstance(i, str) for i in sec)):
         raise ConfigError(f"{where}: c_eta.secant must be a list of dataset ids")
+    lad = spec.get("ladder")
+    if lad is not None and (not isinstance(lad, list) or not all(isinstance(i, str) for i in lad)):
+        raise ConfigError(f"{where}: c_eta.ladder must be a list of dataset ids (paired runs of one liquid)")
     if spec.get("reference") is not None:
         _float(spec["reference"], f"{where}: c_eta.reference")
     if spec.get("checks") is not None and not isinstance(spec["checks"], str):

@@ -198,7 +198,11 @@ def c_eta_html(res: CalibrationResults) -> str:
         + "".join(f"<li>pending: {esc(t)}</li>" for t in c.get("pending") or [])
         + "</ul>"
     ]
-    for name, title in (("c_eta_eq40.csv", "eq (40) per nu"), ("c_eta_secant.csv", "secant per condition")):
+    for name, title in (
+        ("c_eta_eq40.csv", "eq (40) per nu"),
+        ("c_eta_secant.csv", "secant per condition"),
+        ("c_eta_ladder.csv", "the eta0* ladder: conditions (fits in the statements above)"),
+    ):
         path = res.path / name
         if path.exists():
             out.append(f"<h3>{esc(title)}</h3>")

@@ -298,6 +298,15 @@ def make_report(
                     c_eta,
                 ),
             )
+        ladder_file = Path(results_path) / "c_eta_ladder.csv"
+        if c_eta.get("ladder") and ladder_file.exists():
+            add(
+                "c_eta_ladder",
+                "The eta0* ladder above nu_c (granmix DEM, simulated): the liquid's excess over the dry partner "
+                "against Sigma = eta0* gammadot*, per nu, with the fit Y + A Sigma^n (eq (36) is Y = 0, n = 1; "
+                "its line with Table 1's C_eta dotted)",
+                partial(F.fig_c_eta_ladder, pd.read_csv(ladder_file), c_eta["ladder"], c_eta.get("reference")),
+            )
         cmp_reg, cmp_pts = (
             Path(results_path) / f for f in ("rheology_comparison_regimes.csv", "rheology_comparison_points.csv")
         )

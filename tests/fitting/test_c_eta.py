@@ -169,3 +169,53 @@ def test_the_ladder_fit_recovers_a_stated_law_and_says_whether_eq_36_holds():
 def test_an_estimate_whose_interval_reaches_zero_is_a_bound_not_a_confirmation_of_the_reference():
     text = reference_statement(247.0, hierarchical_normal([6000.0, 8000.0], [7000.0, 9000.0])._asdict(), "C_eta")
     assert "not resolved" in text and "neither supported nor excluded" in text and "lies inside" not in text
+
+
+def _ladder_datasets(root, law, *, noise=0.0, seeds=(1, 2)):
+    """Paired datasets of one liquid at three eta0*, the excess on ``law(Sigma)`` exactly (plus noise)."""
+    rng = np.random.default_rng(5)
+    out = []
+    for eta0, rates in ((2.15e-4, [1e-4, 1e-3, 3e-3]), (1.08e-3, [1e-3]), (4.3e-3, [1e-3])):
+        rows = []
+        for nu in (0.59, 0.60):
+            for r in rates:
+                for s in seeds:
+                    d = law(eta0 * r) * (1 + noise * rng.standard_normal())
+                    rows.append(
+                        {"nu": nu, "shear_rate_star": r, "seed": s, "delta_tau_star": d, "delta_tau_star_sem": 1e-5}
+                    )
+        mat = {"preset": "ness-sun-2015", "eta0": eta0}
+        path = make_dataset(
+            root,
+            f"pairs-{eta0:g}",
+            pd.DataFrame(rows),
+            material=mat,
+            uncertainty={"delta_tau_star": "delta_tau_star_sem"},
+        )
+        out.append(read_dataset(path))
+    return out
+
+
+def test_the_ladder_analysis_recovers_a_yield_and_an_exponent_from_pairs_on_a_stated_law(tmp_path):
+    from granmix.fitting.c_eta import ladder_analysis
+
+    cond, fits = ladder_analysis(_ladder_datasets(tmp_path, lambda s: 4e-4 + 2.0 * s**0.6))
+    # five conditions per nu (three rates at the paper's eta0*, two other eta0*), seeds averaged
+    assert len(cond) == 10 and set(cond["n_seeds"]) == {2}
+    for f in fits:
+        assert f["n"] == pytest.approx(0.6, rel=1e-4) and f["Y"] == pytest.approx(4e-4, rel=1e-3)
+        assert not f["eq36_n_within_95"] and not f["eq36_Y_within_95"]
+    # eq (36) itself: n = 1, Y = 0 inside the intervals
+    _, fits = ladder_analysis(_ladder_datasets(tmp_path / "eq36", lambda s: 247.0 * s, noise=0.01))
+    assert all(f["eq36_n_within_95"] and f["eq36_Y_within_95"] for f in fits)
+
+
+def test_equal_sigma_at_another_stokes_number_stays_its_own_condition(tmp_path):
+    from granmix.fitting.c_eta import ladder_analysis
+
+    ds = _ladder_datasets(tmp_path, lambda s: 300.0 * s)
+    cond, _ = ladder_analysis(ds)
+    # a condition is (nu, eta0*, rate): the seeds of one are averaged, two conditions are never merged
+    assert len(cond) == len(cond.drop_duplicates(["nu", "eta0_star", "shear_rate_star"]))
+    few, fits = ladder_analysis(ds[1:])  # two values of Sigma per nu: no fit, and it says why
+    assert all("n" not in f and "needs 4" in f["note"] for f in fits)

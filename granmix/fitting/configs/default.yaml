@@ -48,6 +48,12 @@ c_eta:
   # halving the time step moved tau* by less than its error there, so both time steps count)
   secant: [granmix-dem-paired-ns2015-eta0.00215, granmix-dem-paired-ns2015-eta0.0043,
            granmix-dem-ceta-paired-ns2015-eta0.00215, granmix-dem-ceta-paired-ns2015-eta0.0043]
+  # the eta0* ladder above nu_c: tau*_lub - tau*_dry = Y + A Sigma^n over every pair of this liquid
+  # (one minimum gap), Sigma = eta0* gammadot* varied through the rate and through eta0*
+  ladder: [granmix-dem-eq40-paired-ns2015, granmix-dem-paired-ns2015-eta0.00215, granmix-dem-paired-ns2015-eta0.0043,
+           granmix-dem-ceta-paired-ns2015-eta0.00215, granmix-dem-ceta-paired-ns2015-eta0.0043,
+           granmix-dem-ceta-paired-ns2015-eta0.000538, granmix-dem-ceta-paired-ns2015-eta0.00108,
+           granmix-dem-ceta-paired-ns2015-eta0.000717]
   reference: 247.0
   reference_source: "Table 1, eq (40) on Ness & Sun 2015 data above nu_c at eta0* = 2.15e-4"
   checks: granmix-dem-ceta-ns2015-eta0.00215   # the time-step and h_min checks of the campaign

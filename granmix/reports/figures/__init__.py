@@ -5,7 +5,7 @@ without a display matplotlib picks a non-interactive one by itself.
 """
 
 from .boyer import fig_boyer_frame
-from .c_eta import fig_c_eta_estimators, fig_eq40_c_eta
+from .c_eta import fig_c_eta_estimators, fig_c_eta_ladder, fig_eq40_c_eta
 from .comparison import fig_rheology_comparison
 from .flow_curves import (
     fig_apparent_viscosity,
@@ -48,4 +48,5 @@ __all__ = [
     "fig_c_eta_estimators",
     "fig_boyer_frame",
     "fig_rheology_comparison",
+    "fig_c_eta_ladder",
 ]

@@ -17,7 +17,7 @@ if TYPE_CHECKING:  # annotations only
 
     from granmix.data.dataset import Dataset
 
-__all__ = ["fig_eq40_c_eta", "fig_c_eta_estimators", "OKABE_ITO"]
+__all__ = ["fig_eq40_c_eta", "fig_c_eta_estimators", "fig_c_eta_ladder", "OKABE_ITO"]
 
 #: Okabe & Ito's colour-blind-safe palette (black first)
 OKABE_ITO = ("#000000", "#E69F00", "#56B4E9", "#009E73", "#F0E442", "#0072B2", "#D55E00", "#CC79A7")
@@ -119,5 +119,48 @@ def fig_c_eta_estimators(
     ax.set(xlabel=r"$\nu$", ylabel=r"$C_\eta$", title=r"$C_\eta$ by estimator (shaded: pooled 95 % HDI)")
     ax.title.set_fontsize(9)
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
+    fig.tight_layout()
+    return fig
+
+
+def fig_c_eta_ladder(
+    conditions: pd.DataFrame, fits: list[dict], reference: float | None = 247.0, ax: Axes | None = None
+) -> Figure:
+    r"""The liquid's excess over the dry partner, ``tau*_lub - tau*_dry``, against ``Sigma = eta0* gammadot*``
+    above ``nu_c``, one colour per ``nu``: the conditions (mean of the seeds, error bars one standard
+    error; circles at the paper's ``eta0*``, squares at the others), the fit ``Y + A Sigma^n`` where there
+    is one (solid), and eq (36)'s ``C_eta Sigma`` with Table 1's ``C_eta`` (dotted).
+    """
+    fig, ax = _axes(ax, (6.0, 4.4))
+    fit_of = {round(f["nu"], 4): f for f in fits}
+    paper_eta0 = float(conditions["eta0_star"].min()) if len(conditions) else 0.0
+    for k, (nu, g) in enumerate(conditions.groupby("nu")):
+        colour = OKABE_ITO[k % len(OKABE_ITO)]
+        for at_paper, marker in ((True, "o"), (False, "s")):
+            sel = np.isclose(g["eta0_star"], paper_eta0) == at_paper
+            if sel.any():
+                ax.errorbar(
+                    g["Sigma"][sel],
+                    g["delta_tau_star"][sel],
+                    yerr=g["delta_tau_star_err"][sel],
+                    fmt=marker,
+                    color=colour,
+                    ms=5,
+                    capsize=2,
+                    label=rf"$\nu$ = {nu:g}" if at_paper else None,
+                )
+        f = fit_of.get(round(float(nu), 4))
+        if f and "n" in f:
+            s = np.geomspace(g["Sigma"].min() / 1.5, g["Sigma"].max() * 1.5, 60)
+            ax.plot(s, f["Y"] + f["A"] * s ** f["n"], color=colour, lw=1.2)
+    if reference and len(conditions):
+        s = np.geomspace(conditions["Sigma"].min() / 1.5, conditions["Sigma"].max() * 1.5, 60)
+        ax.plot(s, reference * s, ":", color="0.3", label=rf"eq (36), $C_\eta$ = {reference:g}")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(r"$\Sigma = \eta_0^* \dot\gamma^*$")
+    ax.set_ylabel(r"$\tau^*_{\mathrm{lub}} - \tau^*_{\mathrm{dry}}$")
+    ax.set_title(r"circles: the paper's $\eta_0^*$; squares: the ladder; solid: $Y + A\,\Sigma^n$", fontsize=9)
+    ax.legend(fontsize=8)
     fig.tight_layout()
     return fig
