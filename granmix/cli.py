@@ -7,6 +7,7 @@ one line ``granmix: error: ...`` and exit with status 2.
 from __future__ import annotations
 
 import argparse
+import errno
 import json
 import logging
 import sys
@@ -215,6 +216,21 @@ def _extra_commands():
 
 #: a path the user named that cannot be read or written: their error, not a bug
 _USER_OS_ERRORS = (FileNotFoundError, IsADirectoryError, NotADirectoryError, PermissionError, FileExistsError)
+#: what the machine refuses for a path or a write: a name too long, a full disk or quota, a busy or
+#: read-only place, a loop of links, too many open files. Said in one line, never a traceback; the
+#: writes are atomic, so nothing half-written is left behind
+_ENVIRONMENT_ERRNOS = frozenset(
+    getattr(errno, n)
+    for n in ("ENAMETOOLONG", "ENOSPC", "EDQUOT", "EBUSY", "EROFS", "ELOOP", "EMFILE", "ENFILE", "ETXTBSY", "EXDEV")
+    if hasattr(errno, n)
+)
+
+
+def _is_user_error(exc: BaseException) -> bool:
+    """Whether ``exc`` is the user's input or the machine's refusal (one line, exit 2), not a bug."""
+    if isinstance(exc, (GranmixError, *_USER_OS_ERRORS)):
+        return True
+    return isinstance(exc, OSError) and exc.errno in _ENVIRONMENT_ERRNOS
 
 
 def _user_message(exc: BaseException) -> str:
@@ -252,8 +268,8 @@ def main(argv: list[str] | None = None) -> int:
 def _run(args):
     try:
         return args.func(args) or 0
-    except (GranmixError, *_USER_OS_ERRORS) as exc:  # the user's input: one line, exit 2
-        if args.debug:
+    except (GranmixError, OSError) as exc:  # the user's input, or the machine's refusal: one line, exit 2
+        if args.debug or not _is_user_error(exc):
             raise
         print(f"granmix: error: {' '.join(_user_message(exc).split())}", file=sys.stderr)  # one line
         return 2

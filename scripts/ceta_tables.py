@@ -11,7 +11,7 @@ import sys
 from pathlib import Path
 
 import granmix.data as gd
-from granmix.fitting.c_eta import eq40_estimators, ladder_fit, secant_groups
+from granmix.fitting.c_eta import eq40_estimators, secant_groups
 from granmix.reports.markdown import markdown_table
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -224,6 +224,11 @@ class Dataset:
         }
 
 
+def text_line_of(path: Path, offset: int) -> int:
+    """The 1-based line of byte ``offset`` of ``path`` (to name where a file stops being text)."""
+    return Path(path).read_bytes()[:offset].count(b"\n") + 1
+
+
 def _read_metadata(folder: Path) -> dict:
     path = folder / "metadata.json"
     try:
@@ -236,6 +241,8 @@ def _read_metadata(folder: Path) -> dict:
         raise DatasetError(f"{path}:{exc.lineno}: invalid JSON ({exc.msg})") from None
     except UnicodeDecodeError:
         raise DatasetError(f"{path}: not a text file") from None
+    except RecursionError:
+        raise DatasetError(f"{path}: nested too deep to be dataset metadata") from None
     if not isinstance(meta, dict):
         raise DatasetError(f"{path}: the metadata must be a JSON object, found a {type(meta).__name__}")
     for key, kind in (("columns", dict), ("uncertainty", dict), ("provenance", dict)):
@@ -284,6 +291,9 @@ def _read_table(folder: Path, meta: dict):
         text = path.read_text()
     except FileNotFoundError:
         return None, [f"{path}: missing table file"]
+    except UnicodeDecodeError as exc:
+        line = text_line_of(path, exc.start)
+        return None, [f"{path}:{line}: not UTF-8 text (byte {exc.object[exc.start]:#04x}); save the table as UTF-8 CSV"]
     rows = list(csv.reader(io.StringIO(text)))
     if not rows:
         return None, [f"{path}:1: empty file (a slot still needs its header row)"]

@@ -174,6 +174,8 @@ def read_wpd_project(path: str | Path) -> list[dict]:
         raise WPDError(f"{path}:{exc.lineno}: not valid JSON ({exc.msg})") from None
     except UnicodeDecodeError:
         raise WPDError(f"{path}: not a text file (a WebPlotDigitizer project is JSON)") from None
+    except RecursionError:
+        raise WPDError(f"{path}: nested too deep to be a WebPlotDigitizer project") from None
     except IsADirectoryError:
         raise WPDError(f"{path}: is a folder, not a WebPlotDigitizer project file") from None
     if not isinstance(doc, dict):
@@ -237,7 +239,18 @@ def read_wpd_project(path: str | Path) -> list[dict]:
 def read_wpd_csv(path: str | Path, *, rel_error: float, log_x: bool = True, log_y: bool = True) -> list[dict]:
     """Series of a WebPlotDigitizer "export all" CSV (row 1 series names, row 2 axis labels, then values)."""
     path = Path(path)
-    rows = list(csv.reader(io.StringIO(path.read_text())))
+    try:
+        text = path.read_text()
+    except UnicodeDecodeError as exc:
+        from .dataset import text_line_of
+
+        raise WPDError(
+            f"{path}:{text_line_of(path, exc.start)}: not UTF-8 text (byte {exc.object[exc.start]:#04x}); "
+            "export the CSV from WebPlotDigitizer again"
+        ) from None
+    except IsADirectoryError:
+        raise WPDError(f"{path}: is a folder, not a WebPlotDigitizer CSV") from None
+    rows = list(csv.reader(io.StringIO(text)))
     if len(rows) < 3:
         raise WPDError(f"{path}: an 'export all' CSV needs a names row, an axis-label row and data rows")
     names, labels = rows[0], rows[1]

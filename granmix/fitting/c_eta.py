@@ -516,7 +516,7 @@ def ladder_analysis(paired: list[Dataset], *, nu_c: float | None = None) -> tupl
     rows = []
     for ds in paired:
         m = ds.material
-        t = ds.table
+        t: pd.DataFrame = ds.table  # type: ignore[assignment]
         if m is None or "delta_tau_star" not in t:
             raise GranmixError(f"{ds.id}: not a paired-difference dataset (no delta_tau_star column)")
         ok = ~flagged(t, "tau_star") & (t["nu"] > (m.nu_c if nu_c is None else nu_c))
@@ -550,8 +550,8 @@ def ladder_analysis(paired: list[Dataset], *, nu_c: float | None = None) -> tupl
     )
     cond["delta_tau_star_err"] = np.maximum(cond["propagated"], cond["scatter"])
     fits = []
-    for nu, g in cond.groupby("nu"):
-        entry: dict = {"nu": float(nu), "n_sigma": int(len(g)), "n_runs": int(g["n_seeds"].sum())}
+    for _, g in cond.groupby("nu"):
+        entry: dict = {"nu": float(g["nu"].iloc[0]), "n_sigma": int(len(g)), "n_runs": int(g["n_seeds"].sum())}
         if len(g) < 4:
             entry["note"] = f"{len(g)} values of Sigma so far: the fit needs 4"
         else:

@@ -178,3 +178,103 @@ def test_a_lammps_that_ignores_sigterm_does_not_outlive_its_runner(tmp_path):
         except ProcessLookupError:
             alive = False
     assert not alive, "the LAMMPS that ignored SIGTERM is still running"
+
+
+def test_a_file_name_the_system_refuses_as_too_long_is_one_line_exit_2(tmp_path, capsys):
+    long_out = tmp_path / ("r" * 300)  # NAME_MAX is 255 on Linux filesystems
+    _refused(["calibrate", "--no-sampling", "--out", str(long_out)], capsys, "too long")
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("name, code", [("ENOSPC", "No space left"), ("EBUSY", "busy"), ("EROFS", "Read-only")])
+def test_a_full_disk_or_a_busy_folder_is_one_line_exit_2_and_leaves_nothing_half_written(
+    tmp_path, capsys, monkeypatch, name, code
+):
+    import errno
+    import os
+
+    import granmix.fitting.calibration as calibration
+
+    def refused(*a, **k):
+        raise OSError(getattr(errno, name), os.strerror(getattr(errno, name)), str(tmp_path / "r"))
+
+    monkeypatch.setattr(calibration, "write_results", refused)
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text(
+        "datasets:\n  - {id: granmix-dem-dry, parameters: {a0: a0}, discrepancy: s, nu_above_nu_c: true}\n"
+        "parameters:\n  a0: {value: 0.2, min: 0.01, max: 1}\n  s: {value: 0.1, min: 0.001, max: 2}\n"
+    )
+    _refused(["--quiet", "calibrate", str(cfg), "--no-sampling", "--out", str(tmp_path / "r")], capsys, code)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["c.yaml"]  # no results, no temporary folder
+
+
+def test_an_unexpected_os_error_is_not_passed_off_as_the_users(monkeypatch):
+    import errno
+
+    from granmix import cli
+
+    assert not cli._is_user_error(OSError(errno.EIO, "Input/output error"))
+    assert cli._is_user_error(OSError(errno.ENAMETOOLONG, "File name too long"))
+
+
+def test_a_table_that_is_not_utf8_is_refused_naming_its_file_and_line(tmp_path, capsys):
+    import json
+
+    folder = tmp_path / "latin"
+    folder.mkdir()
+    (folder / "data.csv").write_bytes(b"nu,shear_rate_star,tau_star\n0.5,1e-3,1e-6\n0.55,1e-3,2e-6 \xb5\n")
+    meta = {
+        "id": "latin",
+        "title": "t",
+        "kind": "simulated",
+        "citation": {"authors": "a", "year": 2026, "title": "t"},
+        "source": "s",
+        "material": {"preset": "chialvo-2012-dry"},
+        "columns": {c: {"unit": "-"} for c in ("nu", "shear_rate_star", "tau_star")},
+        "dimensionless": {},
+        "uncertainty": {},
+        "licence": "CC0",
+        "provenance": {},
+    }
+    (folder / "metadata.json").write_text(json.dumps(meta))
+    code = main(["data", "validate", str(folder)])
+    out = capsys.readouterr()
+    text = (out.err + out.out).strip()
+    assert code != 0 and "data.csv:3" in text and "UTF-8" in text and "Traceback" not in text
+
+
+def test_a_wpd_csv_that_is_not_utf8_is_refused_naming_its_line(tmp_path, capsys):
+    f = tmp_path / "export.csv"
+    f.write_bytes(b"run,\nX,Y\n0.001,1e-6\n0.01,\xff1e-4\n")
+    _refused(
+        [
+            "data",
+            "import-wpd",
+            str(f),
+            "--rel-error",
+            "0.05",
+            "--id",
+            "x",
+            "--x",
+            "shear_rate_star",
+            "--y",
+            "tau_star",
+            "--out",
+            str(tmp_path / "ds"),
+        ],
+        capsys,
+        "export.csv:4",
+        "UTF-8",
+    )
+    assert not (tmp_path / "ds").exists()
+
+
+def test_metadata_nested_thousands_deep_is_refused_in_one_line(tmp_path, capsys):
+    folder = tmp_path / "deep"
+    folder.mkdir()
+    (folder / "metadata.json").write_text("[" * 100000 + "]" * 100000)
+    (folder / "data.csv").write_text("nu\n")
+    code = main(["data", "validate", str(folder)])
+    out = capsys.readouterr()
+    text = (out.err + out.out).strip()
+    assert code != 0 and "nested too deep" in text and "Traceback" not in text

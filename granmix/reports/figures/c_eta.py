@@ -149,7 +149,7 @@ def fig_c_eta_ladder(
                     capsize=2,
                     label=rf"$\nu$ = {nu:g}" if at_paper else None,
                 )
-        f = fit_of.get(round(float(nu), 4))
+        f = fit_of.get(round(float(g["nu"].iloc[0]), 4))
         if f and "n" in f:
             s = np.geomspace(g["Sigma"].min() / 1.5, g["Sigma"].max() * 1.5, 60)
             ax.plot(s, f["Y"] + f["A"] * s ** f["n"], color=colour, lw=1.2)
