@@ -741,6 +741,11 @@ def rheology_comparison(spec: dict) -> tuple[dict, dict]:
                     else f"the first two are within 2 se ({second['elpd_diff']:.1f} +- {second['dse']:.1f})"
                 )
             )
+            loose = rk[~rk["converged"].astype(bool)]
+            if len(loose):
+                statements[-1] += "; not converged (N < 50 tau, intervals provisional): " + ", ".join(
+                    f"{r.rheology} (N/tau = {r.N_over_tau:.0f})" for r in loose.itertuples()
+                )
             regime_statements += _regime_statements(rg, g["name"], s)
             if s == "flowing":
                 everything = comparison_points(list(g["datasets"]), "all")

@@ -112,6 +112,8 @@ def literature_findings(res: CalibrationResults) -> list[str]:
             f"no error bars): model / data of tau* is {min(g['dense']):.2g} to {max(g['dense']):.2g} at the "
             f"densest point (nu = {_span(g['nu_dense'])}, just below jamming) and "
             f"{min(g['dilute']):.2g} to {max(g['dilute']):.2g} at the most dilute (nu = {_span(g['nu_dilute'])}); "
-            "a limitation shown, not fitted away."
+            "at gammadot* = 1e-4 that is the ratio of the Bagnold coefficients tau / (rho_p d^2 gammadot^2), set in "
+            "the model by its collisional stresses (eqs (20)-(23), with the appendix's f_j, g_j and correlation "
+            "length L); a limitation shown, not fitted away."
         )
     return out

@@ -299,5 +299,10 @@ def _suspension_html(susp) -> str:
             for f in ((b.get("model_findings") or {}).get("agitation"),)
             if f
         )
+        + "".join(
+            f"<li>{esc(v)}: {esc(f['text'])} ({esc(f['equation'])})</li>"
+            for v, found in (susp.get("crossover") or {}).items()
+            for f in found
+        )
         + "</ul>"
     )

@@ -226,6 +226,14 @@ def make_report(
             ),
         )
         susp = suspension_references(all_datasets)
+        from granmix.validation.model_findings import crossover_findings
+
+        susp["crossover"] = {}
+        for v, b in susp["blocks"].items():  # the model's crossover St and Bagnold coefficient beside the DEM's
+            fits = ((b.get("acceptance") or {}).get("viscous_limit") or {}).get("by_nu") or {}
+            member = next((all_datasets[i][0] for i in (b.get("datasets") or []) if i in all_datasets), None)
+            if fits and member is not None and member.material is not None:
+                susp["crossover"][v] = crossover_findings(fits, member.material)
         if susp["frames"]:
             add(
                 "suspension_acceptance",

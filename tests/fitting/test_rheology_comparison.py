@@ -1,5 +1,7 @@
 """The rheology comparison: PSIS-LOO recovers the law that made the data; regimes come from the controls."""
 
+import zlib
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -21,7 +23,7 @@ REL = 0.03  # the synthetic points' standard error, and their scatter
 
 
 def _write(root, name, tau, p, nu, rate):
-    rng = np.random.default_rng(abs(hash(name)) % 2**32)
+    rng = np.random.default_rng(zlib.crc32(name.encode()))  # the same noise in every process
     tau = tau * np.exp(REL * rng.standard_normal(tau.size))
     p = p * np.exp(REL * rng.standard_normal(p.size))
     table = pd.DataFrame(

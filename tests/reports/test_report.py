@@ -71,6 +71,8 @@ def test_main_job_runs_on_the_shipped_data_and_writes_the_report(tmp_path, capsy
         assert f"id='fig-{fig}'" in text, fig
     assert "id='c_eta'" in text and "id='c_eta_statements'" in text
     # the model ranked against the rheologies a user would pick instead, on the dry and the saturated data
+    # the model's findings on the saturated reference: the crossover St and the Bagnold coefficient
+    assert "viscous-to-inertial crossover" in text and "Bagnold coefficient" in text
     assert "id='rheology_comparison'" in text and "id='fig-rheology_comparison_flowing'" in text
     ranked = [line for line in out["summary"] if "PSIS-LOO elpd" in line]
     assert {line.split(",")[0] for line in ranked} == {"dry", "saturated"}

@@ -1,0 +1,101 @@
+"""What the saturated reference says about the model: where its viscous-to-inertial crossover lies.
+
+The DEM's viscous limit is ``eta_r = eta_v (1 + alpha St)`` (Trulsson, Andreotti & Claudin's
+``K = J + alpha I^2`` at fixed concentration, fitted per ``nu`` over the hard points by
+:func:`granmix.dem.suspension.viscous_limit_fit`). Its viscous and inertial parts are equal at
+``St = 1 / alpha``, and at large ``St`` it tends to a Bagnold law ``tau = B rho_p d^2 gammadot^2``
+with ``B = eta_v alpha``.
+
+The model's counterparts, at the same ``nu`` and material:
+
+* the crossover ``St_c`` where the collisional shear stress (eq (21), with ``T`` from eq (27),
+  damped by eq (26)) equals the liquid's (eqs (28)-(30)), found by ``brentq`` in ``ln St`` at
+  ``gammadot* = 1e-3`` (``eta0* = gammadot* / St``);
+* the Bagnold coefficient ``B = tau* / gammadot*^2`` of its dry limit (``eta0 = 0``) at
+  ``gammadot* = 1e-4``, the limit of eq (21) as the damping of eq (26) vanishes.
+
+Each is a finding about the model (the equation that sets it is named), not a check of the data.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from granmix.model.material import Material
+
+__all__ = ["model_crossover_stokes", "model_bagnold_coefficient", "crossover_findings"]
+
+#: the rate at which the model's crossover is sought, and the one of its dry Bagnold limit
+CROSSOVER_RATE = 1e-3
+BAGNOLD_RATE = 1e-4
+
+
+def _share(material: Material, nu: float, stokes: float, rate: float) -> float:
+    from granmix.model import steady_shear_star
+
+    m = material.with_params(eta0=rate / stokes)
+    r = steady_shear_star(m, np.array([nu]), np.array([rate]))
+    return float(np.ravel(r.tau_col)[0] / np.ravel(r.tau_l)[0])
+
+
+def model_crossover_stokes(material: Material, nu: float, *, rate: float = CROSSOVER_RATE) -> float | None:
+    """``St`` at which the model's ``tau_col`` equals its ``tau_l`` at ``nu`` (``None`` if it does not in
+    ``1e-4 <= St <= 1e6``).
+    """
+    from scipy.optimize import brentq
+
+    def f(ln_st: float) -> float:
+        return math.log(_share(material, nu, math.exp(ln_st), rate))
+
+    lo, hi = math.log(1e-4), math.log(1e6)
+    if f(lo) * f(hi) > 0:
+        return None
+    return math.exp(brentq(f, lo, hi, xtol=1e-10))
+
+
+def model_bagnold_coefficient(material: Material, nu: float, *, rate: float = BAGNOLD_RATE) -> float:
+    """``tau* / gammadot*^2`` of the model's dry limit at ``nu`` (eq (21) without the damping of eq (26))."""
+    from granmix.model import steady_shear_star
+
+    r = steady_shear_star(material.with_params(eta0=0.0), np.array([nu]), np.array([rate]))
+    return float(np.ravel(r.tau_star)[0]) / rate**2
+
+
+def crossover_findings(viscous_fits: dict, material: Material) -> list[dict]:
+    """One finding per ``nu`` of ``viscous_fits`` (``{nu: viscous_limit_fit result}``): the DEM's and the
+    model's crossover ``St`` and Bagnold coefficient, with the DEM's errors (first-order propagation).
+    """
+    out = []
+    for key, f in sorted(viscous_fits.items(), key=lambda kv: float(kv[0])):
+        nu = float(key)
+        a, ae, ev, eve = f["alpha"], f["alpha_err"], f["eta_v"], f["eta_v_err"]
+        if not (a > 0 and ev > 0):
+            continue
+        st_dem, st_dem_err = 1.0 / a, ae / a**2
+        b_dem = ev * a
+        b_dem_err = b_dem * math.sqrt((eve / ev) ** 2 + (ae / a) ** 2)  # correlation neglected: an upper bound
+        st_model = model_crossover_stokes(material, nu)
+        b_model = model_bagnold_coefficient(material, nu)
+        st_text = f"{st_model:.3g}" if st_model is not None else "none in 1e-4 to 1e6"
+        out.append(
+            {
+                "nu": nu,
+                "crossover_St_dem": st_dem,
+                "crossover_St_dem_err": st_dem_err,
+                "crossover_St_model": st_model,
+                "bagnold_dem": b_dem,
+                "bagnold_dem_err": b_dem_err,
+                "bagnold_model": b_model,
+                "equation": "eqs (21), (26)-(27): the viscous damping of the agitation holds the collisional "
+                "stress down until the Stokes number is large",
+                "text": f"nu = {nu:g}: the viscous-to-inertial crossover is at St = {st_dem:.3g} +- {st_dem_err:.2g} "
+                f"in the DEM (1 / alpha of its viscous limit) and at St = {st_text} in the model (tau_col = tau_l); "
+                f"the Bagnold coefficient tau / (rho_p d^2 gammadot^2) is {b_dem:.3g} +- {b_dem_err:.2g} in the DEM "
+                f"(eta_v alpha) and {b_model:.3g} in the model's dry limit",
+            }
+        )
+    return out

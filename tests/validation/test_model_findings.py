@@ -1,0 +1,45 @@
+"""The model's viscous-to-inertial crossover and Bagnold coefficient beside the DEM's."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from granmix.dem.suspension import viscous_limit_fit
+from granmix.model import presets, steady_shear_star
+from granmix.validation.model_findings import crossover_findings, model_bagnold_coefficient, model_crossover_stokes
+
+NS = presets.get("ness-sun-2015")
+
+
+def _parts(st, nu=0.5, rate=1e-3):
+    r = steady_shear_star(NS.with_params(eta0=rate / st), np.array([nu]), np.array([rate]))
+    return float(r.tau_col[0]), float(r.tau_l[0])
+
+
+def test_at_the_models_crossover_its_collisional_and_liquid_stresses_are_equal():
+    st = model_crossover_stokes(NS, 0.5)
+    assert st is not None
+    col, liq = _parts(st)
+    assert col == pytest.approx(liq, rel=1e-8)
+    # below it the liquid carries more, above it the collisions do
+    lo, hi = _parts(st / 10), _parts(st * 10)
+    assert lo[0] < lo[1] and hi[0] > hi[1]
+
+
+def test_the_models_dry_limit_is_bagnoldian_at_low_rate():
+    b4 = model_bagnold_coefficient(NS, 0.5, rate=1e-4)
+    b5 = model_bagnold_coefficient(NS, 0.5, rate=1e-5)
+    assert b4 == pytest.approx(b5, rel=1e-3)
+    r = steady_shear_star(NS.with_params(eta0=0.0), np.array([0.5]), np.array([1e-4]))
+    assert b4 == pytest.approx(float(r.tau_star[0]) / 1e-8, rel=1e-12)
+
+
+def test_the_dem_crossover_is_one_over_alpha_and_its_bagnold_coefficient_eta_v_alpha():
+    st = np.array([0.05, 0.15, 0.5, 1.5])
+    frame = pd.DataFrame({"St": st, "eta_r": 7.0 * (1 + 0.5 * st), "eta_r_sem": 0.01 * 7.0 * (1 + 0.5 * st)})
+    fit = viscous_limit_fit(frame)
+    (f,) = crossover_findings({"0.5": fit}, NS)
+    assert f["crossover_St_dem"] == pytest.approx(2.0, rel=1e-9)
+    assert f["bagnold_dem"] == pytest.approx(3.5, rel=1e-9)
+    assert f["crossover_St_model"] == pytest.approx(model_crossover_stokes(NS, 0.5), rel=1e-12)
+    assert "eq" in f["equation"] and "St = 2" in f["text"]
