@@ -1,9 +1,15 @@
 """Least-squares calibration with lmfit (``Parameters``, ``Minimizer``), exact likelihood form.
 
-The residual vector's sum of squares is ``-2 ln L`` up to a constant (``problem.py``), so the
-curvature at the optimum is the observed information: the covariance is taken unscaled
-(``scale_covar=False``). lmfit's default would multiply it by a reduced chi-square of that
-augmented vector, which is not a goodness of fit here and inflated the errors about 2.2 times.
+The residual vector's sum of squares is ``-2 ln L`` up to a constant (``problem.py``), so its
+optimum is the maximum-likelihood point. lmfit's covariance is Gauss-Newton's ``(J^T J)^-1`` of that
+vector (taken unscaled, ``scale_covar=False``: lmfit's default would multiply it by a reduced
+chi-square of the augmented vector, which is not a goodness of fit here). Gauss-Newton drops the
+second derivatives of the residuals, and those of the discrepancy terms ``sqrt(2 ln s_i + K)`` are
+not small: it gave the discrepancy scales errors 1.31-1.35 times the observed-information ones. So
+the reported standard errors are the observed information's, ``H^-1`` of ``-ln L`` by central
+differences at the optimum (:func:`observed_information_stderr`); lmfit's stay beside them
+(``stderr_lmfit``). Both are large-sample approximations: in simulation-based checks the
+least-squares 95 % intervals covered 83-89 %; the posterior's HDI is the headline.
 """
 
 from __future__ import annotations
@@ -15,7 +21,7 @@ import numpy as np
 
 from .problem import CalibrationProblem
 
-__all__ = ["LeastSquaresResult", "fit_least_squares"]
+__all__ = ["LeastSquaresResult", "fit_least_squares", "observed_information_stderr"]
 
 
 @dataclass
@@ -35,6 +41,13 @@ class LeastSquaresResult:
     success: bool
     message: str
     lmfit_report: str
+    #: lmfit's Gauss-Newton standard errors (``stderr`` holds the observed information's)
+    stderr_lmfit: dict | None = None
+    #: which rule made ``stderr``: ``observed information`` or ``lmfit (Gauss-Newton)`` where the
+    #: Hessian was not positive definite
+    stderr_method: str = "lmfit (Gauss-Newton)"
+    #: varying parameters whose optimum lies within one standard error of a bound (``stderr`` None)
+    on_bound: list | None = None
     #: lmfit's own result (``lmfit.fit_report(result)``, ``result.params``, ``result.covar``); not saved
     result: object = None
 
@@ -53,6 +66,9 @@ class LeastSquaresResult:
             "n_varying": self.n_varying,
             "success": self.success,
             "message": self.message,
+            "stderr_lmfit": self.stderr_lmfit,
+            "stderr_method": self.stderr_method,
+            "on_bound": self.on_bound or [],
         }
 
 
@@ -100,9 +116,36 @@ def fit_least_squares(problem: CalibrationProblem, params: "lmfit.Parameters | N
         for b, r in (out.params[a].correl or {}).items():
             if (b, a) not in correl:
                 correl[(a, b)] = float(r)
+    best = {n: float(out.params[n].value) for n in problem.parameters}
+    gauss_newton = {n: (None if out.params[n].stderr is None else float(out.params[n].stderr)) for n in problem.varying}
+    free = [n for n in problem.varying if n in names]
+    x0 = np.array([best[n] for n in free])
+
+    def neg_log_like(x):
+        v = dict(best)
+        v.update(zip(free, map(float, x)))
+        return -problem.log_likelihood_values(v)
+
+    lo = np.array([pars[n].min for n in free], dtype=float)
+    hi = np.array([pars[n].max for n in free], dtype=float)
+    info = observed_information_stderr(neg_log_like, x0, lo, hi) if free else None
+    on_bound = []
+    if info is not None:
+        stderr = dict(gauss_newton)
+        for n, e, x, a, b in zip(free, info, x0, lo, hi):
+            near = min(x - a, b - x) < e  # the optimum within one error of a bound: no Gaussian error there
+            stderr[n] = None if near else float(e)
+            if near:
+                on_bound.append(n)
+        method = "observed information"
+    else:
+        stderr, method = gauss_newton, "lmfit (Gauss-Newton)"
     return LeastSquaresResult(
-        best={n: float(out.params[n].value) for n in problem.parameters},
-        stderr={n: (None if out.params[n].stderr is None else float(out.params[n].stderr)) for n in problem.varying},
+        best=best,
+        stderr=stderr,
+        stderr_lmfit=gauss_newton,
+        stderr_method=method,
+        on_bound=on_bound,
         correl=correl,
         chisqr=chisqr,
         redchi=chisqr / max(1, N - k),
@@ -116,3 +159,44 @@ def fit_least_squares(problem: CalibrationProblem, params: "lmfit.Parameters | N
         lmfit_report=lmfit.fit_report(out),
         result=out,
     )
+
+
+def observed_information_stderr(
+    neg_log_like, x: np.ndarray, lower: np.ndarray, upper: np.ndarray, rel_step: float = 1e-4
+) -> np.ndarray | None:
+    """Standard errors ``sqrt(diag(H^-1))`` of ``-ln L`` at its minimum ``x``, by central differences.
+
+    The step of parameter ``i`` is ``rel_step * max(|x_i|, 1e-3 (upper_i - lower_i))``, shrunk to stay
+    inside the bounds. ``None`` when the Hessian is not finite or not positive definite (an optimum
+    on a bound, or a direction the data do not constrain): then no error is better than a wrong one.
+    """
+    x = np.asarray(x, dtype=float)
+    n = x.size
+    span = np.where(np.isfinite(upper - lower), upper - lower, np.abs(x) + 1.0)
+    h = rel_step * np.maximum(np.abs(x), 1e-3 * span)
+    room = np.minimum(x - lower, upper - x)
+    h = np.minimum(h, 0.5 * np.where(np.isfinite(room), room, np.inf))
+    if np.any(h <= 0):
+        return None
+    f0 = neg_log_like(x)
+    H = np.empty((n, n))
+    for i in range(n):
+        ei = np.zeros(n)
+        ei[i] = h[i]
+        H[i, i] = (neg_log_like(x + ei) - 2 * f0 + neg_log_like(x - ei)) / h[i] ** 2
+        for j in range(i):
+            ej = np.zeros(n)
+            ej[j] = h[j]
+            H[i, j] = H[j, i] = (
+                neg_log_like(x + ei + ej)
+                - neg_log_like(x + ei - ej)
+                - neg_log_like(x - ei + ej)
+                + neg_log_like(x - ei - ej)
+            ) / (4 * h[i] * h[j])
+    if not np.all(np.isfinite(H)):
+        return None
+    try:
+        np.linalg.cholesky(H)
+    except np.linalg.LinAlgError:
+        return None
+    return np.sqrt(np.diag(np.linalg.inv(H)))

@@ -26,7 +26,11 @@ def summary_lines(res: CalibrationResults, scores: pd.DataFrame) -> list[str]:
         if n.startswith("sigma"):
             continue
         best, err = s["least_squares"]["best"][n], s["least_squares"]["stderr"][n]
-        lsq = f"least squares {best:.4g} +- {err or float('nan'):.2g}"
+        lsq = (
+            f"least squares {best:.4g} +- {err:.2g}"
+            if err
+            else f"least squares {best:.4g} (within an error of a bound)"
+        )
         if ident is not None and n in ident.index:
             lines.append(f"{ident.loc[n, 'headline']}; {lsq}")
         else:

@@ -265,7 +265,12 @@ def param_table(res: CalibrationResults) -> pd.DataFrame:
             row["what the data say"] = ident.loc[n, "verdict"]
         if post is not None and n in post.index:
             row["N/tau"] = post.loc[n, "N_over_tau"]
-        row.update({"least squares (chain start)": lsq["best"][n], "its std. error": lsq["stderr"][n]})
+        row.update(
+            {
+                "least squares (chain start)": lsq["best"][n],
+                f"its std. error ({lsq.get('stderr_method', 'lmfit (Gauss-Newton)')})": lsq["stderr"][n],
+            }
+        )
         row["paper (Table 1)"] = ref.get("value")
         rows.append(row)
     return pd.DataFrame(rows)

@@ -56,3 +56,27 @@ def test_a_posterior_piled_against_the_upper_bound_of_a_log_prior_is_a_lower_bou
     z = np.log(20000.0) - np.abs(rng.normal(0, 0.3, 20000))
     row = _verdict(np.exp(z), lo=1.0, hi=20000.0, prior="log-uniform")
     assert row["verdict"] == "bounded below"
+
+
+def test_observed_information_errors_are_the_normal_likelihoods_own():
+    # n draws of N(mu, sigma^2): at the maximum, var(mu) = sigma^2 / n and var(sigma) = sigma^2 / (2 n)
+    import numpy as np
+
+    from granmix.fitting.least_squares import observed_information_stderr
+
+    rng = np.random.default_rng(4)
+    x = rng.normal(2.0, 0.3, size=400)
+    mu, sigma = x.mean(), x.std()  # the maximum-likelihood values
+
+    def nll(p):
+        return x.size * np.log(p[1]) + np.sum((x - p[0]) ** 2) / (2 * p[1] ** 2)
+
+    se = observed_information_stderr(nll, np.array([mu, sigma]), np.array([-10.0, 1e-3]), np.array([10.0, 5.0]))
+    assert se[0] == pytest.approx(sigma / np.sqrt(x.size), rel=1e-5)
+    assert se[1] == pytest.approx(sigma / np.sqrt(2 * x.size), rel=1e-5)
+    # at a bound, or along a flat direction, no error is given rather than a wrong one
+    assert observed_information_stderr(nll, np.array([mu, sigma]), np.array([mu, 1e-3]), np.array([10.0, 5.0])) is None
+    assert (
+        observed_information_stderr(lambda p: nll(p[:2]), np.array([mu, sigma, 1.0]), -np.ones(3) * 10, np.ones(3) * 10)
+        is None
+    )
