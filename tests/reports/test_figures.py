@@ -63,3 +63,17 @@ def test_a_wrong_number_of_user_axes_is_refused():
     with pytest.raises(ValueError, match="draws 2 panels"):
         F.fig_stress_parts(presets.get("saturated-soil"), ax=[ax])
     plt.close(fig)
+
+
+def test_a_dataset_with_one_rate_is_drawn_against_nu_not_as_a_flow_curve():
+    from granmix.data import load
+    from granmix.reports.figures import fig_flow_curves
+
+    one = load("granmix-dem-ns2015-eta0.0043")
+    assert one.table["shear_rate_star"].nunique() == 1
+    ax = fig_flow_curves(one, one.material).axes[0]
+    assert ax.get_xscale() == "linear" and "nu" in ax.get_xlabel()
+    model = [ln for ln in ax.get_lines() if ln.get_label() == "model"][0]
+    assert model.get_xdata().min() < one.table["nu"].min() < one.table["nu"].max() < model.get_xdata().max()
+    many = load("granmix-dem-dry")
+    assert fig_flow_curves(many, many.material).axes[0].get_xscale() == "log"  # several rates: a flow curve

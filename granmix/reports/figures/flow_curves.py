@@ -37,6 +37,8 @@ def fig_flow_curves(
     """
     df = ds.with_dimensionless()
     u = ds.uncertainty("tau_star")
+    if df["shear_rate_star"].nunique() == 1:  # one rate: a flow curve has one point per nu; draw it against nu
+        return _single_rate_curve(ds, df, u, material, ax)
     fig, ax = _axes(ax, (6.4, 4.8))
     nus = sorted(df["nu"].unique())
     cmap = plt.get_cmap("viridis")
@@ -81,6 +83,47 @@ def fig_flow_curves(
         fontsize=8,
         wrap=True,
     )
+    return fig
+
+
+def _single_rate_curve(ds: Dataset, df: pd.DataFrame, u: np.ndarray, material: Material, ax: Axes | None) -> Figure:
+    """``tau*`` against ``nu`` at a dataset's one rate: data with errors (hollow: flagged) and the model."""
+    rate = float(df["shear_rate_star"].iloc[0])
+    fig, ax = _axes(ax, (6.4, 4.8))
+    bad = flagged(df, "tau_star")
+    ok = df[~bad]
+    ax.errorbar(ok["nu"], ok["tau_star"], yerr=u[ok.index.to_numpy()], fmt="o", ms=4, color="#0072B2", label="DEM")
+    if bad.any():
+        gf = df[bad]
+        ax.errorbar(
+            gf["nu"],
+            gf["tau_star"],
+            yerr=u[gf.index.to_numpy()],
+            fmt="o",
+            ms=5,
+            color="#0072B2",
+            mfc="none",
+            label="DEM, flagged (left out)",
+        )
+    grid = np.linspace(max(0.3, df["nu"].min() - 0.03), min(0.7, df["nu"].max() + 0.02), 200)
+    ax.plot(
+        grid,
+        steady_shear_star(material, grid, np.full(grid.size, rate)).tau_star,
+        "-",
+        color="black",
+        lw=1.2,
+        label="model",
+    )
+    ax.axvline(material.nu_c, color="0.5", ls=":", lw=1)
+    ax.set(
+        yscale="log",
+        xlabel=r"$\nu$",
+        ylabel=r"$\tau^*$",
+        title=f"{_label(ds)}, one rate: " + rf"$\dot\gamma^*$ = {rate:g}",
+    )
+    ax.legend(fontsize=8)
+    fig.subplots_adjust(bottom=0.16)
+    fig.text(0.01, 0.01, r"dotted: the model's $\nu_c$; a dataset with one rate is drawn against $\nu$", fontsize=8)
     return fig
 
 
