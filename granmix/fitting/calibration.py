@@ -107,6 +107,7 @@ def calibrate(
     force: bool = False,
     prior_sensitivity: bool = False,
     resume: str | Path | None = None,
+    compare: bool = False,
 ) -> Path:
     """Run the calibration of ``config`` (path or dict; default config if None); returns the results path.
 
@@ -114,6 +115,9 @@ def calibrate(
     before any work. ``prior_sensitivity``: sample again with each prior (the discrepancy scales'
     too) widened tenfold and reshaped, and write ``prior_sensitivity.csv`` (how far each physical
     headline moves, with the Monte Carlo error of the shift).
+    ``compare``: also run the config's ``compare`` section (the rheologies ranked by PSIS-LOO, a minute
+    or two on two cores) into the results; ``granmix run`` does, ``granmix calibrate`` does not
+    (``granmix compare`` runs it alone).
     ``resume``: a results folder whose chain to continue, with its own config (``config`` is then
     ignored); the chain runs on to the requested ``steps`` (and, with ``until_converged``, beyond),
     and the results are written back to that folder unless ``out`` names another.
@@ -207,7 +211,7 @@ def calibrate(
             for line in c_eta_summary.get("statements", []):
                 log(f"[calibrate] {line}")
         compare_summary = None
-        if problem.config.get("compare"):
+        if compare and problem.config.get("compare"):
             compare_summary = _rheology_comparison(problem.config["compare"], extra, log)
         summary_extra = {}
         if c_eta_summary is not None:

@@ -68,6 +68,36 @@ def _check_c_eta(spec, where: str) -> None:
         raise ConfigError(f"{where}: c_eta.checks must be a dataset id")
 
 
+def _check_roles(params: list, terms: list, where: str) -> None:
+    """Each parameter named so that lmfit takes it, and used in one role: a discrepancy scale (positive)
+    or a material parameter, never both.
+    """
+    import keyword
+
+    for p in params:
+        if not (isinstance(p.name, str) and p.name.isidentifier() and not keyword.iskeyword(p.name)):
+            raise ConfigError(
+                f"{where}: parameter name {p.name!r} is not a valid name (letters, digits and _, not starting with a "
+                "digit, not a Python keyword)"
+            )
+    by_name = {p.name: p for p in params}
+    physical = {g for t in terms for g in (t.parameter_map or {}).values()}
+    for t in terms:
+        s = by_name.get(t.discrepancy)
+        if s is None:
+            continue  # an undeclared discrepancy is reported with the other undeclared names
+        if t.discrepancy in physical:
+            raise ConfigError(
+                f"{where}: {t.discrepancy!r} is the discrepancy scale of {t.dataset_id} and a material parameter "
+                "elsewhere; give the discrepancy its own parameter"
+            )
+        if (not s.vary and not s.value > 0) or (s.vary and s.min < 0):
+            raise ConfigError(
+                f"{where}: discrepancy scale {t.discrepancy!r} of {t.dataset_id} must be positive "
+                f"(value {s.value:g}, min {s.min:g})"
+            )
+
+
 def _unknown(keys, allowed, where):
     bad = sorted(set(keys) - allowed)
     if bad:
@@ -223,6 +253,14 @@ def problem_from_config(cfg: dict) -> CalibrationProblem:
             raise ConfigError(f"{where}: datasets[{i}].residual {d.get('residual')!r} is not 'linear' or 'ln'")
         if "id" not in d or "discrepancy" not in d:
             raise ConfigError(f"{where}: datasets[{i}] needs 'id' and 'discrepancy'")
+        if d.get("material") is not None and not isinstance(d["material"], str):
+            raise ConfigError(
+                f"{where}: datasets[{i}] ({d['id']}): material must be a preset's name, found "
+                f"{type(d['material']).__name__} {d['material']!r}"
+            )
+        pmap = d.get("parameters") or {}
+        if not isinstance(pmap, dict):
+            raise ConfigError(f"{where}: datasets[{i}] ({d['id']}): parameters must map a material parameter to a name")
         terms.append(
             DatasetTerm(
                 dataset_id=d["id"],
@@ -239,10 +277,27 @@ def problem_from_config(cfg: dict) -> CalibrationProblem:
             )
         )
     declared = {p.name for p in params}
+    _check_roles(params, terms, where)
+    from granmix.data import registry
+
+    from .problem import MATERIAL_PARAMETERS
+
     for i, v in enumerate(cfg.get("validation") or []):
         if not isinstance(v, dict) or "id" not in v:
             raise ConfigError(f"{where}: validation[{i}] needs an 'id'")
         _unknown(v, _VAL, f"{where}: validation[{i}]")
+        try:
+            registry.find(str(v["id"]))
+        except KeyError:
+            raise ConfigError(
+                f"{where}: validation[{i}]: no dataset {v['id']!r} (granmix data list shows them)"
+            ) from None
+        bad = sorted(set(v.get("parameters") or {}) - set(MATERIAL_PARAMETERS))
+        if bad:
+            raise ConfigError(
+                f"{where}: validation[{i}] ({v['id']}): {bad} are not material parameters "
+                f"({', '.join(MATERIAL_PARAMETERS)})"
+            )
         for mp, g in (v.get("parameters") or {}).items():
             if g not in declared:
                 raise ConfigError(f"{where}: validation[{i}] ({v['id']}) maps {mp} to undeclared parameter {g!r}")

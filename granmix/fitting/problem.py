@@ -106,6 +106,11 @@ class ParameterSpec:
             raise ConfigError(f"parameter {self.name}: a normal prior needs prior_mean and a positive prior_sd")
         if self.prior == "log-uniform" and self.min <= 0:
             raise ConfigError(f"parameter {self.name}: a log-uniform prior needs min > 0")
+        if self.vary and not self.min < self.max:
+            raise ConfigError(
+                f"parameter {self.name}: min {self.min:g} must be below max {self.max:g} (to hold it fixed, write "
+                "vary: false)"
+            )
         if not (self.min <= self.value <= self.max) or (self.vary and self.log_prior(self.value) == -math.inf):
             raise ConfigError(
                 f"parameter {self.name}: start value {self.value} is excluded by its bounds/prior "
@@ -179,6 +184,11 @@ class DatasetTerm:
         m = presets.get(self.material_preset) if self.material_preset else ds.material
         if m is None:
             raise ConfigError(f"dataset {self.dataset_id!r} states no material; name one with 'material' in the config")
+        if "C_eta" in self.parameter_map and not m.eta0_star > 0 and self.quantity != "relative_viscosity":
+            raise ConfigError(
+                f"dataset {self.dataset_id!r}: C_eta is mapped onto {self.parameter_map['C_eta']!r}, but the "
+                "material has no liquid (eta0 = 0), where C_eta does not act; remove it from this dataset's parameters"
+            )
         df = ds.with_dimensionless()
         if self.quantity == "relative_viscosity":
             return self._prepare_newtonian(ds, m, df)

@@ -66,7 +66,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     check_output(out, "report", force=args.force, reading=(results,), protected=(SHIPPED,))
     check_output(results, "calibration results", force=args.force, reading=(out,), protected=(SHIPPED,))
     _log.info("[run] 1/3 calibrating")
-    calibrate(args.config, out=results, force=args.force, progress=not getattr(args, "quiet", False))
+    calibrate(args.config, out=results, force=args.force, progress=not getattr(args, "quiet", False), compare=True)
     _log.info("[run] 2/3 validating")
     scored = validate_results(load_results(results), results)  # the run's own results folder keeps its scores
     scores = scored.scores

@@ -278,3 +278,49 @@ def test_metadata_nested_thousands_deep_is_refused_in_one_line(tmp_path, capsys)
     out = capsys.readouterr()
     text = (out.err + out.out).strip()
     assert code != 0 and "nested too deep" in text and "Traceback" not in text
+
+
+def _small_config(**change):
+    cfg = {
+        "datasets": [{"id": "granmix-dem-dry", "parameters": {"a0": "a0"}, "discrepancy": "s", "nu_above_nu_c": True}],
+        "parameters": {"a0": {"value": 0.2, "min": 0.01, "max": 1}, "s": {"value": 0.1, "min": 0.001, "max": 2}},
+    }
+    for path, value in change.items():
+        node = cfg
+        *head, last = path.split(".")
+        for k in head:
+            node = node[int(k)] if isinstance(node, list) else node[k]
+        node[last] = value
+    return cfg
+
+
+@pytest.mark.parametrize(
+    "change, names",
+    [
+        ({"parameters.a0": {"value": 0.2, "min": 0.2, "max": 0.2}}, ["a0", "min 0.2 must be below max 0.2"]),
+        ({"datasets.0.material": 5}, ["material must be a preset's name", "int 5"]),
+        ({"datasets.0.material": [1, 2]}, ["material must be a preset's name", "list"]),
+        ({"parameters.s": {"value": -0.1, "vary": False}}, ["discrepancy scale 's'", "positive"]),
+        (
+            {"datasets.0.parameters": {"a0": "a0", "C_eta": "c"}, "parameters.c": {"value": 247, "min": 1, "max": 1e4}},
+            ["C_eta is mapped onto 'c'", "no liquid"],
+        ),
+        ({"datasets.0.discrepancy": "a0"}, ["'a0' is the discrepancy scale", "material parameter"]),
+        ({"validation": [{"id": "no-such-dataset"}]}, ["validation[0]", "no-such-dataset"]),
+        (
+            {"validation": [{"id": "granmix-dem-dry", "parameters": {"a00": "a0"}}]},
+            ["'a00'", "not material parameters"],
+        ),
+        (
+            {"datasets.0.parameters": {"a0": "lambda"}, "parameters.lambda": {"value": 0.1, "min": 0, "max": 1}},
+            ["'lambda' is not a valid name"],
+        ),
+    ],
+)
+def test_a_config_whose_entries_contradict_each_other_is_refused_before_any_work(tmp_path, capsys, change, names):
+    import yaml
+
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text(yaml.safe_dump(_small_config(**change)))
+    _refused(["--quiet", "calibrate", str(cfg), "--no-sampling", "--out", str(tmp_path / "r")], capsys, *names)
+    assert not (tmp_path / "r").exists()
