@@ -54,7 +54,7 @@ def fig_flow_curves(
             fmt="o",
             ms=4,
             color=c,
-            label=f"nu = {nu:g}",
+            label=rf"$\nu$ = {nu:g}",
         )
         gf = df[(df["nu"] == nu) & bad]
         if len(gf):  # hollow: not a steady state, left out of the fit and the scores
@@ -70,7 +70,7 @@ def fig_flow_curves(
             if len(p):
                 ax.fill_between(p["shear_rate_star"], p["pred_lo95"], p["pred_hi95"], color=c, alpha=0.15, lw=0)
     ax.axvline(1e-2, color="0.5", ls=":", lw=1)
-    ax.set(xscale="log", yscale="log", xlabel="gammadot*", ylabel="tau*", title=_label(ds))
+    ax.set(xscale="log", yscale="log", xlabel=r"$\dot\gamma^*$", ylabel=r"$\tau^*$", title=_label(ds))
     ax.legend(fontsize=7, ncol=2)
     fig.subplots_adjust(bottom=0.2)
     fig.text(
@@ -163,7 +163,7 @@ def fig_apparent_viscosity(ds: Dataset, material: Material, ax: Axes | None = No
             )
         ax.plot(nu_line, steady_shear_star(material, nu_line, r).apparent_viscosity, "-", color=c, lw=1)
     ax.axvline(material.nu_c, color="0.5", ls=":", lw=1)
-    ax.set(yscale="log", xlabel="nu", ylabel="tau*/gammadot*", title=_label(ds))
+    ax.set(yscale="log", xlabel=r"$\nu$", ylabel=r"$\tau^*/\dot\gamma^*$", title=_label(ds))
     ax.legend(fontsize=7)
     if bad.any():
         fig.text(0.01, 0.01, "hollow: flagged non-stationary, not used in the fit", fontsize=8)
@@ -198,7 +198,7 @@ def fig_validation_map(datasets: list, quantity: str = "tau_star", ax: Axes | No
         axis.axhline(1.0, color="k", lw=0.6)
         axis.axvline(dss[0].material.nu_c, color="0.4", ls=":", lw=0.8)
         axis.set_yscale("log")
-        axis.set_xlabel("nu")
+        axis.set_xlabel(r"$\nu$")
         axis.set_title(f"mu_p = {mu:g} (nu_c = {dss[0].material.nu_c:.3f}, dotted)", fontsize=9)
     axes[0].set_ylabel(f"model / data, {quantity}" + (" (model: sigma_g)" if quantity == "p_star" else ""))
     axes[0].legend(fontsize=7, loc="lower left", title="restitution", title_fontsize=7)
@@ -221,9 +221,9 @@ def fig_tabulated_apparent_viscosity(datasets: list, ax: Axes | None = None) -> 
             nu = np.linspace(0.02, 0.99 * ds.material.nu_c + 0.01 * 0.4, 200)
             axis.plot(nu, steady_shear_star(ds.material, nu, rate).tau_star / rate, "-", lw=0.8, color=c)
         axis.set_yscale("log")
-        axis.set_xlabel("nu")
+        axis.set_xlabel(r"$\nu$")
         axis.set_title(f"mu_p = {mu:g}", fontsize=9)
-    axes[0].set_ylabel("apparent viscosity tau* / gammadot*")
+    axes[0].set_ylabel(r"apparent viscosity $\tau^*/\dot\gamma^*$")
     axes[0].legend(fontsize=7, loc="upper left")
     fig.suptitle(
         "Chialvo & Sundaresan (2013) [tabulated] (symbols) and the model (lines), gammadot* = 1e-4", fontsize=9
@@ -258,7 +258,7 @@ def fig_dem_vs_literature(comparison: pd.DataFrame, ax: Axes | None = None) -> F
             label=f"T/(d gammadot)^2{tag}",
         )
     ax.axhline(1.0, color="k", lw=0.6)
-    ax.set_xlabel("nu")
+    ax.set_xlabel(r"$\nu$")
     ax.set_ylabel("granmix / Chialvo & Sundaresan (errors: ours only)")
     ax.set_title("e_n = 0.7, gammadot* = 1e-4: granmix DEM [simulated] over the tables [tabulated]", fontsize=8)
     ax.legend(fontsize=7)

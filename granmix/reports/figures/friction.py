@@ -88,7 +88,7 @@ def fig_friction(series: pd.DataFrame, laws: dict | None = None, ax: Axes | None
                 mfc="C3" if ours else "none",
                 label="Table 1" + (" (same packing)" if ours else " (bidisperse: other packing)"),
             )
-        axis.set_xlabel("inter-particle friction mu")
+        axis.set_xlabel(r"inter-particle friction $\mu$")
         axis.set_ylabel(ylabel)
         axis.set_xlim(-0.05, 1.05)
         if q == "a0":  # room below the rising points for the legend

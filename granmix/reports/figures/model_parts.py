@@ -56,7 +56,7 @@ def fig_eq40_lines(lines: pd.DataFrame | None, datasets: dict[str, Dataset], ax:
             if np.isfinite(ln.get("C_eta", np.nan))
             else f"{ln['dataset']}, nu = {ln['nu']:g}: a0 = {ln['a0']:.3g}",
         )
-    ax.set(xlabel="gammadot*", ylabel="tau*", title="eq (40) lines, nu > nu_c")
+    ax.set(xlabel=r"$\dot\gamma^*$", ylabel=r"$\tau^*$", title="eq (40) lines, nu > nu_c")
     ax.legend(fontsize=7)
     return fig
 
@@ -73,7 +73,7 @@ def fig_temperature(dem: object = None, mats: dict | None = None, ax: Axes | Non
     ax.plot(
         nu, steady_shear_star(soil.with_params(eta0=0.0), nu, 1e-5).T_scaled, ":", color="k", label="dry (any rate)"
     )
-    ax.set(yscale="log", xlabel="nu", ylabel="T / (d gammadot)^2", title="saturated soil preset (Fig 9 analogue)")
+    ax.set(yscale="log", xlabel=r"$\nu$", ylabel=r"$T/(d\dot\gamma)^2$", title="saturated soil preset (Fig 9 analogue)")
     ax.legend(fontsize=8)
     markers = {"dry": "o", "lubricated": "s"}
     cmap = plt.get_cmap("plasma")
@@ -102,8 +102,8 @@ def fig_temperature(dem: object = None, mats: dict | None = None, ax: Axes | Non
             bx.plot(nu, steady_shear_star(m, nu, r).T_scaled, "-" if kind == "dry" else "--", color=c, lw=0.8)
     bx.set(
         yscale="log",
-        xlabel="nu",
-        ylabel="T / (d gammadot)^2",
+        xlabel=r"$\nu$",
+        ylabel=r"$T/(d\dot\gamma)^2$",
         title="DEM reproductions [simulated] (symbols) vs model (lines)",
     )
     if bx.get_legend_handles_labels()[0]:  # beside the panel: inside it, it covered the points
@@ -123,7 +123,7 @@ def fig_stress_parts(material: Material, rate: ArrayLike = 1e-6, ax: Axes | None
         ax.plot(
             nu, steady_shear_star(dry, nu, r).tau_star, ":", color=line.get_color(), label=f"dry, gammadot* = {r:g}"
         )
-    ax.set(yscale="log", xlabel="nu", ylabel="tau*", title=f"{material.name} (Fig 10a analogue)")
+    ax.set(yscale="log", xlabel=r"$\nu$", ylabel=r"$\tau^*$", title=f"{material.name} (Fig 10a analogue)")
     ax.legend(fontsize=6)
     r = steady_shear_star(material, nu, rate)
     d = steady_shear_star(dry, nu, rate)
@@ -131,7 +131,7 @@ def fig_stress_parts(material: Material, rate: ArrayLike = 1e-6, ax: Axes | None
     bx.plot(nu, (r.tau_qs + r.tau_col) / material.stress_scale, "-.", label="tau_g* (granular)")
     bx.plot(nu, r.tau_l_star, "--", label="tau_l* (liquid)")
     bx.plot(nu, d.tau_star, ":", color="k", label="tau* (dry)")
-    bx.set(yscale="log", xlabel="nu", ylabel="tau*", title=f"gammadot* = {rate:g} (Fig 10b analogue)")
+    bx.set(yscale="log", xlabel=r"$\nu$", ylabel=r"$\tau^*$", title=rf"$\dot\gamma^*$ = {rate:g} (Fig 10b analogue)")
     bx.legend(fontsize=7)
     return fig
 
@@ -148,8 +148,14 @@ def fig_eta0_effect(material: Material, nu: ArrayLike = 0.58, rate: ArrayLike = 
     dry = material.with_params(eta0=0.0)
     ax.plot(rs, steady_shear_star(dry, nu, rs).tau_star, ":", color="k", label="dry")
     bx.plot(nus, steady_shear_star(dry, nus, rate).tau_star, ":", color="k", label="dry")
-    ax.set(xscale="log", yscale="log", xlabel="gammadot*", ylabel="tau*", title=f"{material.name}, nu = {nu} (Fig 11a)")
-    bx.set(yscale="log", xlabel="nu", ylabel="tau*", title=f"gammadot* = {rate:g} (Fig 11b)")
+    ax.set(
+        xscale="log",
+        yscale="log",
+        xlabel=r"$\dot\gamma^*$",
+        ylabel=r"$\tau^*$",
+        title=f"{material.name}, nu = {nu} (Fig 11a)",
+    )
+    bx.set(yscale="log", xlabel=r"$\nu$", ylabel=r"$\tau^*$", title=rf"$\dot\gamma^*$ = {rate:g} (Fig 11b)")
     ax.legend(fontsize=7)
     bx.legend(fontsize=7)
     return fig

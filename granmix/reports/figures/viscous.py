@@ -52,7 +52,10 @@ def fig_newtonian_viscosity(boyer_pts: pd.DataFrame, material: Material, ax: Axe
         ax.plot(nu, viscosity_function(nu, material.nu_c, 247.0), "--", label="model F_eta, paper's C_eta = 247")
     ax.plot(nu, f_eta(nu, material.nu_c), ":", color="0.4", label="f_eta (eq (35), C_eta -> inf)")
     ax.set(
-        yscale="log", xlabel="nu", ylabel="(tau/gammadot)/eta0 as St -> 0", title="Newtonian regime: relative viscosity"
+        yscale="log",
+        xlabel=r"$\nu$",
+        ylabel=r"$(\tau/\dot\gamma)/\eta_0$ as St $\to$ 0",
+        title="Newtonian regime: relative viscosity",
     )
     ax.legend(fontsize=7)
     return fig
@@ -70,8 +73,8 @@ def fig_viscosity_functions(material: Material, ax: Axes | None = None) -> Figur
     ax.plot(nu[np.isfinite(fe)], fe[np.isfinite(fe)], "--", label="f_eta / C_eta (eq (35))")
     ax.set(
         yscale="log",
-        xlabel="nu",
-        ylabel="liquid viscosity function / C_eta",
+        xlabel=r"$\nu$",
+        ylabel=r"$F_\eta(\nu)/C_\eta$",
         ylim=(1e-3, 10),
         title=f"Fig 5 analogue (C_eta = {material.C_eta:.4g}, nu_c = {material.nu_c:g})",
     )
@@ -124,8 +127,8 @@ def fig_stokes(
     ax.set(
         xscale="log",
         yscale="log",
-        xlabel="St = rho_p gammadot d^2 / eta0",
-        ylabel="(tau/gammadot)/eta0",
+        xlabel=r"St $= \rho_p \dot\gamma d^2/\eta_0$",
+        ylabel=r"$(\tau/\dot\gamma)/\eta_0$",
         title="relative viscosity vs Stokes number (Fig 4 analogue)",
     )
     from matplotlib.lines import Line2D
@@ -191,7 +194,7 @@ def fig_suspension_acceptance(frames: dict, nu_J: float | None = None, ax: Axes 
                 a1.axhline(boyer_relative_viscosity(phi), color=colours[nu], ls=":", lw=1.0, xmax=0.12)
     from matplotlib.lines import Line2D
 
-    handles = [Line2D([], [], color=colours[nu], lw=2, label=f"nu = {nu:g}") for nu in nus]
+    handles = [Line2D([], [], color=colours[nu], lw=2, label=rf"$\nu$ = {nu:g}") for nu in nus]
     handles += [
         Line2D(
             [],
@@ -209,7 +212,7 @@ def fig_suspension_acceptance(frames: dict, nu_J: float | None = None, ax: Axes 
     for axis, lab in ((a1, "relative viscosity eta_r = tau*/(eta0* gammadot*)"), (a2, "T / (d gammadot)^2")):
         axis.set_xscale("log")
         axis.set_yscale("log")
-        axis.set_xlabel("Stokes number St = gammadot* / eta0*")
+        axis.set_xlabel(r"Stokes number St $= \dot\gamma^*/\eta_0^*$")
         axis.set_ylabel(lab)
     fig.suptitle("granmix DEM [simulated], 500 bidisperse spheres, mu = 1", fontsize=9)
     fig.tight_layout()
