@@ -225,7 +225,10 @@ def make_report(
                 draws.get(lub) if lub else None,
             ),
         )
-        susp = suspension_references(all_datasets)
+        # the saturated reference's sections only where this config uses its datasets (fitted or scored):
+        # a friction calibration's report does not carry them
+        used = {k: v for k, v in all_datasets.items() if v[1] in ("fitted", "validation only", "estimators only")}
+        susp = suspension_references(used)
         from granmix.validation.model_findings import crossover_findings
 
         susp["crossover"] = {}

@@ -97,16 +97,36 @@ FRICTION_COLUMNS = [
 ]
 
 
+def config_estimator_datasets(config: dict) -> list[str]:
+    """The dataset ids a config's ``c_eta`` and ``compare`` sections read (beside its fits and scores)."""
+    ids: list[str] = []
+    c = config.get("c_eta") or {}
+    eq = c.get("eq40") or {}
+    ids += [eq[k] for k in ("lubricated", "paired") if eq.get(k)]
+    ids += list(c.get("secant") or []) + list(c.get("ladder") or [])
+    if c.get("checks"):
+        ids.append(c["checks"])
+    for g in (config.get("compare") or {}).get("groups") or []:
+        ids += list(g.get("datasets") or [])
+    return list(dict.fromkeys(ids))
+
+
 def datasets_of_results(res: CalibrationResults) -> dict:
     """Every dataset the report used or could use: the config's first, then every other one found.
 
-    Returns ``{id: (Dataset, role)}`` with role ``fitted``, ``validation only`` or ``not used``.
+    Returns ``{id: (Dataset, role)}`` with role ``fitted``, ``validation only``, ``estimators only``
+    (read by the config's ``c_eta`` or ``compare`` section) or ``not used``.
     """
     from granmix.data import list_datasets
 
     out = {d["id"]: (load(d["id"]), "fitted") for d in res.config["datasets"]}
     for v in res.config.get("validation") or []:
         out.setdefault(v["id"], (load(v["id"]), "validation only"))
+    for did in config_estimator_datasets(res.config):
+        try:
+            out.setdefault(did, (load(did), "estimators only"))
+        except Exception:  # a campaign's dataset not shipped yet: the C_eta section lists it as pending
+            continue
     for info in list_datasets():
         did = info["id"] if isinstance(info, dict) else getattr(info, "id", info)
         if did not in out:

@@ -16,6 +16,8 @@ def test_the_friction_config_calibrates_one_a0_per_friction_and_the_report_shows
     html = make_report(res, tmp_path / "rep").read_text()
     assert {p.name: p.read_bytes() for p in res.iterdir() if p.is_file()} == before
     assert "<h2>Friction</h2>" in html and "id='fig-friction'" in html
+    # each config's report holds its own sections: no saturated reference in a dry friction calibration
+    assert "id='fig-suspension_acceptance'" not in html and "id='fig-paired_differences'" not in html
     assert 'id="friction"' in html or "id='friction'" in html
     assert "nu_J(mu) = " in html and "tan_phi_ss(mu) = " in html
     md = (tmp_path / "rep" / "summary.md").read_text()
