@@ -154,6 +154,14 @@ class ResultsError(GranmixError):
 #: what a results folder's summary.json must hold, and the columns of its points.csv
 _SUMMARY_SHAPE = {"name": str, "versions": dict, "datasets": dict, "least_squares": dict}
 _POINTS_COLUMNS = ("dataset", "nu", "shear_rate_star", "model")
+#: the columns each optional table must hold (what the validation and the report read from it)
+_TABLE_COLUMNS = {
+    "posterior_summary.csv": ("parameter", "median", "hdi95_low", "hdi95_high", "N_over_tau"),
+    "credibility.csv": ("parameter", "reference", "posterior_percentile", "in_hdi68", "in_hdi95"),
+    "ppc.csv": ("dataset", "row", "in68", "in95"),
+    "identifiability.csv": ("parameter", "verdict", "headline"),
+    "paper_method.csv": ("dataset", "nu"),
+}
 
 
 def load_results(path: str | Path) -> CalibrationResults:
@@ -196,17 +204,41 @@ def load_results(path: str | Path) -> CalibrationResults:
     missing = [c for c in _POINTS_COLUMNS if points is not None and c not in points]
     if missing:
         raise ResultsError(f"{path / 'points.csv'}: missing column(s) {missing}; run the calibration again")
+    declared = set((config.get("parameters") or {}).keys())
+    lost = sorted(declared - set(summary["least_squares"]["best"]))
+    if lost:
+        raise ResultsError(
+            f"{path / 'summary.json'}: least_squares.best lacks the config's parameter(s) {lost}; run the "
+            "calibration again"
+        )
+
+    def table(name):
+        t = read(name, pd.read_csv, required=False)
+        need = _TABLE_COLUMNS.get(name, ())
+        if t is not None and len(t.columns) and any(c not in t for c in need):
+            raise ResultsError(
+                f"{path / name}: missing column(s) {[c for c in need if c not in t]}; run the calibration again"
+            )
+        return t
+
+    samples = read("samples.csv.gz", pd.read_csv, required=False)
+    varying = [str(v) for v in summary.get("varying") or []]
+    if samples is not None and varying and any(v not in samples for v in varying):
+        raise ResultsError(
+            f"{path / 'samples.csv.gz'}: missing the column(s) of {[v for v in varying if v not in samples]}; "
+            "run the calibration again"
+        )
     return CalibrationResults(
         path=path,
         summary=summary,
         config=config,
         points=points,
-        posterior=read("posterior_summary.csv", pd.read_csv, required=False),
-        credibility=read("credibility.csv", pd.read_csv, required=False),
-        ppc=read("ppc.csv", pd.read_csv, required=False),
-        samples=read("samples.csv.gz", pd.read_csv, required=False),
-        paper_method=read("paper_method.csv", pd.read_csv, required=False),
-        identifiability=read("identifiability.csv", pd.read_csv, required=False),
+        posterior=table("posterior_summary.csv"),
+        credibility=table("credibility.csv"),
+        ppc=table("ppc.csv"),
+        samples=samples,
+        paper_method=table("paper_method.csv"),
+        identifiability=table("identifiability.csv"),
     )
 
 

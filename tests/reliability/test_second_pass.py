@@ -324,3 +324,63 @@ def test_a_config_whose_entries_contradict_each_other_is_refused_before_any_work
     cfg.write_text(yaml.safe_dump(_small_config(**change)))
     _refused(["--quiet", "calibrate", str(cfg), "--no-sampling", "--out", str(tmp_path / "r")], capsys, *names)
     assert not (tmp_path / "r").exists()
+
+
+@pytest.fixture(scope="module")
+def small_results(tmp_path_factory):
+    import warnings
+
+    from granmix.fitting import calibrate
+
+    cfg = _small_config()
+    cfg["parameters"]["a0"]["reference"] = 0.2  # so that a credibility table is written
+    cfg["sampling"] = {"walkers": 8, "steps": 200, "until_converged": False}
+    out = tmp_path_factory.mktemp("res") / "r"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # a short chain, warned about: its tables are what is tested
+        return calibrate(cfg, out=out, progress=False)
+
+
+def _rename_columns(name):
+    def damage(folder):
+        import pandas as pd
+
+        t = pd.read_csv(folder / name)
+        t.columns = [f"{c}_renamed" for c in t.columns]
+        t.to_csv(folder / name, index=False)
+
+    return damage
+
+
+def _drop_best_key(folder):
+    import json
+
+    s = json.loads((folder / "summary.json").read_text())
+    s["least_squares"]["best"].pop("a0")
+    (folder / "summary.json").write_text(json.dumps(s))
+
+
+def _samples_lose_a_column(folder):
+    import pandas as pd
+
+    pd.read_csv(folder / "samples.csv.gz").iloc[:, :1].to_csv(folder / "samples.csv.gz", index=False)
+
+
+@pytest.mark.parametrize(
+    "damage, names",
+    [
+        (_rename_columns("ppc.csv"), ["ppc.csv", "missing column"]),
+        (_rename_columns("credibility.csv"), ["credibility.csv", "missing column"]),
+        (_rename_columns("posterior_summary.csv"), ["posterior_summary.csv", "missing column"]),
+        (_drop_best_key, ["summary.json", "least_squares.best lacks", "'a0'"]),
+        (_samples_lose_a_column, ["samples.csv.gz", "'s'"]),
+    ],
+)
+def test_a_results_table_of_the_wrong_shape_is_named_in_one_line(small_results, tmp_path, capsys, damage, names):
+    import shutil
+
+    folder = tmp_path / "r"
+    shutil.copytree(small_results, folder)
+    damage(folder)
+    _refused(["--quiet", "report", str(folder), "--out", str(tmp_path / "rep"), "--no-svg"], capsys, *names)
+    assert not (tmp_path / "rep").exists()
