@@ -135,6 +135,29 @@ def check_output(out: Path, kind: str, *, force: bool = False, reading: tuple = 
         )
 
 
+def write_into_own_folder(folder: Path, kind: str, files: dict) -> None:
+    """Write ``files`` (name -> text) atomically into ``folder``, granmix's own output of ``kind``, and
+    record them in its marker, so that the folder stays wholly granmix's.
+
+    ``OutputExistsError`` (nothing written) if the folder has no marker, holds another kind, or one of
+    the names is a file granmix did not write there.
+    """
+    folder = Path(folder)
+    mark = marker_of(folder)
+    if mark is None or mark.get("kind") not in (None, kind):
+        what = "was not written by granmix" if mark is None else f"holds granmix's {mark.get('kind')}"
+        raise OutputExistsError(f"{folder}: {what}, not its {kind}; nothing was written into it")
+    known = set(mark.get("files") or [])
+    for name in files:
+        if (folder / name).exists() and name not in known and mark.get("files") is not None:
+            raise OutputExistsError(f"{folder / name}: a file granmix did not write there; nothing was written")
+    for name, text in files.items():
+        write_text_atomic(folder / name, text)
+    if mark.get("files") is not None:
+        mark["files"] = sorted(known | set(files))
+        write_text_atomic(folder / MARKER, json.dumps(mark, indent=1) + "\n")
+
+
 def replace_folder(tmp: Path, out: Path, *, kind: str = "output", force: bool = False, reading: tuple = ()) -> None:
     """Move the finished folder ``tmp`` to ``out``; an existing ``out`` must be granmix's own.
 

@@ -8,6 +8,8 @@ import math
 import sys
 from pathlib import Path
 
+from granmix._errors import GranmixError
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``data`` subcommands (list, show, validate, import-wpd, import-table) to ``sub``."""
@@ -235,6 +237,9 @@ def cmd_import_table(args: argparse.Namespace) -> int:
     from .tables import block_to_dataset, read_table_blocks
 
     f = Path(args.file)
+    for opt in ("citation", "access_route", "attribution"):  # the provenance is stated, never left empty
+        if not str(getattr(args, opt) or "").strip():
+            raise GranmixError(f"--{opt.replace('_', '-')} is empty: other authors' numbers ship with their {opt}")
     check_output(Path(args.out), "dataset", force=True, reading=(f,), protected=(SHIPPED,))
     blocks = read_table_blocks(f, extra_columns=args.extra_columns)
     ids = [args.id] if len(blocks) == 1 else [f"{args.id}-b{k}" for k in range(1, len(blocks) + 1)]

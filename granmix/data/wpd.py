@@ -66,8 +66,15 @@ def _number(v) -> float:
     """A calibration value: a number, or a string such as '1e-4' or '10^-4'."""
     if isinstance(v, str) and "^" in v:
         base, _, exp = v.partition("^")
-        return float(base) ** float(exp)
-    return float(v)
+        try:
+            out = float(base) ** float(exp)
+        except OverflowError:
+            raise ValueError(f"{v!r} overflows a float") from None
+    else:
+        out = float(v)
+    if not math.isfinite(out):
+        raise ValueError(f"{v!r} is not a finite number")
+    return out
 
 
 def _flag(v, where: str) -> bool:
@@ -114,7 +121,18 @@ class _Axis:
             raise WPDError(f"{where}: axes {self.name!r} needs 4 calibration points, has {len(cps or [])}")
         self.log_x = _flag(axis.get("isLogX", False), f"{where}: axes {self.name!r}: isLogX")
         self.log_y = _flag(axis.get("isLogY", False), f"{where}: axes {self.name!r}: isLogY")
-        P = np.array([[float(c["px"]), float(c["py"])] for c in cps])
+        pixels = []
+        for k, c in enumerate(cps):
+            try:
+                px, py = float(c["px"]), float(c["py"])
+            except (KeyError, TypeError, ValueError) as exc:
+                raise WPDError(
+                    f"{where}: axes {self.name!r}: calibration point {k + 1} needs numeric px and py ({exc!r})"
+                ) from None
+            if not (math.isfinite(px) and math.isfinite(py)):
+                raise WPDError(f"{where}: axes {self.name!r}: calibration point {k + 1} has a pixel that is not finite")
+            pixels.append([px, py])
+        P = np.array(pixels)
         try:
             x1, x2 = _number(cps[0]["dx"]), _number(cps[1]["dx"])
             y1, y2 = _number(cps[2]["dy"]), _number(cps[3]["dy"])

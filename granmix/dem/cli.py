@@ -6,6 +6,8 @@ import argparse
 import json
 from pathlib import Path
 
+from granmix._errors import GranmixError
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``dem`` subcommands (plan, run, stop, status, collect, collect-paired, reduce) to ``sub``."""
@@ -97,7 +99,13 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
     pts = default_points(args.protocol, n_particles=args.n_particles, seeds=tuple(args.seeds))
     proto = args.protocol
-    if args.mu is not None or args.e_n is not None or args.eta0_star is not None:
+    custom = args.mu is not None or args.e_n is not None or args.eta0_star is not None
+    if args.protocol_name is not None and not custom:
+        raise GranmixError(
+            f"--protocol-name {args.protocol_name!r} names a custom protocol: give --mu, --e-n or --eta0-star with it "
+            f"(without them the points use {args.protocol!r} as it is)"
+        )
+    if custom:
         proto = custom_protocol(
             args.protocol, name=args.protocol_name, mu=args.mu, e_n=args.e_n, eta0_star=args.eta0_star
         ).name
@@ -143,6 +151,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     """``granmix dem run``: run a campaign's pending points, one job per core, resuming stopped ones."""
     from .runner import run_campaign
 
+    if args.jobs is not None and not 1 <= args.jobs <= 4096:
+        raise GranmixError(f"--jobs {args.jobs}: the number of parallel jobs is a whole number from 1 to 4096")
     st = run_campaign(
         args.folder,
         jobs=args.jobs,

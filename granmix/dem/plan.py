@@ -197,6 +197,11 @@ def load_plan(folder: str | Path) -> dict:
         raise GranmixError(f"{path}: not a text file (a campaign plan is JSON)") from None
     if not isinstance(plan, dict):
         raise GranmixError(f"{path}: a campaign plan is a JSON object with 'points', found {type(plan).__name__}")
+    if "points" not in plan:
+        raise GranmixError(
+            f"{path}: not a campaign plan (it has no 'points'); granmix dem plan writes one, and does not adopt "
+            "a campaign.json it did not write"
+        )
     if not isinstance(plan.get("points", []), list):
         raise GranmixError(f"{path}: 'points' must be a list of state points, found {type(plan['points']).__name__}")
     if not isinstance(plan.get("protocols") or {}, dict):

@@ -129,7 +129,15 @@ def calibrate(
         rpath = Path(resume)
         if not (rpath / "config.yaml").exists() or not (rpath / "chain.h5").exists():
             raise ConfigError(f"{rpath}: not a results folder with a chain to resume (config.yaml and chain.h5)")
-        config = yaml.safe_load((rpath / "config.yaml").read_text())
+        try:
+            config = yaml.safe_load((rpath / "config.yaml").read_text())
+        except (yaml.YAMLError, UnicodeDecodeError, RecursionError) as exc:
+            raise ConfigError(
+                f"{rpath / 'config.yaml'}: damaged, it cannot be read ({type(exc).__name__}); the chain cannot be "
+                "resumed without its config"
+            ) from None
+        if not isinstance(config, dict):
+            raise ConfigError(f"{rpath / 'config.yaml'}: damaged, not a mapping; the chain cannot be resumed")
         resume_chain = rpath / "chain.h5"
         out = rpath if out in (None, "results/default") else out
     outp = Path(out)

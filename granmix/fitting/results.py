@@ -162,6 +162,8 @@ _TABLE_COLUMNS = {
     "identifiability.csv": ("parameter", "verdict", "headline"),
     "paper_method.csv": ("dataset", "nu"),
 }
+#: tables whose last required column is never empty in a whole row (an empty one is a row cut short)
+_ROW_END_REQUIRED = ("credibility.csv", "ppc.csv", "identifiability.csv")
 
 
 def load_results(path: str | Path) -> CalibrationResults:
@@ -204,6 +206,14 @@ def load_results(path: str | Path) -> CalibrationResults:
     missing = [c for c in _POINTS_COLUMNS if points is not None and c not in points]
     if missing:
         raise ResultsError(f"{path / 'points.csv'}: missing column(s) {missing}; run the calibration again")
+    if (
+        not isinstance(config.get("datasets"), list)
+        or not config["datasets"]
+        or not isinstance(config.get("parameters"), dict)
+    ):
+        raise ResultsError(
+            f"{path / 'config.yaml'}: damaged or truncated (no datasets or parameters); run the calibration again"
+        )
     declared = set((config.get("parameters") or {}).keys())
     lost = sorted(declared - set(summary["least_squares"]["best"]))
     if lost:
@@ -219,6 +229,10 @@ def load_results(path: str | Path) -> CalibrationResults:
             raise ResultsError(
                 f"{path / name}: missing column(s) {[c for c in need if c not in t]}; run the calibration again"
             )
+        if t is not None and need and len(t) and t[list(need)].isna().all(axis=1).any():
+            raise ResultsError(f"{path / name}: a row is cut short (empty required columns); run the calibration again")
+        if t is not None and name in _ROW_END_REQUIRED and len(t) and t[need[-1]].isna().any():
+            raise ResultsError(f"{path / name}: a row is cut short ({need[-1]!r} empty); run the calibration again")
         return t
 
     samples = read("samples.csv.gz", pd.read_csv, required=False)

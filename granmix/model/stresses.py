@@ -308,10 +308,23 @@ def _assemble(m, coef, nu, rate, x):
     )
 
 
+#: the largest dimensionless rate evaluated: at ``gammadot* ~ 1`` a grain already passes its neighbour
+#: within one contact time (the DEM grids stop there); far beyond it there is no granular state to
+#: describe, and near ``1e150`` the stresses overflow
+MAX_SHEAR_RATE_STAR = 1e3
+
+
 def steady_shear_star(material: Material, nu: ArrayLike, shear_rate_star: ArrayLike) -> SteadyShearResult:
-    """As :func:`steady_shear`, with the dimensionless rate ``gammadot* = gammadot d sqrt(rho_p d / k_n)``."""
+    """As :func:`steady_shear`, with the dimensionless rate ``gammadot* = gammadot d sqrt(rho_p d / k_n)``
+    (at most :data:`MAX_SHEAR_RATE_STAR`).
+    """
     _check_material(material)
     rate_star = check_shear_rate(shear_rate_star, name="dimensionless shear rate")
+    if np.any(rate_star > MAX_SHEAR_RATE_STAR):
+        raise GranmixError(
+            f"dimensionless shear rate {float(np.max(rate_star)):g} is above {MAX_SHEAR_RATE_STAR:g}: a grain would "
+            "pass its neighbour a thousand times within one contact; no granular state is modelled there"
+        )
     return steady_shear(material, nu, rate_star * material.rate_scale)
 
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from granmix._atomic import write_csv_atomic
+from granmix._atomic import write_into_own_folder
 
 from .regimes import RegimeScores, score_all
 
@@ -38,9 +38,22 @@ def validate_results(results: Any, folder: str | Path | None = None) -> RegimeSc
     RegimeScores
         ``(scores, points, boyer_points, materials)``.
     """
+    if folder is not None:  # checked before any work: the scores go only into granmix's own results folder
+        from granmix._atomic import marker_of
+
+        mark = marker_of(Path(folder))
+        if mark is None or mark.get("kind") not in (None, "calibration results"):
+            from granmix._atomic import OutputExistsError
+
+            raise OutputExistsError(
+                f"{folder}: not a results folder granmix wrote (no marker of its calibration results); the scores "
+                "are not written into a folder granmix did not write"
+            )
     scored = score_all(results)
     if folder is not None:
-        folder = Path(folder)
-        write_csv_atomic(scored.scores, folder / "scores.csv")
-        write_csv_atomic(scored.points, folder / "scored_points.csv")
+        write_into_own_folder(
+            Path(folder),
+            "calibration results",
+            {"scores.csv": scored.scores.to_csv(index=False), "scored_points.csv": scored.points.to_csv(index=False)},
+        )
     return scored
