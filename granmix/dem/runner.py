@@ -346,7 +346,16 @@ def run_campaign(
     if executor == "dask":
         from dask.distributed import Client, as_completed
 
-        client = Client(scheduler) if scheduler else Client(n_workers=jobs, threads_per_worker=1, processes=True)
+        try:
+            client = (
+                Client(scheduler, timeout=10)
+                if scheduler
+                else Client(n_workers=jobs, threads_per_worker=1, processes=True)
+            )
+        except (OSError, TimeoutError) as exc:  # an address nobody answers: the user's, said in one line
+            raise GranmixError(
+                f"Dask scheduler {scheduler!r} did not answer ({type(exc).__name__}: {exc}); no point was started"
+            ) from None
         try:
             futs = [client.submit(run_point, *a, pure=False) for a in next_args(10**9)]
             for fut in as_completed(futs):

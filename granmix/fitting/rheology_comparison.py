@@ -497,19 +497,15 @@ def _fit_job(job: tuple) -> RheologyFit:
     return fit
 
 
-def _ignore_sigint() -> None:  # a Ctrl-C reaches the parent, which stops the pool; workers stay quiet
-    import signal
-
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
 def _run_fits(jobs: list[tuple], n_jobs: int) -> list[RheologyFit]:
     """The fits of ``jobs`` in ``n_jobs`` forked processes (here, where fork is missing or one job)."""
     import multiprocessing
 
     n_jobs = max(1, min(n_jobs, len(jobs)))
     if n_jobs > 1 and "fork" in multiprocessing.get_all_start_methods():
-        with multiprocessing.get_context("fork").Pool(n_jobs, initializer=_ignore_sigint) as pool:
+        from granmix._workers import quiet_pool_worker
+
+        with multiprocessing.get_context("fork").Pool(n_jobs, quiet_pool_worker, (os.getpid(),)) as pool:
             return list(pool.imap(_fit_job, jobs))
     return [_fit_job(j) for j in jobs]
 

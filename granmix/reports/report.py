@@ -122,7 +122,9 @@ def render_figures(
     out = []
     try:
         if jobs > 1 and "fork" in multiprocessing.get_all_start_methods():
-            with multiprocessing.get_context("fork").Pool(jobs) as pool:
+            from granmix._workers import quiet_pool_worker
+
+            with multiprocessing.get_context("fork").Pool(jobs, quiet_pool_worker, (os.getpid(),)) as pool:
                 drawn = list(_logged(pool.imap(draw, range(len(pending))), pending, progress))
         else:
             drawn = list(_logged((draw(i) for i in range(len(pending))), pending, progress))

@@ -384,3 +384,52 @@ def test_a_results_table_of_the_wrong_shape_is_named_in_one_line(small_results, 
     damage(folder)
     _refused(["--quiet", "report", str(folder), "--out", str(tmp_path / "rep"), "--no-svg"], capsys, *names)
     assert not (tmp_path / "rep").exists()
+
+
+def test_a_pool_worker_ends_with_its_parent_and_ignores_ctrl_c(tmp_path):
+    import os
+    import subprocess
+    import sys
+    import time
+
+    script = tmp_path / "parent.py"
+    pid_file = tmp_path / "worker.pid"
+    script.write_text(
+        "import multiprocessing, os, signal, sys, time\n"
+        "from granmix._workers import quiet_pool_worker\n"
+        "def task(path):\n"
+        "    open(path, 'w').write(f'{os.getpid()} {signal.getsignal(signal.SIGINT) == signal.SIG_IGN}')\n"
+        "    time.sleep(60)\n"
+        "pool = multiprocessing.get_context('fork').Pool(1, quiet_pool_worker, (os.getpid(),))\n"
+        f"pool.apply_async(task, ({str(pid_file)!r},))\n"
+        "for _ in range(100):\n"
+        f"    if os.path.exists({str(pid_file)!r}) and os.path.getsize({str(pid_file)!r}):\n"
+        "        break\n"
+        "    time.sleep(0.05)\n"
+        "os._exit(0)  # the parent dies without closing its pool\n"
+    )
+    subprocess.run([sys.executable, str(script)], timeout=60, check=True)
+    pid, ignores = pid_file.read_text().split()
+    assert ignores == "True"  # Ctrl-C is left to the parent
+    for _ in range(100):
+        try:
+            os.kill(int(pid), 0)
+        except ProcessLookupError:
+            break
+        time.sleep(0.05)
+    else:
+        os.kill(int(pid), 9)
+        raise AssertionError("the pool worker outlived its parent")
+
+
+def test_a_dask_scheduler_that_does_not_answer_is_one_line_and_starts_nothing(tmp_path, capsys):
+    pytest.importorskip("dask.distributed")
+    camp = tmp_path / "camp"
+    assert (
+        main(["--quiet", "dem", "plan", str(camp), "--protocol", "dry", "--nu", "0.6", "--shear-rate-star", "1e-3"])
+        == 0
+    )
+    capsys.readouterr()
+    argv = ["--quiet", "dem", "run", str(camp), "--executor", "dask", "--scheduler", "tcp://127.0.0.1:1"]
+    _refused(argv, capsys, "tcp://127.0.0.1:1", "did not answer")
+    assert not list(camp.glob("points/*.json"))  # no point was started, none recorded
