@@ -9,6 +9,7 @@ exactly like a shipped one.  The first folder that has an id wins.
 
 from __future__ import annotations
 
+import logging
 import os
 from pathlib import Path
 
@@ -20,6 +21,9 @@ __all__ = ["SHIPPED", "add_path", "search_path", "list_datasets", "load", "find"
 
 SHIPPED = Path(__file__).parent / "datasets"
 _extra_paths: list[Path] = []
+#: shipped ids a user's dataset has replaced, warned about once
+_WARNED: set = set()
+_log = logging.getLogger(__name__)
 
 
 class UnknownDatasetError(GranmixError, KeyError):
@@ -59,6 +63,10 @@ def find(dataset_id: str) -> Path:
     """The folder of dataset ``dataset_id`` on the search path; :class:`UnknownDatasetError` listing the known ids."""
     for d in _candidates():
         if d.name == dataset_id:
+            shipped = SHIPPED / dataset_id
+            if d.parent.resolve() != SHIPPED.resolve() and shipped.is_dir() and dataset_id not in _WARNED:
+                _WARNED.add(dataset_id)  # said once per process: the user's own data replace a shipped dataset
+                _log.warning(f"dataset {dataset_id!r} is read from {d}, not the shipped one of that id")
             return d
     known = [d.name for d in _candidates()]
     raise UnknownDatasetError(f"unknown dataset {dataset_id!r}; known: {', '.join(known)}")

@@ -81,9 +81,25 @@ def overrides_from(args: argparse.Namespace) -> dict:
 
 def cmd_calibrate(args: argparse.Namespace) -> int:
     """``granmix calibrate``: run a config, write a results folder, print the headlines."""
+    from granmix._errors import GranmixError
     from granmix.fitting import calibrate, load_results
     from granmix.fitting.summary import summary_lines
 
+    if args.no_sampling:  # the options of a posterior are refused without one, not dropped
+        given = [
+            flag
+            for flag, v in (
+                ("--prior-sensitivity", args.prior_sensitivity),
+                ("--resume", args.resume),
+                ("--until-converged/--no-until-converged", args.until_converged is not None),
+                ("--steps", args.steps is not None),
+                ("--seed", args.seed is not None),
+                ("--pool", args.pool is not None),
+            )
+            if v
+        ]
+        if given:
+            raise GranmixError(f"{', '.join(given)}: the posterior's option(s), and --no-sampling runs no posterior")
     path = calibrate(
         args.config,
         out=args.out,

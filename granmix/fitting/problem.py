@@ -314,13 +314,15 @@ class DatasetTerm:
                 self.dry_basis = StressBasis(self.material.with_params(eta0=0.0), self.nu, self.rate)
             a0 = np.asarray(local.get("a0", self.material.a0), dtype=float)[..., None]
             ce = np.asarray(local.get("C_eta", self.material.C_eta), dtype=float)[..., None]
-            return (self.basis.tau_star(a0, ce) - self.dry_basis.tau_star(a0, ce)) / self.scale
+            return (
+                self.basis.tau_star(a0, ce, checked=False) - self.dry_basis.tau_star(a0, ce, checked=False)
+            ) / self.scale
         if use_basis:
             if self.basis is None:
                 self.basis = StressBasis(self.material, self.nu, self.rate)
             a0 = np.asarray(local.get("a0", self.material.a0), dtype=float)
             ce = np.asarray(local.get("C_eta", self.material.C_eta), dtype=float)
-            return self.basis.tau_star(a0[..., None], ce[..., None])
+            return self.basis.tau_star(a0[..., None], ce[..., None], checked=False)  # the prior masks such walkers
         out = []
         vals = {k: np.atleast_1d(v) for k, v in local.items()}
         n = max((v.size for v in vals.values()), default=1)

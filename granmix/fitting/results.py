@@ -62,6 +62,13 @@ def _versions():
     }
 
 
+def shadows_shipped(dataset_id: str, path) -> bool:
+    """Whether the dataset read from ``path`` is a user's own of the same id as a shipped one."""
+    from granmix.data.registry import SHIPPED
+
+    return (SHIPPED / dataset_id).is_dir() and Path(path).resolve() != (SHIPPED / dataset_id).resolve()
+
+
 def write_results(
     out: str | Path,
     *,
@@ -101,6 +108,8 @@ def write_results(
                     "kind": t.dataset.kind,
                     "n_points_used": int(t.y.size),
                     "citation": t.dataset.citation_text,
+                    "path": str(t.dataset.path),
+                    "shadows_shipped": shadows_shipped(t.dataset_id, t.dataset.path),
                 }
                 for t in problem.terms
             },

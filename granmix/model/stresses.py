@@ -353,8 +353,28 @@ class StressBasis:
         self._below = res.nu < m.nu_c
         self._nu_below = res.nu[self._below]
 
-    def tau_star(self, a0: ArrayLike, C_eta: ArrayLike) -> np.ndarray:
-        """``tau*`` at the stored points for the given ``a0`` and ``C_eta`` (arrays broadcast: walkers x points)."""
+    @staticmethod
+    def _check(a0: ArrayLike, C_eta: ArrayLike | None = None) -> None:
+        a = np.asarray(a0, dtype=float)
+        if not np.all(np.isfinite(a) & (a >= 0)):
+            raise GranmixError(
+                f"a0 must be finite and not negative; got {a.ravel()[~(np.isfinite(a) & (a >= 0)).ravel()][0]!r}"
+            )
+        if C_eta is not None:
+            c = np.asarray(C_eta, dtype=float)
+            if not np.all(np.isfinite(c) & (c > 0)):
+                raise GranmixError(
+                    f"C_eta must be finite and positive; got {c.ravel()[~(np.isfinite(c) & (c > 0)).ravel()][0]!r}"
+                )
+
+    def tau_star(self, a0: ArrayLike, C_eta: ArrayLike, *, checked: bool = True) -> np.ndarray:
+        """``tau*`` at the stored points for the given ``a0`` and ``C_eta`` (arrays broadcast: walkers x points).
+
+        ``checked``: refuse a negative or non-finite ``a0`` and a ``C_eta`` that is not positive (a
+        likelihood that masks such walkers itself passes ``False``).
+        """
+        if checked:
+            self._check(a0, C_eta)
         C = np.asarray(C_eta, dtype=float)
         if self._nu_below.size == self.nu.size:  # all below nu_c: eq (30) everywhere
             F_eta = viscosity_function(self.nu, self.material.nu_c, C)
@@ -366,8 +386,10 @@ class StressBasis:
             F_eta[..., self._below] = viscosity_function(self._nu_below, self.material.nu_c, C)
         return a0 * self._qs_per_a0 + self.tau_col_star + self._eta_rate * F_eta
 
-    def pressure_star(self, a0: ArrayLike) -> np.ndarray:
+    def pressure_star(self, a0: ArrayLike, *, checked: bool = True) -> np.ndarray:
         """The granular normal stress ``sigma_g* = sigma_qs* + sigma_col*`` (eqs (15), (17), (19), (20)) at the
         stored points for the given ``a0`` (arrays broadcast: walkers x points); it does not depend on ``C_eta``.
         """
+        if checked:
+            self._check(a0)
         return np.asarray(a0, dtype=float) * self._sigma_qs_per_a0 + self.sigma_col_star

@@ -368,3 +368,23 @@ def test_filling_a_shipped_slot_keeps_its_citation_figure_and_material_and_the_x
     assert "shear_rate_star_err" in ds.table and (ds.table["shear_rate_star_err"] > 0).all()
     # the slot's axes are fixed: another y column is refused
     assert main(args[:7] + ["--y", "p_star"] + args[9:]) == 2
+
+
+def test_a_users_dataset_that_replaces_a_shipped_id_is_said_and_recorded(tmp_path, caplog):
+    import logging
+    import shutil
+
+    from granmix.data import registry
+
+    shutil.copytree(registry.SHIPPED / "granmix-dem-dry", tmp_path / "granmix-dem-dry")
+    gd.add_path(tmp_path)
+    registry._WARNED.discard("granmix-dem-dry")
+    with caplog.at_level(logging.WARNING, logger="granmix"):
+        d = gd.load("granmix-dem-dry")
+    assert d.path == tmp_path / "granmix-dem-dry"
+    assert any("not the shipped one" in r.getMessage() for r in caplog.records)
+    from granmix.fitting.results import shadows_shipped
+
+    assert shadows_shipped("granmix-dem-dry", d.path) and not shadows_shipped(
+        "granmix-dem-dry", registry.SHIPPED / "granmix-dem-dry"
+    )

@@ -67,3 +67,16 @@ def test_stress_basis_pressure_is_the_full_models_granular_normal_stress(preset)
         np.testing.assert_allclose(basis.pressure_star(a0), full, rtol=1e-10)
     both = basis.pressure_star(np.array([[0.05], [0.4]]))
     assert both.shape == (2, 4)
+
+
+def test_the_stress_basis_refuses_parameters_that_are_no_material():
+    from granmix._errors import GranmixError
+
+    basis = StressBasis(presets.get("chialvo-2012-dry"), np.array([0.6]), np.array([1e-3]))
+    for a0, c_eta in ((-1.0, 247.0), (float("nan"), 247.0), (0.2, 0.0), (0.2, float("inf"))):
+        with pytest.raises(GranmixError, match="a0|C_eta"):
+            basis.tau_star(a0, c_eta)
+    with pytest.raises(GranmixError, match="a0"):
+        basis.pressure_star(-0.1)
+    # a likelihood that masks such walkers itself may ask for the unchecked value
+    assert np.isfinite(basis.tau_star(-1.0, 247.0, checked=False)).all()

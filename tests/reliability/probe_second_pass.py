@@ -399,6 +399,15 @@ def _cases() -> list:
             files={"t.txt": "# d = 1\n"},
         ),
     ]
+    c.append(
+        Case(
+            "--prior-sensitivity with --no-sampling",
+            6,
+            CAL + ["--prior-sensitivity"],
+            "--prior-sensitivity",
+            files={"cfg.yaml": CONFIG},
+        )
+    )
     # 7: bombs
     bomb = "a: &a [x, x, x, x, x, x, x, x, x]\n" + "".join(
         f"{k}: &{k} [*{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}]\n" for p, k in zip("abcdefgh", "bcdefghi")
