@@ -7,7 +7,7 @@ import platform
 import shutil
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Callable
+from typing import TYPE_CHECKING, Any, Callable
 
 import pandas as pd
 import yaml
@@ -62,6 +62,19 @@ def _versions():
     }
 
 
+def _dataset_record(term: Any) -> dict:
+    """What the results keep of a term's dataset: its hash, kind, points used, citation and where it was read."""
+    ds = term.dataset
+    return {
+        "hash": ds.content_hash(),
+        "kind": ds.kind,
+        "n_points_used": int(term.y.size),
+        "citation": ds.citation_text,
+        "path": str(ds.path),
+        "shadows_shipped": shadows_shipped(term.dataset_id, ds.path),
+    }
+
+
 def shadows_shipped(dataset_id: str, path) -> bool:
     """Whether the dataset read from ``path`` is a user's own of the same id as a shipped one."""
     from granmix.data.registry import SHIPPED
@@ -102,17 +115,7 @@ def write_results(
         summary = {
             "name": problem.name,
             "versions": _versions(),
-            "datasets": {
-                t.dataset_id: {
-                    "hash": t.dataset.content_hash(),
-                    "kind": t.dataset.kind,
-                    "n_points_used": int(t.y.size),
-                    "citation": t.dataset.citation_text,
-                    "path": str(t.dataset.path),
-                    "shadows_shipped": shadows_shipped(t.dataset_id, t.dataset.path),
-                }
-                for t in problem.terms
-            },
+            "datasets": {t.dataset_id: _dataset_record(t) for t in problem.terms},
             "varying": problem.varying,
             "least_squares": lsq.as_dict(),
             "references": {
