@@ -91,6 +91,8 @@ def _parameters(line: str, where: str) -> dict:
         name, value = (x.strip() for x in part.split("=", 1))
         if name not in HEADER_PARAMETERS:
             raise TableError(f"{where}: unknown header parameter {name!r}; known: {', '.join(HEADER_PARAMETERS)}")
+        if HEADER_PARAMETERS[name] in out:
+            raise TableError(f"{where}: header parameter {name!r} is given twice")
         out[HEADER_PARAMETERS[name]] = _number(value, f"{where}: {name}")
     missing = [k for k in HEADER_PARAMETERS.values() if k not in out]
     if missing:

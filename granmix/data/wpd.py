@@ -62,6 +62,10 @@ def parse_series_label(label: str, where: str) -> float:
     return float(m.group(1))
 
 
+#: a digitised point further than this many times the calibration's own extent from it is refused
+FAR_SPANS = 10.0
+
+
 def _number(v) -> float:
     """A calibration value: a number, or a string such as '1e-4' or '10^-4'."""
     if isinstance(v, str) and "^" in v:
@@ -163,6 +167,11 @@ class _Axis:
         if self.x1 == self.x2 or self.y1 == self.y2:
             raise WPDError(f"{where}: axes {self.name!r}: the two calibration values of an axis are equal")
 
+    def pixel_span(self) -> tuple[float, float, float]:
+        """Centre (x, y) of the calibration pixels and their largest distance from it."""
+        c = self.P.mean(axis=0)
+        return float(c[0]), float(c[1]), float(np.max(np.linalg.norm(self.P - c, axis=1)))
+
     def to_data(self, px, py):
         p = np.column_stack([px, py]).astype(float)
         sx = (self.Minv @ (p - self.P[0]).T)[0]  # coordinate along the x axis direction
@@ -228,6 +237,18 @@ def read_wpd_project(path: str | Path) -> list[dict]:
             py = np.array([float(p["y"]) for p in pts])
         except (KeyError, TypeError, ValueError):
             raise WPDError(f"{path}: series {label!r}: a point lacks pixel coordinates x, y") from None
+        span = ax.pixel_span()
+        far = np.flatnonzero(
+            ~(np.isfinite(px) & np.isfinite(py))
+            | (np.abs(px - span[0]) > FAR_SPANS * span[2])
+            | (np.abs(py - span[1]) > FAR_SPANS * span[2])
+        )
+        if far.size:
+            k = int(far[0])
+            raise WPDError(
+                f"{path}: series {label!r}, point {k + 1} (pixel {px[k]:g}, {py[k]:g}) lies more than {FAR_SPANS:g} "
+                "times the calibration's extent away from it: not a point of the figure"
+            )
         x, y = ax.to_data(px, py)
         stored = [p.get("value") for p in pts]
         if all(v is not None and len(v) >= 2 for v in stored):

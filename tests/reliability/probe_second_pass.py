@@ -408,6 +408,47 @@ def _cases() -> list:
             files={"cfg.yaml": CONFIG},
         )
     )
+    far = _wpd(
+        datasetColl=[{"name": "nu = 0.6", "axesName": "XY", "data": [{"x": 300, "y": 300}, {"x": 1e9, "y": 250}]}]
+    )
+    c += [
+        Case("WPD points hundreds of decades off their axes", 6, IMPORT, "point 2", files={"p.json": far}),
+        Case(
+            "import-table with a header key given twice",
+            6,
+            [
+                "data",
+                "import-table",
+                "t.txt",
+                "--id",
+                "t",
+                "--out",
+                "out",
+                "--citation",
+                "c",
+                "--access-route",
+                "r",
+                "--attribution",
+                "a",
+            ],
+            "given twice",
+            files={
+                "t.txt": "# d = 1, rhop = 1, e = 0.7, mu = 0.5, K = 1e5, shear rate = 1e-4, e = 0.9\n# nu p s T I\n"
+                "0.5 1e-3 5e-4 1e-6 0.01\n"
+            },
+        ),
+        Case(
+            "validate of results whose dataset list was emptied",
+            8,
+            ["validate", "res"],
+            "config.yaml",
+            build=_results_then(
+                lambda f: (f / "config.yaml").write_text(
+                    (f / "config.yaml").read_text().split("datasets:")[0] + "datasets: []\nparameters: {}\n"
+                )
+            ),
+        ),
+    ]
     # 7: bombs
     bomb = "a: &a [x, x, x, x, x, x, x, x, x]\n" + "".join(
         f"{k}: &{k} [*{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}]\n" for p, k in zip("abcdefgh", "bcdefghi")
