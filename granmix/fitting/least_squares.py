@@ -15,6 +15,7 @@ least-squares 95 % intervals covered 83-89 %; the posterior's HDI is the headlin
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 import lmfit
 import numpy as np
@@ -162,7 +163,11 @@ def fit_least_squares(problem: CalibrationProblem, params: "lmfit.Parameters | N
 
 
 def observed_information_stderr(
-    neg_log_like, x: np.ndarray, lower: np.ndarray, upper: np.ndarray, rel_step: float = 1e-4
+    neg_log_like: Callable[[np.ndarray], float],
+    x: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    rel_step: float = 1e-4,
 ) -> np.ndarray | None:
     """Standard errors ``sqrt(diag(H^-1))`` of ``-ln L`` at its minimum ``x``, by central differences.
 

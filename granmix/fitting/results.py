@@ -75,7 +75,7 @@ def _dataset_record(term: Any) -> dict:
     }
 
 
-def shadows_shipped(dataset_id: str, path) -> bool:
+def shadows_shipped(dataset_id: str, path: str | Path) -> bool:
     """Whether the dataset read from ``path`` is a user's own of the same id as a shipped one."""
     from granmix.data.registry import SHIPPED
 

@@ -40,6 +40,7 @@ from typing import Callable
 
 import numpy as np
 import pandas as pd
+from numpy.typing import ArrayLike
 
 from granmix._errors import GranmixError
 from granmix.data import load
@@ -107,7 +108,7 @@ class Rheology:
 # -- points ---------------------------------------------------------------------------------
 
 
-def regime_of_points(nu, shear_rate_star, eta0_star, nu_c) -> np.ndarray:
+def regime_of_points(nu: ArrayLike, shear_rate_star: ArrayLike, eta0_star: ArrayLike, nu_c: ArrayLike) -> np.ndarray:
     """The regime of each point from its controls (module docstring), as an object array."""
     nu, rate, eta0, nu_c = (np.asarray(v, dtype=float) for v in (nu, shear_rate_star, eta0_star, nu_c))
     with np.errstate(divide="ignore"):
@@ -654,7 +655,7 @@ GROUP_KEYS = {"name", "datasets", "rheologies"}
 SAMPLING_KEYS = {"seed": 0, "walkers": 8, "max_steps": 100, "chunk": 10, "max_draws": 100, "jobs": 1}
 
 
-def check_compare_spec(spec, where: str) -> None:
+def check_compare_spec(spec: object, where: str) -> None:
     """``GranmixError`` naming the first wrong entry of a ``compare`` section (before any work)."""
     if not isinstance(spec, dict):
         raise GranmixError(f"{where}: compare must be a mapping with keys {sorted(CONFIG_KEYS)}")

@@ -2,11 +2,17 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
 from ._common import _axes
+
+if TYPE_CHECKING:  # annotations only
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
 
 __all__ = ["fig_rheology_comparison", "RHEOLOGY_COLOURS"]
 
@@ -16,8 +22,8 @@ _MARKERS = {"paper": "o", "boyer-trulsson": "s", "boyer": "^", "mu-I": "D"}
 
 
 def fig_rheology_comparison(
-    regimes: pd.DataFrame, points: pd.DataFrame, point_set: str = "flowing", ax=None
-) -> plt.Figure:
+    regimes: pd.DataFrame, points: pd.DataFrame, point_set: str = "flowing", ax: Axes | None = None
+) -> Figure:
     """Per group (columns): top, each alternative's summed PSIS-LOO ``elpd`` less the paper's model's,
     regime by regime, with two standard errors (above zero: the alternative predicts better);
     bottom, each rheology's ``log10`` miss of ``tau*`` at the posterior median against ``nu``.
