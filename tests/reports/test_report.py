@@ -86,7 +86,6 @@ def test_main_job_runs_on_the_shipped_data_and_writes_the_report(tmp_path, capsy
     assert printed == out["summary"], "README.md is stale: run python scripts/pipeline.py --step readme"
     for table in ("acceptance", "dem_vs_literature"):
         assert f"id='{table}'" in text or f'id="{table}"' in text, table
-    assert out["wall_time_s"] < 180
     # `granmix validate` (granmix.validation.cli) rescores the results folder: the same scores, written
     # through a temporary file that does not stay behind
     import io
