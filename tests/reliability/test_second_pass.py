@@ -10,6 +10,7 @@ from granmix.cli import main
 from granmix.dem.plan import campaign_status, plan_campaign
 from granmix.dem.protocols import StatePoint
 from granmix.dem.runner import run_point
+from tests.reliability.probe_second_pass import _drop_best, _rename
 
 needs_lammps = pytest.mark.skipif(shutil.which("lmp") is None, reason="LAMMPS (lmp) not installed")
 
@@ -341,25 +342,6 @@ def small_results(tmp_path_factory):
         return calibrate(cfg, out=out, progress=False)
 
 
-def _rename_columns(name):
-    def damage(folder):
-        import pandas as pd
-
-        t = pd.read_csv(folder / name)
-        t.columns = [f"{c}_renamed" for c in t.columns]
-        t.to_csv(folder / name, index=False)
-
-    return damage
-
-
-def _drop_best_key(folder):
-    import json
-
-    s = json.loads((folder / "summary.json").read_text())
-    s["least_squares"]["best"].pop("a0")
-    (folder / "summary.json").write_text(json.dumps(s))
-
-
 def _samples_lose_a_column(folder):
     import pandas as pd
 
@@ -369,10 +351,10 @@ def _samples_lose_a_column(folder):
 @pytest.mark.parametrize(
     "damage, names",
     [
-        (_rename_columns("ppc.csv"), ["ppc.csv", "missing column"]),
-        (_rename_columns("credibility.csv"), ["credibility.csv", "missing column"]),
-        (_rename_columns("posterior_summary.csv"), ["posterior_summary.csv", "missing column"]),
-        (_drop_best_key, ["summary.json", "least_squares.best lacks", "'a0'"]),
+        (_rename("ppc.csv"), ["ppc.csv", "missing column"]),
+        (_rename("credibility.csv"), ["credibility.csv", "missing column"]),
+        (_rename("posterior_summary.csv"), ["posterior_summary.csv", "missing column"]),
+        (_drop_best, ["summary.json", "least_squares.best lacks", "'a0'"]),
         (_samples_lose_a_column, ["samples.csv.gz", "'s'"]),
     ],
 )
