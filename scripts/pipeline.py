@@ -10,6 +10,7 @@ Steps, in dependency order (``--list`` prints them with their inputs):
 ``friction``   the friction series ``granmix-dem-dry-mu*`` and the ``friction`` config
 ``suspension`` the saturated reference, its paired runs and acceptance checks
 ``ceta``       the ``C_eta`` campaign: the eq (40) runs at the paper's ``eta0*``, checks, pairs
+``viscous``    the viscous map (``granmix-dem-viscous-*``): ``eta_v``, ``alpha`` per ``nu``, softness test
 ``laws-fit``   calibrates the ``friction`` config and ships ``granmix/data/friction_laws.json``
 ``docs``       the tables of ``docs/dem.md`` between their markers
 ``readme``     the README's result blocks and figures, from one ``granmix run`` on the shipped data
@@ -87,6 +88,17 @@ STEPS = {
         ],
         True,
     ),
+    "viscous": (
+        "build_viscous_datasets.py",
+        [
+            "campaigns/viscous/campaign.json",
+            "campaigns/viscous/points/*.json",
+            "granmix/dem/viscous_map.py",
+            "granmix/dem/suspension.py",
+            "granmix/data/datasets/granmix-dem-bidisperse-dry/metadata.json",
+        ],
+        True,
+    ),
     "laws-fit": (
         None,
         [
@@ -104,6 +116,8 @@ STEPS = {
             "granmix/data/datasets/granmix-dem-paired-*/data.csv",
             "granmix/data/datasets/granmix-dem-eq40-*/data.csv",
             "campaigns/ceta/checks.json",
+            "granmix/data/datasets/granmix-dem-viscous-*/metadata.json",
+            "scripts/viscous_tables.py",
         ],
         False,
     ),
@@ -155,6 +169,8 @@ def data_step_argv(step: str, out: Path, side: Path | None) -> list[str]:
         argv += ["--acceptance-out", str(side / "acceptance.json")]
     if step == "ceta" and side is not None:
         argv += ["--checks-out", str(side / "checks.json")]
+    if step == "viscous" and side is not None:
+        argv += ["--map-out", str(side / "map.json")]
     return argv
 
 
@@ -169,7 +185,7 @@ def run_step(step: str) -> None:
             subprocess.run([sys.executable, "-m", "granmix", "calibrate", "friction", "--out", str(res)], check=True)
             _module("build_friction_laws.py").main([str(res)])
     elif step == "docs":
-        for script in ("friction_tables.py", "suspension_tables.py", "ceta_tables.py"):
+        for script in ("friction_tables.py", "suspension_tables.py", "ceta_tables.py", "viscous_tables.py"):
             subprocess.run([sys.executable, str(SCRIPTS / script), "--docs", str(ROOT / "docs/dem.md")], check=True)
     elif step == "readme":
         subprocess.run([sys.executable, str(SCRIPTS / "readme_blocks.py")], check=True)

@@ -17,7 +17,7 @@ from granmix._errors import GranmixError
 
 from .dataset import Dataset, DatasetError, read_dataset
 
-__all__ = ["SHIPPED", "add_path", "search_path", "list_datasets", "load", "find"]
+__all__ = ["SHIPPED", "add_path", "search_path", "list_datasets", "load", "find", "expand_ids"]
 
 SHIPPED = Path(__file__).parent / "datasets"
 _extra_paths: list[Path] = []
@@ -70,6 +70,28 @@ def find(dataset_id: str) -> Path:
             return d
     known = [d.name for d in _candidates()]
     raise UnknownDatasetError(f"unknown dataset {dataset_id!r}; known: {', '.join(known)}")
+
+
+def expand_ids(patterns: list[str]) -> list[str]:
+    """Dataset ids with shell-style patterns expanded (``granmix-dem-viscous-ns2015-*``), in order, once each.
+
+    A plain id is kept as written (an unknown one fails where it is loaded, with the known ids);
+    a pattern that matches no dataset on the search path raises :class:`UnknownDatasetError`.
+    """
+    import fnmatch
+
+    known = None
+    out: list[str] = []
+    for pat in patterns:
+        if not any(c in pat for c in "*?["):
+            hits = [pat]
+        else:
+            known = known if known is not None else [d.name for d in _candidates()]
+            hits = sorted(fnmatch.filter(known, pat))
+            if not hits:
+                raise UnknownDatasetError(f"dataset pattern {pat!r} matches no dataset on the search path")
+        out += [h for h in hits if h not in out]
+    return out
 
 
 def load(dataset_id: str) -> Dataset:

@@ -45,6 +45,7 @@ from numpy.typing import ArrayLike
 from granmix._errors import GranmixError
 from granmix.data import load
 from granmix.data.dataset import flagged
+from granmix.data.registry import expand_ids
 from granmix.model import StressBasis
 from granmix.model.rheologies import RHEOLOGY_CITATIONS, boyer_trulsson_stresses, mu_i_stresses
 
@@ -711,6 +712,8 @@ def rheology_comparison(spec: dict) -> tuple[dict, dict]:
     ``rheology_comparison_points.csv``. ``summary``: the statements the CLI and the report print.
     """
     sets = spec.get("sets") or list(SETS)
+    # patterns (granmix-dem-viscous-ns2015-*) expanded once, so every fit of a group sees the same points
+    spec = dict(spec, groups=[dict(g, datasets=expand_ids(list(g["datasets"]))) for g in spec["groups"]])
     sampling = dict(spec.get("sampling") or {})
     n_jobs = int(sampling.pop("jobs", 0) or 0) or (os.cpu_count() or 1)
     jobs = [(list(g["datasets"]), s, name, sampling) for g in spec["groups"] for s in sets for name in g["rheologies"]]

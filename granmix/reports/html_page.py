@@ -11,7 +11,16 @@ if TYPE_CHECKING:
 
     from granmix.fitting.results import CalibrationResults
 from .findings import findings
-from .sections import FRICTION_COLUMNS, KIND_TEXT, acceptance_table, data_status, law_lines, param_table, superseded
+from .sections import (
+    FRICTION_COLUMNS,
+    KIND_TEXT,
+    acceptance_table,
+    data_status,
+    law_lines,
+    param_table,
+    superseded,
+    viscous_map_table,
+)
 
 __all__ = ["c_eta_html", "rheology_comparison_html", "render_html"]
 
@@ -274,10 +283,33 @@ def rheology_comparison_html(res: CalibrationResults) -> str:
     return "".join(out)
 
 
+def _viscous_map_html(vmap) -> str:
+    esc = html.escape
+    if not vmap:
+        return ""
+    summ = vmap["summary"]
+    pending = summ.get("pending_points") or 0
+    return (
+        "<h3>The viscous map at controlled softness</h3><p>granmix's own DEM runs (kind simulated, "
+        f"{len(summ.get('datasets') or [])} datasets granmix-dem-viscous-*"
+        + (f"; {pending} planned points not run yet" if pending else "")
+        + "): Sigma = eta0* gammadot* fixed per nu, St spanned through eta0*. eta_v and alpha of eta_r = eta_v "
+        "(1 + alpha St) by weighted least squares over the steady points at St &lt;= 1.5 (errors: one standard "
+        "error); delta_over_hmin_max is the softest point the fit used; reduced_chi2_all_St is the same law over "
+        "every St of the map; the Bagnold coefficient of the dry partners beside eta_v alpha.</p>"
+        + viscous_map_table(summ).to_html(
+            index=False, table_id="viscous_map", float_format=lambda v: f"{v:.4g}", na_rep="-"
+        )
+        + "<ul id='viscous_map_findings'>"
+        + "".join(f"<li>{esc(t)}</li>" for t in summ.get("text") or [])
+        + "</ul>"
+    )
+
+
 def _suspension_html(susp) -> str:
     esc = html.escape
     if not susp or not susp["blocks"]:
-        return ""
+        return _viscous_map_html((susp or {}).get("viscous_map"))
     jam = next((b["jamming_point"] for b in susp["blocks"].values() if b.get("jamming_point")), {})
     jtxt = (
         f"nu_J = {jam['nu_J']:.4f} (interval {jam['nu_J_low']:.4f} to {jam['nu_J_high']:.4f}) and a0 = {jam['a']:.3g}"
@@ -292,6 +324,7 @@ def _suspension_html(susp) -> str:
         "test the data (the viscous limit over the hard points, Boyer's law for it); each point's hardness "
         "delta / h_min is stated in the numbers.</p>"
         + acceptance_table(susp).to_html(index=False, table_id="acceptance")
+        + _viscous_map_html(susp.get("viscous_map"))
         + "<h3>What the reference says about the model</h3><ul id='model_findings'>"
         + "".join(
             f"<li>{esc(v)}: {esc(f['text'])} ({esc(f['equation'])})</li>"

@@ -41,6 +41,9 @@ def render_markdown(
             f"- {r['variant']}, {r['check']}: {r['passed']} ({r['numbers']})"
             for _, r in acceptance_table(susp).iterrows()
         ]
+    if susp and susp.get("viscous_map"):
+        out += ["", "## The viscous map at controlled softness", ""]
+        out += [f"- {t}" for t in susp["viscous_map"]["summary"].get("text") or []]
     if fric is not None:
         out += ["", "## Friction", ""] + [f"- {ln}" for ln in law_lines(fric["laws"])]
         out += ["", markdown_table(fric["series"][FRICTION_COLUMNS])]

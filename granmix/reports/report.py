@@ -239,6 +239,22 @@ def make_report(
             member = next((all_datasets[i][0] for i in (b.get("datasets") or []) if i in all_datasets), None)
             if fits and member is not None and member.material is not None:
                 susp["crossover"][v] = crossover_findings(fits, member.material)
+        vmap = susp.get("viscous_map")
+        if vmap:
+            from granmix.dem.viscous_map import viscous_fits
+
+            fits = viscous_fits(vmap["summary"])
+            if fits and vmap["material"] is not None:
+                susp["crossover"]["viscous map (ns2015)"] = crossover_findings(fits, vmap["material"])
+            add(
+                "viscous_map",
+                "The viscous map at controlled softness: relative viscosity against the Stokes number per nu at "
+                "the map's Sigma = eta0* gammadot* (filled circles) and at ten times it (open squares: the softness "
+                "test; grey edge: flagged); its viscous limit eta_v (1 + alpha St) fitted at St <= 1.5 (solid) and "
+                "extrapolated (dotted); B St with the Bagnold coefficient of the dry partners (dashed). Right: the "
+                "contact softness delta / h_min of every point",
+                partial(F.fig_viscous_map, vmap["frame"], vmap["summary"]),
+            )
         if susp["frames"]:
             add(
                 "suspension_acceptance",

@@ -9,6 +9,7 @@ import numpy as np
 import pandas as pd
 
 from granmix.data import load
+from granmix.data.registry import expand_ids
 
 if TYPE_CHECKING:
     from granmix.data.dataset import Dataset
@@ -20,6 +21,7 @@ __all__ = [
     "datasets_of_results",
     "data_status",
     "suspension_references",
+    "viscous_map_table",
     "dem_vs_literature",
     "parameter_value",
     "acceptance_table",
@@ -107,7 +109,7 @@ def config_estimator_datasets(config: dict) -> list[str]:
     if c.get("checks"):
         ids.append(c["checks"])
     for g in (config.get("compare") or {}).get("groups") or []:
-        ids += list(g.get("datasets") or [])
+        ids += expand_ids(list(g.get("datasets") or []))
     return list(dict.fromkeys(ids))
 
 
@@ -179,8 +181,9 @@ def suspension_references(all_datasets: dict[str, tuple[Dataset | None, str]]) -
     """The shipped saturated references that carry acceptance checks, grouped by liquid variant.
 
     Returns ``frames`` (variant -> suspension frame), ``blocks`` (variant -> the metadata block
-    with the checks), ``nu_J`` (the measured jamming point, if any) and ``paired`` (paired-run
-    datasets).
+    with the checks), ``nu_J`` (the measured jamming point, if any), ``paired`` (paired-run
+    datasets) and ``viscous_map`` (``summary``, ``frame`` and ``material`` of the viscous map's
+    datasets among them, or ``None``).
     """
     from granmix.dem.suspension import suspension_frame
 
@@ -197,7 +200,16 @@ def suspension_references(all_datasets: dict[str, tuple[Dataset | None, str]]) -
             paired.append(ds)
     frames = {v: suspension_frame(dss) for v, dss in groups.items()}
     nu_J = next((b["jamming_point"].get("nu_J") for b in blocks.values() if b.get("jamming_point")), None)
-    return {"frames": frames, "blocks": blocks, "nu_J": nu_J, "paired": paired}
+    # the viscous map (granmix-dem-viscous-*): one summary, carried by each of its lubricated datasets
+    maps = [
+        ds for ds, _ in all_datasets.values() if ds is not None and not ds.is_empty and ds.metadata.get("viscous_map")
+    ]
+    vmap = (
+        {"summary": maps[0].metadata["viscous_map"], "frame": suspension_frame(maps), "material": maps[0].material}
+        if maps
+        else None
+    )
+    return {"frames": frames, "blocks": blocks, "nu_J": nu_J, "paired": paired, "viscous_map": vmap}
 
 
 #: our dry DEM and the Chialvo & Sundaresan (2013) table of the same friction and restitution (e_n = 0.7)
@@ -236,6 +248,38 @@ def parameter_value(res: CalibrationResults, name: str) -> tuple | None:
         return None
     r = res.identifiability.set_index("parameter").loc[name]
     return float(r["median"]), (float(r["hdi95_low"]), float(r["hdi95_high"]))
+
+
+def viscous_map_table(summary: dict) -> pd.DataFrame:
+    """One row per ``nu`` of the viscous map: ``eta_v``, ``alpha`` with errors, the fit's hardness, Boyer, Bagnold."""
+    rows = []
+    for key, e in summary["by_nu"].items():
+        by = e.get("boyer") or {}
+        dry = (summary.get("inertial") or {}).get(key) or {}
+        every = e.get("all_St") or {}
+        fitted = bool(e.get("viscous_limit"))
+        rows.append(
+            {
+                "nu": float(key),
+                "Sigma": e.get("Sigma"),
+                "points": len(e.get("points") or []),
+                "eta_v": e["eta_v"] if fitted else None,
+                "eta_v_err": e["eta_v_err"] if fitted else None,
+                "alpha": e["alpha"] if fitted else None,
+                "alpha_err": e["alpha_err"] if fitted else None,
+                "reduced_chi2": e["reduced_chi2"] if fitted else None,
+                "n_fit": e["n"] if fitted else 0,
+                "St_range": f"{e['St_low']:.3g}-{e['St_high']:.3g}" if fitted else e.get("why", ""),
+                "delta_over_hmin_max": e.get("delta_over_hmin_max"),
+                "reduced_chi2_all_St": every.get("reduced_chi2"),
+                "eta_v_over_boyer": by.get("ratio") if by.get("compared") else None,
+                "bagnold_dry": dry.get("bagnold_dry"),
+                "bagnold_dry_err": dry.get("bagnold_dry_err"),
+                "bagnold_eta_v_alpha": dry.get("bagnold_viscous_fit"),
+                "bagnold_eta_v_alpha_err": dry.get("bagnold_viscous_fit_err"),
+            }
+        )
+    return pd.DataFrame(rows)
 
 
 def acceptance_table(susp: dict) -> pd.DataFrame:

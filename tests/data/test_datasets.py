@@ -388,3 +388,13 @@ def test_a_users_dataset_that_replaces_a_shipped_id_is_said_and_recorded(tmp_pat
     assert shadows_shipped("granmix-dem-dry", d.path) and not shadows_shipped(
         "granmix-dem-dry", registry.SHIPPED / "granmix-dem-dry"
     )
+
+
+def test_a_dataset_pattern_expands_to_the_matching_ids_in_order_and_an_unmatched_one_is_refused():
+    from granmix.data.registry import UnknownDatasetError, expand_ids
+
+    ids = expand_ids(["granmix-dem-paired-ns2015-*", "granmix-dem-dry"])
+    assert ids == ["granmix-dem-paired-ns2015-eta0.00215", "granmix-dem-paired-ns2015-eta0.0043", "granmix-dem-dry"]
+    assert expand_ids(["granmix-dem-dry", "granmix-dem-d?y"]) == ["granmix-dem-dry"]  # each id once
+    with pytest.raises(UnknownDatasetError, match="no-such-"):
+        expand_ids(["no-such-*"])

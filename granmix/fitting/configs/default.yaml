@@ -66,9 +66,11 @@ compare:
     - name: dry
       datasets: [granmix-dem-dry]
       rheologies: [paper, boyer-trulsson, mu-I]
+    # the faithful saturated reference at every eta0*, and the viscous map (one dataset per eta0*,
+    # St from 0.05 to 50 at controlled softness; a pattern names them all)
     - name: saturated
       datasets: [granmix-dem-ns2015, granmix-dem-ns2015-eta2.15e-05, granmix-dem-ns2015-eta0.00215,
-                 granmix-dem-ns2015-eta0.0043, granmix-dem-eq40-ns2015]
+                 granmix-dem-ns2015-eta0.0043, granmix-dem-eq40-ns2015, "granmix-dem-viscous-ns2015-*"]
       rheologies: [paper, boyer-trulsson, boyer]
   sampling: {seed: 1}
 # Scored with the calibrated parameters, not fitted. The Chialvo & Sundaresan (2013) tables

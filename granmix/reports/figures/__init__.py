@@ -23,6 +23,7 @@ from .viscous import (
     fig_stokes,
     fig_suspension_acceptance,
     fig_viscosity_functions,
+    fig_viscous_map,
 )
 
 __all__ = [
@@ -39,6 +40,7 @@ __all__ = [
     "fig_stokes",
     "fig_autocorr",
     "fig_suspension_acceptance",
+    "fig_viscous_map",
     "fig_paired_differences",
     "fig_validation_map",
     "fig_tabulated_apparent_viscosity",

@@ -27,6 +27,7 @@ __all__ = [
     "fig_stokes",
     "fig_suspension_acceptance",
     "fig_paired_differences",
+    "fig_viscous_map",
 ]
 
 
@@ -294,4 +295,68 @@ def fig_paired_differences(
     ax.set_title("paired runs, granmix DEM [simulated]: eq (36)", fontsize=9)
     ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
     fig.tight_layout()
+    return fig
+
+
+def fig_viscous_map(frame: pd.DataFrame, summary: dict, ax: Axes | None = None) -> Figure:
+    """The viscous map: ``eta_r`` against ``St`` per ``nu`` at the map's ``Sigma``, with its viscous limit.
+
+    Left: ``eta_r`` with standard errors (filled circles: the map's ``Sigma``; open squares: the
+    softness repeat at ten times ``Sigma``; grey edge: a flagged, non-stationary point), the fitted
+    ``eta_v (1 + alpha St)`` drawn over the ``St`` it was fitted on (solid) and beyond (dotted, where
+    ``alpha > 0``), and ``B St`` of the dry partners' Bagnold coefficient ``B`` (dashed, at the rates where they ran).
+    Right: the softness ``delta / h_min`` of every point, against ``St``: the third control.
+    ``frame``: :func:`granmix.dem.suspension.suspension_frame` of the map's datasets; ``summary``:
+    :func:`granmix.dem.viscous_map.viscous_map_summary`.
+    """
+    from matplotlib.lines import Line2D
+
+    from granmix.dem.viscous_map import with_map_sigma
+
+    from .c_eta import OKABE_ITO
+
+    fig, (a1, a2) = _axes(ax, (11, 4.4), n=2)
+    f = with_map_sigma(frame)
+    nus = sorted({round(float(v), 4) for v in f["nu"]})
+    colours = dict(zip(nus, [OKABE_ITO[i] for i in (0, 1, 2, 3, 5, 6, 7)]))
+    for nu in nus:
+        g = f[np.isclose(f["nu"], nu)].sort_values("St")
+        c = colours[nu]
+        for r in g.itertuples():
+            marker = "o" if r.at_map_sigma else "s"
+            face = c if (r.at_map_sigma and r.steady) else "none"
+            edge = c if r.steady else "0.5"
+            a1.errorbar(r.St, r.eta_r, yerr=r.eta_r_sem, marker=marker, ms=5, capsize=2, color=c, mfc=face, mec=edge)
+            a2.plot(r.St, r.delta_over_hmin, marker=marker, ms=5, color=c, mfc=face, mec=edge, ls="none")
+        e = summary["by_nu"].get(f"{nu:g}") or {}
+        if e.get("viscous_limit"):
+            inside = np.geomspace(e["St_low"], e["St_high"], 20)
+            beyond = np.geomspace(e["St_high"], max(float(g["St"].max()), e["St_high"]), 20)
+            for s, ls in ((inside, "-"), (beyond, ":") if e["alpha"] > 0 else (inside[:0], ":")):
+                a1.plot(s, e["eta_v"] * (1 + e["alpha"] * s), ls, color=c, lw=1.0)
+        dry = (summary.get("inertial") or {}).get(f"{nu:g}")
+        if dry:
+            s = np.array([q["St"] for q in dry["lubricated_over_dry"]])
+            if s.size:
+                a1.plot(s, dry["bagnold_dry"] * s, "--", color=c, lw=1.0)
+    a2.axhline(0.05, color="0.4", lw=0.8, ls="-.")
+    a2.text(0.06, 0.055, "0.05: the plan's target", fontsize=7, color="0.3", va="bottom")
+    for axis, lab in ((a1, r"relative viscosity $\eta_r = \tau^*/(\eta_0^*\dot\gamma^*)$"), (a2, r"$\delta/h_{min}$")):
+        axis.set_xscale("log")
+        axis.set_yscale("log")
+        axis.set_xlabel(r"Stokes number St $= \dot\gamma^*/\eta_0^*$")
+        axis.set_ylabel(lab)
+    handles = [Line2D([], [], color=colours[nu], lw=2, label=rf"$\nu$ = {nu:g}") for nu in nus]
+    handles += [
+        Line2D([], [], color="k", marker="o", ls="none", label=r"the map's $\Sigma$"),
+        Line2D([], [], color="k", marker="s", mfc="none", ls="none", label=r"10 $\Sigma$ (softness test)"),
+        Line2D([], [], color="k", ls="-", label=r"$\eta_v(1+\alpha\,$St$)$, fitted"),
+        Line2D([], [], color="k", ls=":", label="the same, extrapolated"),
+        Line2D([], [], color="k", ls="--", label=r"$B\,$St, $B$ of the dry partners"),
+    ]
+    fig.suptitle(
+        "granmix DEM [simulated], the viscous map: 500 bidisperse spheres, mu = 1, Ness & Sun lubrication", fontsize=9
+    )
+    fig.tight_layout()
+    fig.legend(handles=handles, fontsize=8, loc="center left", bbox_to_anchor=(1.0, 0.5), frameon=False)
     return fig
