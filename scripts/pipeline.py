@@ -7,6 +7,7 @@ Steps, in dependency order (``--list`` prints them with their inputs):
 ``laws``       the published-law dataset (Boyer et al. 2011) and the empty digitised slots
 ``boyer``      Boyer et al. (2011) Fig. 3(b), 51 points digitised by a third party, from their kept copy
 ``dry``        ``granmix-dem-dry`` and ``granmix-dem-lubricated`` from their campaigns (drift flags)
+``dry-v6``     ``granmix-dem-dry-v6``: the dry campaign re-run at version 6, its errors against the old rule
 ``friction``   the friction series ``granmix-dem-dry-mu*`` and the ``friction`` config
 ``suspension`` the saturated reference, its paired runs and acceptance checks
 ``ceta``       the ``C_eta`` campaign: the eq (40) runs at the paper's ``eta0*``, checks, pairs
@@ -60,6 +61,16 @@ STEPS = {
             "campaigns/dry/points/*.json",
             "campaigns/lubricated/campaign.json",
             "campaigns/lubricated/points/*.json",
+        ],
+        True,
+    ),
+    "dry-v6": (
+        "build_dry_rerun.py",
+        [
+            "campaigns/dry-v6/campaign.json",
+            "campaigns/dry-v6/points/*.json",
+            "granmix/dem/checks.py",
+            "granmix/data/datasets/granmix-dem-dry/data.csv",
         ],
         True,
     ),

@@ -19,7 +19,10 @@ import pandas as pd
 
 from granmix.data.dataset import flagged
 
-__all__ = ["SettingMean", "setting_mean", "compare_settings"]
+__all__ = ["SettingMean", "setting_mean", "compare_settings", "compare_reruns", "RERUN_STATE"]
+
+#: the columns that name a state of a re-run campaign
+RERUN_STATE = ["nu", "shear_rate_star", "seed"]
 
 
 class SettingMean(NamedTuple):
@@ -69,4 +72,48 @@ def compare_settings(a: SettingMean, b: SettingMean, *, what: str, control: str)
         "ratio": ratio,
         "ratio_err": ratio_err,
         "text": text,
+    }
+
+
+def compare_reruns(new: pd.DataFrame, old: pd.DataFrame) -> dict:
+    """A campaign run again (another protocol version: another deck and error rule) against the original.
+
+    Per state ``(nu, shear_rate_star, seed)`` both tables hold: the new over the old standard error
+    of ``tau*`` and ``p*``, and the shift of the mean in units of the combined error (the two are
+    independent trajectories of one state, so with honest errors its RMS is about 1).
+
+    Returns ``{"states": [...], "median_sem_ratio": {q: ...}, "n": ...}``; a state flagged
+    non-stationary in either run is listed but left out of the medians.
+    """
+    m = new.merge(old, on=RERUN_STATE, suffixes=("_new", "_old"))
+    rows = []
+    ratios: dict[str, list[float]] = {"tau_star": [], "p_star": []}
+    for r in m.to_dict("records"):
+        steady = not any(
+            f"{q} non-stationary" in str(r[f"flags_{w}"] or "") for q in ("tau_star", "p_star") for w in ("new", "old")
+        )
+        row = {k: r[k] for k in RERUN_STATE}
+        for q in ("tau_star", "p_star"):
+            ratio = r[f"{q}_sem_new"] / r[f"{q}_sem_old"]
+            z = (r[f"{q}_new"] - r[f"{q}_old"]) / float(np.hypot(r[f"{q}_sem_new"], r[f"{q}_sem_old"]))
+            row.update({f"{q}_sem_ratio": float(ratio), f"{q}_shift_z": float(z)})
+            if steady:
+                ratios[q].append(float(ratio))
+        row["steady_in_both"] = steady
+        rows.append(row)
+    return {
+        "states": rows,
+        "n": len(rows),
+        "n_steady_in_both": sum(r["steady_in_both"] for r in rows),
+        "median_sem_ratio": {q: float(np.median(v)) if v else None for q, v in ratios.items()},
+        "rms_shift_z": {
+            q: float(np.sqrt(np.mean([r[f"{q}_shift_z"] ** 2 for r in rows if r["steady_in_both"]])))
+            if any(r["steady_in_both"] for r in rows)
+            else None
+            for q in ("tau_star", "p_star")
+        },
+        "note": "ratio: standard error of the version 6 re-run (current rule) over that of the "
+        "original run (old rule); "
+        "shift_z: (new - old) / hypot(sem_new, sem_old), two independent trajectories of one state; with honest errors "
+        "its RMS is about 1",
     }

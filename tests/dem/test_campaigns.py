@@ -4,6 +4,7 @@ import json
 import shutil
 
 import numpy as np
+import pandas as pd
 import pytest
 
 import granmix.data as gd
@@ -760,3 +761,33 @@ def test_an_unreadable_result_is_kept_beside_the_new_one_not_overwritten(tmp_pat
     assert len(st["done"]) == 1
     kept = list(f.parent.glob(f"{pt.key}.json.unreadable-*"))
     assert len(kept) == 1 and kept[0].read_text() == "my notes, not a result"
+
+
+def test_a_rerun_with_errors_twice_as_large_and_means_one_combined_error_apart_is_reported_as_such():
+    from granmix.dem.checks import compare_reruns
+
+    old = pd.DataFrame(
+        {
+            "nu": [0.5, 0.6, 0.6],
+            "shear_rate_star": [1e-3, 1e-3, 1e-4],
+            "seed": [1, 1, 1],
+            "tau_star": [1.0, 2.0, 3.0],
+            "tau_star_sem": [0.1, 0.2, 0.3],
+            "p_star": [1.0, 1.0, 1.0],
+            "p_star_sem": [0.1, 0.1, 0.1],
+            "flags": ["", "", "tau_star non-stationary"],
+        }
+    )
+    new = old.assign(
+        tau_star=old["tau_star"] + np.hypot(2 * old["tau_star_sem"], old["tau_star_sem"]),  # z = +1 by construction
+        tau_star_sem=2 * old["tau_star_sem"],
+        p_star_sem=3 * old["p_star_sem"],
+        flags="",
+    )
+    c = compare_reruns(new.iloc[:2], old)  # the third state was not re-run yet
+    assert c["n"] == 2 and c["n_steady_in_both"] == 2
+    assert c["median_sem_ratio"] == {"tau_star": pytest.approx(2.0), "p_star": pytest.approx(3.0)}
+    assert c["rms_shift_z"]["tau_star"] == pytest.approx(1.0) and c["rms_shift_z"]["p_star"] == pytest.approx(0.0)
+    flagged = compare_reruns(new, old)
+    assert flagged["n"] == 3 and flagged["n_steady_in_both"] == 2  # listed, left out of the medians
+    assert not flagged["states"][2]["steady_in_both"]
