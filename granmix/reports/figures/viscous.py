@@ -103,14 +103,17 @@ def fig_stokes(
     for i, nu in enumerate(nus):
         rate = St * material.eta0 / (material.rho_p * material.d**2)
         r = steady_shear_star(material, nu, rate / material.rate_scale)
-        ax.plot(St, r.relative_viscosity, "-", color=cmap(i / 3), lw=1, label=f"{material.name} model, nu = {nu}")
+        ax.plot(St, r.relative_viscosity, "-", color=cmap(i / 3), lw=1, label=rf"{material.name} model, $\nu$ = {nu}")
     if dem is not None and dem_material is not None and dem_material.eta0 > 0:
         e = dem_material.eta0_star
         t = dem.table
         dn = sorted(t["nu"].unique())
-        cm2 = plt.get_cmap("autumn")
+        from .c_eta import OKABE_ITO
+
+        # Okabe & Ito's warm and pink colours (colour-blind safe, apart from the viridis model lines)
+        warm = [OKABE_ITO[i] for i in (1, 6, 7, 4)]
         for j, nu in enumerate(dn):
-            c = cm2(0.75 * j / max(1, len(dn) - 1))  # the map's yellow end is invisible on white
+            c = warm[j] if len(dn) <= len(warm) else plt.get_cmap("plasma")(0.85 * j / max(1, len(dn) - 1))
             g = t[t["nu"] == nu]
             ax.plot(
                 g["shear_rate_star"] / e,
@@ -118,7 +121,7 @@ def fig_stokes(
                 "s",
                 color=c,
                 ms=4,
-                label=f"{dem.id} [{dem.kind}], nu = {nu:g}",
+                label=rf"{dem.id} [{dem.kind}], $\nu$ = {nu:g}",
             )
             rs = np.logspace(-2, 3, 100) * e
             ax.plot(rs / e, steady_shear_star(dem_material, nu, rs).tau_star / (rs * e), "--", color=c, lw=0.8)
@@ -164,8 +167,13 @@ def fig_suspension_acceptance(frames: dict, nu_J: float | None = None, ax: Axes 
     else:
         a1, a2 = ax
         fig = a1.figure
+    from .c_eta import OKABE_ITO
+
     nus = sorted({round(float(v), 3) for f in frames.values() for v in f["nu"]})
-    colours = dict(zip(nus, plt.cm.viridis(np.linspace(0, 0.9, max(len(nus), 1)))))
+    # Okabe & Ito's colour-blind-safe colours (yellow left out: too pale on white) while they suffice
+    safe = [OKABE_ITO[i] for i in (0, 1, 2, 3, 5, 6, 7)]
+    palette = safe[: len(nus)] if len(nus) <= len(safe) else list(plt.cm.viridis(np.linspace(0, 0.9, len(nus))))
+    colours = dict(zip(nus, palette))
     for variant, f in frames.items():
         st = _VARIANT_STYLE.get(variant, dict(marker="^", mfc=None, ls=":"))
         for nu in nus:
@@ -209,8 +217,11 @@ def fig_suspension_acceptance(frames: dict, nu_J: float | None = None, ax: Axes 
         for v in frames
     ]
     if nu_J is not None:
-        handles.append(Line2D([], [], color="k", ls=":", label=f"Boyer 2011 at nu_J - nu (nu_J = {nu_J:.3f})"))
-    for axis, lab in ((a1, "relative viscosity eta_r = tau*/(eta0* gammadot*)"), (a2, "T / (d gammadot)^2")):
+        handles.append(Line2D([], [], color="k", ls=":", label=rf"Boyer 2011 at $\nu_J - \nu$ ($\nu_J$ = {nu_J:.3f})"))
+    for axis, lab in (
+        (a1, r"relative viscosity $\eta_r = \tau^*/(\eta_0^*\dot\gamma^*)$"),
+        (a2, r"$T/(d\dot\gamma)^2$"),
+    ):
         axis.set_xscale("log")
         axis.set_yscale("log")
         axis.set_xlabel(r"Stokes number St $= \dot\gamma^*/\eta_0^*$")
