@@ -34,6 +34,12 @@ def map_text() -> str:
         steady=np.where(f["steady"], "", "flagged"),
     )[["nu", "St", "eta0_star", "shear_rate_star", "Sigma", "eta_r", "delta_over_hmin", "steady"]]
     pending = summary.get("pending_points") or 0
+    from granmix.dem.viscous_map import viscous_fits
+    from granmix.validation.model_findings import bagnold_findings, crossover_findings
+
+    model = crossover_findings(viscous_fits(summary), dss[0].material) + bagnold_findings(
+        summary.get("inertial") or {}, dss[0].material
+    )
     return "\n".join(
         [
             f"{len(ids)} lubricated datasets (`{PREFIX}-eta*`, one per `eta0*`) and their dry partners "
@@ -43,6 +49,11 @@ def map_text() -> str:
             markdown_table(viscous_map_table(summary)),
             "",
             *[f"- {t}" for t in summary["text"]],
+            "",
+            f"What the map says about the model (`{dss[0].material.name}` material; stresses in units of the small "
+            "diameter, as every stress of this packing):",
+            "",
+            *[f"- {f['text']} ({f['equation']})" for f in model],
             "",
             "Every point (`delta_over_hmin`: the mean contact overlap over the lubrication's minimum gap, measured):",
             "",

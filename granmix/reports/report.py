@@ -245,7 +245,11 @@ def make_report(
 
             fits = viscous_fits(vmap["summary"])
             if fits and vmap["material"] is not None:
-                susp["crossover"]["viscous map (ns2015)"] = crossover_findings(fits, vmap["material"])
+                from granmix.validation.model_findings import bagnold_findings
+
+                susp["crossover"]["viscous map (ns2015)"] = crossover_findings(fits, vmap["material"]) + (
+                    bagnold_findings(vmap["summary"].get("inertial") or {}, vmap["material"])
+                )
             add(
                 "viscous_map",
                 "The viscous map at controlled softness: relative viscosity against the Stokes number per nu at "

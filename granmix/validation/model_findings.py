@@ -27,7 +27,7 @@ import numpy as np
 if TYPE_CHECKING:
     from granmix.model.material import Material
 
-__all__ = ["model_crossover_stokes", "model_bagnold_coefficient", "crossover_findings"]
+__all__ = ["model_crossover_stokes", "model_bagnold_coefficient", "crossover_findings", "bagnold_findings"]
 
 #: the rate at which the model's crossover is sought, and the one of its dry Bagnold limit
 CROSSOVER_RATE = 1e-3
@@ -96,6 +96,34 @@ def crossover_findings(viscous_fits: dict, material: Material) -> list[dict]:
                 f"in the DEM (1 / alpha of its viscous limit) and at St = {st_text} in the model (tau_col = tau_l); "
                 f"the Bagnold coefficient tau / (rho_p d^2 gammadot^2) is {b_dem:.3g} +- {b_dem_err:.2g} in the DEM "
                 f"(eta_v alpha) and {b_model:.3g} in the model's dry limit",
+            }
+        )
+    return out
+
+
+def bagnold_findings(inertial: dict, material: Material) -> list[dict]:
+    """The Bagnold coefficient measured on dry partners against the model's dry limit, per ``nu``.
+
+    ``inertial``: ``{nu: {"bagnold_dry", "bagnold_dry_err", "n_dry", ...}}`` as
+    :func:`granmix.dem.viscous_map.inertial_branch` returns it (dry runs of the packing, no
+    liquid, ``B = tau* / gammadot*^2``). The model's is eq (21) at ``eta0 = 0``
+    (:func:`model_bagnold_coefficient`); their ratio is the finding.
+    """
+    out = []
+    for key, row in sorted(inertial.items(), key=lambda kv: float(kv[0])):
+        nu = float(key)
+        b, be = row["bagnold_dry"], row["bagnold_dry_err"]
+        model = model_bagnold_coefficient(material, nu)
+        out.append(
+            {
+                "nu": nu,
+                "bagnold_dry": b,
+                "bagnold_dry_err": be,
+                "bagnold_model": model,
+                "ratio": model / b,
+                "equation": "eq (21) with T from eq (27) at eta0 = 0: the kinetic theory's collisional stress",
+                "text": f"nu = {nu:g}: the Bagnold coefficient tau / (rho_p d^2 gammadot^2) of the dry partners is "
+                f"{b:.3g} +- {be:.2g} ({row['n_dry']} rates), the model's dry limit {model:.3g} (x{model / b:.2g})",
             }
         )
     return out

@@ -43,3 +43,15 @@ def test_the_dem_crossover_is_one_over_alpha_and_its_bagnold_coefficient_eta_v_a
     assert f["bagnold_dem"] == pytest.approx(3.5, rel=1e-9)
     assert f["crossover_St_model"] == pytest.approx(model_crossover_stokes(NS, 0.5), rel=1e-12)
     assert "eq" in f["equation"] and "St = 2" in f["text"]
+
+
+def test_dry_partners_bagnold_coefficient_is_set_beside_the_models_dry_limit_with_their_ratio():
+    from granmix.validation.model_findings import bagnold_findings
+
+    # a dry partner series exactly on tau* = B gammadot*^2 with B three times the model's (as the map finds)
+    b_model = float(steady_shear_star(NS.with_params(eta0=0.0), np.array([0.5]), np.array([1e-4])).tau_star[0] / 1e-8)
+    inertial = {"0.5": {"bagnold_dry": 3 * b_model, "bagnold_dry_err": 0.1, "n_dry": 3}}
+    (f,) = bagnold_findings(inertial, NS)
+    assert f["bagnold_model"] == pytest.approx(b_model, rel=1e-12)
+    assert f["ratio"] == pytest.approx(1 / 3)
+    assert "eq (21)" in f["equation"] and "x0.33" in f["text"]
