@@ -90,12 +90,12 @@ def softness_tests(frame: pd.DataFrame) -> list[dict]:
 
     ``ratio = eta_r(repeat) / eta_r(map)``, ``z = (repeat - map) / hypot(sem, sem)``; both
     ``delta / h_min`` are given, so the control that changed is named with its size. A repeat
-    with no steady partner is listed with ``ratio = None``.
+    that is not steady itself, or has no steady partner, is listed with ``ratio = None`` and why.
     """
-    f = with_map_sigma(frame)
-    f = f[f["steady"]]
+    every = with_map_sigma(frame)
+    f = every[every["steady"]]
     out = []
-    for r in f[~f["at_map_sigma"]].to_dict("records"):
+    for r in every[~every["at_map_sigma"]].to_dict("records"):
         same = f[f["at_map_sigma"] & np.isclose(f["nu"], r["nu"]) & np.isclose(f["St"], r["St"], rtol=0.02)]
         row: dict[str, Any] = {
             "nu": float(r["nu"]),
@@ -105,7 +105,14 @@ def softness_tests(frame: pd.DataFrame) -> list[dict]:
             "eta_r_repeat_sem": float(r["eta_r_sem"]),
             "delta_over_hmin_repeat": float(r["delta_over_hmin"]),
         }
-        if same.empty:
+        if not r["steady"]:
+            row.update(
+                ratio=None,
+                z=None,
+                text=f"nu = {r['nu']:g}, St = {r['St']:.3g}: the repeat at Sigma = {r['Sigma']:.2g} is not steady "
+                f"(flagged; delta / h_min {r['delta_over_hmin']:.2g}): no softness test",
+            )
+        elif same.empty:
             row.update(
                 ratio=None, z=None, text=f"nu = {r['nu']:g}, St = {r['St']:.3g}: no steady point at the map's Sigma"
             )

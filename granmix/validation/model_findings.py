@@ -68,12 +68,37 @@ def model_bagnold_coefficient(material: Material, nu: float, *, rate: float = BA
 def crossover_findings(viscous_fits: dict, material: Material) -> list[dict]:
     """One finding per ``nu`` of ``viscous_fits`` (``{nu: viscous_limit_fit result}``): the DEM's and the
     model's crossover ``St`` and Bagnold coefficient, with the DEM's errors (first-order propagation).
+
+    Where the data do not resolve ``alpha`` from zero (``alpha < 2 alpha_err``) the DEM's crossover is
+    reported as a bound only, ``St > 1 / (alpha + 2 alpha_err)`` (``crossover_St_dem_lower``), and its
+    Bagnold coefficient ``eta_v alpha`` is not given.
     """
     out = []
     for key, f in sorted(viscous_fits.items(), key=lambda kv: float(kv[0])):
         nu = float(key)
         a, ae, ev, eve = f["alpha"], f["alpha_err"], f["eta_v"], f["eta_v_err"]
-        if not (a > 0 and ev > 0):
+        if not ev > 0:
+            continue
+        if not a > 2 * ae:
+            st_model = model_crossover_stokes(material, nu)
+            bound = 1.0 / (a + 2 * ae) if a + 2 * ae > 0 else float("inf")
+            st_text = f"{st_model:.3g}" if st_model is not None else "none in 1e-4 to 1e6"
+            out.append(
+                {
+                    "nu": nu,
+                    "crossover_St_dem": None,
+                    "crossover_St_dem_lower": bound,
+                    "crossover_St_model": st_model,
+                    "bagnold_dem": None,
+                    "bagnold_model": model_bagnold_coefficient(material, nu),
+                    "equation": "eqs (21), (26)-(27): the viscous damping of the agitation holds the collisional "
+                    "stress down until the Stokes number is large",
+                    "text": f"nu = {nu:g}: the DEM's viscous limit has alpha = {a:.3g} +- {ae:.2g}, not resolved from "
+                    f"zero, so its viscous-to-inertial crossover is only bounded: St > {bound:.3g} "
+                    "(1 / (alpha + 2 se)); "
+                    f"the model's is at St = {st_text} (tau_col = tau_l)",
+                }
+            )
             continue
         st_dem, st_dem_err = 1.0 / a, ae / a**2
         b_dem = ev * a

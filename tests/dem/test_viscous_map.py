@@ -118,3 +118,11 @@ def test_flagged_points_are_left_out_of_the_fit():
     f.loc[np.isclose(f["St"], 0.05, rtol=0.01), ["eta_r", "steady"]] = (100.0, False)
     e = viscous_map_summary(f)["by_nu"]["0.5"]
     assert e["n"] == 3 and e["eta_v"] == pytest.approx(ETA_V, rel=1e-2)
+
+
+def test_a_repeat_that_is_not_steady_is_listed_without_a_softness_verdict():
+    f = _map()
+    rep = _point(0.5, 5e-6, 0.5, 50.0, 1.0, 2.1, steady=False)
+    f = pd.concat([f, pd.DataFrame([rep]).assign(St=lambda d: d["shear_rate_star"] / d["eta0_star"])])
+    (t,) = softness_tests(f)
+    assert t["ratio"] is None and "not steady" in t["text"]

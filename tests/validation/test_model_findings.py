@@ -55,3 +55,11 @@ def test_dry_partners_bagnold_coefficient_is_set_beside_the_models_dry_limit_wit
     assert f["bagnold_model"] == pytest.approx(b_model, rel=1e-12)
     assert f["ratio"] == pytest.approx(1 / 3)
     assert "eq (21)" in f["equation"] and "x0.33" in f["text"]
+
+
+def test_a_viscous_limit_whose_alpha_is_not_resolved_from_zero_gives_a_crossover_bound_only():
+    fit = {"alpha": 0.04, "alpha_err": 0.09, "eta_v": 150.0, "eta_v_err": 14.0}
+    (f,) = crossover_findings({"0.55": fit}, NS)
+    assert f["crossover_St_dem"] is None and f["bagnold_dem"] is None
+    assert f["crossover_St_dem_lower"] == pytest.approx(1 / (0.04 + 2 * 0.09))
+    assert "only bounded" in f["text"] and "St > 4.55" in f["text"]
