@@ -129,6 +129,8 @@ STEPS = {
             "campaigns/ceta/checks.json",
             "granmix/data/datasets/granmix-dem-viscous-*/metadata.json",
             "scripts/viscous_tables.py",
+            "scripts/rerun_tables.py",
+            "granmix/data/datasets/granmix-dem-dry-v6/metadata.json",
         ],
         False,
     ),
@@ -196,7 +198,13 @@ def run_step(step: str) -> None:
             subprocess.run([sys.executable, "-m", "granmix", "calibrate", "friction", "--out", str(res)], check=True)
             _module("build_friction_laws.py").main([str(res)])
     elif step == "docs":
-        for script in ("friction_tables.py", "suspension_tables.py", "ceta_tables.py", "viscous_tables.py"):
+        for script in (
+            "friction_tables.py",
+            "suspension_tables.py",
+            "ceta_tables.py",
+            "viscous_tables.py",
+            "rerun_tables.py",
+        ):
             subprocess.run([sys.executable, str(SCRIPTS / script), "--docs", str(ROOT / "docs/dem.md")], check=True)
     elif step == "readme":
         subprocess.run([sys.executable, str(SCRIPTS / "readme_blocks.py")], check=True)
