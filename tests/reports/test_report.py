@@ -67,6 +67,7 @@ def test_main_job_runs_on_the_shipped_data_and_writes_the_report(tmp_path, capsy
         "suspension_acceptance",
         "paired_differences",
         "c_eta_estimators",
+        "viscous_map",
     ):
         assert f"id='fig-{fig}'" in text, fig
     assert "id='c_eta'" in text and "id='c_eta_statements'" in text
@@ -84,7 +85,8 @@ def test_main_job_runs_on_the_shipped_data_and_writes_the_report(tmp_path, capsy
     block = readme.split("<!-- run-summary")[1].split("<!-- /run-summary -->")[0]
     printed = block.split("```")[1].strip().splitlines()
     assert printed == out["summary"], "README.md is stale: run python scripts/pipeline.py --step readme"
-    for table in ("acceptance", "dem_vs_literature"):
+    # the viscous map's eta_v and alpha per nu (the compare group reads its datasets)
+    for table in ("acceptance", "dem_vs_literature", "viscous_map"):
         assert f"id='{table}'" in text or f'id="{table}"' in text, table
     # `granmix validate` (granmix.validation.cli) rescores the results folder: the same scores, written
     # through a temporary file that does not stay behind
