@@ -26,6 +26,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from granmix._atomic import write_text_atomic
 from granmix.data.dataset import flagged, read_dataset, write_dataset
 from granmix.dem.collect import collect_dataset
 from granmix.dem.plan import campaign_status, load_plan
@@ -90,7 +91,7 @@ def main(argv=None):
         ds = read_dataset(out / dataset_id(p))
         write_dataset(out / dataset_id(p), dict(ds.metadata, viscous_map=summary), ds.table)
     map_out = Path(args.map_out) if args.map_out else folder / "map.json"
-    map_out.write_text(json.dumps(summary, indent=1, default=float) + "\n")
+    write_text_atomic(map_out, json.dumps(summary, indent=1, default=float) + "\n")  # never half-written
     print(f"wrote {len(written)} datasets ({len(st['pending'])} points pending) and {map_out}")
     return 0
 
