@@ -6,8 +6,7 @@ Steps, in dependency order (``--list`` prints them with their inputs):
 ``tabulated``  the Chialvo & Sundaresan (2013) tables, from the copies the datasets keep in ``source/``
 ``laws``       the published-law dataset (Boyer et al. 2011) and the empty digitised slots
 ``boyer``      Boyer et al. (2011) Fig. 3(b), 51 points digitised by a third party, from their kept copy
-``dry``        ``granmix-dem-dry`` and ``granmix-dem-lubricated`` from their campaigns (drift flags)
-``dry-v6``     ``granmix-dem-dry-v6``: the dry campaign re-run at version 6, its errors against the old rule
+``dry``        ``granmix-dem-dry`` and ``granmix-dem-lubricated`` from their campaigns and re-runs (drift flags)
 ``friction``   the friction series ``granmix-dem-dry-mu*`` and the ``friction`` config
 ``suspension`` the saturated reference, its paired runs and acceptance checks
 ``ceta``       the ``C_eta`` campaign: the eq (40) runs at the paper's ``eta0*``, checks, pairs
@@ -61,22 +60,22 @@ STEPS = {
             "campaigns/dry/points/*.json",
             "campaigns/lubricated/campaign.json",
             "campaigns/lubricated/points/*.json",
-        ],
-        True,
-    ),
-    "dry-v6": (
-        "build_dry_rerun.py",
-        [
             "campaigns/dry-v6/campaign.json",
             "campaigns/dry-v6/points/*.json",
-            "granmix/dem/checks.py",
-            "granmix/data/datasets/granmix-dem-dry/data.csv",
+            "campaigns/lubricated-v6/campaign.json",
+            "campaigns/lubricated-v6/points/*.json",
         ],
         True,
     ),
     "friction": (
         "build_friction_datasets.py",
-        ["campaigns/friction/campaign.json", "campaigns/friction/points/*.json", "granmix/dem/friction.py"],
+        [
+            "campaigns/friction/campaign.json",
+            "campaigns/friction/points/*.json",
+            "campaigns/friction-v6/campaign.json",
+            "campaigns/friction-v6/points/*.json",
+            "granmix/dem/friction.py",
+        ],
         True,
     ),
     "suspension": (
@@ -84,6 +83,8 @@ STEPS = {
         [
             "campaigns/suspension/campaign.json",
             "campaigns/suspension/points/*.json",
+            "campaigns/suspension-v6/campaign.json",
+            "campaigns/suspension-v6/points/*.json",
             "granmix/dem/suspension.py",
             "granmix/dem/paired.py",
         ],
@@ -130,7 +131,8 @@ STEPS = {
             "granmix/data/datasets/granmix-dem-viscous-*/metadata.json",
             "scripts/viscous_tables.py",
             "scripts/rerun_tables.py",
-            "granmix/data/datasets/granmix-dem-dry-v6/metadata.json",
+            "campaigns/*/campaign.json",
+            "campaigns/*-v6/points/*.json",
         ],
         False,
     ),
@@ -148,7 +150,15 @@ STEPS = {
     ),
 }
 #: library modules every data step depends on
-COMMON = ["granmix/dem/collect.py", "granmix/dem/records.py", "granmix/dem/protocols.py", "granmix/data/dataset.py"]
+COMMON = [
+    "granmix/dem/collect.py",
+    "granmix/dem/records.py",
+    "granmix/dem/protocols.py",
+    "granmix/dem/plan.py",
+    "granmix/dem/rerun.py",
+    "granmix/dem/checks.py",
+    "granmix/data/dataset.py",
+]
 
 
 def inputs_hash(step: str) -> str:

@@ -1,7 +1,8 @@
-"""The re-run of the dry campaign against the original, for docs/dem.md (from the shipped ``granmix-dem-dry-v6``).
+"""The campaigns re-run at protocol version 6 against their originals, for docs/dem.md.
 
 ``python scripts/rerun_tables.py [--docs docs/dem.md]``: prints the block, or with ``--docs`` writes
-it between the ``dry-rerun`` markers of that file.
+it between the ``dry-rerun`` markers of that file. Read from the committed points of each campaign
+whose plan names a re-run (``superseded_by``), by :func:`granmix.dem.rerun.rerun_comparison`.
 """
 
 from __future__ import annotations
@@ -9,24 +10,46 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-import granmix.data as gd
+from granmix.dem.plan import load_plan
+from granmix.dem.rerun import rerun_comparison
+
+ROOT = Path(__file__).resolve().parent.parent
+CAMPAIGNS = ROOT / "campaigns"
 
 
-def rerun_text() -> str:
-    """Medians of the new-over-old standard errors, the RMS shift, and how many states are in."""
-    if "granmix-dem-dry-v6" not in {r["id"] for r in gd.list_datasets()}:
-        return "No point of the re-run has finished yet."
-    ds = gd.load("granmix-dem-dry-v6")
-    c = ds.metadata["provenance"]["rerun_comparison"]
-    pending = len(ds.metadata["provenance"].get("pending_points") or [])
-    med, rms = c["median_sem_ratio"], c["rms_shift_z"]
+def _num(x: float | None) -> str:
+    return "-" if x is None else f"{x:.2f}"
+
+
+def rerun_text(campaigns: Path = CAMPAIGNS) -> str:
+    """A table: per re-run campaign, points re-run, the median new/old standard error, the RMS shift."""
+    rows = []
+    for plan_file in sorted(campaigns.glob("*/campaign.json")):
+        if not load_plan(plan_file.parent).get("superseded_by"):
+            continue
+        c = rerun_comparison(plan_file.parent)
+        if c is None:
+            continue
+        med, rms = c.get("median_sem_ratio", {}), c.get("rms_shift_z", {})
+        rows.append(
+            f"| `{plan_file.parent.name}` | `{c['rerun']}` | {c['n_rerun']} of {c['n_points']} | "
+            f"{c.get('n_steady_in_both', 0)} | {_num(med.get('tau_star'))} | {_num(med.get('p_star'))} | "
+            f"{_num(rms.get('tau_star'))} | {_num(rms.get('p_star'))} |"
+        )
+    if not rows:
+        return "No campaign has a re-run yet."
+    head = (
+        "| campaign | re-run | points re-run | steady in both runs | new / old sem, `tau*` (median) | "
+        "new / old sem, `p*` | RMS shift, `tau*` (combined se) | RMS shift, `p*` |\n"
+        "|---|---|---|---|---|---|---|---|\n"
+    )
     return (
-        f"`granmix-dem-dry-v6` ({ds.n_points} of {ds.n_points + pending} states re-run so far; the default "
-        "calibration still fits `granmix-dem-dry`): over the "
-        f"{c['n_steady_in_both']} states steady in both runs, the current rule's standard error over the old "
-        f"one has median {med['tau_star']:.2f} for `tau*` and {med['p_star']:.2f} for `p*`; the two runs of a "
-        f"state (independent trajectories) differ by an RMS of {rms['tau_star']:.2f} and {rms['p_star']:.2f} "
-        "combined standard errors (about 1 with honest errors; the old errors in the combination are too small)."
+        head
+        + "\n".join(rows)
+        + "\n\nThe shipped datasets carry each finished re-run point in place of the original (`sem_method` "
+        "`acf`), and the original elsewhere (`blocks-1tau`). The two runs of a state are independent "
+        "trajectories: with honest errors the RMS of their shift in combined standard errors is about 1, "
+        "and the old half of each combination is too small."
     )
 
 

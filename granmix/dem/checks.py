@@ -75,24 +75,28 @@ def compare_settings(a: SettingMean, b: SettingMean, *, what: str, control: str)
     }
 
 
-def compare_reruns(new: pd.DataFrame, old: pd.DataFrame) -> dict:
+def compare_reruns(new: pd.DataFrame, old: pd.DataFrame, on: list[str] | None = None) -> dict:
     """A campaign run again (another protocol version: another deck and error rule) against the original.
 
-    Per state ``(nu, shear_rate_star, seed)`` both tables hold: the new over the old standard error
+    Per state both tables hold (matched on the columns ``on``, by default :data:`RERUN_STATE`
+    ``(nu, shear_rate_star, seed)``; a campaign of several protocols or time steps matches on the
+    point's ``key``): the new over the old standard error
     of ``tau*`` and ``p*``, and the shift of the mean in units of the combined error (the two are
     independent trajectories of one state, so with honest errors its RMS is about 1).
 
     Returns ``{"states": [...], "median_sem_ratio": {q: ...}, "n": ...}``; a state flagged
     non-stationary in either run is listed but left out of the medians.
     """
-    m = new.merge(old, on=RERUN_STATE, suffixes=("_new", "_old"))
+    on = list(on or RERUN_STATE)
+    state = on + [c for c in RERUN_STATE if c not in on]
+    m = new.merge(old[[c for c in old.columns if c not in state or c in on]], on=on, suffixes=("_new", "_old"))
     rows = []
     ratios: dict[str, list[float]] = {"tau_star": [], "p_star": []}
     for r in m.to_dict("records"):
         steady = not any(
             f"{q} non-stationary" in str(r[f"flags_{w}"] or "") for q in ("tau_star", "p_star") for w in ("new", "old")
         )
-        row = {k: r[k] for k in RERUN_STATE}
+        row = {k: r[k] for k in state}
         for q in ("tau_star", "p_star"):
             ratio = r[f"{q}_sem_new"] / r[f"{q}_sem_old"]
             z = (r[f"{q}_new"] - r[f"{q}_old"]) / float(np.hypot(r[f"{q}_sem_new"], r[f"{q}_sem_old"]))

@@ -230,6 +230,8 @@ def cmd_status(args: argparse.Namespace) -> int:
                     "done": len(st["done"]),
                     "failed": [{"key": r["key"], "reason": r.get("reason")} for r in st["failed"]],
                     "pending": len(st["pending"]),
+                    "done_by_rerun": len(st["superseded"]),
+                    "rerun": st["plan"].get("superseded_by"),
                     "in_progress": progress,
                     "machine_time_core_hours": round(hours, 3),
                     "remaining_core_hours_estimate": round(left, 2),
@@ -241,6 +243,11 @@ def cmd_status(args: argparse.Namespace) -> int:
     print(
         f"{args.folder}: {len(st['done'])} done, {len(st['failed'])} failed, {len(st['pending'])} pending "
         f"of {len(st['points'])}"
+        + (
+            f" ({len(st['superseded'])} of the done are the re-run's results, {st['plan']['superseded_by']})"
+            if st["plan"].get("superseded_by")
+            else ""
+        )
     )
     for r in st["failed"]:
         print(f"  failed {r['key']}: {r.get('reason')}")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pandas as pd
@@ -16,6 +16,7 @@ from .logs import loop_time, point_progress
 from .plan import campaign_status
 from .protocols import PREPARATION_STEPS, PROTOCOLS, WITHDRAWN_VERSIONS
 from .records import VERSION6_COLUMNS, machine_time_s, point_to_record
+from .rerun import rerun_comparison
 
 if TYPE_CHECKING:
     from .protocols import StatePoint
@@ -109,7 +110,7 @@ _COLUMNS = {
     "seed": ("-", "random seed of the packing"),
     "n_particles": ("-", "number of spheres"),
     "tau_star": ("-", "-P_xy (compute pressure with temp/deform), time average"),
-    "tau_star_sem": ("-", "standard error from block averages (blocks >= 2 tau_int)"),
+    "tau_star_sem": ("-", "standard error of the mean, by the rule the row's sem_method names"),
     "p_star": ("-", "(P_xx + P_yy + P_zz) / 3"),
     "p_star_sem": ("-", "standard error"),
     "stress_ratio": ("-", "tau* / p*"),
@@ -160,6 +161,20 @@ _COLUMNS = {
         "nu U^2 / (3 p*), as a number; 'not recorded' where the run did not record the drift (version 1)",
     ),
 }
+
+
+def _sem_source(table: pd.DataFrame) -> str:
+    """How the standard errors of the rows of ``table`` were computed (its ``sem_method`` column)."""
+    rules = {
+        "acf": "sqrt(var / n) with n / tau samples, tau the integrated autocorrelation time of "
+        "emcee.autocorr.integrated_time, checked by batch means over blocks of at least 5 tau (granmix.dem.reduce)",
+        "blocks-1tau": "the scatter of block means one autocorrelation time long (the rule before 2026-12-18; "
+        "about a quarter too small for these series)",
+    }
+    used = [m for m in ("acf", "blocks-1tau") if m in set(table["sem_method"])]
+    if len(used) == 1:
+        return rules[used[0]]
+    return "by row, see the column sem_method: " + "; ".join(f"{m}: {rules[m]}" for m in used)
 
 
 def material_spec(proto: str) -> dict | None:
@@ -292,6 +307,11 @@ def collect_dataset(
     several_dt = df["dt_fraction"].nunique() > 1  # independent runs of one state with other time steps
     df["T_scaled"] = df["T_star"] / df["shear_rate_star"] ** 2
     df["T_scaled_sem"] = df["T_star_sem"] / df["shear_rate_star"] ** 2
+    # a column of protocol version 6 that only some rows recorded (a re-run in progress) is left out
+    # until every row has it, and the provenance says so: never an empty or made-up cell
+    partial = [k for k in VERSION6_COLUMNS if k in df and df[k].isna().any()]
+    partial_counts = {k: df[k].notna().sum() for k in partial}
+    df = df.drop(columns=partial)
     cols = {k: {"unit": u, "description": d} for k, (u, d) in _COLUMNS.items() if k in df or k not in VERSION6_COLUMNS}
     if several_dt:
         cols = dict(
@@ -343,7 +363,7 @@ def collect_dataset(
         for r in st["failed"]
     ]
     withdrawn = _withdrawn_runs(folder)
-    meta = {
+    meta: dict[str, Any] = {
         "id": dataset_id,
         "title": f"granmix reproduction DEM, protocol '{proto}' ({p.reference}): tau*, p*, T vs nu and gammadot*",
         "kind": "simulated",
@@ -368,8 +388,7 @@ def collect_dataset(
             q: {
                 "column": f"{q}_sem",
                 "kind": "standard error of the mean",
-                "source": "block averages of the measured time series, blocks >= 2 integrated "
-                "autocorrelation times (granmix.dem.reduce)",
+                "source": _sem_source(df),
             }
             for q in ("tau_star", "p_star", "stress_ratio", "T_star", "T_scaled")
         },
@@ -416,6 +435,22 @@ def collect_dataset(
             ),
         },
     }
+    if partial_counts:
+        meta["provenance"]["columns_left_out"] = {
+            k: f"recorded by {int(n)} of {len(df)} rows (protocol version 6); shipped once every row has it"
+            for k, n in partial_counts.items()
+        }
+    rerun = rerun_comparison(folder, {r["key"] for r in done} | {pt.key for pt in st["pending"]})
+    if rerun is not None:
+        by_rerun = [r for r in done if r["key"] in set(st["superseded"])]
+        rerun["rows_by_rerun"] = len(by_rerun)
+        rerun["machine_time_core_hours"] = round(sum(machine_time_s(r) for r in by_rerun) / 3600, 3)
+        rerun["note"] = (
+            f"the points of this dataset that the re-run {rerun['rerun']} (protocol version 6) has finished are its "
+            "results, the others the original's; each row's sem_method names its error rule. 'states' compares the "
+            "two runs of each re-run state (granmix.dem.checks.compare_reruns)"
+        )
+        meta["provenance"]["rerun"] = rerun
     if protocol is not None:  # a campaign of several protocols: only this one's withdrawn runs
         meta["provenance"]["withdrawn_runs"] = [w for w in withdrawn if w["key"].startswith(f"{proto}_")]
     for k, v in (extra_metadata or {}).items():

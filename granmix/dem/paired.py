@@ -47,13 +47,29 @@ def _pair_key(point: dict) -> tuple:
 
 
 def pair_results(folder: str | Path, lubricated: str, dry: str) -> list[tuple[dict, dict]]:
-    """``[(lub_result, dry_result), ...]`` of the finished pairs of the two protocols in ``folder``."""
+    """``[(lub_result, dry_result), ...]`` of the finished pairs of the two protocols in ``folder``.
+
+    Partners share :data:`PAIR_FIELDS`, the protocol version among them: one deck for both runs.
+    In a campaign with a re-run (:mod:`granmix.dem.rerun`) a state is paired by its re-run results
+    where both runs of the pair are re-run, and by its original results until then.
+    """
     st = campaign_status(folder)
-    dry_by_key = {_pair_key(r["point"]): r for r in st["done"] if r["point"]["protocol"] == dry}
+    own = campaign_status(folder, follow_rerun=False)["done"] if st["superseded"] else st["done"]
+
+    def partners(results):
+        return {_pair_key(r["point"]): r for r in results if r["point"]["protocol"] == dry}
+
+    newest, original = partners(st["done"]), partners(own)
+    own_by_key = {r["key"]: r for r in own}
     pairs = []
     for r in st["done"]:
-        if r["point"]["protocol"] == lubricated and _pair_key(r["point"]) in dry_by_key:
-            pairs.append((r, dry_by_key[_pair_key(r["point"])]))
+        if r["point"]["protocol"] != lubricated:
+            continue
+        if _pair_key(r["point"]) in newest:
+            pairs.append((r, newest[_pair_key(r["point"])]))
+        elif r["key"] in own_by_key and _pair_key(own_by_key[r["key"]]["point"]) in original:
+            first = own_by_key[r["key"]]  # one of the two is re-run, its partner not yet: the original pair
+            pairs.append((first, original[_pair_key(first["point"])]))
     return sorted(pairs, key=lambda p: (p[0]["point"]["nu"], p[0]["point"]["shear_rate_star"], p[0]["point"]["seed"]))
 
 

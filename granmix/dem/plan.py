@@ -265,12 +265,31 @@ def read_result(path: Path) -> dict | None:
     return res
 
 
-def campaign_status(folder: str | Path) -> dict:
-    """``{points, done, failed, pending, corrupted}`` of a campaign, read from its plan and result files."""
+def campaign_status(folder: str | Path, *, follow_rerun: bool = True) -> dict:
+    """``{plan, points, done, failed, pending, superseded}`` of a campaign, read from its plan and result files.
+
+    A campaign whose plan names a re-run (``superseded_by``, written by
+    :func:`granmix.dem.rerun.plan_rerun`) reports each point the re-run has finished with the
+    re-run's result (its protocol version in ``result["point"]``), and lists those keys in
+    ``superseded``; ``follow_rerun=False`` reads the campaign's own results only.
+    """
     plan = load_plan(folder)
     pts = [StatePoint(**p) for p in plan["points"]]
-    done, failed, pending = [], [], []
+    newer: dict[str, dict] = {}
+    if follow_rerun and plan.get("superseded_by"):
+        other = Path(folder).with_name(str(plan["superseded_by"]))
+        if load_plan(other).get("rerun_of") != Path(folder).name:
+            raise GranmixError(
+                f"{Path(folder) / 'campaign.json'}: superseded_by names {other}, which is not its re-run "
+                "(that plan's rerun_of differs)"
+            )
+        newer = {r["key"]: r for r in campaign_status(other, follow_rerun=False)["done"]}
+    done, failed, pending, superseded = [], [], [], []
     for pt in pts:
+        if pt.key in newer:
+            done.append(newer[pt.key])
+            superseded.append(pt.key)
+            continue
         rp = result_path(folder, pt)
         res = read_result(rp) if rp.exists() else None
         if res is None:
@@ -279,4 +298,4 @@ def campaign_status(folder: str | Path) -> dict:
             done.append(res)
         else:
             failed.append(res)
-    return {"plan": plan, "points": pts, "done": done, "failed": failed, "pending": pending}
+    return {"plan": plan, "points": pts, "done": done, "failed": failed, "pending": pending, "superseded": superseded}

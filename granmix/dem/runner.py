@@ -247,7 +247,7 @@ def rereduce_campaign(folder: str | Path) -> list:
     Points whose series are gone keep their results.
     """
     redone = []
-    for res in campaign_status(folder)["done"]:
+    for res in campaign_status(folder, follow_rerun=False)["done"]:  # this folder's results only
         work = Path(folder) / "work" / res["key"]
         logs = sorted(work.glob("log*.lammps"))
         done_lines = [ln for f in logs for ln in f.read_text().splitlines() if ln.startswith("GRANMIX_DONE")]

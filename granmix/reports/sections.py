@@ -172,6 +172,13 @@ def data_status(metadata: dict, table: pd.DataFrame | None = None) -> str:
         parts.append(f"{_count(len(prov['withdrawn_runs']), 'run')} withdrawn for a protocol fault (not used)")
     if "uncertainty" in metadata and not metadata["uncertainty"] and not metadata.get("empty"):
         parts.append("no error bars stated by the source (none invented; a fit would use the discrepancy scale alone)")
+    if table is not None and "sem_method" in table and (table["sem_method"] == "blocks-1tau").any():
+        old = int((table["sem_method"] == "blocks-1tau").sum())
+        rerun = (prov.get("rerun") or {}).get("rerun")
+        parts.append(
+            f"{old} of {len(table)} points with errors by the old rule (blocks-1tau: about a quarter too small)"
+            + (f", their re-run {rerun} pending" if rerun else "")
+        )
     if table is not None and "flags" in table and (table["flags"].fillna("") != "").any():
         parts.append(f"{_count(int((table['flags'].fillna('') != '').sum()), 'point')} with a reducer flag")
     return "; ".join(parts) if parts else "-"

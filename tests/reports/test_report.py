@@ -121,6 +121,17 @@ def test_report_data_status_names_pending_unresolved_withdrawn_and_flagged_point
     assert data_status({"provenance": {}}, pd.DataFrame({"flags": ["", ""]})) == "-"
 
 
+def test_report_data_status_counts_the_points_whose_errors_are_by_the_old_rule_and_names_their_rerun():
+    import pandas as pd
+
+    from granmix.reports.sections import data_status
+
+    table = pd.DataFrame({"flags": ["", "", ""], "sem_method": ["acf", "blocks-1tau", "blocks-1tau"]})
+    text = data_status({"provenance": {"rerun": {"rerun": "dry-v6"}}}, table)
+    assert "2 of 3 points with errors by the old rule" in text and "dry-v6 pending" in text
+    assert data_status({"provenance": {}}, table.assign(sem_method="acf")) == "-"
+
+
 def test_flagged_points_are_drawn_hollow_in_the_data_figures(tmp_path):
     import numpy as np
     import pandas as pd

@@ -1,0 +1,107 @@
+"""Campaigns run again at a later protocol version, and the results that supersede the originals.
+
+A result file's name is the point's key, and the key does not hold the protocol version: a
+re-run at version 6 of a version 2 point would overwrite its result. So a re-run is a campaign of
+its own, ``<campaign>-v<version>``, beside the original, with the same points at the new version.
+:func:`plan_rerun` writes it, and records the link in both plans: the re-run's ``rerun_of`` and
+the original's ``superseded_by`` (each the other folder's name, both folders in one parent).
+
+:func:`granmix.dem.plan.campaign_status` follows ``superseded_by``: a point of the original
+whose re-run has finished is reported with the re-run's result, and every other point with the
+original's. So the shipped datasets are rebuilt from the newest result of each state, point by
+point as the re-run progresses, and each row says which rule gave its errors (``sem_method``).
+:func:`rerun_comparison` compares the two runs of each re-run state.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import pandas as pd
+
+from granmix._errors import GranmixError
+
+from .checks import compare_reruns
+from .plan import campaign_status, load_plan, plan_campaign, write_json_atomic
+from .protocols import StatePoint
+from .records import point_to_record
+
+__all__ = ["RERUN_VERSION", "plan_rerun", "rerun_comparison", "rerun_folder"]
+
+#: the protocol version a re-run plans its points at (errors by ``emcee.autocorr.integrated_time``,
+#: the drift fix, overlaps and the stress by channel recorded, series kept)
+RERUN_VERSION = 6
+
+
+def rerun_folder(source: str | Path, version: int = RERUN_VERSION) -> Path:
+    """Where the re-run of campaign ``source`` at ``version`` lives: ``<source>-v<version>`` beside it."""
+    source = Path(source)
+    return source.with_name(f"{source.name}-v{version}")
+
+
+def plan_rerun(source: str | Path, version: int = RERUN_VERSION) -> Path:
+    """Plan every point of campaign ``source`` again at protocol ``version``; returns the re-run's plan.
+
+    The re-run keeps each point's state (concentration, rate, seed, size, strains, time step),
+    the original's ``run_first`` order and per-job time limit. Planning again adds nothing already
+    planned. A point of the original planned at ``version`` or later already is not re-run.
+    The original's plan gains ``superseded_by`` (nothing else of it changes).
+    """
+    source = Path(source)
+    plan = load_plan(source)
+    if plan.get("rerun_of"):
+        raise GranmixError(f"{source}: is itself a re-run (of {plan['rerun_of']!r}); re-run the original")
+    folder = rerun_folder(source, version)
+    if plan.get("superseded_by") not in (None, folder.name):
+        raise GranmixError(
+            f"{source / 'campaign.json'}: already superseded by {plan['superseded_by']!r}, not {folder.name!r}"
+        )
+    if (folder / "campaign.json").exists():
+        other = load_plan(folder).get("rerun_of")
+        if other != source.name:
+            raise GranmixError(
+                f"{folder / 'campaign.json'}: a campaign that is not the re-run of {source.name!r} "
+                f"(its rerun_of is {other!r}); it is left as it is"
+            )
+    points = [
+        replace(pt, protocol_version=version)
+        for pt in (StatePoint(**p) for p in plan["points"])
+        if pt.protocol_version < version
+    ]
+    if not points:
+        raise GranmixError(f"{source}: every point is planned at version {version} or later; nothing to re-run")
+    path = plan_campaign(folder, points, name=folder.name, time_limit_s=plan.get("time_limit_s"))
+    rerun = load_plan(folder)
+    keys = {pt.key for pt in points}
+    rerun["rerun_of"] = source.name
+    rerun["run_first"] = [k for k in plan.get("run_first", []) if k in keys]
+    write_json_atomic(path, rerun)
+    if plan.get("superseded_by") != folder.name:
+        plan["superseded_by"] = folder.name
+        write_json_atomic(source / "campaign.json", plan)
+    return path
+
+
+def rerun_comparison(source: str | Path, keys: set[str] | None = None) -> dict | None:
+    """The re-run states of campaign ``source`` against their original runs (``None`` without a re-run).
+
+    :func:`granmix.dem.checks.compare_reruns` on the records of both runs of each state the
+    re-run has finished (of the points ``keys`` only, if given: one dataset's), with how many
+    points are re-run so far (``n_rerun``) of how many (``n_points``).
+    """
+    source = Path(source)
+    plan = load_plan(source)
+    if not plan.get("superseded_by"):
+        return None
+    folder = source.with_name(plan["superseded_by"])
+    keep = (lambda k: True) if keys is None else (lambda k: k in keys)  # noqa: E731
+    new = [r for r in campaign_status(folder, follow_rerun=False)["done"] if keep(r["key"])]
+    old = [r for r in campaign_status(source, follow_rerun=False)["done"] if keep(r["key"])]
+    n_points = sum(keep(StatePoint(**p).key) for p in plan["points"])
+    out = {"rerun": folder.name, "n_rerun": len(new), "n_points": n_points}
+    if not new:
+        return out
+    table = lambda results: pd.DataFrame([dict(point_to_record(r), key=r["key"]) for r in results])  # noqa: E731
+    comp = compare_reruns(table(new), table(old), on=["key"]) if old else {"states": [], "n": 0}
+    return dict(comp, **out)
