@@ -10,6 +10,7 @@ import argparse
 import errno
 import json
 import logging
+import os
 import sys
 
 import numpy as np
@@ -268,6 +269,9 @@ def main(argv: list[str] | None = None) -> int:
 def _run(args):
     try:
         return args.func(args) or 0
+    except BrokenPipeError:  # the reader went away (``granmix ... | head``): what it read was all it wanted
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no second error at exit's flush
+        return 0
     except (GranmixError, OSError) as exc:  # the user's input, or the machine's refusal: one line, exit 2
         if args.debug or not _is_user_error(exc):
             raise
@@ -276,8 +280,6 @@ def _run(args):
     except KeyboardInterrupt:
         print("granmix: interrupted; outputs are written atomically, nothing half-written was left", file=sys.stderr)
         return 130
-    except BrokenPipeError:  # pragma: no cover
-        return 0
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -129,3 +129,20 @@ def test_global_options_work_after_the_subcommand_too(tmp_path, capsys):
         main(["dem", "status", str(tmp_path / "none"), "--debug"])
     assert main(["dem", "status", str(tmp_path / "none")]) == 2  # without it: one line, exit 2
     assert "no campaign plan" in capsys.readouterr().err
+
+
+def test_a_reader_that_stops_early_gets_no_traceback_and_the_command_exits_0():
+    import subprocess
+    import sys
+
+    nus = [f"{0.30 + 0.0005 * k:.4f}" for k in range(600)]  # 600 x 4 rows: far more than a pipe's buffer
+    cmd = ["-m", "granmix", "eval", "--preset", "chialvo-2012-dry", "--csv", "--nu", *nus]
+    proc = subprocess.Popen(
+        [sys.executable, *cmd, "--shear-rate-star", "1e-4", "1e-3", "1e-2", "1e-1"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    proc.stdout.readline()
+    proc.stdout.close()  # like `| head -1`: the rest has nowhere to go
+    err = proc.stderr.read().decode()
+    assert proc.wait() == 0 and "Traceback" not in err and "BrokenPipe" not in err, err

@@ -104,20 +104,23 @@ def compare_reruns(new: pd.DataFrame, old: pd.DataFrame, on: list[str] | None = 
             if steady:
                 ratios[q].append(float(ratio))
         row["steady_in_both"] = steady
+        # a deck whose dynamics did not change (version 5 to 6 adds outputs only) repeats the trajectory
+        # bit for bit: the two means are one measurement, and their shift says nothing about the errors
+        row["same_trajectory"] = all(r[f"{q}_new"] == r[f"{q}_old"] for q in ("tau_star", "p_star"))
         rows.append(row)
+    independent = [r for r in rows if r["steady_in_both"] and not r["same_trajectory"]]
     return {
         "states": rows,
         "n": len(rows),
         "n_steady_in_both": sum(r["steady_in_both"] for r in rows),
+        "n_independent": len(independent),
         "median_sem_ratio": {q: float(np.median(v)) if v else None for q, v in ratios.items()},
         "rms_shift_z": {
-            q: float(np.sqrt(np.mean([r[f"{q}_shift_z"] ** 2 for r in rows if r["steady_in_both"]])))
-            if any(r["steady_in_both"] for r in rows)
-            else None
+            q: float(np.sqrt(np.mean([r[f"{q}_shift_z"] ** 2 for r in independent]))) if independent else None
             for q in ("tau_star", "p_star")
         },
         "note": "ratio: standard error of the version 6 re-run (current rule) over that of the "
-        "original run (old rule); "
-        "shift_z: (new - old) / hypot(sem_new, sem_old), two independent trajectories of one state; with honest errors "
-        "its RMS is about 1",
+        "original run (old rule); shift_z: (new - old) / hypot(sem_new, sem_old); its RMS is over the states "
+        "whose two runs are independent trajectories (with honest errors about 1), not those that repeated "
+        "the original's trajectory exactly (same_trajectory: one series reduced by two rules)",
     }

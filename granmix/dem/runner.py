@@ -304,6 +304,12 @@ def run_campaign(
     points added to (or removed from) ``campaign.json`` while a campaign runs
     are picked up without a restart.  Each point is started at most once per call.
     """
+    later = load_plan(folder).get("superseded_by")
+    if later:  # its pending points would run at the old protocol version: the re-run holds them all
+        raise GranmixError(
+            f"{folder}: superseded by its re-run {later!r} (every point at the current protocol version); "
+            f"run {Path(folder).with_name(str(later))} instead"
+        )
     todo, st = _queue(folder, set(), retry_failed)
     if not todo and lmp is None:  # nothing to run: a finished campaign needs no LAMMPS (a binary named is checked)
         launch_command(["lmp"], mpi_ranks, launcher)  # a bad launcher or rank count is still refused

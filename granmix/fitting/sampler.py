@@ -160,23 +160,6 @@ def _ignore_sigint():
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-#: the ensemble moves a config can choose (``sampling.moves``)
-MOVES = ("stretch", "de-snooker")
-
-
-def _moves(kind: str):
-    """emcee's moves: ``stretch`` (Goodman & Weare, emcee's default), or ``de-snooker``.
-
-    ``de-snooker`` is the mixture emcee's documentation shows for posteriors the stretch move
-    crosses slowly: differential evolution (80 %) with its snooker variant (20 %).
-    """
-    if kind == "stretch":
-        return None
-    if kind == "de-snooker":
-        return [(emcee.moves.DEMove(), 0.8), (emcee.moves.DESnookerMove(), 0.2)]
-    raise GranmixError(f"sampling moves {kind!r}: one of {', '.join(MOVES)}")
-
-
 def _pool(kind):
     if kind in (None, "none"):
         return None
@@ -311,7 +294,6 @@ def sample_posterior(
     vectorize: bool = True,
     progress: bool = True,
     thin_target: int = 2000,
-    moves: str = "stretch",
 ) -> SamplingResult:
     """Sample the posterior of ``problem`` with emcee's ensemble sampler, starting near ``start``.
 
@@ -380,7 +362,7 @@ def sample_posterior(
     use_pool = _pool(pool)
     vec = vectorize and use_pool is None
     sampler = emcee.EnsembleSampler(
-        walkers, ndim, fn, pool=use_pool, vectorize=vec, backend=backend, parameter_names=None, moves=_moves(moves)
+        walkers, ndim, fn, pool=use_pool, vectorize=vec, backend=backend, parameter_names=None
     )
     sampler.random_state = np.random.RandomState(seed).get_state()
     t0 = time.perf_counter()

@@ -791,3 +791,28 @@ def test_a_rerun_with_errors_twice_as_large_and_means_one_combined_error_apart_i
     flagged = compare_reruns(new, old)
     assert flagged["n"] == 3 and flagged["n_steady_in_both"] == 2  # listed, left out of the medians
     assert not flagged["states"][2]["steady_in_both"]
+
+
+def test_a_rerun_that_repeats_the_trajectory_exactly_counts_in_the_error_ratio_but_not_in_the_shift():
+    from granmix.dem.checks import compare_reruns
+
+    old = pd.DataFrame(
+        {
+            "nu": [0.5, 0.6],
+            "shear_rate_star": [1e-3, 1e-3],
+            "seed": [1, 1],
+            "tau_star": [1.0, 2.0],
+            "tau_star_sem": [0.1, 0.2],
+            "p_star": [1.0, 1.0],
+            "p_star_sem": [0.1, 0.1],
+            "flags": ["", ""],
+        }
+    )
+    # state 1: the same series (same means), reduced by a rule giving 1.5 times the error; state 2: an
+    # independent trajectory two combined errors away
+    new = old.assign(tau_star_sem=1.5 * old["tau_star_sem"], p_star_sem=1.5 * old["p_star_sem"])
+    new.loc[1, "tau_star"] = 2.0 + 2 * float(np.hypot(0.3, 0.2))
+    c = compare_reruns(new, old)
+    assert [s["same_trajectory"] for s in c["states"]] == [True, False]
+    assert c["n_independent"] == 1 and c["rms_shift_z"]["tau_star"] == pytest.approx(2.0)
+    assert c["median_sem_ratio"]["tau_star"] == pytest.approx(1.5)  # both states count here

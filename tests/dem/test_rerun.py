@@ -159,3 +159,13 @@ def test_a_pair_is_formed_by_one_deck_the_original_pair_until_both_partners_are_
     (pair,) = pair_results(folder, "ns2015", "bidisperse-dry")
     assert [r["point"]["protocol_version"] for r in pair] == [6, 6]
     assert pair[0]["tau_star"] - pair[1]["tau_star"] == pytest.approx(1.0e-3)
+
+
+def test_running_a_superseded_campaign_is_refused_with_the_folder_to_run_instead(original, capsys):
+    from granmix.cli import main
+
+    folder, _ = original
+    plan_rerun(folder)
+    assert main(["dem", "run", str(folder)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "superseded by its re-run 'dry-v6'" in err[0] and str(folder.with_name("dry-v6")) in err[0]

@@ -111,13 +111,20 @@ parameters:
   # compared with its 247 (that is the c_eta section's eq (40) at the paper's eta0*)
   C_eta_x10: {value: 1000.0, min: 1.0, max: 20000.0, prior: log-uniform}
   C_eta_x20: {value: 700.0, min: 1.0, max: 20000.0, prior: log-uniform}
-  sigma_dry: {value: 0.1, min: 0.001, max: 3.0, prior: log-uniform}
-  sigma_mu1: {value: 0.1, min: 0.001, max: 3.0, prior: log-uniform}
-  sigma_paired_x10: {value: 0.1, min: 0.001, max: 3.0, prior: log-uniform}
-  sigma_paired_x20: {value: 0.1, min: 0.001, max: 3.0, prior: log-uniform}
+  # the discrepancy scales (in their residuals' units): half-normal, sd 1 (Gelman 2006 for scales).
+  # Log-uniform down to 0.001 put the paired scales, which three conditions per liquid bound only from
+  # above, on a plateau the data cannot tell from zero: it narrowed C_eta by the choice of that bound
+  # (C_eta_x10 [733, 1473] against [604, 1799]) and the chain never settled (100000 steps, tau +16 %)
+  sigma_dry: {value: 0.1, min: 0.0, max: 3.0, prior: normal, prior_mean: 0.0, prior_sd: 1.0}
+  sigma_mu1: {value: 0.1, min: 0.0, max: 3.0, prior: normal, prior_mean: 0.0, prior_sd: 1.0}
+  sigma_paired_x10: {value: 0.1, min: 0.0, max: 3.0, prior: normal, prior_mean: 0.0, prior_sd: 1.0}
+  sigma_paired_x20: {value: 0.1, min: 0.0, max: 3.0, prior: normal, prior_mean: 0.0, prior_sd: 1.0}
+# the chain's first run is 40000 steps: a shorter one can pass the settling test by chance (its
+# first half, about 20 tau, estimates tau too low). tests/reports/test_report.py checks the sampled
+# C_eta quantiles against the exact marginal on a grid
 sampling:
   walkers: 32
-  steps: 3000
+  steps: 40000
   until_converged: true
-  max_steps: 40000
+  max_steps: 100000
   seed: 20261212
