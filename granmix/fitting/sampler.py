@@ -465,7 +465,8 @@ def prior_sensitivity(
     off with the physical parameters): *widened* (a log-uniform prior to ``[min / factor, max *
     factor]``, a uniform one by ``factor - 1`` widths on each side, not below 0 if it started at 0
     or above, a normal prior's sd times ``factor``) and *reshaped* (uniform and log-uniform swapped
-    over the same bounds, where both are proper). The posterior is sampled again with ``sample_kw``
+    over the same bounds, where both are proper; a half-normal scale made log-uniform on
+    ``[1e-3, max]``). The posterior is sampled again with ``sample_kw``
     (to convergence unless they say otherwise). One row per change and physical parameter: the
     base and changed median and 95 % HDI, the shift of the median in base posterior sd, and the
     Monte Carlo error of that shift (``1.25 sqrt(1 / ESS_base + 1 / ESS_changed)`` sd, with ESS the
@@ -486,6 +487,8 @@ def prior_sensitivity(
             changes.append((n, "reshaped", {}, "uniform"))
         elif spec.prior == "normal":
             changes.append((n, "widened", dict(prior_sd=float(spec.prior_sd or 1.0) * factor), None))
+            if spec.min == 0 and spec.prior_mean == 0:  # a half-normal scale: against log-uniform from 1e-3
+                changes.append((n, "reshaped", dict(min=1e-3), "log-uniform"))
         else:
             width = spec.max - spec.min
             lo = spec.min - (factor - 1) * width

@@ -454,6 +454,27 @@ def test_prior_sensitivity_moves_an_identified_parameter_little_and_reports_each
     assert (a0["shift_in_sd"].abs() < 0.5).all() and (a0["mc_error_in_sd"] > 0).all()
 
 
+def test_prior_sensitivity_sets_a_half_normal_scale_against_a_log_uniform_one(synthetic_root):
+    from granmix.fitting import prior_sensitivity
+
+    cfg = config()
+    cfg["parameters"]["sigma_dry"] = {
+        "value": 0.1,
+        "min": 0.0,
+        "max": 3.0,
+        "prior": "normal",
+        "prior_mean": 0.0,
+        "prior_sd": 1.0,
+    }
+    prob = problem_from_config(cfg)
+    lsq = fit_least_squares(prob)
+    kw = dict(walkers=24, steps=300, until_converged=False, progress=False, seed=8)
+    base = sample_posterior(prob, lsq.best, lsq.stderr, **kw)
+    sens = prior_sensitivity(prob, base, lsq.best, lsq.stderr, **kw)
+    rows = sens[sens["changed_prior_of"] == "sigma_dry"]
+    assert set(rows["changed_prior"]) == {"normal sd 10", "log-uniform [0.001, 3]"}
+
+
 def test_a0_moves_with_the_nu_c_it_is_calibrated_with_and_the_true_nu_c_fits_best(synthetic_root):
     from granmix.fitting import nu_c_sensitivity
 
