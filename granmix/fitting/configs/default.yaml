@@ -114,7 +114,8 @@ parameters:
   # the discrepancy scales (in their residuals' units): half-normal, sd 1 (Gelman 2006 for scales).
   # Log-uniform down to 0.001 put the paired scales, which three conditions per liquid bound only from
   # above, on a plateau the data cannot tell from zero: it narrowed C_eta by the choice of that bound
-  # (C_eta_x10 [733, 1473] against [604, 1799]) and the chain never settled (100000 steps, tau +16 %)
+  # (with log-uniform priors the exact 95 % interval of C_eta_x10 was [733, 1473] on the data of 2026-12-21, about
+  # 0.6 times the width it has now) and the chain never settled (100000 steps, tau +16 %)
   sigma_dry: {value: 0.1, min: 0.0, max: 3.0, prior: normal, prior_mean: 0.0, prior_sd: 1.0}
   sigma_mu1: {value: 0.1, min: 0.0, max: 3.0, prior: normal, prior_mean: 0.0, prior_sd: 1.0}
   sigma_paired_x10: {value: 0.1, min: 0.0, max: 3.0, prior: normal, prior_mean: 0.0, prior_sd: 1.0}
