@@ -95,6 +95,11 @@ STEPS = {
         [
             "campaigns/ceta/campaign.json",
             "campaigns/ceta/points/*.json",
+            # the time-step checks compare with the suspension campaign's runs of the same states
+            "campaigns/suspension/campaign.json",
+            "campaigns/suspension/points/*.json",
+            "campaigns/suspension-v6/campaign.json",
+            "campaigns/suspension-v6/points/*.json",
             "granmix/dem/checks.py",
             "granmix/dem/paired.py",
         ],
