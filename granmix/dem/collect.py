@@ -442,7 +442,8 @@ def collect_dataset(
         }
     rerun = rerun_comparison(folder, {r["key"] for r in done} | {pt.key for pt in st["pending"]})
     if rerun is not None:
-        by_rerun = [r for r in done if r["key"] in set(st["superseded"])]
+        newer = set(st["superseded"])
+        by_rerun = [r for r in done if r["key"] in newer]
         rerun["rows_by_rerun"] = len(by_rerun)
         rerun["machine_time_core_hours"] = round(sum(machine_time_s(r) for r in by_rerun) / 3600, 3)
         rerun["note"] = (
