@@ -11,6 +11,7 @@ _WHERE = {
     "DEFAULT_CONFIG": "config",
     "load_config": "config",
     "problem_from_config": "config",
+    "parameter_specs": "config",
     "fit_least_squares": "least_squares",
     "eq40_calibration": "paper_method",
     "credibility_table": "summaries",

@@ -43,7 +43,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--prior-sensitivity",
         action="store_true",
-        help="sample again with each physical parameter's prior widened tenfold and report how far it moves",
+        help="sample again with each prior (the discrepancy scales' too) widened tenfold and reshaped, and report "
+        "how far each physical parameter's median and 95 %% HDI move (one more chain per change)",
     )
     p.add_argument("--json", action="store_true", help="print the results path, summary and posterior as JSON")
     p.set_defaults(func=cmd_calibrate)

@@ -10,7 +10,7 @@ import yaml
 
 from .problem import CalibrationProblem, ConfigError, DatasetTerm, ParameterSpec
 
-__all__ = ["load_config", "problem_from_config", "DEFAULT_CONFIG", "SAMPLING_DEFAULTS"]
+__all__ = ["load_config", "parameter_specs", "problem_from_config", "DEFAULT_CONFIG", "SAMPLING_DEFAULTS"]
 
 DEFAULT_CONFIG = Path(__file__).parent / "configs" / "default.yaml"
 _TOP = {"name", "datasets", "parameters", "sampling", "reference_values", "validation", "c_eta", "compare"}
@@ -202,17 +202,14 @@ def check_sampling(samp: dict, where: str, n_varying: int) -> None:
         raise ConfigError(f"{where}: sampling.pool = {samp['pool']!r} is not none, processes or mpi")
 
 
-def problem_from_config(cfg: dict) -> CalibrationProblem:
-    """A :class:`CalibrationProblem` from a config dict, every key checked before any work."""
+def parameter_specs(cfg: dict) -> list[ParameterSpec]:
+    """The config's ``parameters``, each key checked (``ConfigError`` naming it), as :class:`ParameterSpec`.
+
+    No dataset is read: a report can state the priors of a run from its saved ``config.yaml``.
+    """
     where = cfg.get("_path", "config")
-    if not isinstance(cfg, dict):
-        raise ConfigError(f"{where}: a config is a mapping with keys {sorted(_TOP)}")
-    _unknown([k for k in cfg if k != "_path"], _TOP, where)
-    for key, kind in (("datasets", list), ("parameters", dict), ("sampling", dict), ("validation", list)):
-        if cfg.get(key) is not None and not isinstance(cfg[key], kind):
-            raise ConfigError(
-                f"{where}: {key} must be a {'list' if kind is list else 'mapping'}, found {type(cfg[key]).__name__}"
-            )
+    if not isinstance(cfg.get("parameters") or {}, dict):
+        raise ConfigError(f"{where}: parameters must be a mapping, found {type(cfg['parameters']).__name__}")
     params = []
     for name, spec in (cfg.get("parameters") or {}).items():
         spec = spec or {}
@@ -235,6 +232,21 @@ def problem_from_config(cfg: dict) -> CalibrationProblem:
             if not all(v > 0 for v in kw["also_in"].values()):
                 raise ConfigError(f"{where}: parameters.{name}.also_in: factors must be positive")
         params.append(ParameterSpec(name=name, **kw))
+    return params
+
+
+def problem_from_config(cfg: dict) -> CalibrationProblem:
+    """A :class:`CalibrationProblem` from a config dict, every key checked before any work."""
+    where = cfg.get("_path", "config")
+    if not isinstance(cfg, dict):
+        raise ConfigError(f"{where}: a config is a mapping with keys {sorted(_TOP)}")
+    _unknown([k for k in cfg if k != "_path"], _TOP, where)
+    for key, kind in (("datasets", list), ("parameters", dict), ("sampling", dict), ("validation", list)):
+        if cfg.get(key) is not None and not isinstance(cfg[key], kind):
+            raise ConfigError(
+                f"{where}: {key} must be a {'list' if kind is list else 'mapping'}, found {type(cfg[key]).__name__}"
+            )
+    params = parameter_specs(cfg)
     terms = []
     seen = set()
     for i, d in enumerate(cfg.get("datasets") or []):

@@ -117,6 +117,17 @@ class ParameterSpec:
                 f"[{self.min}, {self.max}]"
             )
 
+    def prior_text(self) -> str:
+        """The prior in words: ``'uniform on [0.001, 2]'``, ``'half-normal, sd 1, on [0, 3]'``, ...."""
+        if not self.vary:
+            return f"held fixed at {self.value:g}"
+        on = f"on [{self.min:g}, {self.max:g}]"
+        if self.prior != "normal":
+            return f"{self.prior} {on}"
+        if self.prior_mean == self.min:
+            return f"half-normal, sd {self.prior_sd:g}, {on}"
+        return f"normal, mean {self.prior_mean:g}, sd {self.prior_sd:g}, truncated to [{self.min:g}, {self.max:g}]"
+
     def log_prior(self, x: ArrayLike) -> np.ndarray:
         """``ln p(x)`` up to a constant (``-inf`` outside the bounds); vectorised."""
         x = np.asarray(x, dtype=float)

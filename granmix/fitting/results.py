@@ -37,6 +37,8 @@ class CalibrationResults:
     samples: pd.DataFrame | None
     paper_method: pd.DataFrame | None
     identifiability: pd.DataFrame | None = None
+    #: ``prior_sensitivity.csv`` of a run with ``--prior-sensitivity``, else ``None``
+    prior_sensitivity: pd.DataFrame | None = None
 
     @property
     def best(self) -> dict:
@@ -173,6 +175,19 @@ _TABLE_COLUMNS = {
     "ppc.csv": ("dataset", "row", "in68", "in95"),
     "identifiability.csv": ("parameter", "verdict", "headline"),
     "paper_method.csv": ("dataset", "nu"),
+    "prior_sensitivity.csv": (
+        "changed_prior_of",
+        "change",
+        "changed_prior",
+        "parameter",
+        "median",
+        "hdi95",
+        "median_changed",
+        "hdi95_changed",
+        "mc_error_in_sd",
+        "converged",
+        "shift_in_sd",
+    ),
 }
 #: tables whose last required column is never empty in a whole row (an empty one is a row cut short)
 _ROW_END_REQUIRED = ("credibility.csv", "ppc.csv", "identifiability.csv")
@@ -265,6 +280,7 @@ def load_results(path: str | Path) -> CalibrationResults:
         samples=samples,
         paper_method=table("paper_method.csv"),
         identifiability=table("identifiability.csv"),
+        prior_sensitivity=table("prior_sensitivity.csv"),
     )
 
 

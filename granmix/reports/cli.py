@@ -32,6 +32,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         default=True,
         help="an SVG copy of each figure beside its PNG (the default; --no-svg skips it)",
     )
+    p.add_argument(
+        "--prior-sensitivity",
+        action="store_true",
+        help="sample again with each prior (the discrepancy scales' too) widened tenfold and reshaped, and report "
+        "how far each physical parameter's median and 95 %% HDI move (one more chain per change)",
+    )
     p.set_defaults(func=cmd_run)
     p = sub.add_parser("report", help="write the HTML report of a results folder")
     p.add_argument("results", help="a results folder written by granmix calibrate or run")
@@ -66,7 +72,14 @@ def cmd_run(args: argparse.Namespace) -> int:
     check_output(out, "report", force=args.force, reading=(results,), protected=(SHIPPED,))
     check_output(results, "calibration results", force=args.force, reading=(out,), protected=(SHIPPED,))
     _log.info("[run] 1/3 calibrating")
-    calibrate(args.config, out=results, force=args.force, progress=not getattr(args, "quiet", False), compare=True)
+    calibrate(
+        args.config,
+        out=results,
+        force=args.force,
+        progress=not getattr(args, "quiet", False),
+        compare=True,
+        prior_sensitivity=args.prior_sensitivity,
+    )
     _log.info("[run] 2/3 validating")
     scored = validate_results(load_results(results), results)  # the run's own results folder keeps its scores
     scores = scored.scores

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+import numpy as np
 import pandas as pd
 
 from granmix.data import load
@@ -11,7 +12,7 @@ from granmix.data import load
 if TYPE_CHECKING:
     from granmix.fitting.results import CalibrationResults
 
-__all__ = ["findings", "literature_findings", "MAX_MISS_FINDINGS"]
+__all__ = ["findings", "literature_findings", "prior_findings", "MAX_MISS_FINDINGS"]
 
 
 #: how many of the largest tau* misses the findings name one by one
@@ -27,6 +28,7 @@ def findings(res: CalibrationResults, scores: pd.DataFrame) -> list[str]:
             for p, h in zip(res.identifiability["parameter"], res.identifiability["headline"])
             if not p.startswith("sigma")
         ]
+    out += prior_findings(res)
     if res.credibility is not None:
         for _, c in res.credibility.iterrows():
             if isinstance(c.get("statement"), str):
@@ -70,6 +72,55 @@ def findings(res: CalibrationResults, scores: pd.DataFrame) -> list[str]:
     d = res.summary.get("sampling")
     if d and not d.get("converged_N_gt_50_tau"):
         out.append("The chain is shorter than 50 autocorrelation times: intervals are provisional.")
+    return out
+
+
+def prior_findings(res: CalibrationResults) -> list[str]:
+    """What the priors do to the headlines: measured (``--prior-sensitivity``) or, if not, where to look.
+
+    With a sensitivity table: for each physical parameter the prior change that moved its median most,
+    called a prior dependence only beyond twice the Monte Carlo error of the shift. Without one: the
+    discrepancy scales fitted on fewer than :data:`~granmix.reports.sections.FEW_CONDITIONS` conditions,
+    whose priors the data cannot override.
+    """
+    from .sections import FEW_CONDITIONS, thinly_supported_scales
+
+    t = res.prior_sensitivity
+    if t is None or not len(t):
+        thin = thinly_supported_scales(res)
+        if not thin:
+            return []
+        verdict = {}
+        if res.identifiability is not None:
+            verdict = dict(zip(res.identifiability["parameter"], res.identifiability["verdict"]))
+        which = ", ".join(
+            f"{s} ({n} conditions of {d}" + (f"; {verdict[s]}" if s in verdict else "") + ")" for s, d, n in thin
+        )
+        return [
+            f"Discrepancy scales fitted on fewer than {FEW_CONDITIONS} conditions: {which}. So few conditions "
+            "leave room for their priors (column 'prior') to shape the intervals of the parameters they trade "
+            "off with; this run did not measure by how much (granmix run --prior-sensitivity does)."
+        ]
+    out = []
+    for name, rows in t.groupby("parameter", sort=False):
+        shifts = rows["shift_in_sd"].abs().to_numpy(float)
+        if not np.isfinite(shifts).any():
+            continue
+        r = rows.iloc[int(np.nanargmax(shifts))]
+        noise = 2.0 * float(r["mc_error_in_sd"])
+        if abs(float(r["shift_in_sd"])) <= noise:
+            out.append(
+                f"{name}: no prior change tried ({len(rows)}) moved its median beyond twice the Monte Carlo "
+                f"error (largest {float(r['shift_in_sd']):+.2f} posterior sd, error {float(r['mc_error_in_sd']):.2f})."
+            )
+            continue
+        out.append(
+            f"{name} depends on the prior of {r['changed_prior_of']}: {r['change']} to {r['changed_prior']}, its "
+            f"median moves {float(r['shift_in_sd']):+.2f} posterior sd (Monte Carlo error "
+            f"{float(r['mc_error_in_sd']):.2f}), 95 % HDI {r['hdi95_changed']} against {r['hdi95']}"
+            + ("" if bool(r["converged"]) else "; that chain did not converge")
+            + "."
+        )
     return out
 
 

@@ -18,6 +18,7 @@ from .sections import (
     data_status,
     law_lines,
     param_table,
+    prior_sensitivity_table,
     superseded,
     viscous_map_table,
 )
@@ -94,6 +95,7 @@ def render_html(
         _friction_html(fric),
         "<h2>Calibrated parameters</h2>",
         param_table(res).to_html(index=False, float_format=lambda v: f"{v:.4g}", table_id="parameters", na_rep="-"),
+        prior_sensitivity_html(res),
         "<h2>Credibility of the paper's values</h2>",
         (
             res.credibility.to_html(index=False, float_format=lambda v: f"{v:.4g}", table_id="credibility")
@@ -127,6 +129,24 @@ def render_html(
     )
     parts.append("<h2>Software</h2><pre>" + esc(json.dumps(res.summary["versions"], indent=1)) + "</pre></body></html>")
     return "\n".join(parts)
+
+
+def prior_sensitivity_html(res: CalibrationResults) -> str:
+    """The prior-sensitivity section: the table of a ``--prior-sensitivity`` run, or how to get one."""
+    t = prior_sensitivity_table(res)
+    head = "<h3>Prior sensitivity</h3>"
+    if t is None:
+        return (
+            head + "<p id='prior_sensitivity'>Not computed for this run: <code>granmix run --prior-sensitivity</code> "
+            "(or <code>granmix calibrate --prior-sensitivity</code>) samples again with each prior widened tenfold "
+            "and reshaped (the discrepancy scales' too), and reports how far each physical parameter's median and "
+            "95 % HDI move, against the Monte Carlo error of that shift.</p>"
+        )
+    return (
+        head + "<p>Each prior changed in turn, the posterior sampled again. A shift within about twice its Monte Carlo "
+        "error is sampling noise, not prior dependence.</p>"
+        + t.to_html(index=False, float_format=lambda v: f"{v:.3g}", table_id="prior_sensitivity", na_rep="-")
+    )
 
 
 def convergence_table(res: CalibrationResults) -> pd.DataFrame:

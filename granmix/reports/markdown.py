@@ -14,7 +14,16 @@ if TYPE_CHECKING:
 
     from granmix.fitting.results import CalibrationResults
 from .findings import findings
-from .sections import FRICTION_COLUMNS, KIND_TEXT, acceptance_table, data_status, law_lines, param_table, superseded
+from .sections import (
+    FRICTION_COLUMNS,
+    KIND_TEXT,
+    acceptance_table,
+    data_status,
+    law_lines,
+    param_table,
+    prior_sensitivity_table,
+    superseded,
+)
 
 __all__ = ["render_markdown", "markdown_table"]
 
@@ -49,7 +58,11 @@ def render_markdown(
         out += ["", markdown_table(fric["series"][FRICTION_COLUMNS])]
     out += ["", "## Summary", ""] + [f"- {ln}" for ln in summary_lines(res, scores)]
     out += ["", "## Findings", ""] + [f"- {ln}" for ln in findings(res, scores)]
-    out += ["", "## Parameters", "", markdown_table(param_table(res)), "", "## Scores", "", markdown_table(scores), ""]
+    out += ["", "## Parameters", "", markdown_table(param_table(res))]
+    sens = prior_sensitivity_table(res)
+    if sens is not None:
+        out += ["", "### Prior sensitivity", "", markdown_table(sens)]
+    out += ["", "## Scores", "", markdown_table(scores), ""]
     return "\n".join(out)
 
 

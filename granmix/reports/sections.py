@@ -27,6 +27,10 @@ __all__ = [
     "acceptance_table",
     "superseded",
     "param_table",
+    "prior_texts",
+    "prior_sensitivity_table",
+    "thinly_supported_scales",
+    "FEW_CONDITIONS",
     "FRICTION_COLUMNS",
     "KIND_TEXT",
 ]
@@ -314,16 +318,67 @@ def superseded(ds: Dataset) -> str:
     return f"by {', '.join(by)}: {ds.metadata.get('superseded_because', '')}"
 
 
+#: a discrepancy scale fitted on fewer conditions than this is bounded mostly by its prior
+FEW_CONDITIONS = 5
+
+
+def prior_texts(res: CalibrationResults) -> dict[str, str]:
+    """Each parameter's prior in words, read from the run's own ``config.yaml`` (no dataset is loaded)."""
+    from granmix.fitting.config import parameter_specs
+    from granmix.fitting.problem import ConfigError
+
+    try:
+        return {p.name: p.prior_text() for p in parameter_specs(res.config)}
+    except ConfigError:
+        return {}
+
+
+def thinly_supported_scales(res: CalibrationResults) -> list[tuple[str, str, int]]:
+    """``(discrepancy scale, dataset, conditions)`` of each fitted term with fewer than :data:`FEW_CONDITIONS`
+    conditions: the data bound such a scale only from above, so its prior shapes the intervals of the
+    parameters it trades off with.
+    """
+    out = []
+    for d in res.config.get("datasets") or []:
+        n = (res.summary.get("datasets", {}).get(d.get("id"), {}) or {}).get("n_points_used")
+        if d.get("discrepancy") and n is not None and int(n) < FEW_CONDITIONS:
+            out.append((str(d["discrepancy"]), str(d["id"]), int(n)))
+    return out
+
+
+def prior_sensitivity_table(res: CalibrationResults) -> pd.DataFrame | None:
+    """The run's ``prior_sensitivity.csv`` for the page (``None`` if the run did not compute it)."""
+    t = res.prior_sensitivity
+    if t is None or not len(t):
+        return None
+    return pd.DataFrame(
+        {
+            "prior changed": t["changed_prior_of"],
+            "how": t["change"],
+            "to": t["changed_prior"],
+            "parameter": t["parameter"],
+            "median": t["median"],
+            "95% HDI": t["hdi95"],
+            "median, changed prior": t["median_changed"],
+            "95% HDI, changed prior": t["hdi95_changed"],
+            "shift (posterior sd)": t["shift_in_sd"],
+            "Monte Carlo error (sd)": t["mc_error_in_sd"],
+            "converged": t["converged"],
+        }
+    )
+
+
 def param_table(res: CalibrationResults) -> pd.DataFrame:
     """Posterior first (median, HDIs, what the data say), then least squares, labelled as the start."""
     s = res.summary
     lsq = s["least_squares"]
     post = res.posterior.set_index("parameter") if res.posterior is not None else None
     ident = res.identifiability.set_index("parameter") if res.identifiability is not None else None
+    priors = prior_texts(res)
     rows = []
     for n in s["varying"]:
         ref = s.get("references", {}).get(n, {})
-        row = {"parameter": n}
+        row = {"parameter": n, "prior": priors.get(n, "-")}
         if post is not None and n in post.index:
             row.update(
                 {
