@@ -151,15 +151,10 @@ def ladder_text(ids: set) -> str:
 
 
 def main() -> int:
-    if "--docs" in sys.argv:
-        doc = Path(sys.argv[sys.argv.index("--docs") + 1])
-        sys.path.insert(0, str(Path(__file__).resolve().parent))
-        from doc_blocks import replace_block
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from doc_blocks import write_or_print
 
-        replace_block(doc, "ceta-results", tables())
-        return 0
-    print(tables())
-    return 0
+    return write_or_print({"ceta-results": tables})
 
 
 if __name__ == "__main__":

@@ -15,23 +15,22 @@ def _f(v, fmt):
     return "-" if v is None or (isinstance(v, float) and not math.isfinite(v)) else format(v, fmt)
 
 
-def main():
+def main() -> int:
     import contextlib
     import io
     import sys
     from pathlib import Path
 
-    if "--docs" in sys.argv:
-        doc = Path(sys.argv[sys.argv.index("--docs") + 1])
+    def text() -> str:
         buf = io.StringIO()
         with contextlib.redirect_stdout(buf):
             tables()
-        sys.path.insert(0, str(Path(__file__).resolve().parent))
-        from doc_blocks import replace_block
+        return buf.getvalue()
 
-        replace_block(doc, "friction-results", buf.getvalue())
-        return
-    tables()
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from doc_blocks import write_or_print
+
+    return write_or_print({"friction-results": text})
 
 
 def tables():

@@ -82,16 +82,12 @@ def rerun_text(campaigns: Path = CAMPAIGNS) -> str:
     )
 
 
-def main() -> None:
-    if "--docs" in sys.argv:
-        doc = Path(sys.argv[sys.argv.index("--docs") + 1])
-        sys.path.insert(0, str(Path(__file__).resolve().parent))
-        from doc_blocks import replace_block
+def main() -> int:
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from doc_blocks import write_or_print
 
-        replace_block(doc, "dry-rerun", "\n" + rerun_text() + "\n")
-    else:
-        print(rerun_text())
+    return write_or_print({"dry-rerun": rerun_text})
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

@@ -118,14 +118,11 @@ def main():
     import sys
 
     if "--docs" in sys.argv:
-        doc = Path(sys.argv[sys.argv.index("--docs") + 1])
         sys.path.insert(0, str(Path(__file__).resolve().parent))
-        from doc_blocks import replace_block
+        from doc_blocks import write_or_print
 
-        replace_block(doc, "suspension-variants", variant_tables())
-        replace_block(doc, "suspension-pairs", pair_tables())
-        replace_block(doc, "suspension-checks", check_table())
-        return
+        blocks = {"suspension-variants": variant_tables, "suspension-pairs": pair_tables}
+        return write_or_print(blocks | {"suspension-checks": check_table})
     print(variant_tables())
     print(pair_tables())
     rows = [r["id"] for r in gd.list_datasets()]

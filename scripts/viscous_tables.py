@@ -62,16 +62,12 @@ def map_text() -> str:
     )
 
 
-def main() -> None:
-    if "--docs" in sys.argv:
-        doc = Path(sys.argv[sys.argv.index("--docs") + 1])
-        sys.path.insert(0, str(Path(__file__).resolve().parent))
-        from doc_blocks import replace_block
+def main() -> int:
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from doc_blocks import write_or_print
 
-        replace_block(doc, "viscous-map", "\n" + map_text() + "\n")
-    else:
-        print(map_text())
+    return write_or_print({"viscous-map": map_text})
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())
