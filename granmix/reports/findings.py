@@ -12,10 +12,10 @@ from granmix.data import load
 if TYPE_CHECKING:
     from granmix.fitting.results import CalibrationResults
 
-__all__ = ["findings", "literature_findings", "prior_findings", "MAX_MISS_FINDINGS"]
+__all__ = ["findings", "literature_findings", "miss_findings", "prior_findings", "MAX_MISS_FINDINGS"]
 
 
-#: how many of the largest tau* misses the findings name one by one
+#: how many of the largest misses (any quantity) the findings name one by one
 MAX_MISS_FINDINGS = 6
 
 
@@ -45,20 +45,7 @@ def findings(res: CalibrationResults, scores: pd.DataFrame) -> list[str]:
                 f"The paper's {c['parameter']} = {c['reference']:g} lies {where} of the posterior "
                 f"(percentile {c['posterior_percentile']:.0f})."
             )
-    # the largest misses of tau* on our own and digitised data (the literature tables are summarised
-    # below, every other score is in the table)
-    misses = scores[(scores.get("quantity", "tau_star") == "tau_star") & (scores["kind"] != "tabulated")]
-    misses = misses[misses["rmse_log10"] > 0.15].sort_values("rmse_log10", ascending=False)
-    for _, r in misses.head(MAX_MISS_FINDINGS).iterrows():
-        out.append(
-            f"{r['dataset']} ({r['kind']}), {r['regime']}: the model misses tau* by {r['rmse_log10']:.2f} "
-            f"decades RMS (bias {r['bias_log10']:+.2f}; n = {int(r['n_points'])})."
-        )
-    if len(misses) > MAX_MISS_FINDINGS:
-        out.append(
-            f"{len(misses) - MAX_MISS_FINDINGS} more dataset-regime pairs miss tau* by over 0.15 decades, and "
-            "the p* and T scores are beside them: see 'Scores by regime'."
-        )
+    out += miss_findings(scores)
     disagree = scores[
         (scores.get("quantity", "tau_star") == "tau_star") & (scores.get("n_regime_disagreements", 0) > 0)
     ]
@@ -120,6 +107,52 @@ def prior_findings(res: CalibrationResults) -> list[str]:
             f"{float(r['mc_error_in_sd']):.2f}), 95 % HDI {r['hdi95_changed']} against {r['hdi95']}"
             + ("" if bool(r["converged"]) else "; that chain did not converge")
             + "."
+        )
+    return out
+
+
+#: what each scored quantity is called in the findings
+QUANTITY_TEXT = {
+    "tau_star": "tau*",
+    "p_star": "p*",
+    "T_scaled": "T",
+    "delta_tau_star": "the paired difference of tau*",
+    "relative_viscosity": "the relative viscosity",
+}
+#: a miss worth a finding: an RMS error above this many decades
+MISS_DECADES = 0.15
+
+
+def miss_findings(scores: pd.DataFrame) -> list[str]:
+    """The largest misses over every scored quantity, on our own and digitised data.
+
+    Ranked by RMS error in decades, the :data:`MAX_MISS_FINDINGS` largest are named one by one, and
+    the worst of every other quantity with a miss above :data:`MISS_DECADES` is added, so that no
+    quantity's misses are left out because another's are larger. Each names its number of points.
+    The other authors' tables are summarised by :func:`literature_findings`.
+    """
+    if not len(scores):
+        return []
+    q = scores["quantity"] if "quantity" in scores else pd.Series("tau_star", index=scores.index)
+    misses = scores.assign(quantity=q)
+    misses = misses[(misses["kind"] != "tabulated") & (misses["rmse_log10"] > MISS_DECADES)]
+    misses = misses.sort_values("rmse_log10", ascending=False)
+    named = misses.head(MAX_MISS_FINDINGS)
+    worst_of_rest = misses[~misses["quantity"].isin(set(named["quantity"]))].drop_duplicates("quantity")
+    out = []
+    for _, r in pd.concat([named, worst_of_rest]).iterrows():
+        what = QUANTITY_TEXT.get(r["quantity"], r["quantity"])
+        out.append(
+            f"{r['dataset']} ({r['kind']}), {r['regime']}: the model misses {what} by {r['rmse_log10']:.2f} "
+            f"decades RMS (bias {r['bias_log10']:+.2f}; n = {int(r['n_points'])})."
+        )
+    rest = misses.drop(index=named.index.union(worst_of_rest.index))
+    if len(rest):
+        counts = rest["quantity"].value_counts()
+        by = ", ".join(f"{n} of {QUANTITY_TEXT.get(str(k), str(k))}" for k, n in counts.items())
+        out.append(
+            f"{len(rest)} more dataset-regime scores miss by over {MISS_DECADES:g} decades ({by}): see 'Scores by "
+            "regime'."
         )
     return out
 
