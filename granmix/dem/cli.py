@@ -10,7 +10,7 @@ from granmix._errors import GranmixError
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    """Add the ``dem`` subcommands (plan, run, stop, status, collect, collect-paired, reduce) to ``sub``."""
+    """Add the ``dem`` subcommands (plan, run, stop, status, collect, collect-paired, reduce, archive) to ``sub``."""
     p = sub.add_parser("dem", help="reference DEM campaigns with LAMMPS")
     dsub = p.add_subparsers(dest="dem_command", required=True)
     q = dsub.add_parser("plan", help="write a campaign plan (the issue's grid by default)")
@@ -75,6 +75,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     q = dsub.add_parser("reduce", help="reduce the finished points again from their kept series")
     q.add_argument("folder", help="the campaign folder (holds campaign.json)")
     q.set_defaults(func=cmd_reduce)
+    q = dsub.add_parser(
+        "archive",
+        help="keep each finished point's series in FOLDER/series (compressed, to commit), so that dem reduce "
+        "works on a fresh clone",
+    )
+    q.add_argument("folder", help="the campaign folder (holds campaign.json)")
+    q.set_defaults(func=cmd_archive)
     q = dsub.add_parser("collect", help="write the finished points as a dataset of kind 'simulated'")
     q.add_argument("folder", help="the campaign folder (holds campaign.json)")
     q.add_argument("--id", required=True, help="id of the dataset to write")
@@ -279,6 +286,18 @@ def cmd_collect_paired(args: argparse.Namespace) -> int:
         args.folder, lubricated=args.lubricated, dry=args.dry, dataset_id=args.id, out_root=Path(args.out)
     )
     print(f"wrote {out}")
+    return 0
+
+
+def cmd_archive(args: argparse.Namespace) -> int:
+    """``granmix dem archive``: keep the series of every finished point (``FOLDER/series/<key>.txt.xz``)."""
+    from .series_archive import archive_campaign
+
+    out = archive_campaign(args.folder)
+    print(
+        f"{len(out['written'])} series archived, {len(out['kept'])} archived before, "
+        f"{len(out['no_series'])} finished points without a series on this machine"
+    )
     return 0
 
 

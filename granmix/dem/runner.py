@@ -206,7 +206,12 @@ def _run_point_locked(point, folder, work, exe, time_limit_s, mpi_ranks, launche
                 f" (resumed from {used.name}, now {used.name}.failed: a retry starts from the checkpoint before it)"
             )
         result.update(status="failed", reason=reason, wall_time_s=wall_before + time.perf_counter() - t0)
-    return _write_result(folder, point, result)
+    out = _write_result(folder, point, result)
+    if out.get("status") == "done":  # after the result: a stop in between leaves work/ for dem archive
+        from .series_archive import archive_path, write_series_archive
+
+        write_series_archive(archive_path(folder, point.key), done, cols, arr, replace_ours=True)
+    return out
 
 
 #: signals that stop a run (a stop asked for), as against signals that end it (a crash)
@@ -246,23 +251,32 @@ def rereduce_campaign(folder: str | Path) -> list:
     Updates the statistics and warnings of each result file atomically; returns the keys redone.
     Points whose series are gone keep their results.
     """
+    from .series_archive import archive_path, read_series_archive
+
     redone = []
     for res in campaign_status(folder, follow_rerun=False)["done"]:  # this folder's results only
         work = Path(folder) / "work" / res["key"]
         logs = sorted(work.glob("log*.lammps"))
         done_lines = [ln for f in logs for ln in f.read_text().splitlines() if ln.startswith("GRANMIX_DONE")]
-        if not done_lines:
-            continue
-        meta = dict(kv.split("=") for kv in done_lines[-1].split()[1:])
-        try:
-            cols, arr = merged_series(work)
-        except ValueError:
-            continue
         pt = StatePoint(**res["point"])
+        try:
+            cols, arr = merged_series(work) if done_lines else (None, None)
+        except ValueError:
+            cols = None
+        if cols is not None and arr is not None:
+            meta = dict(kv.split("=") for kv in done_lines[-1].split()[1:])
+            source = "work"
+        elif archive_path(folder, res["key"]).exists():  # work/ is gone: the committed series
+            meta, cols, arr = read_series_archive(archive_path(folder, res["key"]))
+            source = "archive"
+        else:
+            continue
         rows_per_strain = 1.0 / (int(meta["block"]) * float(meta["dt"]) * pt.shear_rate_star)
         res.update(reduce_series(cols, arr, rows_per_strain))
-        res.update(point_overlaps(pt, work))
+        if source == "work":  # the snapshots are not archived: the overlaps stay as the run reduced them
+            res.update(point_overlaps(pt, work))
         res["reduced_again_unix"] = time.time()
+        res["reduced_again_from"] = source
         write_json_atomic(result_path(folder, pt), res)
         redone.append(res["key"])
     return redone

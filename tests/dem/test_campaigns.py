@@ -70,6 +70,12 @@ def test_tiny_real_lammps_job_runs_through_plan_run_collect(tmp_path):
     assert len(st["done"]) == 1, st["failed"]
     r = st["done"][0]
     assert r["tau_star"] > 0 and r["tau_star_sem"] > 0 and 0.2 < r["stress_ratio"] < 1.0
+    # the finished point's series is kept beside its result, and is the one it was reduced from
+    from granmix.dem.series_archive import archive_path, read_series_archive
+
+    meta, cols, arr = read_series_archive(archive_path(tmp_path / "c", pts[0].key))
+    assert arr.shape[0] == r["steps_measured"] // int(meta["block"])
+    assert -arr[:, cols.index("c_ptens[4]")].mean() == pytest.approx(r["tau_star"], rel=1e-12)
     # resumable: a second run finds nothing to do and leaves the result as it was
     before = (tmp_path / "c" / "points" / f"{pts[0].key}.json").read_bytes()
     st2 = run_campaign(tmp_path / "c", jobs=1, progress=False)

@@ -1,0 +1,94 @@
+"""A finished point's series, kept compressed with its result, reduces again without its work folder."""
+
+import json
+import lzma
+
+import numpy as np
+import pytest
+
+from granmix._errors import GranmixError
+from granmix.dem.plan import plan_campaign, result_path, write_json_atomic
+from granmix.dem.protocols import StatePoint
+from granmix.dem.reduce import reduce_series
+from granmix.dem.runner import rereduce_campaign
+from granmix.dem.series_archive import archive_campaign, archive_path, read_series_archive, write_series_archive
+
+COLUMNS = "TimeStep c_ptens[4] c_ptens[1] c_ptens[2] c_ptens[3] c_Tgran v_Tvar v_udrift".split()
+BLOCK, DT, ROWS = 5, 0.02, 400
+DONE = f"GRANMIX_DONE steps={BLOCK * ROWS} block={BLOCK} dt={DT} L=10.0"
+
+
+def _series(seed):
+    """AR(1) stresses about fixed means (a = 0.9), the shape of a fix ave/time series."""
+    rng = np.random.default_rng(seed)
+    x = np.zeros((ROWS, 7))
+    for i in range(1, ROWS):
+        x[i] = 0.9 * x[i - 1] + rng.normal(0, 1, 7)
+    means = np.array([-1e-3, 1e-2, 1e-2, 1e-2, 1e-5, 1e-5, 0.0])
+    steps = BLOCK * np.arange(1, ROWS + 1)
+    return np.column_stack([steps, means * (1 + 0.05 * x / 3)])
+
+
+def _finished_point(tmp_path, seed=1):
+    """A campaign of one point, finished: its work folder holds two series segments and the run's log."""
+    pt = StatePoint("dry", 0.58, 1e-3, n_particles=200, protocol_version=6)
+    folder = tmp_path / "camp"
+    plan_campaign(folder, [pt])
+    arr = _series(seed)
+    work = folder / "work" / pt.key
+    work.mkdir(parents=True)
+    head = "# Time-averaged data for fix series\n# " + " ".join(COLUMNS) + "\n"
+    # segment 2 starts one row early (a resumed run writes its first block again): the later row wins
+    for k, part in ((1, arr[:250]), (2, arr[249:])):
+        (work / f"series.{k}.txt").write_text(head + "\n".join(" ".join(f"{v:.10g}" for v in r) for r in part))
+    (work / "log.lammps").write_text(f"LAMMPS\n{DONE}\nTotal wall time: 0:00:01\n")
+    rows_per_strain = 1.0 / (BLOCK * DT * pt.shear_rate_star)
+    cols, parsed = COLUMNS, np.array([[float(f"{v:.10g}") for v in r] for r in arr])
+    res = {"point": pt.as_dict(), "key": pt.key, "status": "done", "wall_time_s": 1.0}
+    res.update(reduce_series(cols, parsed, rows_per_strain))
+    write_json_atomic(result_path(folder, pt), res)
+    return folder, pt, res
+
+
+def test_a_point_reduced_again_from_its_archive_gets_the_numbers_its_work_folder_gives(tmp_path):
+    folder, pt, res = _finished_point(tmp_path)
+    assert archive_campaign(folder) == {"written": [pt.key], "kept": [], "no_series": []}
+    assert archive_campaign(folder)["kept"] == [pt.key]  # a second call writes nothing
+    for f in (folder / "work" / pt.key).iterdir():
+        f.unlink()  # a fresh clone: no work folder
+    assert rereduce_campaign(folder) == [pt.key]
+    again = json.loads(result_path(folder, pt).read_text())
+    assert again["reduced_again_from"] == "archive"
+    for q in ("tau_star", "p_star", "T_star", "stress_ratio"):
+        assert again[q] == res[q] and again[f"{q}_sem"] == res[f"{q}_sem"], q  # bit for bit
+
+
+def test_a_series_that_is_not_the_results_own_is_refused_naming_its_folder(tmp_path):
+    folder, pt, res = _finished_point(tmp_path)
+    other = _series(seed=2)  # another trajectory, written over this point's work folder
+    head = "# " + " ".join(COLUMNS) + "\n"
+    (folder / "work" / pt.key / "series.2.txt").unlink()
+    (folder / "work" / pt.key / "series.1.txt").write_text(head + "\n".join(" ".join(map(str, r)) for r in other))
+    with pytest.raises(GranmixError, match=rf"{pt.key}: the series' mean tau\* .* is not the result's"):
+        archive_campaign(folder)
+    assert not archive_path(folder, pt.key).exists()  # nothing half-written
+
+
+def test_an_archive_granmix_did_not_write_is_never_replaced_and_a_damaged_one_names_its_line(tmp_path):
+    path = tmp_path / "series" / "k.txt.xz"
+    path.parent.mkdir()
+    path.write_bytes(lzma.compress(b"somebody's own notes\n1 2 3\n4 5 6\n7 8 9\n"))
+    with pytest.raises(GranmixError, match=r"k\.txt\.xz:1: not a granmix series archive"):
+        write_series_archive(path, DONE, COLUMNS, _series(1), replace_ours=True)
+    assert lzma.decompress(path.read_bytes()).startswith(b"somebody's")
+    assert write_series_archive(path, DONE, COLUMNS, _series(1)) is False  # kept, not replaced
+    ours = tmp_path / "ours.txt.xz"
+    write_series_archive(ours, DONE, COLUMNS, _series(1))
+    meta, cols, arr = read_series_archive(ours)
+    assert meta == {"steps": str(BLOCK * ROWS), "block": str(BLOCK), "dt": str(DT), "L": "10.0"}
+    assert cols == COLUMNS and np.array_equal(arr, _series(1))  # 17 digits: read back exactly
+    lines = lzma.decompress(ours.read_bytes()).decode().splitlines()
+    lines[10] = "1 2 x"
+    ours.write_bytes(lzma.compress("\n".join(lines).encode()))
+    with pytest.raises(GranmixError, match=r"ours\.txt\.xz:11: not a number"):
+        read_series_archive(ours)
