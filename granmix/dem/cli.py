@@ -228,6 +228,10 @@ def cmd_status(args: argparse.Namespace) -> int:
     speeds = measured_speeds(st["done"])
     left = sum(estimated_cost_s(pt, Path(args.folder) / "work" / pt.key, speeds) for pt in st["pending"]) / 3600
     hours = sum(machine_time_s(r) for r in st["done"] + st["failed"]) / 3600
+    from .series_archive import archive_path
+
+    own = [r for r in st["done"] if r["key"] not in set(st["superseded"])]  # this folder's own results
+    archived = sum(archive_path(args.folder, r["key"]).exists() for r in own)
     if getattr(args, "json", False):
         print(
             json.dumps(
@@ -240,6 +244,7 @@ def cmd_status(args: argparse.Namespace) -> int:
                     "done_by_rerun": len(st["superseded"]),
                     "rerun": st["plan"].get("superseded_by"),
                     "in_progress": progress,
+                    "series_archived": archived,
                     "machine_time_core_hours": round(hours, 3),
                     "remaining_core_hours_estimate": round(left, 2),
                 },
@@ -260,6 +265,11 @@ def cmd_status(args: argparse.Namespace) -> int:
         print(f"  failed {r['key']}: {r.get('reason')}")
     for ln in lines:
         print(ln)
+    if own:
+        print(
+            f"series kept in {Path(args.folder) / 'series'}: {archived} of {len(own)} finished points"
+            + ("" if archived == len(own) else " (granmix dem archive keeps those this machine still has)")
+        )
     print(
         f"machine time so far: {hours:.2f} core-hours; still to run: about {left:.1f} core-hours"
         + (" (speed measured on this campaign's finished points)" if speeds else "")

@@ -50,9 +50,18 @@ def _finished_point(tmp_path, seed=1):
     return folder, pt, res
 
 
-def test_a_point_reduced_again_from_its_archive_gets_the_numbers_its_work_folder_gives(tmp_path):
+def _status(folder, capsys):
+    from granmix.cli import main
+
+    assert main(["dem", "status", str(folder), "--json"]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_a_point_reduced_again_from_its_archive_gets_the_numbers_its_work_folder_gives(tmp_path, capsys):
     folder, pt, res = _finished_point(tmp_path)
+    assert _status(folder, capsys)["series_archived"] == 0
     assert archive_campaign(folder) == {"written": [pt.key], "kept": [], "no_series": []}
+    assert _status(folder, capsys)["series_archived"] == 1
     assert archive_campaign(folder)["kept"] == [pt.key]  # a second call writes nothing
     for f in (folder / "work" / pt.key).iterdir():
         f.unlink()  # a fresh clone: no work folder
