@@ -52,27 +52,33 @@ parameters:
     max: 2.0
   sigma_dry_mu0:
     value: 0.1
-    min: 0.001
+    min: 0.0
     max: 3.0
-    prior: log-uniform
+    prior: normal
+    prior_mean: 0.0
+    prior_sd: 1.0
   a0_dry_mu0p1:
     value: 0.2
     min: 0.001
     max: 2.0
   sigma_dry_mu0p1:
     value: 0.1
-    min: 0.001
+    min: 0.0
     max: 3.0
-    prior: log-uniform
+    prior: normal
+    prior_mean: 0.0
+    prior_sd: 1.0
   a0_dry_mu0p3:
     value: 0.2
     min: 0.001
     max: 2.0
   sigma_dry_mu0p3:
     value: 0.1
-    min: 0.001
+    min: 0.0
     max: 3.0
-    prior: log-uniform
+    prior: normal
+    prior_mean: 0.0
+    prior_sd: 1.0
   a0_dry_mu0p5:
     value: 0.2
     min: 0.001
@@ -81,27 +87,33 @@ parameters:
     reference_source: Table 1, mu = 0.5, monodisperse dry (Chialvo et al. 2012)
   sigma_dry_mu0p5:
     value: 0.1
-    min: 0.001
+    min: 0.0
     max: 3.0
-    prior: log-uniform
+    prior: normal
+    prior_mean: 0.0
+    prior_sd: 1.0
   a0_dry_mu0p7:
     value: 0.2
     min: 0.001
     max: 2.0
   sigma_dry_mu0p7:
     value: 0.1
-    min: 0.001
+    min: 0.0
     max: 3.0
-    prior: log-uniform
+    prior: normal
+    prior_mean: 0.0
+    prior_sd: 1.0
   a0_dry_mu1:
     value: 0.2
     min: 0.001
     max: 2.0
   sigma_dry_mu1:
     value: 0.1
-    min: 0.001
+    min: 0.0
     max: 3.0
-    prior: log-uniform
+    prior: normal
+    prior_mean: 0.0
+    prior_sd: 1.0
 sampling:
   walkers: 32
   steps: 3000
