@@ -87,7 +87,8 @@ def write_config(entries, path: Path = CONFIG) -> None:
             spec.update(reference=0.20, reference_source="Table 1, mu = 0.5, monodisperse dry (Chialvo et al. 2012)")
         cfg["parameters"][a0] = spec
         # the discrepancy scale: half-normal, sd 1 (Gelman 2006), as in the default config
-        cfg["parameters"][sig] = {"value": 0.1, "min": 0.0, "max": 3.0, "prior": "normal", "prior_mean": 0.0, "prior_sd": 1.0}
+        half_normal = {"prior": "normal", "prior_mean": 0.0, "prior_sd": 1.0}
+        cfg["parameters"][sig] = {"value": 0.1, "min": 0.0, "max": 3.0, **half_normal}
     cfg["sampling"] = {"walkers": 32, "steps": 3000, "until_converged": True, "max_steps": 40000, "seed": 20261213}
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text(HEADER + yaml.safe_dump(cfg, sort_keys=False, width=120))
