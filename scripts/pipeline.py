@@ -136,6 +136,9 @@ STEPS = {
             "granmix/data/datasets/granmix-dem-viscous-*/metadata.json",
             "scripts/viscous_tables.py",
             "scripts/rerun_tables.py",
+            "scripts/prior_tables.py",
+            "granmix/fitting/configs/default.yaml",
+            "granmix/fitting/*.py",
             "campaigns/*/campaign.json",
             "campaigns/*-v6/points/*.json",
         ],
@@ -219,6 +222,7 @@ def run_step(step: str) -> None:
             "ceta_tables.py",
             "viscous_tables.py",
             "rerun_tables.py",
+            "prior_tables.py",
         ):
             subprocess.run([sys.executable, str(SCRIPTS / script), "--docs", str(ROOT / "docs/dem.md")], check=True)
     elif step == "readme":

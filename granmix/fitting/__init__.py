@@ -22,6 +22,8 @@ _WHERE = {
     "to_inference_data": "arviz_export",
     "prior_sensitivity": "sampler",
     "nu_c_sensitivity": "sensitivity",
+    "exact_marginal": "sensitivity",
+    "exact_marginal_table": "sensitivity",
     "loo_comparison": "sensitivity",
     "CalibrationProblem": "problem",
     "ConfigError": "problem",

@@ -210,6 +210,12 @@ def calibrate(
             summaries.append(s)
         lines = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
         extra = {"prior_sensitivity.csv": sens} if sens is not None else {}
+        if sample:  # the paired C_eta exactly (a grid, no chain), under its scale's prior and two others
+            from .sensitivity import exact_marginal_table
+
+            exact = exact_marginal_table(problem)
+            if len(exact):
+                extra["exact_marginals.csv"] = exact
         c_eta_summary = None
         if problem.config.get("c_eta"):
             from .c_eta import c_eta_analysis

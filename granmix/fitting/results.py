@@ -39,6 +39,8 @@ class CalibrationResults:
     identifiability: pd.DataFrame | None = None
     #: ``prior_sensitivity.csv`` of a run with ``--prior-sensitivity``, else ``None``
     prior_sensitivity: pd.DataFrame | None = None
+    #: ``exact_marginals.csv``: the paired parameters' exact marginals under three scale priors
+    exact_marginals: pd.DataFrame | None = None
 
     @property
     def best(self) -> dict:
@@ -175,6 +177,7 @@ _TABLE_COLUMNS = {
     "ppc.csv": ("dataset", "row", "in68", "in95"),
     "identifiability.csv": ("parameter", "verdict", "headline"),
     "paper_method.csv": ("dataset", "nu"),
+    "exact_marginals.csv": ("parameter", "scale", "scale_prior", "config_prior", "median", "hdi95_low", "hdi95_high"),
     "prior_sensitivity.csv": (
         "changed_prior_of",
         "change",
@@ -190,7 +193,7 @@ _TABLE_COLUMNS = {
     ),
 }
 #: tables whose last required column is never empty in a whole row (an empty one is a row cut short)
-_ROW_END_REQUIRED = ("credibility.csv", "ppc.csv", "identifiability.csv")
+_ROW_END_REQUIRED = ("credibility.csv", "ppc.csv", "identifiability.csv", "exact_marginals.csv")
 
 
 def load_results(path: str | Path) -> CalibrationResults:
@@ -281,6 +284,7 @@ def load_results(path: str | Path) -> CalibrationResults:
         paper_method=table("paper_method.csv"),
         identifiability=table("identifiability.csv"),
         prior_sensitivity=table("prior_sensitivity.csv"),
+        exact_marginals=table("exact_marginals.csv"),
     )
 
 

@@ -9,7 +9,31 @@ if TYPE_CHECKING:
 
     from .results import CalibrationResults
 
-__all__ = ["summary_lines"]
+__all__ = ["summary_lines", "exact_marginal_lines"]
+
+
+def exact_marginal_lines(table: pd.DataFrame | None) -> dict[str, str]:
+    """One statement per parameter of ``exact_marginals.csv``: its exact interval, and the scale prior's share."""
+    out: dict[str, str] = {}
+    if table is None or not len(table):
+        return out
+    for name, rows in table.groupby("parameter", sort=False):
+        base = rows[rows["config_prior"].astype(bool)]
+        if not len(base):
+            continue
+        b = base.iloc[0]
+        others = "; ".join(
+            f"[{r['hdi95_low']:.4g}, {r['hdi95_high']:.4g}] with {r['scale_prior']}"
+            for _, r in rows[~rows["config_prior"].astype(bool)].iterrows()
+        )
+        medians = rows["median"].to_numpy(float)
+        out[str(name)] = (
+            f"{name} exactly (a grid, no chain): {b['median']:.4g}, 95 % HDI [{b['hdi95_low']:.4g}, "
+            f"{b['hdi95_high']:.4g}] with the config's prior of {b['scale']} ({b['scale_prior']}); the width is "
+            f"that prior's, the median the data's: {others} (medians within "
+            f"{100 * (medians.max() / medians.min() - 1):.1f} %)"
+        )
+    return out
 
 
 def summary_lines(res: CalibrationResults, scores: pd.DataFrame) -> list[str]:
@@ -22,6 +46,7 @@ def summary_lines(res: CalibrationResults, scores: pd.DataFrame) -> list[str]:
     s = res.summary
     lines = []
     ident = res.identifiability.set_index("parameter") if res.identifiability is not None else None
+    exact = exact_marginal_lines(res.exact_marginals)
     for n in s["varying"]:
         if n.startswith("sigma"):
             continue
@@ -35,6 +60,8 @@ def summary_lines(res: CalibrationResults, scores: pd.DataFrame) -> list[str]:
             lines.append(f"{ident.loc[n, 'headline']}; {lsq}")
         else:
             lines.append(f"{n}: {lsq} (no posterior)")
+        if n in exact:
+            lines.append(exact[n])
         spec = (res.config.get("parameters") or {}).get(n) or {}
         for unit, factor in (spec.get("also_in") or {}).items():
             post = res.posterior.set_index("parameter") if res.posterior is not None else None

@@ -65,30 +65,35 @@ def findings(res: CalibrationResults, scores: pd.DataFrame) -> list[str]:
 def prior_findings(res: CalibrationResults) -> list[str]:
     """What the priors do to the headlines: measured (``--prior-sensitivity``) or, if not, where to look.
 
-    With a sensitivity table: for each physical parameter the prior change that moved its median most,
-    called a prior dependence only beyond twice the Monte Carlo error of the shift. Without one: the
-    discrepancy scales fitted on fewer than :data:`~granmix.reports.sections.FEW_CONDITIONS` conditions,
-    whose priors the data cannot override.
+    First the exact marginals of the paired parameters under three priors of their scale (a grid,
+    no chain: ``exact_marginals.csv``). With a sensitivity table: for each physical parameter the
+    prior change that moved its median most, called a prior dependence only beyond twice the Monte
+    Carlo error of the shift. Without one: the other discrepancy scales fitted on fewer than
+    :data:`~granmix.reports.sections.FEW_CONDITIONS` conditions, whose priors the data may not override.
     """
+    from granmix.fitting.summary import exact_marginal_lines
+
     from .sections import FEW_CONDITIONS, thinly_supported_scales
 
+    out = [f"{line}." for line in exact_marginal_lines(res.exact_marginals).values()]
+    em = res.exact_marginals
+    measured = set(em["scale"]) if em is not None and len(em) else set()
     t = res.prior_sensitivity
     if t is None or not len(t):
-        thin = thinly_supported_scales(res)
+        thin = [x for x in thinly_supported_scales(res) if x[0] not in measured]
         if not thin:
-            return []
+            return out
         verdict = {}
         if res.identifiability is not None:
             verdict = dict(zip(res.identifiability["parameter"], res.identifiability["verdict"]))
         which = ", ".join(
             f"{s} ({n} conditions of {d}" + (f"; {verdict[s]}" if s in verdict else "") + ")" for s, d, n in thin
         )
-        return [
+        return out + [
             f"Discrepancy scales fitted on fewer than {FEW_CONDITIONS} conditions: {which}. So few conditions "
             "leave room for their priors (column 'prior') to shape the intervals of the parameters they trade "
             "off with; this run did not measure by how much (granmix run --prior-sensitivity does)."
         ]
-    out = []
     for name, rows in t.groupby("parameter", sort=False):
         shifts = rows["shift_in_sd"].abs().to_numpy(float)
         if not np.isfinite(shifts).any():

@@ -135,6 +135,14 @@ def prior_sensitivity_html(res: CalibrationResults) -> str:
     """The prior-sensitivity section: the table of a ``--prior-sensitivity`` run, or how to get one."""
     t = prior_sensitivity_table(res)
     head = "<h3>Prior sensitivity</h3>"
+    em = res.exact_marginals
+    if em is not None and len(em):
+        head += (
+            "<p>The paired parameters exactly (their posterior on a grid, no chain), under the config's prior of "
+            "their discrepancy scale and under two others: the interval's width is the prior's where few "
+            "conditions cannot fix the scale.</p>"
+            + em.to_html(index=False, float_format=lambda v: f"{v:.4g}", table_id="exact_marginals", na_rep="-")
+        )
     if t is None:
         return (
             head + "<p id='prior_sensitivity'>Not computed for this run: <code>granmix run --prior-sensitivity</code> "

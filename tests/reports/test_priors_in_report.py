@@ -25,7 +25,7 @@ DATASETS = [
 VARYING = ["a0", "C_eta", "sigma_dry", "sigma_pair"]
 
 
-def _results(sensitivity: pd.DataFrame | None = None) -> CalibrationResults:
+def _results(sensitivity: pd.DataFrame | None = None, exact: pd.DataFrame | None = None) -> CalibrationResults:
     summary = {
         "name": "t",
         "varying": VARYING,
@@ -49,6 +49,7 @@ def _results(sensitivity: pd.DataFrame | None = None) -> CalibrationResults:
             {"parameter": VARYING, "verdict": ["identified", "identified", "identified", "bounded above"]}
         ),
         prior_sensitivity=sensitivity,
+        exact_marginals=exact,
     )
 
 
@@ -129,3 +130,21 @@ def test_a_prior_sensitivity_file_without_its_columns_is_refused_naming_the_file
     _sensitivity(0.9, 0.1).drop(columns=["mc_error_in_sd"]).to_csv(folder / "prior_sensitivity.csv", index=False)
     with pytest.raises(ResultsError, match=r"prior_sensitivity\.csv: missing column\(s\) \['mc_error_in_sd'\]"):
         load_results(folder)
+
+
+def test_an_exactly_measured_scale_prior_is_stated_with_its_numbers_and_not_warned_about_again():
+    exact = pd.DataFrame(
+        {
+            "parameter": ["C_eta"] * 3,
+            "scale": ["sigma_pair"] * 3,
+            "scale_prior": ["half-normal, sd 1, on [0, 3]", "log-uniform on [0.001, 3]", "uniform on [0, 3]"],
+            "config_prior": [True, False, False],
+            "median": [690.0, 706.0, 690.0],
+            "hdi95_low": [412.0, 606.0, 323.0],
+            "hdi95_high": [1048.0, 796.0, 1323.0],
+        }
+    )
+    (line,) = prior_findings(_results(exact=exact))
+    assert line.startswith("C_eta exactly (a grid, no chain): 690, 95 % HDI [412, 1048] with the config's prior")
+    assert "[606, 796] with log-uniform on [0.001, 3]; [323, 1323] with uniform on [0, 3]" in line
+    assert "(medians within 2.3 %)" in line  # 706 / 690
