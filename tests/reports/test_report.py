@@ -42,39 +42,23 @@ def _check_paired_c_eta_against_the_exact_marginal(pd_samples):
     """Each paired ``C_eta`` of the main job against its marginal posterior on a grid, an independent computation.
 
     The paired term of one liquid depends on its ``C_eta`` and its discrepancy scale only, and no
-    other term does, so their joint posterior is that term's likelihood times the two priors, on a
-    2-D grid in ``(ln C_eta, ln sigma)`` (with the Jacobians ``C_eta`` and ``sigma``), the other
-    parameters anywhere; summing out the scale gives the marginal exactly, to the grid's
-    resolution. The sampled 2.5, 50 and 97.5 % quantiles must agree within Monte Carlo error
-    (2 %, 5 % in the tails).
+    other term does, so their marginal is that term's likelihood times the two priors with the
+    scale summed out (:func:`granmix.fitting.exact_marginal`, itself checked against an adaptive
+    quadrature in ``tests/fitting/test_exact_marginal.py``). The sampled 2.5, 50 and 97.5 %
+    quantiles must agree within Monte Carlo error (2 %, 5 % in the tails).
     """
-    import math
-
     import numpy as np
     import pandas as pd
 
     from granmix.fitting.config import load_config, problem_from_config
-    from granmix.fitting.least_squares import fit_least_squares
+    from granmix.fitting.sensitivity import exact_marginal
 
     problem = problem_from_config(load_config("default"))
     problem.check(sampling=True).prepare()
-    best = fit_least_squares(problem).best
     samples = pd.read_csv(pd_samples)
     for c_eta, sigma in (("C_eta_x10", "sigma_paired_x10"), ("C_eta_x20", "sigma_paired_x20")):
-        lc = np.linspace(math.log(50.0), math.log(20000.0), 500)
-        ls = np.linspace(
-            math.log(max(problem.parameters[sigma].min, 1e-5)), math.log(problem.parameters[sigma].max), 400
-        )
-        grid_c, grid_s = np.meshgrid(lc, ls, indexing="ij")
-        theta = np.tile([best[n] for n in problem.varying], (grid_c.size, 1))
-        theta[:, problem.varying.index(c_eta)] = np.exp(grid_c.ravel())
-        theta[:, problem.varying.index(sigma)] = np.exp(grid_s.ravel())
-        lp = np.concatenate([problem.log_likelihood(theta[i : i + 20000]) for i in range(0, len(theta), 20000)])
-        for name, grid in ((c_eta, grid_c), (sigma, grid_s)):  # prior density per unit ln x: p(x) x
-            lp = lp + (problem.parameters[name].log_prior(np.exp(grid)) + grid).ravel()
-        w = np.exp(lp - lp.max()).reshape(grid_c.shape).sum(axis=1)
-        cdf = np.cumsum(w) / w.sum()
-        exact = [math.exp(np.interp(q, cdf, lc)) for q in (0.025, 0.5, 0.975)]
+        m = exact_marginal(problem, c_eta, sigma)
+        exact = [m["q025"], m["median"], m["q975"]]
         sampled = np.percentile(samples[c_eta], [2.5, 50, 97.5])
         for e, s, tol in zip(exact, sampled, (0.05, 0.02, 0.05)):
             assert abs(s / e - 1) < tol, (c_eta, exact, sampled.tolist())
