@@ -40,6 +40,12 @@ def pair_tables() -> str:
     rows = [r["id"] for r in gd.list_datasets()]
     for i in [i for i in rows if i.startswith("granmix-dem-paired-")]:
         ds = gd.load(i)
+        clean = ds.table[ds.table["flags"].fillna("").astype(str).str.strip() == ""]["signal_to_noise"]
+        resolved = (
+            f"\n\nPairs with no flag: {len(clean)}, resolved by {clean.min():.0f} to {clean.max():.0f} standard errors."
+            if len(clean)
+            else "\n\nNo pair without a flag."
+        )
         out.append(
             f"#### {i} (eta0* = {ds.material.eta0_star:.3g})\n\n"
             + markdown_table(
@@ -56,6 +62,7 @@ def pair_tables() -> str:
                     ]
                 ]
             )
+            + resolved
         )
     return "\n\n".join(out)
 
