@@ -12,27 +12,40 @@ if TYPE_CHECKING:
 __all__ = ["summary_lines", "exact_marginal_lines"]
 
 
-def exact_marginal_lines(table: pd.DataFrame | None) -> dict[str, str]:
-    """One statement per parameter of ``exact_marginals.csv``: its exact interval, and the scale prior's share."""
+def exact_marginal_lines(table: pd.DataFrame | None, posterior: pd.DataFrame | None = None) -> dict[str, str]:
+    """One statement per parameter of ``exact_marginals.csv``: how its interval moves with its scale's prior.
+
+    The headline stays the chain's posterior (one value per quantity): the exact computation under
+    the config's prior is given as its agreement with the chain, in per cent, and the other priors'
+    intervals as what the headline's width would be under them.
+    """
     out: dict[str, str] = {}
     if table is None or not len(table):
         return out
+    post = posterior.set_index("parameter") if posterior is not None and len(posterior) else None
     for name, rows in table.groupby("parameter", sort=False):
-        base = rows[rows["config_prior"].astype(bool)]
-        if not len(base):
+        config = rows["config_prior"].astype(bool)
+        if not config.any():
             continue
-        b = base.iloc[0]
-        others = "; ".join(
+        b = rows[config].iloc[0]
+        others = " and ".join(
             f"[{r['hdi95_low']:.4g}, {r['hdi95_high']:.4g}] with {r['scale_prior']}"
-            for _, r in rows[~rows["config_prior"].astype(bool)].iterrows()
+            for _, r in rows[~config].iterrows()
         )
         medians = rows["median"].to_numpy(float)
-        out[str(name)] = (
-            f"{name} exactly (a grid, no chain): {b['median']:.4g}, 95 % HDI [{b['hdi95_low']:.4g}, "
-            f"{b['hdi95_high']:.4g}] with the config's prior of {b['scale']} ({b['scale_prior']}); the width is "
-            f"that prior's, the median the data's: {others} (medians within "
-            f"{100 * (medians.max() / medians.min() - 1):.1f} %)"
+        text = (
+            f"{name}: its interval's width is the prior's of {b['scale']}, its median the data's; computed exactly "
+            f"(a grid, no chain) the 95 % HDI would be {others}, medians within "
+            f"{100 * (medians.max() / medians.min() - 1):.1f} %"
         )
+        if post is not None and name in post.index:
+            c = post.loc[name]
+            dev = [100 * (c[k] / b[k] - 1) for k in ("median", "hdi95_low", "hdi95_high")]
+            text += (
+                f"; with the config's prior ({b['scale_prior']}) the chain's median and HDI ends are within "
+                f"{dev[0]:+.1f}, {dev[1]:+.1f} and {dev[2]:+.1f} % of the exact ones"
+            )
+        out[str(name)] = text
     return out
 
 
@@ -46,7 +59,7 @@ def summary_lines(res: CalibrationResults, scores: pd.DataFrame) -> list[str]:
     s = res.summary
     lines = []
     ident = res.identifiability.set_index("parameter") if res.identifiability is not None else None
-    exact = exact_marginal_lines(res.exact_marginals)
+    exact = exact_marginal_lines(res.exact_marginals, res.posterior)
     for n in s["varying"]:
         if n.startswith("sigma"):
             continue

@@ -75,7 +75,7 @@ def prior_findings(res: CalibrationResults) -> list[str]:
 
     from .sections import FEW_CONDITIONS, thinly_supported_scales
 
-    out = [f"{line}." for line in exact_marginal_lines(res.exact_marginals).values()]
+    out = [f"{line}." for line in exact_marginal_lines(res.exact_marginals, res.posterior).values()]
     em = res.exact_marginals
     measured = set(em["scale"]) if em is not None and len(em) else set()
     t = res.prior_sensitivity

@@ -3,6 +3,7 @@
 import math
 
 import numpy as np
+import pandas as pd
 import pytest
 from scipy import integrate
 
@@ -79,6 +80,16 @@ def test_each_paired_c_eta_gets_its_exact_interval_under_three_scale_priors_and_
     assert base["scale_prior"] == "half-normal, sd 1, on [0, 3]"
     # the config's row is the quadrature-checked marginal above
     assert base["median"] == pytest.approx(exact_marginal(problem, C, S)["median"], rel=1e-12)
-    line = exact_marginal_lines(t)[C]
-    assert f"{base['median']:.4g}, 95 % HDI [{base['hdi95_low']:.4g}, {base['hdi95_high']:.4g}]" in line
-    assert "with log-uniform on [0.001, 3]" in line and "with uniform on [0, 3]" in line
+    # the chain's headline 2 % above the exact median, 1 % below and 3 % above its HDI ends (constructed)
+    chain = pd.DataFrame(
+        {
+            "parameter": [C],
+            "median": [1.02 * base["median"]],
+            "hdi95_low": [0.99 * base["hdi95_low"]],
+            "hdi95_high": [1.03 * base["hdi95_high"]],
+        }
+    )
+    line = exact_marginal_lines(t, chain)[C]
+    logu = t[(t["parameter"] == C) & (t["scale_prior"] == "log-uniform on [0.001, 3]")].iloc[0]
+    assert f"[{logu['hdi95_low']:.4g}, {logu['hdi95_high']:.4g}] with log-uniform on [0.001, 3]" in line
+    assert "within +2.0, -1.0 and +3.0 % of the exact ones" in line

@@ -145,6 +145,7 @@ def test_an_exactly_measured_scale_prior_is_stated_with_its_numbers_and_not_warn
         }
     )
     (line,) = prior_findings(_results(exact=exact))
-    assert line.startswith("C_eta exactly (a grid, no chain): 690, 95 % HDI [412, 1048] with the config's prior")
-    assert "[606, 796] with log-uniform on [0.001, 3]; [323, 1323] with uniform on [0, 3]" in line
-    assert "(medians within 2.3 %)" in line  # 706 / 690
+    assert line.startswith("C_eta: its interval's width is the prior's of sigma_pair, its median the data's")
+    assert "[606, 796] with log-uniform on [0.001, 3] and [323, 1323] with uniform on [0, 3]" in line
+    assert "medians within 2.3 %" in line  # 706 / 690
+    assert "sigma_pair (3 conditions" not in line  # measured: not warned about again
