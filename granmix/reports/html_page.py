@@ -140,7 +140,8 @@ def prior_sensitivity_html(res: CalibrationResults) -> str:
         head += (
             "<p>The paired parameters exactly (their posterior on a grid, no chain), under the config's prior of "
             "their discrepancy scale and under two others: the interval's width is the prior's where few "
-            "conditions cannot fix the scale.</p>"
+            "conditions cannot fix the scale. The config's row checks the chain; the headline stays the "
+            "chain's.</p>"
             + em.to_html(index=False, float_format=lambda v: f"{v:.4g}", table_id="exact_marginals", na_rep="-")
         )
     if t is None:
