@@ -49,7 +49,8 @@ def exact_marginal(
 
     Returns ``median``, ``q025`` / ``q975`` (equal-tailed 95 %), ``hdi95_low`` / ``hdi95_high``
     (the 95 % HDI in ``ln parameter`` for a log-uniform prior, as the run's headline, else in
-    ``parameter``) and ``grid_step_ln``, the grid's step in ``ln parameter`` (its resolution).
+    ``parameter``), ``grid_step_ln``, the grid's step in ``ln parameter`` (its resolution), and
+    ``cdf``, the marginal's CDF as a function of the parameter.
     ``GranmixError`` if another term holds either parameter, or the term holds another varying one.
     """
     problem.prepare()
@@ -106,6 +107,7 @@ def exact_marginal(
         hdi95_high=float(np.exp(lc[inside.max()])),
         grid_step_ln=float(lc[1] - lc[0]),
     )
+    out["cdf"] = lambda x: np.interp(np.log(np.asarray(x, dtype=float)), lc, cdf)
     return out
 
 

@@ -38,15 +38,22 @@ def test_report_embeds_all_figures_and_tables(synthetic_root, tmp_path):  # noqa
         assert dpi >= 199, (f.name, dpi)
 
 
-def _check_paired_c_eta_against_the_exact_marginal(pd_samples):
+def _check_paired_c_eta_against_the_exact_marginal(results):
     """Each paired ``C_eta`` of the main job against its marginal posterior on a grid, an independent computation.
 
     The paired term of one liquid depends on its ``C_eta`` and its discrepancy scale only, and no
     other term does, so their marginal is that term's likelihood times the two priors with the
     scale summed out (:func:`granmix.fitting.exact_marginal`, itself checked against an adaptive
-    quadrature in ``tests/fitting/test_exact_marginal.py``). The sampled 2.5, 50 and 97.5 %
-    quantiles must agree within Monte Carlo error (2 %, 5 % in the tails).
+    quadrature in ``tests/fitting/test_exact_marginal.py``). The chain's 2.5, 50 and 97.5 % points
+    must sit at those probabilities of the exact CDF within 4 Monte Carlo standard errors,
+    ``sqrt(p (1 - p) / ESS)`` with ``ESS = steps x walkers / tau`` of the chain itself: in a heavy
+    tail a small error of probability is a large one of value, so the comparison is made in
+    probability. Narrowing the sampled ``ln C_eta`` by 15 % about its median moved the 2.5 % point
+    to 0.034 on the shipped data (tolerance 0.0077): caught.
     """
+    import json
+    import math
+
     import numpy as np
     import pandas as pd
 
@@ -55,13 +62,15 @@ def _check_paired_c_eta_against_the_exact_marginal(pd_samples):
 
     problem = problem_from_config(load_config("default"))
     problem.check(sampling=True).prepare()
-    samples = pd.read_csv(pd_samples)
+    samples = pd.read_csv(results / "samples.csv.gz")
+    d = json.loads((results / "summary.json").read_text())["sampling"]
     for c_eta, sigma in (("C_eta_x10", "sigma_paired_x10"), ("C_eta_x20", "sigma_paired_x20")):
         m = exact_marginal(problem, c_eta, sigma)
-        exact = [m["q025"], m["median"], m["q975"]]
-        sampled = np.percentile(samples[c_eta], [2.5, 50, 97.5])
-        for e, s, tol in zip(exact, sampled, (0.05, 0.02, 0.05)):
-            assert abs(s / e - 1) < tol, (c_eta, exact, sampled.tolist())
+        ess = d["n_steps"] * d["n_walkers"] / d["tau"][c_eta]
+        for p in (0.025, 0.5, 0.975):
+            at = float(m["cdf"](np.percentile(samples[c_eta], 100 * p)))
+            tol = 4 * math.sqrt(p * (1 - p) / ess)
+            assert abs(at - p) < tol, (c_eta, p, at, tol)
 
 
 def test_main_job_runs_on_the_shipped_data_and_writes_the_report(tmp_path, capsys):
@@ -115,7 +124,7 @@ def test_main_job_runs_on_the_shipped_data_and_writes_the_report(tmp_path, capsy
     # not settled would not be one to sign)
     (chain,) = [line for line in out["summary"] if line.startswith("chain:")]
     assert "): True" in chain, chain
-    _check_paired_c_eta_against_the_exact_marginal(pd_samples=tmp_path / "rep-results" / "samples.csv.gz")
+    _check_paired_c_eta_against_the_exact_marginal(tmp_path / "rep-results")
     # the viscous map's eta_v and alpha per nu (the compare group reads its datasets)
     for table in ("acceptance", "dem_vs_literature", "viscous_map"):
         assert f"id='{table}'" in text or f'id="{table}"' in text, table
