@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
-from typing import Iterable
+from typing import Any, Iterable
 
 import numpy as np
 import pandas as pd
@@ -98,7 +98,9 @@ def exact_marginal(
     lc = np.linspace(lo, hi, n_grid[0] * 4)
     w = marginal(lc)
     cdf = cdf_of(w)
-    out = {q: float(np.exp(np.interp(p, cdf, lc))) for q, p in (("q025", 0.025), ("median", 0.5), ("q975", 0.975))}
+    out: dict[str, Any] = {
+        q: float(np.exp(np.interp(p, cdf, lc))) for q, p in (("q025", 0.025), ("median", 0.5), ("q975", 0.975))
+    }
     dens = w if sp.prior == "log-uniform" else w / np.exp(lc)  # the headline's space: ln x or x
     order = np.argsort(dens)[::-1]
     inside = order[: int(np.searchsorted(np.cumsum(w[order]) / w.sum(), 0.95)) + 1]
