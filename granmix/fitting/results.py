@@ -47,6 +47,26 @@ class CalibrationResults:
         """The least-squares values (the chain's start) of every parameter."""
         return self.summary["least_squares"]["best"]
 
+    @property
+    def values(self) -> dict:
+        """The calibrated value of every parameter, the one the headline states: its posterior median.
+
+        A parameter the chain did not sample (a run without a posterior) keeps its least-squares
+        value; :attr:`values_source` says which. The model curves and the regime scores are drawn and
+        computed at these values, so that a figure, a score and the headline state one number.
+        """
+        out = dict(self.best)
+        if self.identifiability is not None:
+            out.update(
+                {str(p): float(m) for p, m in zip(self.identifiability["parameter"], self.identifiability["median"])}
+            )
+        return out
+
+    @property
+    def values_source(self) -> str:
+        """``"posterior median"``, or ``"least squares"`` for a run without a posterior."""
+        return "posterior median" if self.identifiability is not None else "least squares"
+
 
 def _versions():
     import emcee

@@ -70,7 +70,7 @@ def summary_lines(res: CalibrationResults, scores: pd.DataFrame) -> list[str]:
             else f"least squares {best:.4g} (within an error of a bound)"
         )
         if ident is not None and n in ident.index:
-            lines.append(f"{ident.loc[n, 'headline']}; {lsq}")
+            lines.append(f"{ident.loc[n, 'headline']}; the chain's start: {lsq}")
         else:
             lines.append(f"{n}: {lsq} (no posterior)")
         if n in exact:

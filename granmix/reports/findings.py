@@ -183,7 +183,7 @@ def literature_findings(res: CalibrationResults) -> list[str]:
             continue
         if ds.kind != "tabulated" or ds.is_empty:
             continue
-        best = res.summary["least_squares"]["best"]
+        best = res.values
         m = ds.material.with_params(**{mp: best[g] for mp, g in (v.get("parameters") or {}).items()})
         t = ds.table.sort_values("nu")
         ratio = steady_shear_star(m, t["nu"].to_numpy(float), t["shear_rate_star"].to_numpy(float)).tau_star / t[

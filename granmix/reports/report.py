@@ -83,7 +83,10 @@ def _draw(i: int, svg: bool = False):
     """PNG (and SVG) bytes of pending figure ``i``."""
     import matplotlib.pyplot as plt
 
-    fig = _PENDING[i][2]()
+    from granmix.reports.figures._common import house_style
+
+    with house_style():
+        fig = _PENDING[i][2]()
     try:
         png = _png(fig)
         svg_bytes = None
@@ -176,7 +179,7 @@ def make_report(
         check_chain_file(Path(results_path) / "chain.h5")
     # scored in memory: the report writes only into its own folder (scores.csv there), never into the results
     scored = scored if scored is not None else validate_results(res, None)
-    scores, pts, boyer, mats = scored
+    scores, pts, boyer, mats = scored[:4]
     out_dir = Path(out_dir)
     out_dir.parent.mkdir(parents=True, exist_ok=True)
     tmp = temporary_sibling(out_dir)
@@ -197,7 +200,7 @@ def make_report(
             add(
                 f"flow_curves_{did}",
                 f"tau* vs gammadot* at each nu ({did}); paper Figs 1, 7a, 8a",
-                partial(F.fig_flow_curves, ds, mats[did], res.ppc, draws.get(did)),
+                partial(F.fig_flow_curves, ds, mats[did], res.ppc, draws.get(did), values=res.values_source),
             )
             add(
                 f"apparent_viscosity_{did}",
@@ -206,13 +209,13 @@ def make_report(
             )
         wet = next((m for m in mats.values() if m.eta0 > 0), None)
         if wet is None:  # no saturated flow-curve data: the C_eta of a Newtonian-limit fit, if any
-            best = res.summary["least_squares"]["best"]
-            wet = presets.get("ness-sun-2015").with_params(C_eta=best.get("C_eta", 247.0))
-        if boyer is not None:
+            wet = presets.get("ness-sun-2015").with_params(C_eta=res.values.get("C_eta", 247.0))
+        if boyer is not None and scored.boyer_material is not None:  # the material the Boyer score was computed for
             add(
                 "newtonian_relative_viscosity",
-                "relative viscosity vs nu, Newtonian limit, against the Boyer et al. (2011) law",
-                partial(F.fig_newtonian_viscosity, boyer, wet),
+                "relative viscosity vs nu, Newtonian limit, against the Boyer et al. (2011) law: the model's "
+                f"St -> 0 limit F_eta with the C_eta that was scored ({scored.boyer_material_source})",
+                partial(F.fig_newtonian_viscosity, boyer, scored.boyer_material, scored.boyer_material_source),
             )
         lub = next((did for did, m in mats.items() if m.eta0 > 0), None)
         add(
@@ -275,12 +278,14 @@ def make_report(
                 name = (d.get("parameters") or {}).get("C_eta")
                 v = parameter_value(res, name) if d.get("quantity") == "paired_difference" and name else None
                 if v and name != "C_eta":
-                    groups.append((name, v[0], v[1]))
+                    groups.append((name, v[0], v[1], d["id"]))
             add(
                 "paired_differences",
-                "The liquid's stress from paired runs (lubricated less dry on the same "
-                "packing) against eta0* gammadot*: eq (36) makes it a line of slope C_eta above nu_c; each "
-                "liquid's calibrated secant slope with its 95 % HDI; hollow: flagged pairs, left out",
+                "The liquid's stress from the calibration's paired runs (lubricated less dry on the same "
+                "packing) against eta0* gammadot*: eq (36) makes it a line through the origin of slope C_eta above "
+                "nu_c. Colour: the liquid, with its calibrated slope (posterior median, 95 % HDI shaded); marker: "
+                "nu; hollow: flagged pairs, left out. The C_eta campaign's pairs are in the ladder figure, the "
+                "paper's eq (40) and Table 1's value in the estimators figure",
                 partial(F.fig_paired_differences, susp["paired"], *(c if c else (None, None)), group_slopes=groups),
             )
         boyer_frame = None
@@ -293,9 +298,8 @@ def make_report(
 
             ref = {v: reference_in_boyer_frame(f) for v, f in susp["frames"].items()}
             ref = {v: p[p["nu"] < 0.58] for v, p in ref.items()}  # below jamming, where Boyer's law holds
-            pv = parameter_value(res, "a0_mu1")
             base = presets.get("ness-sun-2015")
-            base = base.with_params(a0=pv[0] if pv else res.summary["least_squares"]["best"].get("a0_mu1", base.a0))
+            base = base.with_params(a0=res.values.get("a0_mu1", base.a0))
             model = model_in_boyer_frame(base, ref.get("ns2015", next(iter(ref.values()))))
             bscores = [score_against_boyer_law(p, f"DEM {v}") for v, p in ref.items()]
             bscores.append(score_against_boyer_law(model, "model"))
@@ -323,7 +327,8 @@ def make_report(
             add(
                 "c_eta_estimators",
                 "C_eta by estimator and condition: eq (40) with the model's granular slope (the paper's estimator), "
-                "with the measured one, and the secants of paired runs per eta0*; shaded: pooled 95 % HDIs",
+                "with the measured one, and the secants of paired runs per eta0* (one colour each, standard errors); "
+                "right: each estimator's pooled median and 95 % HDI; dashed: Table 1's value, an eq (40) result",
                 partial(
                     F.fig_c_eta_estimators,
                     pd.read_csv(eq40_file) if eq40_file.exists() else None,
@@ -405,8 +410,11 @@ def make_report(
         soil = presets.get("saturated-soil")
         add(
             "temperature",
-            "T/(d gammadot)^2 vs nu: the model for the saturated soil (paper Fig 9), and the "
-            "model against the granular temperature measured in the DEM reproductions",
+            "T/(d gammadot)^2 vs nu: the model for the saturated soil (paper Fig 9), and the model (lines, at "
+            "the calibrated values) against the granular temperature measured in the DEM reproductions (symbols; "
+            "flagged, non-stationary points left out): dry (colour: the rate; marker: the dataset), and one panel per "
+            "saturated variant (colour: the liquid's eta0*; marker and line style: the rate). Lines of one Stokes "
+            "number coincide below nu_c",
             partial(
                 F.fig_temperature,
                 [ds for ds in datasets.values() if "T_scaled" in ds.table and ds.kind != "tabulated"],

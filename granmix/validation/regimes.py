@@ -253,6 +253,10 @@ class RegimeScores(NamedTuple):
     boyer_points: pd.DataFrame | None
     #: each flow-curve dataset's calibrated material
     materials: dict[str, Material]
+    #: the material whose ``St -> 0`` limit was scored against the Boyer et al. law, and where its
+    #: ``C_eta`` came from (a calibrated parameter, or a preset's value)
+    boyer_material: Material | None = None
+    boyer_material_source: str = ""
 
 
 def score_all(
@@ -266,9 +270,9 @@ def score_all(
     from granmix.data import load
     from granmix.model import presets
 
-    best = results.summary["least_squares"]["best"]
+    best = results.values  # the headline's values (posterior medians), not the chain's start
     frames, pts_all = [], []
-    mats, newtonian_mats = {}, []
+    mats, newtonian_mats, wet_flow = {}, [], []
     entries = list(results.config["datasets"]) + [
         dict(v, validation_only=True) for v in results.config.get("validation") or []
     ]
@@ -276,23 +280,28 @@ def score_all(
         ds = load(d["id"])
         base = presets.get(d["material"]) if d.get("material") else ds.material
         m = base.with_params(**{mp: best[g] for mp, g in (d.get("parameters") or {}).items()})
+        c_eta = (d.get("parameters") or {}).get("C_eta")
+        source = f"{c_eta}, calibrated on {d['id']}" if c_eta else f"the preset value of {d['id']}'s material"
         if d.get("quantity", "tau_star") == "paired_difference":
             _, sc = score_paired(ds, m)
             frames.append(pd.DataFrame([sc]))
-            newtonian_mats.append(m)
+            newtonian_mats.append((m, source))
             continue
         if d.get("quantity", "tau_star") != "tau_star":
-            newtonian_mats.append(m)  # a law fitted in its St -> 0 limit: scored by score_boyer_law below
+            newtonian_mats.append((m, source))  # a law fitted in its St -> 0 limit: scored by score_boyer_law below
             continue
         mats[d["id"]] = m
+        if m.eta0 > 0:
+            wet_flow.append((m, source))
         pts, sc = score_dataset(ds, m, results.ppc)
         frames.append(sc)
         pts_all.append(pts)
-    wet = newtonian_mats + [m for m in mats.values() if m.eta0 > 0]
-    boyer_pts = None
+    wet = newtonian_mats + wet_flow
+    boyer_pts, boyer_material, boyer_source = None, None, ""
     if wet:
-        boyer_pts, bs = score_boyer_law(wet[0])
+        boyer_material, boyer_source = wet[0]
+        boyer_pts, bs = score_boyer_law(boyer_material)
         frames.append(pd.DataFrame([bs]))
     scores = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
     points = pd.concat(pts_all, ignore_index=True) if pts_all else pd.DataFrame()
-    return RegimeScores(scores, points, boyer_pts, mats)
+    return RegimeScores(scores, points, boyer_pts, mats, boyer_material, boyer_source)

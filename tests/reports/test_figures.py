@@ -73,7 +73,7 @@ def test_a_dataset_with_one_rate_is_drawn_against_nu_not_as_a_flow_curve():
     assert one.table["shear_rate_star"].nunique() == 1
     ax = fig_flow_curves(one, one.material).axes[0]
     assert ax.get_xscale() == "linear" and "nu" in ax.get_xlabel()
-    model = [ln for ln in ax.get_lines() if ln.get_label() == "model"][0]
+    model = [ln for ln in ax.get_lines() if ln.get_label().startswith("model")][0]
     assert model.get_xdata().min() < one.table["nu"].min() < one.table["nu"].max() < model.get_xdata().max()
     many = load("granmix-dem-dry")
     assert fig_flow_curves(many, many.material).axes[0].get_xscale() == "log"  # several rates: a flow curve

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from typing import TYPE_CHECKING
 
 from numpy.typing import ArrayLike
@@ -14,6 +15,25 @@ import numpy as np
 from granmix.model import steady_shear_star
 
 __all__ = []
+
+#: Okabe & Ito's colour-blind-safe palette (Okabe & Ito 2008, "Color universal design"), in their order
+OKABE_ITO = ("#000000", "#E69F00", "#56B4E9", "#009E73", "#F0E442", "#0072B2", "#D55E00", "#CC79A7")
+#: the same colours for series on a white page: yellow left out (too pale for a line or a marker),
+#: the darker ones first
+PALETTE = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000")
+#: marker shapes, one per value of a second variable, filled or hollow alike
+MARKERS = "osD^vP"
+
+
+def house_style():
+    """The report's matplotlib settings, as a context: series not given a colour take :data:`PALETTE`.
+
+    Seven colours solid, then the same seven dashed, so that up to 14 default-coloured series stay
+    apart. Used around every figure the report draws; a user's own figures keep their settings.
+    """
+    from cycler import cycler
+
+    return plt.rc_context({"axes.prop_cycle": cycler(linestyle=["-", "--"]) * cycler(color=list(PALETTE))})
 
 
 def _axes(ax, figsize, n=1, rows=False, **kw):
@@ -33,6 +53,41 @@ def _axes(ax, figsize, n=1, rows=False, **kw):
     if len(axes) != n:
         raise ValueError(f"this figure draws {n} panels; ax= gave {len(axes)}")
     return axes[0].figure, axes
+
+
+#: each scored quantity as a journal prints it
+QUANTITY_LABEL = {"tau_star": r"$\tau^*$", "p_star": r"$p^*$", "T_scaled": r"$T/(d\dot\gamma)^2$"}
+
+
+#: the model's parameters and the discrepancy scales as the paper writes them
+_SYMBOLS = {"a0": r"$a_0$", "C_eta": r"$C_\eta$", "sigma": r"$\sigma$", "nu_c": r"$\nu_c$", "mu": r"$\mu_p$"}
+
+
+def parameter_label(name: str, log10: bool = False) -> str:
+    r"""A calibration parameter's name for a figure: ``C_eta_x10`` -> ``$C_\eta$ (x10)``.
+
+    The longest known symbol that starts the name is typeset; the rest of the name (its group,
+    after an underscore) follows in parentheses, so that two groups' parameters stay apart.
+    """
+    for key in sorted(_SYMBOLS, key=len, reverse=True):
+        if name == key or name.startswith(key + "_"):
+            rest = name[len(key) + 1 :].replace("_", " ")
+            rest = re.sub(r"\bmu(\d[\d.]*)\b", r"$\\mu_p$ = \1", rest)  # a0_mu1: the friction 1
+            sym = _SYMBOLS[key]
+            if log10:
+                sym = r"$\log_{10}$ " + sym
+            return f"{sym} ({rest})" if rest else sym
+    return f"log10 {name}" if log10 else name
+
+
+def _ratio_axis(axis):
+    """A logarithmic axis of ratios labelled in plain numbers (0.2, 0.5, 1, 2, ...), not powers of ten."""
+    from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter
+
+    ticks = [m * 10.0**e for e in range(-4, 5) for m in (1, 2, 5)]
+    axis.yaxis.set_major_locator(FixedLocator(ticks))
+    axis.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    axis.yaxis.set_minor_formatter(NullFormatter())
 
 
 def _label(ds):

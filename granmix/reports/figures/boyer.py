@@ -8,8 +8,7 @@ import numpy as np
 
 from granmix.data.laws import BOYER_2011, boyer_mu_of_Iv
 
-from ._common import _axes
-from .c_eta import OKABE_ITO
+from ._common import PALETTE, _axes
 
 if TYPE_CHECKING:  # annotations only
     import pandas as pd
@@ -49,19 +48,19 @@ def fig_boyer_frame(
     ax.plot(j, boyer_mu_of_Iv(j, c["mu1"], c["mu2"], c["I0"], c["phi_m"]), "k-", lw=1, label="Boyer et al.'s law")
     for k, (variant, pts) in enumerate(reference.items()):
         s = by_what.get(f"DEM {variant}")
-        extra = f", RMS log10 mu {s['rmse_log10_mu']:.2f}" if s else ""
+        extra = rf", RMS $\log_{{10}}\mu$ {s['rmse_log10_mu']:.2f}" if s else ""
         ax.plot(
             pts["J"],
             pts["mu"],
             "o",
-            color=OKABE_ITO[(k + 1) % 8],
+            color=PALETTE[k % len(PALETTE)],
             ms=4,
             label=f"granmix DEM {variant} [simulated]{extra}",
         )
     if model is not None and len(model):
         s = by_what.get("model")
-        extra = f", RMS log10 mu {s['rmse_log10_mu']:.2f}" if s else ""
-        ax.plot(model["J"], model["mu"], "x", color=OKABE_ITO[6], ms=5, label=f"model, sigma_g as P_p{extra}")
+        extra = rf", RMS $\log_{{10}}\mu$ {s['rmse_log10_mu']:.2f}" if s else ""
+        ax.plot(model["J"], model["mu"], "x", color="k", ms=5, label=rf"model, $\sigma_g$ as $P_p${extra}")
     ax.set(xscale="log", yscale="log", xlabel=r"$J = \eta_0 \dot\gamma / P_p$", ylabel=r"$\mu = \tau / P_p$")
     ax.set_title("Boyer's frame: the reference and the model against the experiments", fontsize=9)
     ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), frameon=False, ncol=1)

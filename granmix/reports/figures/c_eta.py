@@ -8,7 +8,7 @@ import numpy as np
 
 from granmix.data.dataset import flagged
 
-from ._common import _axes
+from ._common import OKABE_ITO, PALETTE, _axes
 
 if TYPE_CHECKING:  # annotations only
     import pandas as pd
@@ -18,9 +18,6 @@ if TYPE_CHECKING:  # annotations only
     from granmix.data.dataset import Dataset
 
 __all__ = ["fig_eq40_c_eta", "fig_c_eta_estimators", "fig_c_eta_ladder", "OKABE_ITO"]
-
-#: Okabe & Ito's colour-blind-safe palette (black first)
-OKABE_ITO = ("#000000", "#E69F00", "#56B4E9", "#009E73", "#F0E442", "#0072B2", "#D55E00", "#CC79A7")
 
 
 def fig_eq40_c_eta(
@@ -36,14 +33,15 @@ def fig_eq40_c_eta(
     fig, ax = _axes(ax, (6.0, 4.4))
     t = lubricated.table
     eta0 = lubricated.material.eta0_star
+    scale = 1e3  # the rate in units of 1e-3: tick labels that do not run into each other
     bad = flagged(t, "tau_star")
     for k, (_, ln) in enumerate(lines.iterrows()):
-        c = OKABE_ITO[(k + 1) % len(OKABE_ITO)]
+        c = PALETTE[k % len(PALETTE)]
         sel = np.isclose(t["nu"], ln["nu"])
         for mask, face in ((sel & ~bad, c), (sel & bad, "none")):
             if mask.any():
                 ax.errorbar(
-                    t.loc[mask, "shear_rate_star"],
+                    scale * t.loc[mask, "shear_rate_star"],
                     t.loc[mask, "tau_star"],
                     yerr=t.loc[mask, "tau_star_sem"],
                     fmt="o",
@@ -51,18 +49,18 @@ def fig_eq40_c_eta(
                     color=c,
                     mfc=face,
                     capsize=2,
-                    label=rf"$\nu$ = {ln['nu']:g}: $C_\eta$ = {ln['C_eta_paper']:.3g} $\pm$ {ln['C_eta_paper_err']:.2g}"
+                    label=rf"$\nu$ = {ln['nu']:g}: $C_\eta$ = {ln['C_eta_paper']:.0f} $\pm$ {ln['C_eta_paper_err']:.0f}"
                     if face is c
                     else None,
                 )
         x = np.linspace(0, float(t.loc[sel, "shear_rate_star"].max()) * 1.05, 20)
         used = sel & ~bad
         plateau = float(np.mean(t.loc[used, "tau_star"] - ln["slope_lubricated"] * t.loc[used, "shear_rate_star"]))
-        ax.plot(x, plateau + ln["slope_lubricated"] * x, "--", color=c, lw=1)
+        ax.plot(scale * x, plateau + ln["slope_lubricated"] * x, "--", color=c, lw=1)
         if reference is not None:
-            ax.plot(x, plateau + (ln["granular_slope_model"] + reference * eta0) * x, ":", color=c, lw=1)
+            ax.plot(scale * x, plateau + (ln["granular_slope_model"] + reference * eta0) * x, ":", color=c, lw=1)
     ax.set(
-        xlabel=r"$\dot\gamma^*$",
+        xlabel=r"$\dot\gamma^*$ ($10^{-3}$)",
         ylabel=r"$\tau^*$",
         title=rf"eq (40) at $\eta_0^*$ = {eta0:g}: dashed fitted, dotted $C_\eta$ = {reference:g}",
     )
@@ -79,10 +77,11 @@ def fig_c_eta_estimators(
 
     Circles: eq (40) with the model's granular slope (the paper's estimator), at each ``nu``;
     squares: eq (40) with the measured granular slope; diamonds: the secant of paired runs at one
-    rate, one per ``(nu, eta0*)`` condition. Shaded: each estimator's pooled 95 % HDI. Dashed:
-    Table 1's value.
+    rate, one per ``(nu, eta0*)`` condition; one colour per estimator. Right panel: each estimator's
+    pooled median and 95 % HDI, in the legend's order. Dashed: Table 1's value (eq (40)). ``ax``: two
+    axes (the conditions, the pooled values), or none.
     """
-    fig, ax = _axes(ax, (6.4, 4.2))
+    fig, (ax, bx) = _axes(ax, (7.0, 4.2), n=2, sharey=True, gridspec_kw={"width_ratios": (3, 1)})
     rows = []
     if eq40 is not None and len(eq40):
         rows.append(("eq (40), model granular slope", eq40["nu"], eq40["C_eta_paper"], eq40["C_eta_paper_err"], "o"))
@@ -106,20 +105,30 @@ def fig_c_eta_estimators(
     for key, g in ((summary.get("secant") or {}).get("groups") or {}).items():
         pooled[rf"secant, $\eta_0^*$ = {float(key):g}"] = g
     for k, (label, nu, c, e, marker) in enumerate(rows):
-        colour = OKABE_ITO[(k + 1) % len(OKABE_ITO)]
+        colour = PALETTE[k % len(PALETTE)]
         offset = (k - (len(rows) - 1) / 2) * 0.002
         ax.errorbar(np.asarray(nu) + offset, c, yerr=e, fmt=marker, color=colour, ms=5, capsize=2, label=label)
         p = pooled.get(label)
         if p:
-            ax.axhspan(p["hdi95"][0], p["hdi95"][1], color=colour, alpha=0.12, lw=0)
+            lo, hi = p["hdi95"]
+            mid = p.get("median", 0.5 * (lo + hi))
+            bx.errorbar(
+                [k], [mid], yerr=[[mid - lo], [hi - mid]], fmt=marker, color=colour, ms=6, capsize=3, elinewidth=2
+            )
     ref = summary.get("reference")
-    if ref is not None:
-        ax.axhline(ref, color="k", ls="--", lw=1, label=f"Table 1: {ref:g}")
-    ax.axhline(0, color="0.6", lw=0.5)
-    ax.set(xlabel=r"$\nu$", ylabel=r"$C_\eta$", title=r"$C_\eta$ by estimator (shaded: pooled 95 % HDI)")
-    ax.title.set_fontsize(9)
-    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
+    for axis in (ax, bx):
+        if ref is not None:
+            axis.axhline(ref, color="k", ls="--", lw=1, label=f"Table 1: {ref:g} (eq (40))" if axis is ax else None)
+        axis.axhline(0, color="0.6", lw=0.5)
+    ax.set(xlabel=r"$\nu$", ylabel=r"$C_\eta$", title=r"$C_\eta$ by estimator and condition (standard errors)")
+    bx.set(
+        xlim=(-0.6, len(rows) - 0.4), xticks=[], xlabel="estimators in\nthe legend's order", title="pooled, 95 % HDI"
+    )
+    for axis in (ax, bx):
+        axis.title.set_fontsize(9)
     fig.tight_layout()
+    # beside the panels, not over the data
+    fig.legend(*ax.get_legend_handles_labels(), fontsize=7, loc="center left", bbox_to_anchor=(1.0, 0.5), frameon=False)
     return fig
 
 

@@ -19,6 +19,13 @@ __all__ = ["fig_rheology_comparison", "RHEOLOGY_COLOURS"]
 #: Okabe-Ito colours (told apart with every common colour-vision deficiency), one per rheology
 RHEOLOGY_COLOURS = {"paper": "#000000", "boyer-trulsson": "#0072B2", "boyer": "#E69F00", "mu-I": "#009E73"}
 _MARKERS = {"paper": "o", "boyer-trulsson": "s", "boyer": "^", "mu-I": "D"}
+#: how each rheology is named on a figure (the config's names are identifiers)
+RHEOLOGY_LABELS = {
+    "paper": "the paper's model",
+    "boyer-trulsson": r"Boyer $\mu(J)$, Trulsson $K = J + \alpha I^2$",
+    "boyer": r"Boyer $\mu(J)$",
+    "mu-I": r"$\mu(I)$",
+}
 
 
 def fig_rheology_comparison(
@@ -45,7 +52,13 @@ def fig_rheology_comparison(
         for k, name in enumerate(names):
             r = rg[rg["rheology"] == name].set_index("regime").reindex(regs)
             x = np.arange(len(regs)) + (k - (len(names) - 1) / 2) * width
-            top.bar(x, r["elpd_minus_paper"], width, color=RHEOLOGY_COLOURS.get(name, "grey"), label=name)
+            top.bar(
+                x,
+                r["elpd_minus_paper"],
+                width,
+                color=RHEOLOGY_COLOURS.get(name, "grey"),
+                label=RHEOLOGY_LABELS.get(name, name),
+            )
             top.errorbar(x, r["elpd_minus_paper"], yerr=2 * r["se_of_difference"], fmt="none", ecolor="0.3", capsize=3)
         top.axhline(0.0, color="black", lw=0.8)
         n_of = reg[reg["group"] == g].groupby("regime")["n_points"].first()
@@ -66,7 +79,7 @@ def fig_rheology_comparison(
                 marker=_MARKERS.get(name, "o"),
                 facecolors="none",
                 edgecolors=RHEOLOGY_COLOURS.get(name, "grey"),
-                label=name,
+                label=RHEOLOGY_LABELS.get(name, name),
             )
         bottom.axhspan(-np.log10(2), np.log10(2), color="0.9", zorder=0)
         bottom.axhline(0.0, color="black", lw=0.8)

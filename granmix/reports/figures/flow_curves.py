@@ -17,7 +17,7 @@ import numpy as np
 from granmix.data.dataset import flagged
 from granmix.model import steady_shear_star
 
-from ._common import _axes, _friction_panels, _label, predictive_band
+from ._common import PALETTE, QUANTITY_LABEL, _axes, _friction_panels, _label, _ratio_axis, predictive_band
 
 __all__ = [
     "fig_flow_curves",
@@ -29,16 +29,22 @@ __all__ = [
 
 
 def fig_flow_curves(
-    ds: Dataset, material: Material, ppc: pd.DataFrame | None = None, draws: list | None = None, ax: Axes | None = None
+    ds: Dataset,
+    material: Material,
+    ppc: pd.DataFrame | None = None,
+    draws: list | None = None,
+    ax: Axes | None = None,
+    values: str = "posterior median",
 ) -> Figure:
     """tau* vs gammadot* at each nu: data (symbols) and model (lines) -- paper Figs 1, 7a, 8a.
 
-    With ``draws`` (posterior draws, see :func:`predictive_band`), each line gets its 95 % predictive band.
+    With ``draws`` (posterior draws, see :func:`predictive_band`), each line gets its 95 % predictive
+    band. ``values`` names what ``material``'s calibrated parameters are, for the figure's key.
     """
     df = ds.with_dimensionless()
     u = ds.uncertainty("tau_star")
     if df["shear_rate_star"].nunique() == 1:  # one rate: a flow curve has one point per nu; draw it against nu
-        return _single_rate_curve(ds, df, u, material, ax)
+        return _single_rate_curve(ds, df, u, material, ax, values)
     fig, ax = _axes(ax, (6.4, 4.8))
     nus = sorted(df["nu"].unique())
     cmap = plt.get_cmap("viridis")
@@ -78,15 +84,17 @@ def fig_flow_curves(
         0.01,
         "symbols: data with stated uncertainty"
         + ("; hollow: flagged non-stationary, not used in the fit" if bad.any() else "")
-        + "; lines: calibrated model (least squares); bands: 95% posterior predictive "
-        "(parameters and discrepancy); dotted: gammadot* = 1e-2",
+        + f"; lines: the model at the calibrated values ({values}); bands: 95 % posterior predictive "
+        r"(parameters and discrepancy); dotted: $\dot\gamma^* = 10^{-2}$",
         fontsize=8,
         wrap=True,
     )
     return fig
 
 
-def _single_rate_curve(ds: Dataset, df: pd.DataFrame, u: np.ndarray, material: Material, ax: Axes | None) -> Figure:
+def _single_rate_curve(
+    ds: Dataset, df: pd.DataFrame, u: np.ndarray, material: Material, ax: Axes | None, values: str = "posterior median"
+) -> Figure:
     """``tau*`` against ``nu`` at a dataset's one rate: data with errors (hollow: flagged) and the model."""
     rate = float(df["shear_rate_star"].iloc[0])
     fig, ax = _axes(ax, (6.4, 4.8))
@@ -112,7 +120,7 @@ def _single_rate_curve(ds: Dataset, df: pd.DataFrame, u: np.ndarray, material: M
         "-",
         color="black",
         lw=1.2,
-        label="model",
+        label=f"model ({values})",
     )
     ax.axvline(material.nu_c, color="0.5", ls=":", lw=1)
     ax.set(
@@ -147,7 +155,7 @@ def fig_apparent_viscosity(ds: Dataset, material: Material, ax: Axes | None = No
             color=c,
             ms=4,
             capsize=2,
-            label=f"gammadot* = {r:g}",
+            label=rf"$\dot\gamma^*$ = {r:g}",
         )
         gf = df[(df["shear_rate_star"] == r) & bad]
         if len(gf):  # hollow: flagged non-stationary
@@ -192,17 +200,23 @@ def fig_validation_map(datasets: list, quantity: str = "tau_star", ax: Axes | No
                 ms=3.5,
                 lw=0.8,
                 color=colours[round(ds.material.e_n, 3)],
-                label=f"e = {ds.material.e_n:g}",
+                label=rf"$e_n$ = {ds.material.e_n:g}",
             )
         axis.axhspan(0.5, 2.0, color="0.9", zorder=0)
         axis.axhline(1.0, color="k", lw=0.6)
         axis.axvline(dss[0].material.nu_c, color="0.4", ls=":", lw=0.8)
         axis.set_yscale("log")
+        _ratio_axis(axis)
         axis.set_xlabel(r"$\nu$")
-        axis.set_title(f"mu_p = {mu:g} (nu_c = {dss[0].material.nu_c:.3f}, dotted)", fontsize=9)
-    axes[0].set_ylabel(f"model / data, {quantity}" + (" (model: sigma_g)" if quantity == "p_star" else ""))
+        axis.set_title(rf"$\mu_p$ = {mu:g} ($\nu_c$ = {dss[0].material.nu_c:.3f}, dotted)", fontsize=9)
+    axes[0].set_ylabel(
+        f"model / data, {QUANTITY_LABEL[quantity]}" + (r" (model: $\sigma_g^*$)" if quantity == "p_star" else "")
+    )
     axes[0].legend(fontsize=7, loc="lower left", title="restitution", title_fontsize=7)
-    fig.suptitle("Chialvo & Sundaresan (2013) tables [tabulated, other authors' DEM], gammadot* = 1e-4", fontsize=9)
+    fig.suptitle(
+        r"Chialvo & Sundaresan (2013) tables [tabulated, other authors' DEM], $\dot\gamma^*$ = $10^{-4}$",
+        fontsize=9,
+    )
     fig.tight_layout()
     return fig
 
@@ -216,17 +230,23 @@ def fig_tabulated_apparent_viscosity(datasets: list, ax: Axes | None = None) -> 
             c = colours[round(ds.material.e_n, 3)]
             rate = float(t["shear_rate_star"].iloc[0])
             axis.plot(
-                t["nu"], t["tau_star"] / t["shear_rate_star"], "o", ms=3.5, color=c, label=f"e = {ds.material.e_n:g}"
+                t["nu"],
+                t["tau_star"] / t["shear_rate_star"],
+                "o",
+                ms=3.5,
+                color=c,
+                label=rf"$e_n$ = {ds.material.e_n:g}",
             )
             nu = np.linspace(0.02, 0.99 * ds.material.nu_c + 0.01 * 0.4, 200)
             axis.plot(nu, steady_shear_star(ds.material, nu, rate).tau_star / rate, "-", lw=0.8, color=c)
         axis.set_yscale("log")
         axis.set_xlabel(r"$\nu$")
-        axis.set_title(f"mu_p = {mu:g}", fontsize=9)
+        axis.set_title(rf"$\mu_p$ = {mu:g}", fontsize=9)
     axes[0].set_ylabel(r"apparent viscosity $\tau^*/\dot\gamma^*$")
     axes[0].legend(fontsize=7, loc="upper left")
     fig.suptitle(
-        "Chialvo & Sundaresan (2013) [tabulated] (symbols) and the model (lines), gammadot* = 1e-4", fontsize=9
+        r"Chialvo & Sundaresan (2013) [tabulated] (symbols) and the model (lines), $\dot\gamma^*$ = $10^{-4}$",
+        fontsize=9,
     )
     fig.tight_layout()
     return fig
@@ -241,10 +261,17 @@ def fig_dem_vs_literature(comparison: pd.DataFrame, ax: Axes | None = None) -> F
     fig, ax = _axes(ax, (5.6, 4.0))
     groups = comparison.groupby("mu") if "mu" in comparison else [(None, comparison)]
     for k, (mu, g) in enumerate(groups):
-        c = f"C{k}"
-        tag = "" if mu is None else f", mu = {mu:g}"
+        c = PALETTE[k % len(PALETTE)]
+        tag = "" if mu is None else rf", $\mu_p$ = {mu:g}"
         ax.errorbar(
-            g["nu"], g["tau_ratio"], yerr=g["tau_ratio_sem"], fmt="s-", ms=4, capsize=2, color=c, label=f"tau*{tag}"
+            g["nu"],
+            g["tau_ratio"],
+            yerr=g["tau_ratio_sem"],
+            fmt="s-",
+            ms=4,
+            capsize=2,
+            color=c,
+            label=rf"$\tau^*${tag}",
         )
         ax.errorbar(
             g["nu"],
@@ -255,12 +282,14 @@ def fig_dem_vs_literature(comparison: pd.DataFrame, ax: Axes | None = None) -> F
             capsize=2,
             color=c,
             mfc="none",
-            label=f"T/(d gammadot)^2{tag}",
+            label=rf"$T/(d\dot\gamma)^2${tag}",
         )
     ax.axhline(1.0, color="k", lw=0.6)
     ax.set_xlabel(r"$\nu$")
     ax.set_ylabel("granmix / Chialvo & Sundaresan (errors: ours only)")
-    ax.set_title("e_n = 0.7, gammadot* = 1e-4: granmix DEM [simulated] over the tables [tabulated]", fontsize=8)
+    ax.set_title(
+        r"$e_n$ = 0.7, $\dot\gamma^*$ = $10^{-4}$: granmix DEM [simulated] over the tables [tabulated]", fontsize=8
+    )
     ax.legend(fontsize=7)
     fig.tight_layout()
     return fig

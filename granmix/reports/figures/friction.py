@@ -77,7 +77,7 @@ def fig_friction(series: pd.DataFrame, laws: dict | None = None, ax: Axes | None
             # from mu = 0.01: at mu = 0 eq (1) gives nu_c = 0.640, where Table 2's correlation length diverges
             m_app = mus[1:]
             app = [appendix_tan_phi_ss(base.with_params(mu=float(m), nu_c=float(nu_c_from_friction(m)))) for m in m_app]
-            axis.plot(m_app, app, "k:", lw=1, label="appendix formula (nu_c from eq (1); mu > 0)")
+            axis.plot(m_app, app, "k:", lw=1, label=r"appendix formula ($\nu_c$ from eq (1); $\mu_p > 0$)")
         for mu, val, ours in _TABLE1[q]:
             axis.plot(
                 [mu],

@@ -15,11 +15,12 @@ if TYPE_CHECKING:  # annotations only
     from granmix.model.material import Material
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.lines import Line2D
 
 from granmix.data.dataset import flagged
 from granmix.model import steady_shear_star
 
-from ._common import _axes
+from ._common import MARKERS, PALETTE, _axes
 
 __all__ = ["fig_eq40_lines", "fig_temperature", "fig_stress_parts", "fig_eta0_effect"]
 
@@ -31,20 +32,22 @@ def fig_eq40_lines(lines: pd.DataFrame | None, datasets: dict[str, Dataset], ax:
         ax.text(
             0.5,
             0.5,
-            "no nu > nu_c with two or more rates below 1e-2:\nthe eq (40) method cannot run on these data",
+            r"no $\nu > \nu_c$ with two or more rates below $10^{-2}$:" "\nthe eq (40) method cannot run on these data",
             ha="center",
             va="center",
             transform=ax.transAxes,
         )
         return fig
-    for _, ln in lines.iterrows():
+    for k, (_, ln) in enumerate(lines.iterrows()):
         ds = datasets[ln["dataset"]]
         df = ds.with_dimensionless()
         top = ln.get("shear_rate_star_max", 1e-2)
         g = df[np.isclose(df["nu"], ln["nu"]) & (df["shear_rate_star"] <= top * (1 + 1e-9))]
         stated = "tau_star" in (ds.metadata.get("uncertainty") or {})
         err = ds.uncertainty("tau_star")[g.index.to_numpy()] if stated else None
-        pts = ax.errorbar(g["shear_rate_star"], g["tau_star"], yerr=err, fmt="o", ms=4, capsize=2).lines[0]
+        pts = ax.errorbar(
+            g["shear_rate_star"], g["tau_star"], yerr=err, fmt="o", ms=4, capsize=2, color=PALETTE[k % len(PALETTE)]
+        ).lines[0]
         x = np.linspace(0, g["shear_rate_star"].max() * 1.1, 20)
         ax.plot(
             x,
@@ -52,64 +55,106 @@ def fig_eq40_lines(lines: pd.DataFrame | None, datasets: dict[str, Dataset], ax:
             "--",
             lw=1,
             color=pts.get_color(),
-            label=f"{ln['dataset']}, nu = {ln['nu']:g}: C_eta = {ln['C_eta']:.3g}"
+            label=rf"{ln['dataset']}, $\nu$ = {ln['nu']:g}: $C_\eta$ = {ln['C_eta']:.3g}"
             if np.isfinite(ln.get("C_eta", np.nan))
-            else f"{ln['dataset']}, nu = {ln['nu']:g}: a0 = {ln['a0']:.3g}",
+            else rf"{ln['dataset']}, $\nu$ = {ln['nu']:g}: $a_0$ = {ln['a0']:.3g}",
         )
-    ax.set(xlabel=r"$\dot\gamma^*$", ylabel=r"$\tau^*$", title="eq (40) lines, nu > nu_c")
-    ax.legend(fontsize=7)
+    ax.set(xlabel=r"$\dot\gamma^*$", ylabel=r"$\tau^*$", title=r"eq (40) lines, $\nu > \nu_c$ (paper Fig 6)")
+    ax.legend(
+        fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False
+    )  # beside: the lines fill the axes
+    fig.tight_layout()
     return fig
 
 
 def fig_temperature(dem: object = None, mats: dict | None = None, ax: Axes | None = None) -> Figure:
-    """T/(d gammadot)^2 vs nu -- paper Fig 9 (left, saturated soil) and against the DEM T (right)."""
+    r"""``T/(d gammadot)^2`` against ``nu``: the paper's Fig 9, and the model against the DEM's temperature.
+
+    First panel: the model for the saturated-soil preset (Fig 9). Then one panel of the dry DEM
+    datasets (colour: the rate; marker: the dataset), and one per saturated variant (colour: the
+    liquid's ``eta0*``; marker: the rate). Symbols: the measured temperature with its standard error
+    (flagged, non-stationary points left out); lines: the model at the calibrated values, in the
+    colour of its symbols (dashed for a second marker's series). Below ``nu_c`` the model's
+    saturated temperature depends on ``St = gammadot*/eta0*``: lines of one ``St`` coincide.
+
+    Parameters
+    ----------
+    dem
+        Datasets with a ``T_scaled`` column.
+    mats
+        The calibrated material of each dataset id (default: each dataset's own).
+    ax
+        ``2 + number of saturated variants`` axes, or none.
+    """
     from granmix.model import presets
 
-    fig, (ax, bx) = _axes(ax, (11, 4.6), n=2)
+    panels: dict[str, list] = {"dry": []}
+    for ds in dem or []:
+        if "T_scaled" not in ds.table:
+            continue
+        m = (mats or {}).get(ds.id, ds.material)
+        key = "dry" if m.eta0 == 0 else (ds.metadata.get("suspension_reference") or {}).get("variant", "saturated")
+        panels.setdefault(key, []).append((ds, m))
+    if not panels["dry"] and len(panels) > 1:
+        del panels["dry"]
+    n = len(panels) + 1
+    if ax is None:
+        rows = (n + 1) // 2
+        fig, grid = plt.subplots(rows, 2, figsize=(11, 4.3 * rows), squeeze=False)
+        axes = list(grid.ravel())
+        for extra in axes[n:]:
+            extra.remove()
+        axes = axes[:n]
+    else:
+        fig, axes = _axes(ax, None, n=n)
     soil = presets.get("saturated-soil")
     nu = np.linspace(0.3, 0.66, 300)
-    for r, ls in ((1e-7, "-"), (1e-6, "-."), (1e-5, "--")):
-        ax.plot(nu, steady_shear_star(soil, nu, r).T_scaled, ls, label=f"saturated, gammadot* = {r:g}")
-    ax.plot(
-        nu, steady_shear_star(soil.with_params(eta0=0.0), nu, 1e-5).T_scaled, ":", color="k", label="dry (any rate)"
-    )
-    ax.set(yscale="log", xlabel=r"$\nu$", ylabel=r"$T/(d\dot\gamma)^2$", title="saturated soil preset (Fig 9 analogue)")
-    ax.legend(fontsize=8)
-    markers = {"dry": "o", "lubricated": "s"}
-    cmap = plt.get_cmap("plasma")
-    for ds in dem or []:
-        t = ds.table
-        if "T_scaled" not in t:
-            continue
-
-        t = t[~flagged(t, "T_star")]  # non-stationary temperatures are not steady-state data
-        m = (mats or {}).get(ds.id, ds.material)
-        kind = "lubricated" if m.eta0 > 0 else "dry"
-        rates = sorted(t["shear_rate_star"].unique())
-        for r in rates:
-            c = cmap(min(1.0, max(0.0, (np.log10(r) + 5.0) / 5.0)))  # one colour per rate across datasets
-            g = t[t["shear_rate_star"] == r]
-            bx.errorbar(
-                g["nu"],
-                g["T_scaled"],
-                yerr=g["T_scaled_sem"],
-                fmt=markers[kind],
-                ms=4,
-                color=c,
-                mfc="none" if kind == "lubricated" else c,
-                label=f"{ds.id}, gammadot* = {r:g}",
-            )
-            bx.plot(nu, steady_shear_star(m, nu, r).T_scaled, "-" if kind == "dry" else "--", color=c, lw=0.8)
-    bx.set(
-        yscale="log",
-        xlabel=r"$\nu$",
-        ylabel=r"$T/(d\dot\gamma)^2$",
-        title="DEM reproductions [simulated] (symbols) vs model (lines)",
-    )
-    if bx.get_legend_handles_labels()[0]:  # beside the panel: inside it, it covered the points
-        bx.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), frameon=False)
-    else:
-        bx.text(0.5, 0.5, "no dataset with a measured granular temperature", ha="center", transform=bx.transAxes)
+    a = axes[0]
+    for k, (r, ls) in enumerate(((1e-7, "-"), (1e-6, "-."), (1e-5, "--"))):
+        a.plot(
+            nu,
+            steady_shear_star(soil, nu, r).T_scaled,
+            ls,
+            color=PALETTE[k],
+            label=rf"saturated, $\dot\gamma^*$ = {r:g}",
+        )
+    a.plot(nu, steady_shear_star(soil.with_params(eta0=0.0), nu, 1e-5).T_scaled, ":", color="k", label="dry (any rate)")
+    a.set_title("saturated-soil preset, the model (Fig 9 analogue)", fontsize=9)
+    a.legend(fontsize=7)
+    for a, (key, members) in zip(axes[1:], panels.items()):
+        wet = key != "dry"
+        rates_of = {
+            ds.id: sorted(ds.table[~flagged(ds.table, "T_star")]["shear_rate_star"].unique()) for ds, _ in members
+        }
+        ckeys = sorted({(m.eta0_star if wet else float(r)) for ds, m in members for r in rates_of[ds.id]})
+        colour_of = {k: PALETTE[i % len(PALETTE)] for i, k in enumerate(ckeys)}  # in order of the value
+        marker_of: dict = {}
+        for ds, m in members:
+            t = ds.table[~flagged(ds.table, "T_star")]  # non-stationary temperatures are not steady-state data
+            for r in sorted(t["shear_rate_star"].unique()):
+                ck, mk = (m.eta0_star, float(r)) if wet else (float(r), ds.id)
+                c = colour_of[ck]
+                mark = marker_of.setdefault(mk, MARKERS[len(marker_of) % len(MARKERS)])
+                g = t[t["shear_rate_star"] == r]
+                a.errorbar(g["nu"], g["T_scaled"], yerr=g["T_scaled_sem"], fmt=mark, ms=4, color=c, capsize=2)
+                ls = "-" if mark == MARKERS[0] else "--"
+                a.plot(nu, steady_shear_star(m, nu, r).T_scaled, ls, color=c, lw=0.9)
+        name = r"$\eta_0^*$" if wet else r"$\dot\gamma^*$"
+        handles = [Line2D([], [], color=c, marker="o", lw=0.9, label=f"{name} = {k:g}") for k, c in colour_of.items()]
+        other = (lambda k: rf"$\dot\gamma^*$ = {k:g}") if wet else (lambda k: str(k))
+        handles += [
+            Line2D([], [], color="0.35", marker=mk, ls="-" if mk == MARKERS[0] else "--", lw=0.9, label=other(k))
+            for k, mk in marker_of.items()
+        ]
+        a.legend(handles=handles, fontsize=6.5, loc="best")
+        a.set_title(f"DEM [simulated], {'saturated, ' + key if wet else 'dry'}: symbols; the model: lines", fontsize=9)
+    for a in axes:
+        a.set(yscale="log", xlabel=r"$\nu$", ylabel=r"$T/(d\dot\gamma)^2$")
+    if not any(panels.values()):
+        axes[1].text(
+            0.5, 0.5, "no dataset with a measured granular temperature", ha="center", transform=axes[1].transAxes
+        )
+    fig.tight_layout()
     return fig
 
 
@@ -119,18 +164,24 @@ def fig_stress_parts(material: Material, rate: ArrayLike = 1e-6, ax: Axes | None
     nu = np.linspace(0.3, 0.66, 300)
     dry = material.with_params(eta0=0.0)
     for r, ls in ((1e-7, "-"), (1e-6, "-."), (1e-5, "--")):
-        (line,) = ax.plot(nu, steady_shear_star(material, nu, r).tau_star, ls, label=f"saturated, gammadot* = {r:g}")
+        (line,) = ax.plot(
+            nu, steady_shear_star(material, nu, r).tau_star, ls, label=rf"saturated, $\dot\gamma^*$ = {r:g}"
+        )
         ax.plot(
-            nu, steady_shear_star(dry, nu, r).tau_star, ":", color=line.get_color(), label=f"dry, gammadot* = {r:g}"
+            nu,
+            steady_shear_star(dry, nu, r).tau_star,
+            ":",
+            color=line.get_color(),
+            label=rf"dry, $\dot\gamma^*$ = {r:g}",
         )
     ax.set(yscale="log", xlabel=r"$\nu$", ylabel=r"$\tau^*$", title=f"{material.name} (Fig 10a analogue)")
     ax.legend(fontsize=6)
     r = steady_shear_star(material, nu, rate)
     d = steady_shear_star(dry, nu, rate)
-    bx.plot(nu, r.tau_star, "-", label="tau* (saturated)")
-    bx.plot(nu, (r.tau_qs + r.tau_col) / material.stress_scale, "-.", label="tau_g* (granular)")
-    bx.plot(nu, r.tau_l_star, "--", label="tau_l* (liquid)")
-    bx.plot(nu, d.tau_star, ":", color="k", label="tau* (dry)")
+    bx.plot(nu, r.tau_star, "-", label=r"$\tau^*$ (saturated)")
+    bx.plot(nu, (r.tau_qs + r.tau_col) / material.stress_scale, "-.", label=r"$\tau_g^*$ (granular)")
+    bx.plot(nu, r.tau_l_star, "--", label=r"$\tau_l^*$ (liquid)")
+    bx.plot(nu, d.tau_star, ":", color="k", label=r"$\tau^*$ (dry)")
     bx.set(yscale="log", xlabel=r"$\nu$", ylabel=r"$\tau^*$", title=rf"$\dot\gamma^*$ = {rate:g} (Fig 10b analogue)")
     bx.legend(fontsize=7)
     return fig
@@ -141,10 +192,11 @@ def fig_eta0_effect(material: Material, nu: ArrayLike = 0.58, rate: ArrayLike = 
     fig, (ax, bx) = _axes(ax, (11, 4.6), n=2)
     rs = np.logspace(-9, -1, 200)
     nus = np.linspace(0.3, 0.66, 300)
-    for f in (0.1, 1.0, 10.0):
+    for k, f in enumerate((0.1, 1.0, 10.0)):
         m = material.with_params(eta0=material.eta0 * f)
-        ax.plot(rs, steady_shear_star(m, nu, rs).tau_star, "-", label=f"eta0 = {m.eta0:.3g} Pa s")
-        bx.plot(nus, steady_shear_star(m, nus, rate).tau_star, "-", label=f"eta0 = {m.eta0:.3g} Pa s")
+        colour, ls, label = PALETTE[k], ("-", "-.", "--")[k], rf"$\eta_0$ = {m.eta0:.3g} Pa s"
+        ax.plot(rs, steady_shear_star(m, nu, rs).tau_star, ls=ls, color=colour, label=label)
+        bx.plot(nus, steady_shear_star(m, nus, rate).tau_star, ls=ls, color=colour, label=label)
     dry = material.with_params(eta0=0.0)
     ax.plot(rs, steady_shear_star(dry, nu, rs).tau_star, ":", color="k", label="dry")
     bx.plot(nus, steady_shear_star(dry, nus, rate).tau_star, ":", color="k", label="dry")
@@ -153,7 +205,7 @@ def fig_eta0_effect(material: Material, nu: ArrayLike = 0.58, rate: ArrayLike = 
         yscale="log",
         xlabel=r"$\dot\gamma^*$",
         ylabel=r"$\tau^*$",
-        title=f"{material.name}, nu = {nu} (Fig 11a)",
+        title=rf"{material.name}, $\nu$ = {nu} (Fig 11a)",
     )
     bx.set(yscale="log", xlabel=r"$\nu$", ylabel=r"$\tau^*$", title=rf"$\dot\gamma^*$ = {rate:g} (Fig 11b)")
     ax.legend(fontsize=7)

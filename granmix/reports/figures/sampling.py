@@ -12,7 +12,7 @@ if TYPE_CHECKING:  # annotations only
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ._common import _axes
+from ._common import PALETTE, _axes, parameter_label
 
 __all__ = ["fig_corner", "fig_autocorr", "fig_traces"]
 
@@ -34,7 +34,7 @@ def fig_corner(
     samples = np.asarray(samples, dtype=float)
     logs = set(log_parameters or ())
     data = np.column_stack([np.log10(samples[:, k]) if n in logs else samples[:, k] for k, n in enumerate(names)])
-    labels = [f"log10 {n}" if n in logs else n for n in names]
+    labels = [parameter_label(n, log10=n in logs) for n in names]
     tv = None
     if truths:
         tv = [(np.log10(truths[n]) if n in logs else truths[n]) if truths.get(n) is not None else None for n in names]
@@ -79,9 +79,21 @@ def fig_autocorr(chain: np.ndarray, names: list, ax: Axes | None = None) -> Figu
     fig, ax = _axes(ax, (6.4, 4.0))
     for k, name in enumerate(names):
         taus = [emcee.autocorr.integrated_time(chain[:N, :, k : k + 1], quiet=True, tol=0)[0] for N in Ns]
-        ax.loglog(Ns, taus, "o-", ms=3, label=name)
-    ax.loglog(Ns, Ns / 50.0, "k--", label="N / 50 (converged below this line)")
-    ax.set(xlabel="steps N", ylabel="tau estimate", title="autocorrelation time vs chain length")
+        ax.loglog(
+            Ns,
+            taus,
+            "o",
+            ls=("-", "--")[k // len(PALETTE) % 2],
+            ms=3,
+            color=PALETTE[k % len(PALETTE)],
+            label=parameter_label(name),
+        )
+    ax.loglog(Ns, Ns / 50.0, "k:", label=r"$N/50$ (converged below this line)")
+    ax.set(
+        xlabel=r"steps $N$",
+        ylabel=r"estimated autocorrelation time $\hat\tau$ (steps)",
+        title="autocorrelation time vs chain length",
+    )
     ax.legend(fontsize=7)
     return fig
 
@@ -92,7 +104,7 @@ def fig_traces(chain: np.ndarray, names: list, ax: Axes | None = None) -> Figure
     fig, axes = _axes(ax, (6.4, 1.3 * k), n=k, rows=True, sharex=True)
     for i, ax in enumerate(axes):
         ax.plot(chain[:, :, i], lw=0.3, alpha=0.4)
-        ax.set_ylabel(names[i], fontsize=7)
+        ax.set_ylabel(parameter_label(names[i]), fontsize=7)
     axes[-1].set_xlabel("step")
     fig.suptitle("walker traces")
     if ax is None:

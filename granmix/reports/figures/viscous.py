@@ -31,8 +31,16 @@ __all__ = [
 ]
 
 
-def fig_newtonian_viscosity(boyer_pts: pd.DataFrame, material: Material, ax: Axes | None = None) -> Figure:
-    """Relative viscosity vs nu: Boyer et al. (2011) law and the model's St -> 0 limit F_eta(nu)."""
+def fig_newtonian_viscosity(
+    boyer_pts: pd.DataFrame, material: Material, C_eta_source: str = "", ax: Axes | None = None
+) -> Figure:
+    """Relative viscosity vs nu: Boyer et al. (2011) law and the model's St -> 0 limit F_eta(nu) (eq (30)).
+
+    ``C_eta_source`` says where ``material.C_eta`` came from (a calibrated parameter and its
+    dataset, or a preset), for the legend.
+    """
+    from ._common import PALETTE
+
     fig, ax = _axes(ax, (6.4, 4.8))
     ax.errorbar(
         boyer_pts["nu"],
@@ -40,25 +48,34 @@ def fig_newtonian_viscosity(boyer_pts: pd.DataFrame, material: Material, ax: Axe
         yerr=boyer_pts["law_err"],
         fmt="s",
         ms=4,
-        label="Boyer et al. 2011 law [published-law], phi_m = 0.585",
+        color=PALETTE[0],
+        label=r"Boyer et al. 2011 law [published-law], $\phi_m$ = 0.585",
     )
     nu = np.linspace(0.3, material.nu_c - 1e-3, 200)
     ax.plot(
         nu,
         viscosity_function(nu, material.nu_c, material.C_eta),
         "-",
-        label=f"model F_eta, calibrated C_eta = {material.C_eta:.4g}",
+        color=PALETTE[1],
+        label=rf"model $F_\eta$, $C_\eta$ = {material.C_eta:.4g}" + (f" ({C_eta_source})" if C_eta_source else ""),
     )
     if abs(material.C_eta - 247.0) > 1e-9:
-        ax.plot(nu, viscosity_function(nu, material.nu_c, 247.0), "--", label="model F_eta, paper's C_eta = 247")
-    ax.plot(nu, f_eta(nu, material.nu_c), ":", color="0.4", label="f_eta (eq (35), C_eta -> inf)")
+        ax.plot(
+            nu,
+            viscosity_function(nu, material.nu_c, 247.0),
+            "--",
+            color=PALETTE[2],
+            label=r"model $F_\eta$, Table 1's $C_\eta$ = 247",
+        )
+    ax.plot(nu, f_eta(nu, material.nu_c), ":", color="0.4", label=r"$f_\eta$ (eq (35), $C_\eta \to \infty$)")
     ax.set(
         yscale="log",
         xlabel=r"$\nu$",
         ylabel=r"$(\tau/\dot\gamma)/\eta_0$ as St $\to$ 0",
         title="Newtonian regime: relative viscosity",
     )
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.13), frameon=False)  # below: not over the data
+    fig.tight_layout()
     return fig
 
 
@@ -67,17 +84,20 @@ def fig_viscosity_functions(material: Material, ax: Axes | None = None) -> Figur
     fig, ax = _axes(ax, (6.4, 4.8))
     nu = np.linspace(0.0, 0.7, 400)
     ax.plot(
-        nu, viscosity_function(nu, material.nu_c, material.C_eta) / material.C_eta, "-", label="F_eta / C_eta (eq (30))"
+        nu,
+        viscosity_function(nu, material.nu_c, material.C_eta) / material.C_eta,
+        "-",
+        label=r"$F_\eta / C_\eta$ (eq (30))",
     )
     with np.errstate(invalid="ignore"):
         fe = f_eta(nu, material.nu_c) / material.C_eta
-    ax.plot(nu[np.isfinite(fe)], fe[np.isfinite(fe)], "--", label="f_eta / C_eta (eq (35))")
+    ax.plot(nu[np.isfinite(fe)], fe[np.isfinite(fe)], "--", label=r"$f_\eta / C_\eta$ (eq (35))")
     ax.set(
         yscale="log",
         xlabel=r"$\nu$",
         ylabel=r"$F_\eta(\nu)/C_\eta$",
         ylim=(1e-3, 10),
-        title=f"Fig 5 analogue (C_eta = {material.C_eta:.4g}, nu_c = {material.nu_c:g})",
+        title=rf"Fig 5 analogue ($C_\eta$ = {material.C_eta:.4g}, $\nu_c$ = {material.nu_c:g})",
     )
     ax.legend()
     return fig
@@ -103,15 +123,18 @@ def fig_stokes(
     for i, nu in enumerate(nus):
         rate = St * material.eta0 / (material.rho_p * material.d**2)
         r = steady_shear_star(material, nu, rate / material.rate_scale)
-        ax.plot(St, r.relative_viscosity, "-", color=cmap(i / 3), lw=1, label=rf"{material.name} model, $\nu$ = {nu}")
+        ax.plot(
+            St, r.relative_viscosity, "-", color=cmap(0.85 * i / 3), lw=1, label=rf"{material.name} model, $\nu$ = {nu}"
+        )
     if dem is not None and dem_material is not None and dem_material.eta0 > 0:
         e = dem_material.eta0_star
         t = dem.table
         dn = sorted(t["nu"].unique())
-        from .c_eta import OKABE_ITO
+        from ._common import OKABE_ITO
 
-        # Okabe & Ito's warm and pink colours (colour-blind safe, apart from the viridis model lines)
-        warm = [OKABE_ITO[i] for i in (1, 6, 7, 4)]
+        # Okabe & Ito's warm and pink colours, then black (colour-blind safe, apart from the viridis model
+        # lines, which stop short of viridis's pale yellow end)
+        warm = [OKABE_ITO[i] for i in (1, 6, 7, 0)]
         for j, nu in enumerate(dn):
             c = warm[j] if len(dn) <= len(warm) else plt.get_cmap("plasma")(0.85 * j / max(1, len(dn) - 1))
             g = t[t["nu"] == nu]
@@ -167,7 +190,7 @@ def fig_suspension_acceptance(frames: dict, nu_J: float | None = None, ax: Axes 
     else:
         a1, a2 = ax
         fig = a1.figure
-    from .c_eta import OKABE_ITO
+    from ._common import OKABE_ITO
 
     nus = sorted({round(float(v), 3) for f in frames.values() for v in f["nu"]})
     # Okabe & Ito's colour-blind-safe colours (yellow left out: too pale on white) while they suffice
@@ -226,7 +249,7 @@ def fig_suspension_acceptance(frames: dict, nu_J: float | None = None, ax: Axes 
         axis.set_yscale("log")
         axis.set_xlabel(r"Stokes number St $= \dot\gamma^*/\eta_0^*$")
         axis.set_ylabel(lab)
-    fig.suptitle("granmix DEM [simulated], 500 bidisperse spheres, mu = 1", fontsize=9)
+    fig.suptitle(r"granmix DEM [simulated], 500 bidisperse spheres, $\mu_p$ = 1", fontsize=9)
     fig.tight_layout()
     # outside the axes: the points near jamming sit where a legend inside would go
     fig.legend(handles=handles, fontsize=8, loc="center left", bbox_to_anchor=(1.0, 0.5), frameon=False)
@@ -237,75 +260,89 @@ def fig_paired_differences(
     datasets: list,
     C_eta: ArrayLike = None,
     C_eta_band: tuple | None = None,
-    C_eta_reference: float = 247.0,
     ax: Axes | None = None,
     group_slopes: list | None = None,
 ) -> Figure:
-    """The liquid's shear stress of paired runs, ``tau_lub - tau_dry``, against ``eta0* gammadot*``.
+    r"""The liquid's shear stress of paired runs, ``tau_lub - tau_dry``, against ``eta0* gammadot*`` (eq (36)).
 
-    ``group_slopes``: ``[(label, median, (low, high)), ...]``, one calibrated slope per ``eta0*``
-    group, each drawn with its 95 % band (in place of a single ``C_eta``).
+    Above ``nu_c`` eq (36) puts the pairs of one liquid on a line through the origin of slope
+    ``C_eta``. Drawn: each pair with its standard error, the calibrated slope of each liquid with
+    its 95 % HDI shaded. One meaning per encoding: the colour is the liquid (``eta0*``), the marker
+    is ``nu``, a hollow marker is a flagged pair, left out of the fit.
 
-    Above ``nu_c`` the model says the points lie on a line through the origin of slope ``C_eta``
-    (eq (36)). Drawn: each pair with its standard error (hollow: flagged), the calibrated slope
-    (``C_eta``, with its 95 % interval ``C_eta_band`` shaded) and the paper's 247.
+    Parameters
+    ----------
+    datasets
+        Paired-run datasets (a ``delta_tau_star`` column).
+    C_eta, C_eta_band
+        One calibrated slope for every dataset, and its 95 % interval ``(low, high)``; used when
+        ``group_slopes`` is not given.
+    group_slopes
+        ``[(label, median, (low, high), dataset_id), ...]``: one calibrated slope per liquid, drawn in
+        that dataset's colour. Only these datasets are drawn: the other pairs of the same liquids
+        (the ``C_eta`` campaign's) are in the ladder figure, the paper's eq (40) and Table 1's value
+        in the estimators figure (a secant and eq (40) are not one estimator).
     """
     from matplotlib.lines import Line2D
 
-    from .c_eta import OKABE_ITO
+    from ._common import MARKERS, PALETTE
 
-    fig, ax = _axes(ax, (7.2, 4.4))
-    markers = "osD^v"
-    xmax = 0.0
-    all_nu = sorted({float(v) for ds in datasets for v in ds.table["nu"].unique()})
-    colour = {nu: OKABE_ITO[(k + 1) % len(OKABE_ITO)] for k, nu in enumerate(all_nu)}
-    handles = []
-    for k, ds in enumerate(datasets):
+    fig, ax = _axes(ax, (6.4, 4.2))
+    slopes = {g[3]: g[:3] for g in group_slopes or [] if len(g) > 3}
+    if slopes:
+        datasets = [ds for ds in datasets if ds.id in slopes]
+    elif C_eta is not None:
+        slopes = {ds.id: ("C_eta", C_eta, C_eta_band) for ds in datasets}
+    scale = 1e6  # x in units of 1e-6: no offset text over the axis
+    all_nu = sorted({round(float(v), 4) for ds in datasets for v in ds.table["nu"].unique()})
+    marker = {nu: MARKERS[k % len(MARKERS)] for k, nu in enumerate(all_nu)}
+    liquid_handles, xmax = [], 0.0
+    for k, ds in enumerate(sorted(datasets, key=lambda d: d.material.eta0_star)):
+        colour = PALETTE[k % len(PALETTE)]
         t = ds.table
         x = ds.material.eta0_star * t["shear_rate_star"].to_numpy(float)
         ok = ~flagged(t, "tau_star")
-        m = markers[k % len(markers)]
-        for nu in sorted(t["nu"].unique()):
-            sel = np.isclose(t["nu"], nu)
-            c = colour[float(nu)]
-            for s_ok, face in ((ok & sel, c), (~ok & sel, "none")):
+        for nu in all_nu:
+            sel = np.isclose(t["nu"].to_numpy(float), nu)
+            for s_ok, face in ((ok & sel, colour), (~ok & sel, "none")):
                 if s_ok.any():
                     ax.errorbar(
-                        x[s_ok],
+                        scale * x[s_ok],
                         t["delta_tau_star"][s_ok],
                         yerr=t["delta_tau_star_sem"][s_ok],
-                        marker=m,
+                        marker=marker[nu],
+                        ms=5,
                         ls="none",
-                        color=c,
+                        color=colour,
                         mfc=face,
                         capsize=2,
                     )
-        handles.append(
-            Line2D(
-                [], [], marker=m, ls="none", color="0.3", label=rf"$\eta_0^*$ = {ds.material.eta0_star:.3g} ({ds.id})"
-            )
-        )
         xmax = max(xmax, float(x.max()))
-    handles += [Line2D([], [], marker="o", ls="none", color=colour[nu], label=rf"$\nu$ = {nu:g}") for nu in all_nu]
-    handles.append(Line2D([], [], marker="o", ls="none", color="0.3", mfc="none", label="hollow: flagged, left out"))
-    xs = np.linspace(0, 1.1 * xmax, 50)
-    if C_eta_band is not None:
-        ax.fill_between(xs, C_eta_band[0] * xs, C_eta_band[1] * xs, color="0.8", alpha=0.6)
-    if C_eta is not None:
-        handles.append(ax.plot(xs, C_eta * xs, "k-", lw=1, label=f"calibrated C_eta = {C_eta:.3g}")[0])
-    for k, (label, med, (lo, hi)) in enumerate(group_slopes or []):
-        c = ("#0072B2", "#D55E00", "#009E73", "#CC79A7")[k % 4]
-        ax.fill_between(xs, lo * xs, hi * xs, color=c, alpha=0.15, lw=0)
-        handles.append(ax.plot(xs, med * xs, "-", color=c, lw=1, label=f"{label} = {med:.3g} [{lo:.3g}, {hi:.3g}]")[0])
-    handles.append(
-        ax.plot(xs, C_eta_reference * xs, "k--", lw=1, label=f"Table 1: {C_eta_reference:g} (eq (40), not a secant)")[0]
+        xs = np.linspace(0, 1.05 * float(x.max()), 50)
+        label = rf"$\eta_0^*$ = {ds.material.eta0_star:.3g}"
+        if ds.id in slopes:
+            name, med, band = slopes[ds.id]
+            if band is not None and band[0] is not None:
+                ax.fill_between(scale * xs, band[0] * xs, band[1] * xs, color=colour, alpha=0.15, lw=0)
+                label += rf": $C_\eta$ = {med:.4g} [{band[0]:.4g}, {band[1]:.4g}]"
+            else:
+                label += rf": $C_\eta$ = {med:.4g}"
+            ax.plot(scale * xs, med * xs, "-", color=colour, lw=1)
+        liquid_handles.append(Line2D([], [], color=colour, marker="o", lw=1, label=label))
+    nu_handles = [Line2D([], [], marker=marker[nu], ls="none", color="0.35", label=rf"$\nu$ = {nu:g}") for nu in all_nu]
+    nu_handles.append(
+        Line2D([], [], marker="o", ls="none", color="0.35", mfc="none", label="hollow: flagged, left out")
     )
     ax.axhline(0, color="0.6", lw=0.5)
-    ax.set_xlabel(r"$\eta_0^* \dot\gamma^*$")
-    ax.set_ylabel(r"$\tau^*_{lub} - \tau^*_{dry}$ (same packing)")
-    ax.set_title("paired runs, granmix DEM [simulated]: eq (36)", fontsize=9)
-    ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
+    ax.set_xlim(left=0)
+    ax.set_xlabel(r"$\eta_0^* \dot\gamma^*$ ($10^{-6}$)")
+    ax.set_ylabel(r"$\tau^*_{\mathrm{lub}} - \tau^*_{\mathrm{dry}}$ (same packing)")
+    ax.set_title("paired runs, granmix DEM [simulated]: slope per liquid, eq (36), 95 % HDI shaded", fontsize=9)
     fig.tight_layout()
+    # one legend beside the axes (a figure legend: the saved page's tight box holds it)
+    fig.legend(
+        handles=liquid_handles + nu_handles, fontsize=7, loc="center left", bbox_to_anchor=(1.0, 0.5), frameon=False
+    )
     return fig
 
 
@@ -324,7 +361,7 @@ def fig_viscous_map(frame: pd.DataFrame, summary: dict, ax: Axes | None = None) 
 
     from granmix.dem.viscous_map import with_map_sigma
 
-    from .c_eta import OKABE_ITO
+    from ._common import OKABE_ITO
 
     fig, (a1, a2) = _axes(ax, (11, 4.4), n=2)
     f = with_map_sigma(frame)
@@ -366,7 +403,8 @@ def fig_viscous_map(frame: pd.DataFrame, summary: dict, ax: Axes | None = None) 
         Line2D([], [], color="k", ls="--", label=r"$B\,$St, $B$ of the dry partners"),
     ]
     fig.suptitle(
-        "granmix DEM [simulated], the viscous map: 500 bidisperse spheres, mu = 1, Ness & Sun lubrication", fontsize=9
+        r"granmix DEM [simulated], the viscous map: 500 bidisperse spheres, $\mu_p$ = 1, Ness & Sun lubrication",
+        fontsize=9,
     )
     fig.tight_layout()
     fig.legend(handles=handles, fontsize=8, loc="center left", bbox_to_anchor=(1.0, 0.5), frameon=False)

@@ -1,0 +1,125 @@
+"""What the redesigned figures claim to draw, checked on the drawn artists (issue 22, item 7).
+
+One meaning per encoding: the paired runs' colour is the liquid and matches its slope; the
+estimators' pooled intervals are drawn where the HDI is; the temperature has one panel per
+saturated variant; the Newtonian figure's model is the material the Boyer score was computed for.
+"""
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+import pytest  # noqa: E402
+from matplotlib.colors import to_hex  # noqa: E402
+
+import granmix.data as gd  # noqa: E402
+from granmix.model.kinetic_theory import viscosity_function  # noqa: E402
+from granmix.reports import figures as F  # noqa: E402
+
+X10, X20 = "granmix-dem-paired-ns2015-eta0.00215", "granmix-dem-paired-ns2015-eta0.0043"
+OTHER = "granmix-dem-ceta-paired-ns2015-eta0.000538"
+
+
+def _lines_through_origin(ax):
+    """``{colour: slope}`` of the drawn straight lines that start at the origin (the slopes)."""
+    out = {}
+    for ln in ax.get_lines():
+        x, y = (np.asarray(v, float) for v in ln.get_data())
+        if x.size > 2 and x[0] == 0 and y[0] == 0 and x[-1] > 0:
+            out[to_hex(ln.get_color())] = (y[-1] / x[-1]) * 1e6  # the axis is in units of 1e-6
+    return out
+
+
+def test_paired_runs_figure_draws_only_the_calibrations_liquids_each_in_its_slopes_colour():
+    dss = [gd.load(i) for i in (X10, X20, OTHER)]
+    groups = [("C_eta_x10", 1086.0, (558.0, 2096.0), X10), ("C_eta_x20", 686.5, (431.0, 1010.0), X20)]
+    fig = F.fig_paired_differences(dss, group_slopes=groups)
+    ax = fig.axes[0]
+    slopes = _lines_through_origin(ax)
+    assert sorted(round(v, 6) for v in slopes.values()) == [686.5, 1086.0]  # no Table 1 line: another estimator
+    # every point's colour is the colour of its liquid's slope, and the third dataset is not drawn
+    drawn = {}
+    for c in ax.containers:
+        x = np.asarray(c.lines[0].get_xdata(), float) / 1e6
+        drawn.setdefault(to_hex(c.lines[0].get_color()), set()).update(np.round(x, 12))
+    eta = {X10: 0.00215, X20: 0.0043}
+    for did, slope in (("C_eta_x10", 1086.0), ("C_eta_x20", 686.5)):
+        colour = next(k for k, v in slopes.items() if abs(v - slope) < 1e-6)
+        ds = dss[0] if did.endswith("x10") else dss[1]
+        expected = set(np.round(eta[ds.id] * ds.table["shear_rate_star"].to_numpy(float), 12))
+        assert drawn[colour] == expected
+    assert len(drawn) == 2
+    labels = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert sum("eta_0" in t for t in labels) == 2 and any("hollow" in t for t in labels)
+    plt.close(fig)
+
+
+def test_estimators_figure_draws_each_pooled_interval_from_its_hdi_ends():
+    secant = pd.DataFrame(
+        {"eta0_star": [0.00215, 0.00215, 0.0043], "nu": [0.59, 0.6, 0.59], "C_eta": [1300.0, 1000.0, 700.0]}
+    ).assign(C_eta_err=30.0)
+    summary = {
+        "secant": {
+            "groups": {
+                "0.00215": {"median": 1100.0, "hdi95": (650.0, 1800.0)},
+                "0.0043": {"median": 690.0, "hdi95": (500.0, 900.0)},
+            }
+        },
+        "reference": 247.0,
+    }
+    fig = F.fig_c_eta_estimators(None, secant, summary)
+    pooled = fig.axes[1]
+    spans = sorted(
+        (float(seg[:, 1].min()), float(seg[:, 1].max()))
+        for c in pooled.containers
+        for seg in c.lines[2][0].get_segments()
+    )
+    assert spans == [(500.0, 900.0), (650.0, 1800.0)]
+    assert [t.get_text() for t in fig.legends[0].get_texts()][0].startswith("Table 1: 247 (eq (40))")
+    plt.close(fig)
+
+
+def test_temperature_figure_has_one_panel_per_saturated_variant_and_one_for_the_dry_runs():
+    ids = ["granmix-dem-dry", "granmix-dem-ns2015", "granmix-dem-ns2015-drag"]
+    fig = F.fig_temperature([gd.load(i) for i in ids])
+    titles = [a.get_title() for a in fig.axes]
+    assert len(fig.axes) == 4
+    assert "dry" in titles[1] and titles[2].endswith("lines") and "ns2015-drag" in titles[3]
+    # in a saturated panel the colour is the liquid: one colour per eta0*, not per (dataset, rate)
+    colours = {to_hex(c.lines[0].get_color()) for c in fig.axes[2].containers}
+    assert len(colours) == 1  # granmix-dem-ns2015 is one liquid, at two rates
+    plt.close(fig)
+
+
+def test_newtonian_figure_draws_the_scored_material_with_where_its_c_eta_came_from():
+    ds = gd.load(X10)
+    m = ds.material.with_params(C_eta=1086.0)
+    nu = np.array([0.40, 0.50])
+    boyer = pd.DataFrame({"nu": nu, "law": [10.0, 30.0], "law_err": [1.0, 3.0]})
+    fig = F.fig_newtonian_viscosity(boyer, m, "C_eta_x10, calibrated on " + X10)
+    model = next(ln for ln in fig.axes[0].get_lines() if "C_eta_x10" in ln.get_label())
+    x, y = (np.asarray(v, float) for v in model.get_data())
+    # eq (30) at the scored C_eta, an independent evaluation at the line's own abscissae
+    assert y == pytest.approx(viscosity_function(x, m.nu_c, 1086.0), rel=1e-12)
+    plt.close(fig)
+
+
+def test_parameter_names_are_typeset_and_two_groups_stay_apart():
+    from granmix.reports.figures._common import parameter_label
+
+    assert parameter_label("C_eta_x10") == r"$C_\eta$ (x10)" != parameter_label("C_eta_x20")
+    assert parameter_label("a0_mu1") == r"$a_0$ ($\mu_p$ = 1)"
+    assert parameter_label("C_eta_x10", log10=True).startswith(r"$\log_{10}$ $C_\eta$")
+    assert parameter_label("unknown_name") == "unknown_name"  # not guessed
+
+
+def test_the_corner_plot_labels_each_axis_with_the_typeset_name_and_its_sampling_space():
+    rng = np.random.default_rng(3)
+    samples = np.column_stack([rng.normal(0.2, 0.01, 500), np.exp(rng.normal(7.0, 0.3, 500))])
+    fig = F.fig_corner(samples, ["a0_dry", "C_eta_x10"], log_parameters=["C_eta_x10"])
+    labels = {a.get_xlabel() for a in fig.axes} | {a.get_ylabel() for a in fig.axes}
+    assert {r"$a_0$ (dry)", r"$\log_{10}$ $C_\eta$ (x10)"} <= labels
+    plt.close(fig)
