@@ -13,6 +13,7 @@ if TYPE_CHECKING:
 from .findings import findings
 from .sections import (
     FRICTION_COLUMNS,
+    KIND_SHORT,
     KIND_TEXT,
     acceptance_table,
     data_status,
@@ -55,13 +56,15 @@ def render_html(
     """The report page: one self-contained HTML document with the figures embedded."""
     esc = html.escape
     prov = "".join(
-        f"<tr><td>{esc(i)}</td><td>{esc(role)}</td><td><b>{esc(d.kind)}</b>: {esc(KIND_TEXT.get(d.kind, ''))}</td>"
+        f"<tr><td>{esc(i)}</td><td>{esc(role)}</td><td><b>{esc(KIND_SHORT.get(d.kind, d.kind))}</b></td>"
         f"<td>{esc(d.citation_text)}</td><td>{d.n_points}</td><td>{esc(data_status(d.metadata, d.table))}</td>"
         f"<td>{esc(superseded(d))}</td><td>{esc(res.summary['datasets'].get(i, {}).get('hash', ''))}</td></tr>"
         if d is not None
         else f"<tr><td>{esc(i)}</td><td colspan='7'>{esc(role)}</td></tr>"
         for i, (d, role) in datasets.items()
     )
+    kinds = sorted({d.kind for d, _ in datasets.values() if d is not None})
+    kinds_text = "; ".join(f"<b>{esc(k)}</b>: {esc(KIND_TEXT.get(k, 'no description'))}" for k in kinds)
     pm = res.paper_method
     parts = [
         "<!DOCTYPE html><html><head><meta charset='utf-8'><title>granmix report: "
@@ -80,6 +83,7 @@ def render_html(
         "<h2>Findings</h2><ul id='findings'>" + "".join(f"<li>{esc(t)}</li>" for t in findings(res, scores)) + "</ul>",
         "<h2>Data</h2><p>Every dataset found: those the calibration fitted, those it only scores, and the rest "
         "(empty digitised slots a user can fill, superseded references).</p>"
+        f"<p id='kinds'>The kinds, once: {kinds_text}.</p>"
         "<table id='provenance'><tr><th>dataset</th><th>role</th><th>kind</th><th>citation</th><th>points</th>"
         "<th>not yet in the data</th><th>superseded</th><th>hash</th></tr>" + prov + "</table>",
         _suspension_html(susp),

@@ -16,6 +16,7 @@ if TYPE_CHECKING:
 from .findings import findings
 from .sections import (
     FRICTION_COLUMNS,
+    KIND_SHORT,
     KIND_TEXT,
     acceptance_table,
     data_status,
@@ -33,6 +34,9 @@ def render_markdown(
 ) -> str:
     """The report's Markdown summary (``summary.md``)."""
     out = [f"# granmix report: {res.summary['name']}", "", "## Data", ""]
+    for k in sorted({d.kind for d, _ in datasets.values() if d is not None}):  # each kind explained once
+        out.append(f"- kind **{k}**: {KIND_TEXT.get(k, 'no description')}")
+    out.append("")
     for i, (d, role) in datasets.items():
         if d is None:
             out.append(f"- `{i}`: {role}")
@@ -40,7 +44,7 @@ def render_markdown(
         status = data_status(d.metadata, d.table)
         sup = superseded(d)
         out.append(
-            f"- `{i}` ({role}; {d.kind}: {KIND_TEXT.get(d.kind, '')}), {d.n_points} points; {d.citation_text}"
+            f"- `{i}` ({role}; {KIND_SHORT.get(d.kind, d.kind)}), {d.n_points} points; {d.citation_text}"
             + (f". Not yet in the data: {status}" if status != "-" else "")
             + (f". Superseded: {sup}" if sup != "-" else "")
         )

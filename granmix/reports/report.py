@@ -430,16 +430,27 @@ def make_report(
         if res.samples is not None:
             names = list(res.samples.columns)
             refs = {n: r.get("value") for n, r in res.summary.get("references", {}).items()}
+            intervals: dict[str, tuple] = {}  # the headline of each parameter: its median and HDI, or its bound
+            if res.identifiability is not None:
+                for r in res.identifiability.to_dict("records"):
+                    n, verdict = str(r["parameter"]), r["verdict"]
+                    if verdict == "bounded above":
+                        intervals[n] = ("<", float(r["upper_95"]))
+                    elif verdict == "bounded below":
+                        intervals[n] = (">", float(r["lower_95"]))
+                    elif verdict != "not constrained":
+                        intervals[n] = (float(r["median"]), (float(r["hdi95_low"]), float(r["hdi95_high"])))
             add(
                 "corner",
-                "posterior corner plot (16, 50, 84 % quantiles; log-uniform parameters in log10; red: the "
-                "paper's Table 1 values)",
+                "posterior corner plot: each parameter's posterior median and 95 % HDI (dashed, in the titles: the "
+                "headline's numbers); log-uniform parameters in log10; red: the paper's Table 1 values",
                 partial(
                     F.fig_corner,
                     res.samples.to_numpy(),
                     names,
                     refs,
                     res.summary.get("sampling", {}).get("log_parameters", []),
+                    intervals=intervals,
                 ),
             )
             chain_file = Path(results_path) / "chain.h5"

@@ -33,6 +33,7 @@ __all__ = [
     "FEW_CONDITIONS",
     "FRICTION_COLUMNS",
     "KIND_TEXT",
+    "KIND_SHORT",
 ]
 
 
@@ -150,6 +151,15 @@ KIND_TEXT = {
     "experiment": "experimental data",
     "tabulated": "OTHER AUTHORS' numbers copied from a table they published (not granmix's); see the "
     "dataset's access route and attribution",
+}
+
+#: the kind in a table's row: a few words, with :data:`KIND_TEXT` stated once beside the table
+KIND_SHORT = {
+    "simulated": "simulated: ours, NOT the authors' data",
+    "published-law": "published law",
+    "digitised": "digitised from a figure",
+    "experiment": "experiment",
+    "tabulated": "tabulated: other authors' table",
 }
 
 

@@ -123,3 +123,24 @@ def test_the_corner_plot_labels_each_axis_with_the_typeset_name_and_its_sampling
     labels = {a.get_xlabel() for a in fig.axes} | {a.get_ylabel() for a in fig.axes}
     assert {r"$a_0$ (dry)", r"$\log_{10}$ $C_\eta$ (x10)"} <= labels
     plt.close(fig)
+
+
+def test_the_corner_plot_states_the_headlines_median_and_hdi_not_other_quantiles():
+    rng = np.random.default_rng(4)
+    samples = np.column_stack([rng.normal(0.2, 0.01, 500), np.exp(rng.normal(7.0, 0.3, 500))])
+    heads = {"a0_dry": (0.2085, (0.1981, 0.2187)), "C_eta_x10": (1086.0, (558.3, 2096.0))}
+    fig = F.fig_corner(samples, ["a0_dry", "C_eta_x10"], log_parameters=["C_eta_x10"], intervals=heads)
+    a, c = fig.axes[0], fig.axes[3]  # the two diagonal panels
+    assert a.get_title() == "$a_0$ (dry) = 0.2085\n95 % HDI [0.1981, 0.2187]"
+    dashed = sorted(ln.get_xdata()[0] for ln in c.get_lines() if ln.get_linestyle() == "--")
+    assert dashed == pytest.approx(np.log10([558.3, 1086.0, 2096.0]))  # in the space it is drawn in
+    plt.close(fig)
+
+
+def test_the_corner_plot_states_a_bound_only_parameter_as_its_bound():
+    rng = np.random.default_rng(5)
+    samples = np.column_stack([rng.normal(0.2, 0.01, 500), np.abs(rng.normal(0.0, 0.3, 500))])
+    fig = F.fig_corner(samples, ["a0_dry", "sigma_paired_x20"], intervals={"sigma_paired_x20": ("<", 0.7525)})
+    assert fig.axes[3].get_title() == "$\\sigma$ (paired x20) < 0.7525\nat 95 % (a bound only)"
+    assert [ln.get_xdata()[0] for ln in fig.axes[3].get_lines() if ln.get_linestyle() == "--"] == [0.7525]
+    plt.close(fig)

@@ -28,7 +28,12 @@ def test_report_embeds_all_figures_and_tables(synthetic_root, tmp_path):  # noqa
 
     rows = {r.split("</td>")[0]: r for r in _html.unescape(text).split("<tr><td>")[1:]}
     assert "NOT the authors' data" in rows["syn-dry"] and "fitted" in rows["syn-dry"]
-    assert (tmp_path / "rep" / "summary.md").exists()
+    # each kind's definition is stated once, not on every row (issue 22, item 8)
+    from granmix.reports.sections import KIND_TEXT
+
+    assert _html.unescape(text).count(KIND_TEXT["simulated"]) == 1
+    md = (tmp_path / "rep" / "summary.md").read_text()
+    assert md.count(KIND_TEXT["simulated"]) == 1 and "(fitted; simulated: ours, NOT the authors' data)" in md
     assert len(list((tmp_path / "rep" / "figures").glob("*.svg"))) == len(figs)
     # journal figures: at least 200 dpi (the PNG's own resolution record), a vector copy beside each
     from PIL import Image

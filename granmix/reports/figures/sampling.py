@@ -23,11 +23,16 @@ def fig_corner(
     truths: dict | None = None,
     log_parameters: tuple | list = (),
     fig: Figure | None = None,
+    intervals: dict | None = None,
 ) -> Figure:
-    """Posterior corner plot (the ``corner`` package): 1-D and 2-D marginals with 16/50/84 % quantiles.
+    """Posterior corner plot (the ``corner`` package): 1-D and 2-D marginals.
 
     ``truths`` maps names to reference values (Table 1), drawn as lines; parameters in
     ``log_parameters`` (log-uniform priors) are drawn as ``log10``, the space they were sampled in.
+    ``intervals`` maps names to the headline's ``(median, (hdi95_low, hdi95_high))``, or to
+    ``("<", bound)`` / ``(">", bound)`` for a parameter the data only bound: each diagonal panel is
+    then titled and marked (dashed) with those, so that the plot states what the headline states.
+    Without it, the 16, 50 and 84 % quantiles are drawn and titled.
     """
     import corner
 
@@ -53,8 +58,8 @@ def fig_corner(
         labels=labels,
         truths=tv,
         truth_color="C3",
-        quantiles=[0.16, 0.5, 0.84],
-        show_titles=True,
+        quantiles=None if intervals else [0.16, 0.5, 0.84],
+        show_titles=not intervals,
         range=ranges,
         title_fmt=".3g",
         title_kwargs={"fontsize": 8},
@@ -65,6 +70,18 @@ def fig_corner(
     )
     for ax in fig.get_axes():
         ax.tick_params(labelsize=7)
+    for j, n in enumerate(names):
+        if not intervals or n not in intervals:
+            continue
+        head, diag = intervals[n], fig.axes[j * (k + 1)]
+        if head[0] in ("<", ">"):  # a bound only: the headline states no median
+            marks, title = [head[1]], f"{parameter_label(n)} {head[0]} {head[1]:.4g}\nat 95 % (a bound only)"
+        else:
+            med, (lo, hi) = head
+            marks, title = [lo, med, hi], f"{parameter_label(n)} = {med:.4g}\n95 % HDI [{lo:.4g}, {hi:.4g}]"
+        for v in marks:
+            diag.axvline(np.log10(v) if n in logs else v, color="k", ls="--", lw=0.8)
+        diag.set_title(title, fontsize=8)
     if truths:
         fig.text(0.98, 0.98, "red lines: the paper's Table 1 values", ha="right", va="top", fontsize=9, color="C3")
     return fig
