@@ -121,7 +121,7 @@ STEPS = {
         [
             "granmix/data/datasets/granmix-dem-dry*/data.csv",
             "granmix/fitting/configs/friction.yaml",
-            "granmix/fitting/friction.py",
+            "granmix/fitting/*.py",
         ],
         False,
     ),

@@ -39,6 +39,8 @@ SAMPLING_DEFAULTS = {
     "pool": None,
     "vectorize": True,
     "thin_target": 2000,
+    #: auto: one ensemble per independent block of parameters (none linked by a dataset), unless a pool is asked for
+    "blocks": "auto",
 }
 
 
@@ -200,6 +202,13 @@ def check_sampling(samp: dict, where: str, n_varying: int) -> None:
     _bool(samp["vectorize"], f"{where}: sampling.vectorize")
     if samp["pool"] not in (None, "none", "processes", "mpi"):
         raise ConfigError(f"{where}: sampling.pool = {samp['pool']!r} is not none, processes or mpi")
+    if samp["blocks"] not in ("auto", "joint", "independent"):
+        raise ConfigError(f"{where}: sampling.blocks = {samp['blocks']!r} is not auto, joint or independent")
+    if samp["blocks"] == "independent" and samp["pool"] not in (None, "none"):
+        raise ConfigError(
+            f"{where}: sampling.blocks = independent samples each block vectorised in one process; "
+            f"sampling.pool = {samp['pool']!r} cannot be used with it"
+        )
 
 
 def parameter_specs(cfg: dict) -> list[ParameterSpec]:

@@ -408,6 +408,40 @@ class CalibrationProblem:
         """Number of points fitted, over all terms."""
         return sum(t.y.size for t in self.terms)
 
+    def _term_parameters(self, t: DatasetTerm) -> set:
+        varying = set(self.varying)
+        return (set(t.parameter_map.values()) | {t.discrepancy}) & varying
+
+    def independent_blocks(self) -> list[list[str]]:
+        """The varying parameters split into blocks that no dataset links.
+
+        Two parameters are in one block when a dataset depends on both (through its parameter map or
+        its discrepancy scale), directly or through a chain of datasets. The priors are independent,
+        so the posterior is the product of one factor per block: each block can be sampled alone.
+
+        Returns
+        -------
+        list of list of str
+            The blocks, each in the order of :attr:`varying`, ordered by their first parameter.
+        """
+        names = self.varying
+        parent = {n: n for n in names}
+
+        def root(n):
+            while parent[n] != n:
+                parent[n] = parent[parent[n]]
+                n = parent[n]
+            return n
+
+        for t in self.terms:
+            linked = sorted(self._term_parameters(t), key=names.index)
+            for other in linked[1:]:
+                parent[root(other)] = root(linked[0])
+        blocks: dict = {}
+        for n in names:
+            blocks.setdefault(root(n), []).append(n)
+        return list(blocks.values())
+
     def values(self, theta: ArrayLike) -> dict:
         """Dict of all parameter values (arrays over walkers if ``theta`` is 2-D)."""
         theta = np.asarray(theta, dtype=float)
@@ -482,6 +516,37 @@ class CalibrationProblem:
         if ok.any():
             out[ok] = lp[ok] + self.log_likelihood(np.asarray(theta)[ok])
         return out
+
+    def log_probability_blocks(self, theta: ArrayLike, groups: list) -> np.ndarray:
+        """Each block's part of ``ln p(theta)``: its parameters' priors and its datasets' ``ln L``.
+
+        ``groups`` holds, per block, the positions in :attr:`varying` of its parameters (the blocks
+        of :meth:`independent_blocks`); datasets that depend on no varying parameter go with the
+        first. The parts sum to :meth:`log_probability`. A block whose prior excludes its values is
+        ``-inf``; the other blocks' parts are still evaluated (the excluded values are replaced by
+        their start values for the model, which reads no other block's parameters).
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape ``theta.shape[:-1] + (len(groups),)``.
+        """
+        self.prepare()
+        theta = np.asarray(theta, dtype=float)
+        names = self.varying
+        block_of = {names[k]: b for b, g in enumerate(groups) for k in g}
+        out = np.zeros(theta.shape[:-1] + (len(groups),))
+        safe = np.array(theta, copy=True)
+        for k, n in enumerate(names):
+            lp = self.parameters[n].log_prior(theta[..., k])
+            out[..., block_of[n]] += lp
+            safe[..., k] = np.where(np.isfinite(lp), theta[..., k], self.parameters[n].value)
+        for t, _, r, s2 in self.term_parts(self.values(safe)):
+            linked = self._term_parameters(t)
+            b = block_of[next(iter(linked))] if linked else 0
+            out[..., b] += -0.5 * np.sum(r**2 + np.log(2 * np.pi * s2), axis=-1)
+        with np.errstate(invalid="ignore"):
+            return np.where(np.isfinite(out), out, -np.inf)
 
     def points_frame(self, theta: ArrayLike | None = None) -> pd.DataFrame:
         """A DataFrame of the fitted points, with model and residual when ``theta`` is given."""

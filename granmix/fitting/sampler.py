@@ -6,6 +6,8 @@ parameter, the acceptance fraction and ``N / tau`` are reported; a chain shorter
 a warning, not an error (emcee issues #374, #195). With ``until_converged`` the chain is extended
 until ``N > 50 max(tau)`` or ``max_steps``. Burn-in is ``2 max(tau)`` and thinning
 ``max(1, tau_min / 2)``. Chains are stored in emcee's HDF5 backend so a run resumes.
+Parameters that no dataset links are moved apart (:class:`BlockStretchMove`), each block at the
+pace of its own dimension.
 """
 
 from __future__ import annotations
@@ -30,7 +32,7 @@ if TYPE_CHECKING:
     import pandas as pd
 from .summaries import hdi_in
 
-__all__ = ["SamplingResult", "sample_posterior", "prior_sensitivity"]
+__all__ = ["SamplingResult", "sample_posterior", "prior_sensitivity", "BlockStretchMove"]
 
 
 _log = logging.getLogger(__name__)
@@ -56,6 +58,8 @@ class SamplingResult:
     tau_change: np.ndarray | None = None
     #: the same for the largest tau: the convergence rule's number
     max_tau_change: float | None = None
+    #: the independent blocks, each sampled as an ensemble of its own (None: one joint ensemble)
+    blocks: list | None = None
 
     @property
     def n_over_tau(self) -> np.ndarray:
@@ -108,6 +112,7 @@ class SamplingResult:
             "n_samples": int(self.samples.shape[0]),
             "log_parameters": list(self.log_parameters or []),
             "wall_time_s": self.wall_time_s,
+            "blocks": self.blocks,
         }
 
 
@@ -118,18 +123,26 @@ class BufferedHDFBackend(emcee.backends.HDFBackend):
     about 8 times slower than the chain itself here.  This subclass keeps the
     steps in memory and writes them every ``flush_every`` steps and on
     :meth:`flush`, in the same file layout, so ``HDFBackend(path)`` reads it and
-    a stopped run resumes from the last flushed step.  No blobs.
+    a stopped run resumes from the last flushed step.  Blobs are kept as an
+    array per walker (the block sampler's parts of the log-probability).
     """
 
     def __init__(self, filename: str, flush_every: int = 500, **kw) -> None:
         super().__init__(filename, **kw)
         self.flush_every = int(flush_every)
-        self._buf = []
+        self._buf: list = []
 
     def save_step(self, state: emcee.State, accepted: np.ndarray) -> None:
         """Keep the step in memory; write the buffer every ``flush_every`` steps."""
+        blobs = None if state.blobs is None else np.array(state.blobs)
         self._buf.append(
-            (np.array(state.coords), np.array(state.log_prob), np.array(accepted, dtype=int), state.random_state)
+            (
+                np.array(state.coords),
+                np.array(state.log_prob),
+                np.array(accepted, dtype=float),
+                state.random_state,
+                blobs,
+            )
         )
         if len(self._buf) >= self.flush_every:
             self.flush()
@@ -145,6 +158,8 @@ class BufferedHDFBackend(emcee.backends.HDFBackend):
             g["chain"][it : it + n] = np.stack([b[0] for b in self._buf])
             g["log_prob"][it : it + n] = np.stack([b[1] for b in self._buf])
             g["accepted"][:] += np.sum([b[2] for b in self._buf], axis=0)
+            if self._buf[0][4] is not None:  # emcee's grow() made the blobs dataset
+                g["blobs"][it : it + n] = np.stack([b[4] for b in self._buf])
             last = self._buf[-1][3]
             if last is not None:
                 for i, v in enumerate(last):
@@ -193,9 +208,10 @@ class _LogProb:
     becomes uniform in ``z``).
     """
 
-    def __init__(self, problem, log_idx):
+    def __init__(self, problem, log_idx, groups=None):
         self.problem = problem
         self.log_idx = list(log_idx)
+        self.groups = groups  #: with blocks: also each block's part, as emcee blobs (:class:`BlockStretchMove`)
 
     def to_x(self, z):
         x = np.array(z, dtype=float, copy=True)
@@ -204,7 +220,69 @@ class _LogProb:
 
     def __call__(self, z):
         z = np.asarray(z, dtype=float)
-        return self.problem.log_probability(self.to_x(z)) + np.sum(z[..., self.log_idx], axis=-1)
+        if self.groups is None:
+            return self.problem.log_probability(self.to_x(z)) + np.sum(z[..., self.log_idx], axis=-1)
+        parts = self.problem.log_probability_blocks(self.to_x(z), self.groups)
+        for b, g in enumerate(self.groups):  # the Jacobian of each ln x goes with its block
+            logs = [k for k in g if k in self.log_idx]
+            if logs:
+                parts[..., b] = parts[..., b] + np.sum(z[..., logs], axis=-1)
+        # one row per walker: the total, then the blocks' parts (emcee reads them as blobs)
+        return np.concatenate([parts.sum(axis=-1, keepdims=True), parts], axis=-1)
+
+
+class BlockStretchMove(emcee.moves.Move):
+    """The stretch move (Goodman & Weare 2010) made in each independent block of parameters apart.
+
+    When no dataset links two blocks (:meth:`CalibrationProblem.independent_blocks`), the
+    posterior is the product of one factor per block. Each half-step proposes a stretch in every
+    block at once, each with its own ``z`` and its own partner from the other half of the ensemble,
+    evaluates all of them in one vectorised call, and accepts or rejects each block on its own
+    factor (``ln p_b``, the blobs of :class:`_LogProb`), with the factor ``z^(d_b - 1)`` of its
+    own dimension. Each block's update is the stretch move on that block's factor, so the product
+    leaves the whole posterior invariant. The stretch move's autocorrelation time grows with the
+    dimension it moves in: a block of two parameters mixes in tens of steps where twelve together
+    need hundreds, for the cost of one joint step.
+
+    ``accepted`` counts, per walker and step, the fraction of blocks that moved (emcee's
+    acceptance fraction is then the mean over blocks).
+    """
+
+    def __init__(self, groups: list, a: float = 2.0) -> None:
+        self.groups = [np.asarray(g, dtype=int) for g in groups]
+        self.a = float(a)
+        ndim = int(sum(g.size for g in self.groups))
+        self._block_of = np.empty(ndim, dtype=int)  # each column's block
+        for b, g in enumerate(self.groups):
+            self._block_of[g] = b
+        self._dims = np.array([g.size for g in self.groups], dtype=float)
+
+    def propose(self, model, state):
+        """One step of every walker: two half-ensembles, each block accepted on its own factor."""
+        nwalkers, ndim = state.coords.shape
+        nb, cols, block_of = len(self.groups), np.arange(ndim), self._block_of
+        coords = np.array(state.coords, dtype=float, copy=True)
+        parts = np.array(state.blobs, dtype=float, copy=True).reshape(nwalkers, nb)
+        moved = np.zeros(nwalkers)
+        halves = np.arange(nwalkers) % 2
+        model.random.shuffle(halves)
+        for half in (0, 1):
+            mine, other = np.flatnonzero(halves == half), np.flatnonzero(halves != half)
+            s = coords[mine]
+            # per walker and block: a stretch z and a partner from the other half
+            z = ((self.a - 1.0) * model.random.rand(mine.size, nb) + 1.0) ** 2 / self.a
+            partner = coords[other[model.random.randint(other.size, size=(mine.size, nb))][:, block_of], cols]
+            q = partner - (partner - s) * z[:, block_of]
+            factors = (self._dims - 1.0) * np.log(z)
+            _, new_parts = model.compute_log_prob_fn(q)
+            new_parts = np.asarray(new_parts, dtype=float).reshape(mine.size, nb)
+            with np.errstate(invalid="ignore"):  # -inf - -inf: never accepted
+                accept = factors + new_parts - parts[mine] > np.log(model.random.rand(mine.size, nb))
+            coords[mine] = np.where(accept[:, block_of], q, s)
+            parts[mine] = np.where(accept, new_parts, parts[mine])
+            moved[mine] = accept.mean(axis=1)
+        new = emcee.State(coords, log_prob=parts.sum(axis=1), blobs=parts, random_state=state.random_state)
+        return new, moved
 
 
 def _run_steps(sampler, state, steps: int, show: bool):
@@ -294,6 +372,7 @@ def sample_posterior(
     vectorize: bool = True,
     progress: bool = True,
     thin_target: int = 2000,
+    blocks: str = "auto",
 ) -> SamplingResult:
     """Sample the posterior of ``problem`` with emcee's ensemble sampler, starting near ``start``.
 
@@ -318,6 +397,13 @@ def sample_posterior(
         A progress bar on a terminal, and log lines when the chain is extended.
     thin_target : int
         At most ``5 thin_target`` samples are kept after burn-in (``2 tau``) and thinning (``tau / 2``).
+    blocks : {"auto", "independent", "joint"}
+        ``"independent"``: when no dataset links two groups of parameters
+        (:meth:`CalibrationProblem.independent_blocks`), each group is an ensemble of its own
+        (:class:`BlockStretchMove`), which mixes as fast as its own dimension allows; the chain file
+        and the result are the same shape as a joint run's, with each block's log-probability as
+        emcee blobs. ``"joint"``: one ensemble moves all
+        (the only choice with a ``pool``). ``"auto"``: independent without a pool, else joint.
 
     Returns
     -------
@@ -339,14 +425,20 @@ def sample_posterior(
     fn = _LogProb(problem, log_idx)
     # a small ball around the optimum, in the sampler's coordinates, inside the bounds
     p0 = np.empty((walkers, ndim))
-    for k, n in enumerate(names):
-        spec, x0, se = problem.parameters[n], start[n], stderr.get(n)
+    for k, name in enumerate(names):
+        spec, x0, se = problem.parameters[name], start[name], stderr.get(name)
+        se = se if se is not None and math.isfinite(se) and se > 0 else None
         if k in log_idx:
-            lo, hi, c = math.log(spec.min), math.log(spec.max), math.log(x0)
-            width = min(0.1, 0.1 * se / x0) if se else 0.01
+            lo, hi = math.log(spec.min), math.log(spec.max)
+            c = math.log(x0) if x0 > 0 else lo
+            width = min(0.1, 0.1 * se / x0) if se and x0 > 0 else 0.01
         else:
             lo, hi, c = spec.min, spec.max, x0
             width = min(0.1 * se, 0.01 * (hi - lo)) if se else 0.01 * (hi - lo)
+        width = min(width, 0.1 * (hi - lo))
+        # a start on (or beyond) a bound, as a scale the fit put at 0, or a prior changed under it:
+        # the ball moves inside, or its walkers would all be clipped to one value
+        c = min(max(c, lo + 2 * width), hi - 2 * width)
         margin = 1e-6 * (hi - lo)
         p0[:, k] = np.clip(c + width * rng.standard_normal(walkers), lo + margin, hi - margin)
     if not np.all(np.isfinite(fn(p0))):
@@ -359,10 +451,34 @@ def sample_posterior(
         backend = BufferedHDFBackend(str(chain_file))
         if fresh or backend.iteration == 0 or backend.shape != (walkers, ndim):
             backend.reset(walkers, ndim)
+    if blocks not in ("auto", "joint", "independent"):
+        raise GranmixError(f"blocks = {blocks!r}: use auto, joint or independent")
+    resuming = backend is not None and backend.iteration > 0
+    stored_blocks = bool(backend is not None and resuming and backend.has_blobs())
+    if blocks == "auto":  # a chain continues as it was sampled: blocks leave their parts as blobs
+        if resuming:
+            blocks = "independent" if stored_blocks else "joint"
+        else:
+            blocks = "joint" if pool not in (None, "none") else "independent"
+    if blocks == "independent" and pool not in (None, "none"):
+        raise GranmixError(
+            f"pool = {pool!r} with blocks = independent: each block is sampled vectorised in one process; "
+            "use one or the other"
+        )
     use_pool = _pool(pool)
     vec = vectorize and use_pool is None
+    groups = None
+    if blocks == "independent" and len(problem.independent_blocks()) > 1:
+        groups = [[names.index(n) for n in b] for b in problem.independent_blocks()]
+        fn = _LogProb(problem, log_idx, groups)
+    if resuming and bool(groups) != stored_blocks:
+        raise GranmixError(
+            f"{chain_file}: its chain was sampled with blocks = {'independent' if stored_blocks else 'joint'}; "
+            f"it cannot be continued with blocks = {blocks}"
+        )
+    moves = BlockStretchMove(groups) if groups else None
     sampler = emcee.EnsembleSampler(
-        walkers, ndim, fn, pool=use_pool, vectorize=vec, backend=backend, parameter_names=None
+        walkers, ndim, fn, pool=use_pool, vectorize=vec, backend=backend, parameter_names=None, moves=moves
     )
     sampler.random_state = np.random.RandomState(seed).get_state()
     t0 = time.perf_counter()
@@ -433,6 +549,7 @@ def sample_posterior(
         chain_file=str(chain_file) if chain_file else None,
         wall_time_s=time.perf_counter() - t0,
         log_parameters=[names[k] for k in log_idx],
+        blocks=[[names[k] for k in g] for g in groups] if groups else None,
     )
 
 

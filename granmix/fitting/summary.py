@@ -130,8 +130,10 @@ def summary_lines(res: CalibrationResults, scores: pd.DataFrame) -> list[str]:
             if change is not None
             else "N > 50 tau"
         )
+        blocks = d.get("blocks")
+        how = f", its {len(blocks)} independent blocks moved apart" if blocks else ""
         lines.append(
-            f"chain: {int(d['n_steps'])} steps x {int(d['n_walkers'])} walkers, converged ({rule}): "
+            f"chain: {int(d['n_steps'])} steps x {int(d['n_walkers'])} walkers{how}, converged ({rule}): "
             f"{d['converged_N_gt_50_tau']}" + (f" (it moved {100 * change:.1f} %)" if change is not None else "")
         )
     return lines

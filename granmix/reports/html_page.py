@@ -186,7 +186,15 @@ def convergence_table(res: CalibrationResults) -> pd.DataFrame:
     t = pd.DataFrame(rows)
     if len(t):
         t.attrs["note"] = (
-            f"{int(d.get('n_steps', 0))} steps x {int(d.get('n_walkers', 0))} walkers, burn-in {d.get('burn')}, "
+            f"{int(d.get('n_steps', 0))} steps x {int(d.get('n_walkers', 0))} walkers"
+            + (
+                f", its {len(d['blocks'])} independent blocks moved apart (the stretch move in each: "
+                + "; ".join(", ".join(b) for b in d["blocks"])
+                + ")"
+                if d.get("blocks")
+                else ""
+            )
+            + f", burn-in {d.get('burn')}, "
             f"thinning {d.get('thin')}, acceptance {d.get('acceptance_fraction', float('nan')):.2f}; converged: "
             f"{d.get('converged_N_gt_50_tau')} ({d.get('convergence_rule', 'N > 50 tau')})"
         )

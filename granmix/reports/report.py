@@ -443,7 +443,8 @@ def make_report(
             add(
                 "corner",
                 "posterior corner plot: each parameter's posterior median and 95 % HDI (dashed, in the titles: the "
-                "headline's numbers); log-uniform parameters in log10; red: the paper's Table 1 values",
+                "headline's numbers); 2-D panels: contours holding 68 and 95 % of the posterior mass; log-uniform "
+                "parameters in log10; red: the paper's Table 1 values",
                 partial(
                     F.fig_corner,
                     res.samples.to_numpy(),

@@ -144,3 +144,20 @@ def test_the_corner_plot_states_a_bound_only_parameter_as_its_bound():
     assert fig.axes[3].get_title() == "$\\sigma$ (paired x20) < 0.7525\nat 95 % (a bound only)"
     assert [ln.get_xdata()[0] for ln in fig.axes[3].get_lines() if ln.get_linestyle() == "--"] == [0.7525]
     plt.close(fig)
+
+
+def test_the_corner_plots_contours_hold_68_and_95_percent_of_the_samples_as_its_caption_says():
+    from matplotlib.contour import ContourSet
+
+    rng = np.random.default_rng(6)
+    samples = np.column_stack([rng.normal(0.2, 0.01, 20000), rng.normal(0.1, 0.02, 20000)])
+    fig = F.fig_corner(samples, ["a0_dry", "sigma_dry"])
+    panel = fig.axes[2]  # row 1, column 0: sigma against a0
+    lines = [c for c in panel.collections if isinstance(c, ContourSet) and not c.filled]
+    assert len(lines) == 1
+    paths = lines[0].get_paths()
+    assert len(paths) == 2  # one per level, no more
+    inside = [np.mean(p.contains_points(samples)) for p in paths]
+    # the fraction of the samples each contour encloses; the 20-bin histogram sets the tolerance
+    assert sorted(inside) == pytest.approx([0.68, 0.95], abs=0.03)
+    plt.close(fig)

@@ -17,6 +17,11 @@ from ._common import PALETTE, _axes, parameter_label
 __all__ = ["fig_corner", "fig_autocorr", "fig_traces"]
 
 
+#: the 2-D panels' contours: the shortest regions holding 68 and 95 % of the posterior mass
+#: (corner's default is the 0.5 to 2 "sigma" of a 2-D Gaussian, 12 to 86 %, which no other output uses)
+CORNER_LEVELS = (0.68, 0.95)
+
+
 def fig_corner(
     samples: ArrayLike,
     names: list,
@@ -32,7 +37,8 @@ def fig_corner(
     ``intervals`` maps names to the headline's ``(median, (hdi95_low, hdi95_high))``, or to
     ``("<", bound)`` / ``(">", bound)`` for a parameter the data only bound: each diagonal panel is
     then titled and marked (dashed) with those, so that the plot states what the headline states.
-    Without it, the 16, 50 and 84 % quantiles are drawn and titled.
+    Without it, the 16, 50 and 84 % quantiles are drawn and titled. The 2-D panels' contours hold
+    :data:`CORNER_LEVELS` of the mass.
     """
     import corner
 
@@ -67,6 +73,7 @@ def fig_corner(
         fig=fig,
         max_n_ticks=4,
         plot_datapoints=len(data) < 3000,
+        levels=CORNER_LEVELS,
     )
     for ax in fig.get_axes():
         ax.tick_params(labelsize=7)
