@@ -17,7 +17,7 @@ import math
 import sys
 import warnings
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import emcee
 import numpy as np
@@ -257,7 +257,7 @@ class BlockStretchMove(emcee.moves.Move):
             self._block_of[g] = b
         self._dims = np.array([g.size for g in self.groups], dtype=float)
 
-    def propose(self, model, state):
+    def propose(self, model: Any, state: emcee.State) -> tuple[emcee.State, np.ndarray]:
         """One step of every walker: two half-ensembles, each block accepted on its own factor."""
         nwalkers, ndim = state.coords.shape
         nb, cols, block_of = len(self.groups), np.arange(ndim), self._block_of
