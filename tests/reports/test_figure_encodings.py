@@ -112,6 +112,9 @@ def test_parameter_names_are_typeset_and_two_groups_stay_apart():
 
     assert parameter_label("C_eta_x10") == r"$C_\eta$ (x10)" != parameter_label("C_eta_x20")
     assert parameter_label("a0_mu1") == r"$a_0$ ($\mu_p$ = 1)"
+    # the friction config's names: "p" stands for the decimal point
+    assert parameter_label("a0_dry_mu0p1") == r"$a_0$ (dry $\mu_p$ = 0.1)"
+    assert parameter_label("sigma_dry_mu0") == r"$\sigma$ (dry $\mu_p$ = 0)"
     assert parameter_label("C_eta_x10", log10=True).startswith(r"$\log_{10}$ $C_\eta$")
     assert parameter_label("unknown_name") == "unknown_name"  # not guessed
 

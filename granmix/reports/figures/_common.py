@@ -72,7 +72,8 @@ def parameter_label(name: str, log10: bool = False) -> str:
     for key in sorted(_SYMBOLS, key=len, reverse=True):
         if name == key or name.startswith(key + "_"):
             rest = name[len(key) + 1 :].replace("_", " ")
-            rest = re.sub(r"\bmu(\d[\d.]*)\b", r"$\\mu_p$ = \1", rest)  # a0_mu1: the friction 1
+            # a0_mu1, a0_dry_mu0p7: the friction 1, 0.7 ("p" stands for the decimal point in a name)
+            rest = re.sub(r"\bmu(\d+(?:[.p]\d+)?)\b", lambda m: r"$\mu_p$ = " + m.group(1).replace("p", "."), rest)
             sym = _SYMBOLS[key]
             if log10:
                 sym = r"$\log_{10}$ " + sym
