@@ -164,3 +164,23 @@ def test_the_corner_plots_contours_hold_68_and_95_percent_of_the_samples_as_its_
     # the fraction of the samples each contour encloses; the 20-bin histogram sets the tolerance
     assert sorted(inside) == pytest.approx([0.68, 0.95], abs=0.03)
     plt.close(fig)
+
+
+def test_the_autocorrelation_legend_lies_beside_the_axes_not_over_the_curves():
+    chain = np.random.default_rng(7).standard_normal((400, 16, 12))
+    names = [f"a0_dry_mu{m}" for m in ("0", "0p1", "0p3", "0p5", "0p7", "1")]
+    names += [n.replace("a0", "sigma") for n in names]
+    fig = F.fig_autocorr(chain, names)
+    fig.canvas.draw()
+    ax = fig.axes[0]
+    legend = ax.get_legend().get_window_extent()
+    assert legend.x0 >= ax.get_window_extent().x1  # entirely to the right of the axes
+    plt.close(fig)
+
+
+def test_the_walker_traces_title_sits_just_above_the_first_panel():
+    chain = np.random.default_rng(8).standard_normal((200, 16, 12))
+    fig = F.fig_traces(chain, [f"p{i}" for i in range(12)])
+    # the figure is 15.6 in tall: without its own tight layout the first panel ends at 0.88 of it
+    assert fig.axes[0].get_position().y1 > 0.94
+    plt.close(fig)

@@ -118,7 +118,7 @@ def fig_autocorr(chain: np.ndarray, names: list, ax: Axes | None = None) -> Figu
         ylabel=r"estimated autocorrelation time $\hat\tau$ (steps)",
         title="autocorrelation time vs chain length",
     )
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)  # beside: not over the data
     return fig
 
 
@@ -126,11 +126,11 @@ def fig_traces(chain: np.ndarray, names: list, ax: Axes | None = None) -> Figure
     """Each parameter's walker traces against the step (convergence at a glance)."""
     k = len(names)
     fig, axes = _axes(ax, (6.4, 1.3 * k), n=k, rows=True, sharex=True)
-    for i, ax in enumerate(axes):
-        ax.plot(chain[:, :, i], lw=0.3, alpha=0.4)
-        ax.set_ylabel(parameter_label(names[i]), fontsize=7)
+    for i, panel in enumerate(axes):
+        panel.plot(chain[:, :, i], lw=0.3, alpha=0.4)
+        panel.set_ylabel(parameter_label(names[i]), fontsize=7)
     axes[-1].set_xlabel("step")
     fig.suptitle("walker traces")
-    if ax is None:
+    if ax is None:  # our own figure: the title close above the panels
         fig.tight_layout()
     return fig
