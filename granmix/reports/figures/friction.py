@@ -47,10 +47,10 @@ def fig_friction(series: pd.DataFrame, laws: dict | None = None, ax: Axes | None
             "nu_J",
             series["nu_J"] - series["nu_J_low"],
             series["nu_J_high"] - series["nu_J"],
-            "jamming point nu_J",
+            r"jamming point $\nu_J$",
         ),
-        "a0": ("a0", series["a0"] - series["a0_low"], series["a0_high"] - series["a0"], "a0 (eq (19))"),
-        "tan_phi_ss": ("tan_phi_ss", series["tan_phi_ss_sem"], series["tan_phi_ss_sem"], "tan phi_ss (eq (18))"),
+        "a0": ("a0", series["a0"] - series["a0_low"], series["a0_high"] - series["a0"], r"$a_0$ (eq (19))"),
+        "tan_phi_ss": ("tan_phi_ss", series["tan_phi_ss_sem"], series["tan_phi_ss_sem"], r"$\tan\phi_{ss}$ (eq (18))"),
     }
     for axis, (q, (col, lo, hi, ylabel)) in zip(axes, cols.items()):
         ok = np.isfinite(series[col])
@@ -69,7 +69,12 @@ def fig_friction(series: pd.DataFrame, laws: dict | None = None, ax: Axes | None
             v, sd = law_band(fit, m)
             axis.fill_between(m, v - sd, v + sd, color="C0", alpha=0.2, lw=0, label="law, 1-sigma band")
             axis.plot(
-                m, v, "-", color="C0", lw=1, label=f"law (eq (1) form), chi2 = {fit['chi2']:.2f} on {fit['dof']} dof"
+                m,
+                v,
+                "-",
+                color="C0",
+                lw=1,
+                label=f"law (eq (1) form), $\\chi^2$ = {fit['chi2']:.2f} on {fit['dof']} dof",
             )
         if q == "nu_J":
             axis.plot(mus, [nu_c_from_friction(float(m)) for m in mus], "k--", lw=1, label="eq (1)")
@@ -88,7 +93,7 @@ def fig_friction(series: pd.DataFrame, laws: dict | None = None, ax: Axes | None
                 mfc="C3" if ours else "none",
                 label="Table 1" + (" (same packing)" if ours else " (bidisperse: other packing)"),
             )
-        axis.set_xlabel(r"inter-particle friction $\mu$")
+        axis.set_xlabel(r"inter-particle friction $\mu_p$")
         axis.set_ylabel(ylabel)
         axis.set_xlim(-0.05, 1.05)
         if q == "a0":  # room below the rising points for the legend
@@ -96,6 +101,8 @@ def fig_friction(series: pd.DataFrame, laws: dict | None = None, ax: Axes | None
             axis.set_ylim(lo - 0.6 * (hi - lo), hi)
         # where each panel has no points (the a0 points rise from lower left to upper right)
         axis.legend(fontsize=7, loc={"nu_J": "upper right", "a0": "lower right", "tan_phi_ss": "lower right"}[q])
-    fig.suptitle("Against friction: granmix dry DEM [simulated], e_n = 0.7, 1000 spheres (1 +- 5 %)", fontsize=9)
+    fig.suptitle(
+        r"Against friction: granmix dry DEM [simulated], $e_n$ = 0.7, 1000 spheres (diameters 1 $\pm$ 5 %)", fontsize=9
+    )
     fig.tight_layout()
     return fig
