@@ -130,8 +130,7 @@ STEPS = {
         [
             "granmix/data/friction_laws.json",
             "granmix/data/datasets/granmix-dem-ns2015*/metadata.json",
-            "granmix/data/datasets/granmix-dem-paired-*/data.csv",
-            "granmix/data/datasets/granmix-dem-eq40-*/data.csv",
+            "granmix/data/datasets/granmix-dem-*/data.csv",
             "campaigns/ceta/checks.json",
             "granmix/data/datasets/granmix-dem-viscous-*/metadata.json",
             "scripts/viscous_tables.py",

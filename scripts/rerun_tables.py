@@ -20,6 +20,19 @@ ROOT = Path(__file__).resolve().parent.parent
 CAMPAIGNS = ROOT / "campaigns"
 
 
+def expected_rms(states: list[dict], q: str) -> float | None:
+    """The RMS of the shifts if the new errors are honest: each old run, as long as its re-run, has the same true error.
+
+    A state's shift ``(new - old) / hypot(se_new, se_old)`` then has variance
+    ``2 se_new^2 / (se_new^2 + se_old^2) = 2 / (1 + 1 / k^2)`` with ``k = se_new / se_old`` (its
+    ``sem_ratio``): above 1 where the old error is too small.
+    """
+    if not states:
+        return None
+    k = np.array([s[f"{q}_sem_ratio"] for s in states])
+    return float(np.sqrt(np.mean(2.0 / (1.0 + 1.0 / k**2))))
+
+
 def _num(x: float | None) -> str:
     return "-" if x is None else f"{x:.2f}"
 
@@ -57,17 +70,26 @@ def rerun_text(campaigns: Path = CAMPAIGNS) -> str:
         def rms(q: str) -> float | None:
             return float(np.sqrt(np.mean([s[f"{q}_shift_z"] ** 2 for s in independent]))) if independent else None
 
+        def mean(q: str) -> str:
+            z = np.array([s[f"{q}_shift_z"] for s in independent])
+            if z.size < 2:
+                return "-"
+            return f"{z.mean():+.2f} +- {z.std(ddof=1) / np.sqrt(z.size):.2f}"
+
         rows.append(
             f"| `{plan_file.parent.name}` | `{plan['superseded_by']}` | {len(states)} of {len(plan['points'])} | "
             f"{len(steady)} | {len(independent)} | {_num(med('tau_star'))} | {_num(med('p_star'))} | "
-            f"{_num(rms('tau_star'))} | {_num(rms('p_star'))} |"
+            f"{_num(rms('tau_star'))} | {_num(rms('p_star'))} | "
+            f"{_num(expected_rms(independent, 'tau_star'))}, {_num(expected_rms(independent, 'p_star'))} | "
+            f"{mean('tau_star')} | {mean('p_star')} |"
         )
     if not rows:
         return "No campaign has a re-run yet."
     head = (
         "| campaign | re-run | points re-run and shipped | steady in both runs | of them independent trajectories | "
-        "new / old sem, `tau*` (median) | new / old sem, `p*` | RMS shift, `tau*` (combined se) | RMS shift, `p*` |\n"
-        "|---|---|---|---|---|---|---|---|---|\n"
+        "new / old sem, `tau*` (median) | new / old sem, `p*` | RMS shift, `tau*` (combined se) | RMS shift, `p*` | "
+        "RMS to expect, `tau*`, `p*` | mean shift, `tau*` (+- its se) | mean shift, `p*` |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|\n"
     )
     return (
         head
@@ -78,7 +100,60 @@ def rerun_text(campaigns: Path = CAMPAIGNS) -> str:
         "errors the RMS of their shift in combined standard errors is about 1, and the old half of each "
         "combination is too small. A version 5 point re-run at version 6 (which adds outputs only) repeats "
         "its trajectory bit for bit: the ratio of its errors is the two rules on one series, and its shift "
-        "(zero) is left out of the RMS."
+        "(zero) is left out of the RMS. The RMS to expect is what the shifts would give if the new errors "
+        "were honest (each old run has the same true error as its re-run; its stated one is smaller by the "
+        "state's own ratio). The mean shift tells the two causes of a larger RMS apart: errors that are "
+        "still too small scatter both ways, a difference between the versions' dynamics moves the mean. "
+        "Version 5 removed a drift that inflated the stresses of segmented runs, `p*` most "
+        "(`rho nu U_x^2` in `P_xx`, see the protocol notes), so an old `p*` can be high: a negative mean shift."
+    )
+
+
+def seed_scatter_text() -> str:
+    """A table: per shipped dataset with conditions run at two or more seeds, the seed-to-seed chi2 test."""
+    from granmix.dem.checks import seed_scatter
+
+    rows = []
+    totals = {q: [0.0, 0] for q in ("tau_star", "p_star")}
+    for info in gd.list_datasets():
+        did = info["id"] if isinstance(info, dict) else info
+        ds = gd.load(did)
+        if ds.kind != "simulated" or "seed" not in ds.table:
+            continue
+        res = seed_scatter(ds.table)
+        if not res.get("tau_star", {}).get("conditions"):
+            continue
+        cells = []
+        for q in ("tau_star", "p_star"):
+            r = res.get(q) or {}
+            if not r.get("dof"):
+                cells.append("-")
+                continue
+            totals[q][0] += r["chi2"]
+            totals[q][1] += r["dof"]
+            cells.append(f"{r['chi2']:.1f} on {r['dof']} ({r['scale']:.2f}, p = {r['p']:.2g})")
+        rows.append(f"| `{did}` | {res['tau_star']['conditions']} | " + " | ".join(cells) + " |")
+    if not rows:
+        return "No shipped dataset has a condition run at two or more seeds with the current error rule."
+    from scipy.stats import chi2 as chi2_law
+
+    tot = []
+    for q in ("tau_star", "p_star"):
+        c, d = totals[q]
+        tot.append(f"{c:.1f} on {d} ({np.sqrt(c / d):.2f}, p = {chi2_law.sf(c, d):.2g})" if d else "-")
+    return (
+        "| dataset | conditions with 2 or more seeds | `tau*`: chi2 on dof (scale, p) | "
+        "`p*`: chi2 on dof (scale, p) |\n"
+        "|---|---|---|---|\n"
+        + "\n".join(rows)
+        + f"\n| all | | {tot[0]} | {tot[1]} |"
+        + "\n\nEach condition's seeds are independent packings and trajectories; their scatter about the "
+        "weighted mean, in their stated errors (`sem_method` `acf` only, flagged rows left out), gives chi2 on "
+        "seeds - 1 degrees of freedom (`granmix.dem.checks.seed_scatter`). With honest errors the scale "
+        "`sqrt(chi2 / dof)` is 1 within `sqrt(1 / (2 dof))`. A scale above 1 says the data's errors are too "
+        "small for what a new seed does, not that the model fails: the error of a time average measures one "
+        "trajectory, and near jamming a packing can keep its own structure for longer than the run. The "
+        "calibrations' discrepancy scales take up such a shortfall; the numbers here say how large it is."
     )
 
 
@@ -86,7 +161,7 @@ def main() -> int:
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     from doc_blocks import write_or_print
 
-    return write_or_print({"dry-rerun": rerun_text})
+    return write_or_print({"dry-rerun": rerun_text, "seed-scatter": seed_scatter_text})
 
 
 if __name__ == "__main__":

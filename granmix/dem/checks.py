@@ -19,7 +19,7 @@ import pandas as pd
 
 from granmix.data.dataset import flagged
 
-__all__ = ["SettingMean", "setting_mean", "compare_settings", "compare_reruns", "RERUN_STATE"]
+__all__ = ["SettingMean", "setting_mean", "compare_settings", "compare_reruns", "seed_scatter", "RERUN_STATE"]
 
 #: the columns that name a state of a re-run campaign
 RERUN_STATE = ["nu", "shear_rate_star", "seed"]
@@ -124,3 +124,57 @@ def compare_reruns(new: pd.DataFrame, old: pd.DataFrame, on: list[str] | None = 
         "whose two runs are independent trajectories (with honest errors about 1), not those that repeated "
         "the original's trajectory exactly (same_trajectory: one series reduced by two rules)",
     }
+
+
+def seed_scatter(
+    table: pd.DataFrame,
+    quantities: tuple[str, ...] = ("tau_star", "p_star"),
+    condition: tuple[str, ...] = ("nu", "shear_rate_star", "n_particles"),
+    sem_method: str | None = "acf",
+) -> dict:
+    """Whether independent seeds of one condition scatter as their stated errors say.
+
+    For every condition (``condition`` columns) run with two or more seeds, the rows not flagged in
+    the quantity give ``chi2 = sum ((x_i - xbar) / sem_i)^2`` about their weighted mean ``xbar``, on
+    ``n - 1`` degrees of freedom. With honest errors the sum over conditions follows a chi-square law
+    on the summed degrees of freedom; ``scale = sqrt(chi2 / dof)`` is the factor by which the errors
+    would have to grow to explain the scatter. Only rows whose ``sem_method`` is ``sem_method`` are
+    used (``None``: all), so that one error rule is tested at a time.
+
+    Returns
+    -------
+    dict
+        Per quantity: ``conditions`` (the number), ``chi2``, ``dof``, ``scale`` and ``p`` (the
+        chi-square law's upper tail); and ``rows``, one per condition and quantity.
+    """
+    from scipy.stats import chi2 as chi2_law  # type: ignore[import-untyped]
+
+    t = table
+    if sem_method is not None and "sem_method" in t:
+        t = t[t["sem_method"] == sem_method]
+    keys = [c for c in condition if c in t]
+    rows: list[dict] = []
+    out: dict = {}
+    for q in quantities:
+        if q not in t or f"{q}_sem" not in t or "seed" not in t:
+            continue
+        ok = t[~flagged(t, q)]
+        total, dof, n_cond = 0.0, 0, 0
+        for key, g in ok.groupby(keys):
+            if g["seed"].nunique() < 2:
+                continue
+            x, e = g[q].to_numpy(float), g[f"{q}_sem"].to_numpy(float)
+            w = 1.0 / e**2
+            c = float(np.sum(w * (x - np.sum(w * x) / np.sum(w)) ** 2))
+            named = dict(zip(keys, key if isinstance(key, tuple) else (key,)))
+            rows.append({**named, "quantity": q, "n_seeds": len(g), "chi2": c})
+            total, dof, n_cond = total + c, dof + len(g) - 1, n_cond + 1
+        out[q] = {
+            "conditions": n_cond,
+            "chi2": total,
+            "dof": dof,
+            "scale": math.sqrt(total / dof) if dof else None,
+            "p": float(chi2_law.sf(total, dof)) if dof else None,
+        }
+    out["rows"] = rows
+    return out
