@@ -115,8 +115,8 @@ def calibrate(
     before any work. ``prior_sensitivity``: sample again with each prior (the discrepancy scales'
     too) widened tenfold and reshaped, and write ``prior_sensitivity.csv`` (how far each physical
     headline moves, with the Monte Carlo error of the shift).
-    ``compare``: also run the config's ``compare`` section (the rheologies ranked by PSIS-LOO, a minute
-    or two on two cores) into the results; ``granmix run`` does, ``granmix calibrate`` does not
+    ``compare``: also run the config's ``compare`` section (the rheologies ranked by PSIS-LOO, two to four
+    minutes on two cores) into the results; ``granmix run`` does, ``granmix calibrate`` does not
     (``granmix compare`` runs it alone).
     ``resume``: a results folder whose chain to continue, with its own config (``config`` is then
     ignored); the chain runs on to the requested ``steps`` (and, with ``until_converged``, beyond),

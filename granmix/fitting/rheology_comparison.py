@@ -396,9 +396,12 @@ def calibrate_rheology(
     max_draws: int = 4000,
 ) -> RheologyFit:
     """Sample the posterior of ``rh`` on ``points`` with emcee until ``N > n_over_tau * tau`` and the
-    largest ``tau`` changed by less than ``tau_change`` over the last chunk (or ``max_steps``).
+    largest ``tau`` changed by less than ``tau_change`` over the last doubling of the chain (the rule
+    of :func:`granmix.fitting.sampler.sample_posterior`), or ``max_steps``.
     """
     import emcee
+
+    from .sampler import max_tau_change
 
     post = _Posterior(rh, points)
     rng = np.random.default_rng(seed)
@@ -413,18 +416,16 @@ def calibrate_rheology(
     sampler = emcee.EnsembleSampler(nw, ndim, post, vectorize=True, moves=moves)
     sampler._random = np.random.mtrand.RandomState(seed)  # reproducible stretch moves
     state = p0
-    tau_prev = None
     converged = False
     tau = np.full(ndim, np.nan)
+    change = float("inf")
     while sampler.iteration < max_steps:
         state = sampler.run_mcmc(state, chunk, progress=False)
         tau = sampler.get_autocorr_time(tol=0)
-        t_max = float(np.max(tau))
-        settled = tau_prev is not None and abs(t_max - tau_prev) <= tau_change * t_max
-        if sampler.iteration > n_over_tau * t_max and settled:
+        change = max_tau_change(sampler, tau)
+        if sampler.iteration > n_over_tau * float(np.max(tau)) and change <= tau_change:
             converged = True
             break
-        tau_prev = t_max
     t_max = float(np.max(tau))
     burn = int(math.ceil(5 * t_max))
     kept = sampler.iteration - burn
@@ -455,6 +456,7 @@ def calibrate_rheology(
             "n_walkers": nw,
             "max_tau": t_max,
             "N_over_tau": float(sampler.iteration / t_max),
+            "max_tau_change_last_doubling": change,
             "acceptance": float(np.mean(sampler.acceptance_fraction)),
             "burn": burn,
             "thin": thin,
@@ -587,6 +589,7 @@ def compare_rheologies(
                 "n_pareto_k_over_0.7": int(np.sum(k > 0.7)),
                 "converged": fit.diagnostics["converged"],
                 "N_over_tau": fit.diagnostics["N_over_tau"],
+                "tau_change_last_doubling": fit.diagnostics.get("max_tau_change_last_doubling", float("nan")),
                 "rms_log10_tau": float(np.sqrt(np.nanmean((np.log10(points["tau_star"]) - np.log10(tau_m)) ** 2))),
                 "rms_log10_p": float(np.sqrt(np.nanmean((np.log10(points["p_star"]) - np.log10(p_m)) ** 2))),
                 "parameters": _parameter_text(fit, physical=True),
@@ -743,8 +746,13 @@ def rheology_comparison(spec: dict) -> tuple[dict, dict]:
             )
             loose = rk[~rk["converged"].astype(bool)]
             if len(loose):
-                statements[-1] += "; not converged (N < 50 tau, intervals provisional): " + ", ".join(
-                    f"{r.rheology} (N/tau = {r.N_over_tau:.0f})" for r in loose.itertuples()
+                statements[-1] += (
+                    "; not converged (N > 50 tau and tau within 5 % over the last doubling; intervals provisional): "
+                    + ", ".join(
+                        f"{r['rheology']} (N/tau = {r['N_over_tau']:.0f}, tau moved "
+                        f"{100 * r['tau_change_last_doubling']:.0f} %)"
+                        for r in loose.to_dict("records")
+                    )
                 )
             regime_statements += _regime_statements(rg, g["name"], s)
             if s == "flowing":
