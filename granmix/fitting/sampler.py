@@ -399,11 +399,12 @@ def sample_posterior(
         At most ``5 thin_target`` samples are kept after burn-in (``2 tau``) and thinning (``tau / 2``).
     blocks : {"auto", "independent", "joint"}
         ``"independent"``: when no dataset links two groups of parameters
-        (:meth:`CalibrationProblem.independent_blocks`), each group is an ensemble of its own
-        (:class:`BlockStretchMove`), which mixes as fast as its own dimension allows; the chain file
+        (:meth:`CalibrationProblem.independent_blocks`), each group is moved apart
+        (:class:`BlockStretchMove`) and mixes as fast as its own dimension allows; the chain file
         and the result are the same shape as a joint run's, with each block's log-probability as
-        emcee blobs. ``"joint"``: one ensemble moves all
-        (the only choice with a ``pool``). ``"auto"``: independent without a pool, else joint.
+        emcee blobs. ``"joint"``: the stretch move in all parameters at once (the only choice with
+        a ``pool``). ``"auto"``: independent without a pool, else joint; a resumed chain goes on
+        the way it was sampled.
 
     Returns
     -------
