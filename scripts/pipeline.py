@@ -11,6 +11,7 @@ Steps, in dependency order (``--list`` prints them with their inputs):
 ``suspension`` the saturated reference, its paired runs and acceptance checks
 ``ceta``       the ``C_eta`` campaign: the eq (40) runs at the paper's ``eta0*``, checks, pairs
 ``viscous``    the viscous map (``granmix-dem-viscous-*``): ``eta_v``, ``alpha`` per ``nu``, softness test
+``seed-scale`` the seed-to-seed factors of the DEM errors, ``granmix/data/dem_seed_scale.json``
 ``laws-fit``   calibrates the ``friction`` config and ships ``granmix/data/friction_laws.json``
 ``docs``       the tables of ``docs/dem.md`` between their markers
 ``readme``     the README's result blocks and figures, from one ``granmix run`` on the shipped data
@@ -116,9 +117,15 @@ STEPS = {
         ],
         True,
     ),
+    "seed-scale": (
+        None,
+        ["granmix/data/datasets/granmix-dem-*/data.csv", "scripts/build_seed_scale.py"],
+        False,
+    ),
     "laws-fit": (
         None,
         [
+            "granmix/data/dem_seed_scale.json",
             "granmix/data/datasets/granmix-dem-dry*/data.csv",
             "granmix/fitting/configs/friction.yaml",
             "granmix/fitting/*.py",
@@ -128,6 +135,7 @@ STEPS = {
     "docs": (
         None,
         [
+            "granmix/data/dem_seed_scale.json",
             "granmix/data/friction_laws.json",
             "granmix/data/datasets/granmix-dem-ns2015*/metadata.json",
             "granmix/data/datasets/granmix-dem-*/data.csv",
@@ -146,6 +154,7 @@ STEPS = {
     "readme": (
         None,
         [
+            "granmix/data/dem_seed_scale.json",
             "granmix/data/datasets/*/data.csv",
             "granmix/data/datasets/*/metadata.json",
             "granmix/fitting/configs/default.yaml",
@@ -209,6 +218,9 @@ def run_step(step: str) -> None:
     print(f"[pipeline] {step}", flush=True)
     if data:
         _module(script).main(data_step_argv(step, SHIPPED, None))
+    elif step == "seed-scale":
+        if _module("build_seed_scale.py").main([]) != 0:
+            raise SystemExit("[pipeline] seed-scale: the datasets disagree on the seed factor (see above)")
     elif step == "laws-fit":
         with tempfile.TemporaryDirectory() as tmp:
             res = Path(tmp) / "friction-results"

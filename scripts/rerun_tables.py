@@ -152,8 +152,77 @@ def seed_scatter_text() -> str:
         "seeds - 1 degrees of freedom (`granmix.dem.checks.seed_scatter`). With honest errors the scale "
         "`sqrt(chi2 / dof)` is 1 within `sqrt(1 / (2 dof))`. A scale above 1 says the data's errors are too "
         "small for what a new seed does, not that the model fails: the error of a time average measures one "
-        "trajectory, and near jamming a packing can keep its own structure for longer than the run. The "
-        "calibrations' discrepancy scales take up such a shortfall; the numbers here say how large it is."
+        "trajectory, and near jamming a packing can keep its own structure for longer than the run."
+        "\n\n" + seed_factor_text()
+    )
+
+
+def seed_factor_text() -> str:
+    """The pooled factors per quantity, from the shipped ``granmix/data/dem_seed_scale.json``."""
+    import json
+
+    from granmix.data.dataset import SEED_SCALE_FILE
+
+    names = {
+        "tau_star": "`tau*`",
+        "p_star": "`p*`",
+        "stress_ratio": "`tau*/p*`",
+        "T_star": "`T*`",
+        "T_scaled": "`T` scaled",
+        "delta_tau_star": "`tau*_lub - tau*_dry` (paired)",
+    }
+    doc = json.loads(SEED_SCALE_FILE.read_text())
+    rows = []
+    for q, r in doc["quantities"].items():
+        het = r["heterogeneity"]
+        lo, hi = r["interval"]
+        rows.append(
+            f"| {names.get(q, q)} | {r['conditions']} | {r['datasets']} | {r['chi2']:.1f} on {r['dof']} | "
+            f"{r['scale']:.2f} [{lo:.2f}, {hi:.2f}] | "
+            + (f"{het['statistic']:.1f} on {het['dof']}, p = {het['p']:.2g}" if het else "-")
+            + f" | {'-' if r['applied'] is None else format(r['applied'], '.3g')} |"
+        )
+    return (
+        "Pooled over the datasets (`granmix/data/dem_seed_scale.json`, written by `scripts/build_seed_scale.py`):\n\n"
+        "| quantity | conditions | datasets | chi2 on dof | scale k [95 %] | Bartlett: datasets share k | "
+        "factor applied |\n|---|---|---|---|---|---|---|\n"
+        + "\n".join(rows)
+        + "\n\n"
+        + (
+            "The datasets share one scale for every quantity (Bartlett's test, p above 0.05), so one pooled factor "
+            "per quantity is measured. "
+            if all(r["applied"] is not None for r in doc["quantities"].values())
+            else "The datasets disagree on the scale of some quantity (no factor applied): see each dataset's row. "
+        )
+        + "Where its 95 % interval lies above 1, `Dataset.uncertainty` (what the calibrations, the regime scores "
+        "and the flow-curve figures use) multiplies the column's standard error by it; where it holds 1, by 1. "
+        "The columns `*_sem` stay what the reduction computed: the error of one trajectory's time average."
+        + _reading(doc["quantities"])
+    )
+
+
+def _reading(q: dict) -> str:
+    """What the pattern of factors says, where the data show it (and nothing where they do not)."""
+
+    def applied(name: str) -> float | None:
+        return (q.get(name) or {}).get("applied")
+
+    stresses_fail = all((applied(n) or 0) > 1 for n in ("tau_star", "p_star"))
+    ratio_passes = applied("stress_ratio") == 1.0
+    pair_passes = applied("delta_tau_star") == 1.0
+    if not (stresses_fail and ratio_passes):
+        return ""
+    return (
+        " The stresses fail and their ratio passes: a new seed moves `tau*` and `p*` together, by a factor that "
+        "the time average of one run does not see, and leaves the friction coefficient `tau*/p*` where its error "
+        "says. That is what a difference between packings would do (each packing of 1000 grains sits at its own "
+        "distance from jamming), rather than an error rule that fails on the series it sees (the AR(1) check "
+        "passes)."
+        + (
+            " The paired differences, lubricated less dry on the same packing, pass: the pairing cancels it."
+            if pair_passes
+            else ""
+        )
     )
 
 

@@ -42,3 +42,13 @@ def test_every_shipped_simulated_dataset_says_which_command_made_it():
         if meta["kind"] in ("simulated", "tabulated", "published-law") or meta.get("empty"):
             made_by = meta.get("provenance", {}).get("made_by", "")
             assert made_by.startswith("python scripts/pipeline.py --step"), meta_path.parent.name
+
+
+def test_the_shipped_seed_factors_are_what_the_shipped_datasets_give():
+    spec = importlib.util.spec_from_file_location("build_seed_scale", ROOT / "scripts" / "build_seed_scale.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    diffs: list[str] = []
+    shipped = json.loads((ROOT / "granmix/data/dem_seed_scale.json").read_text())
+    _pipeline()._close(json.loads(json.dumps(mod.seed_scale_document())), shipped, "dem_seed_scale.json", diffs)
+    assert not diffs, "run python scripts/pipeline.py:\n" + "\n".join(diffs[:20])

@@ -117,6 +117,15 @@ def cmd_show(args: argparse.Namespace) -> int:
             or f"none stated ({m.get('uncertainty_note', 'the source gives none')})"
         )
     )
+    seeded = {k: v["seed_scale"] for k, v in (m.get("uncertainty") or {}).items() if "seed_scale" in v}
+    if seeded:
+        from .dataset import SEED_SCALE_FILE, seed_factor
+
+        print(
+            "seed-to-seed factor on the stated standard errors (what the uncertainty is): "
+            + ", ".join(f"{k} x {seed_factor(q):.3g}" for k, q in seeded.items())
+            + f" ({SEED_SCALE_FILE.name})"
+        )
     if d.kind == "simulated":
         print("NOTE: these are granmix's own reproduction runs following the cited protocol, not the authors' points")
     if d.kind == "tabulated":

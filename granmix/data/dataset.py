@@ -54,7 +54,13 @@ __all__ = [
     "check_dataset_id",
     "EmptyDatasetError",
     "flagged",
+    "SEED_SCALE_FILE",
+    "seed_factor",
 ]
+
+#: the seed-to-seed factors of the granmix DEM errors, measured from the shipped datasets by the pipeline
+#: (``scripts/build_seed_scale.py``, :func:`granmix.dem.checks.seed_error_scale`)
+SEED_SCALE_FILE = Path(__file__).resolve().parent / "dem_seed_scale.json"
 
 #: ``tabulated``: other authors' numbers copied from a table they published (not ours, not digitised)
 KINDS = ("digitised", "simulated", "published-law", "experiment", "tabulated")
@@ -178,9 +184,10 @@ class Dataset:
                 f"dataset {self.id!r} declares no uncertainty for {quantity!r}"
                 + (f" ({self.metadata['uncertainty_note']})" if self.metadata.get("uncertainty_note") else "")
             )
+        factor = seed_factor(spec["seed_scale"]) if "seed_scale" in spec else 1.0
         if "column" in spec:
-            return self.table[spec["column"]].to_numpy(dtype=float)
-        return spec["relative"] * self.table[quantity].to_numpy(dtype=float)
+            return factor * self.table[spec["column"]].to_numpy(dtype=float)
+        return factor * spec["relative"] * self.table[quantity].to_numpy(dtype=float)
 
     def with_dimensionless(self) -> pd.DataFrame:
         """The table with ``tau_star``/``shear_rate_star`` added from SI columns (or SI from dimensionless)."""
@@ -278,6 +285,8 @@ def _check_metadata(meta: dict, path: Path) -> list:
             problems.append(f"{mp}: uncertainty of {q!r} needs a 'column' or a 'relative' value")
         elif "source" not in spec:
             problems.append(f"{mp}: uncertainty of {q!r} does not say where it comes from ('source')")
+        elif "seed_scale" in spec and not isinstance(spec["seed_scale"], str):
+            problems.append(f"{mp}: uncertainty of {q!r}: 'seed_scale' must name a quantity of {SEED_SCALE_FILE.name}")
     return problems
 
 
@@ -447,6 +456,46 @@ def _json_num(o):
     if isinstance(o, (np.floating, np.integer)):
         return o.item()
     raise TypeError(f"not JSON serialisable: {type(o).__name__}")
+
+
+def seed_factor(quantity: str, path: Path | None = None) -> float:
+    """The factor that the DEM's seed-to-seed scatter puts on ``quantity``'s stated standard errors.
+
+    Read from ``path`` (default :data:`SEED_SCALE_FILE`), whose ``quantities.<quantity>.applied`` is
+    the measured scale where the seeds show the errors too small, 1 where they pass. A missing file,
+    quantity or factor (the datasets disagreed, so no common factor was set) is an error naming the
+    file: never a silent 1.
+    """
+    path = SEED_SCALE_FILE if path is None else Path(path)
+    table = _seed_scale_table(str(path))
+    entry = table.get(quantity)
+    if entry is None:
+        raise DatasetError(f"{path}: no seed-to-seed factor for {quantity!r} (it has {', '.join(sorted(table))})")
+    applied = entry.get("applied")
+    if not isinstance(applied, (int, float)) or isinstance(applied, bool) or not applied >= 1:
+        raise DatasetError(
+            f"{path}: the seed-to-seed factor of {quantity!r} is {applied!r}: {entry.get('verdict', 'not set')}"
+        )
+    return float(applied)
+
+
+_SEED_TABLES: dict[tuple[str, float], dict] = {}
+
+
+def _seed_scale_table(path: str) -> dict:
+    try:
+        key = (path, Path(path).stat().st_mtime)
+    except FileNotFoundError:
+        raise DatasetError(f"{path}: missing (the seed-to-seed factors; scripts/pipeline.py writes it)") from None
+    if key not in _SEED_TABLES:
+        try:
+            data = json.loads(Path(path).read_text())
+        except json.JSONDecodeError as exc:
+            raise DatasetError(f"{path}:{exc.lineno}: invalid JSON ({exc.msg})") from None
+        if not isinstance(data, dict) or not isinstance(data.get("quantities"), dict):
+            raise DatasetError(f"{path}: needs an object 'quantities' (quantity -> its factor)")
+        _SEED_TABLES[key] = data["quantities"]
+    return _SEED_TABLES[key]
 
 
 def flagged(table: pd.DataFrame, quantity: str) -> np.ndarray:

@@ -19,7 +19,17 @@ import pandas as pd
 
 from granmix.data.dataset import flagged
 
-__all__ = ["SettingMean", "setting_mean", "compare_settings", "compare_reruns", "seed_scatter", "RERUN_STATE"]
+__all__ = [
+    "SettingMean",
+    "setting_mean",
+    "compare_settings",
+    "compare_reruns",
+    "seed_scatter",
+    "seed_error_scale",
+    "bartlett_from_chi2",
+    "SEED_QUANTITIES",
+    "RERUN_STATE",
+]
 
 #: the columns that name a state of a re-run campaign
 RERUN_STATE = ["nu", "shear_rate_star", "seed"]
@@ -129,7 +139,7 @@ def compare_reruns(new: pd.DataFrame, old: pd.DataFrame, on: list[str] | None = 
 def seed_scatter(
     table: pd.DataFrame,
     quantities: tuple[str, ...] = ("tau_star", "p_star"),
-    condition: tuple[str, ...] = ("nu", "shear_rate_star", "n_particles"),
+    condition: tuple[str, ...] = ("nu", "shear_rate_star", "n_particles", "dt_fraction"),
     sem_method: str | None = "acf",
 ) -> dict:
     """Whether independent seeds of one condition scatter as their stated errors say.
@@ -178,3 +188,121 @@ def seed_scatter(
         }
     out["rows"] = rows
     return out
+
+
+#: the quantities whose stated errors the seeds test, and that a seed factor can apply to
+SEED_QUANTITIES = ("tau_star", "p_star", "stress_ratio", "T_star", "T_scaled", "delta_tau_star")
+
+
+def bartlett_from_chi2(chi2: np.ndarray, dof: np.ndarray) -> tuple[float, int, float]:
+    """Bartlett's test that groups share one variance scale, from each group's ``chi2`` on ``dof``.
+
+    Each group's ``chi2 / dof`` estimates its squared error scale on ``dof`` degrees of freedom, as a
+    sample variance does; the statistic (Bartlett 1937) is
+    ``((N) ln s_p^2 - sum dof_k ln s_k^2) / (1 + (sum 1/dof_k - 1/N) / (3 (g - 1)))`` with
+    ``N = sum dof_k`` and ``s_p^2 = sum chi2_k / N``, chi-square on ``g - 1`` degrees of freedom
+    under one common scale.
+
+    Returns
+    -------
+    tuple
+        ``(statistic, degrees of freedom, p)``.
+    """
+    from scipy.stats import chi2 as chi2_law  # type: ignore[import-untyped]
+
+    c, d = np.asarray(chi2, float), np.asarray(dof, float)
+    keep = d > 0
+    c, d = c[keep], d[keep]
+    g = len(d)
+    if g < 2:
+        raise ValueError(f"Bartlett's test needs two or more groups with degrees of freedom, got {g}")
+    if np.any(c <= 0):
+        raise ValueError("Bartlett's test needs every group's chi2 above 0")
+    n = d.sum()
+    pooled = c.sum() / n
+    stat = (n * np.log(pooled) - np.sum(d * np.log(c / d))) / (1.0 + (np.sum(1.0 / d) - 1.0 / n) / (3.0 * (g - 1)))
+    return float(stat), g - 1, float(chi2_law.sf(stat, g - 1))
+
+
+def seed_error_scale(
+    tables: dict[str, pd.DataFrame],
+    quantities: tuple[str, ...] = SEED_QUANTITIES,
+    sem_method: str = "acf",
+    level: float = 0.95,
+) -> dict:
+    """The factor by which one error rule's standard errors must grow to cover seed-to-seed scatter.
+
+    The seed test of :func:`seed_scatter`, pooled over datasets: per quantity, the summed ``chi2`` on
+    the summed degrees of freedom gives the scale ``k = sqrt(chi2 / dof)`` (the restricted maximum
+    likelihood estimate of a common factor on every stated error) and its ``level`` interval from the
+    chi-square law. Before pooling, Bartlett's test (:func:`bartlett_from_chi2`) asks whether the
+    datasets share one scale.
+
+    The factor to apply (``applied``) is ``k`` where the interval lies above 1 (the errors are too
+    small at that level), 1 where it holds 1 (the errors pass), and ``None`` where the datasets
+    disagree (Bartlett ``p < 1 - level``): one factor for all would then hide the difference.
+
+    Parameters
+    ----------
+    tables
+        Dataset id -> table (the columns of :func:`seed_scatter`).
+    quantities
+        The quantities to test; those no table has are left out.
+    sem_method
+        The error rule tested (rows of other rules are left out).
+    level
+        The interval's probability and one minus the heterogeneity test's threshold.
+
+    Returns
+    -------
+    dict
+        ``quantities``: per quantity ``conditions``, ``datasets``, ``chi2``, ``dof``, ``scale``,
+        ``interval``, ``heterogeneity`` (``statistic``, ``dof``, ``p``), ``applied``, ``verdict``;
+        ``datasets``: per dataset and quantity its ``conditions``, ``chi2``, ``dof``, ``scale``.
+    """
+    from scipy.stats import chi2 as chi2_law
+
+    if not 0.5 < level < 1:
+        raise ValueError(f"level = {level!r}: needs 0.5 < level < 1")
+    per: dict[str, dict] = {}
+    for did, table in sorted(tables.items()):
+        res = seed_scatter(table, quantities=quantities, sem_method=sem_method)
+        row = {q: {k: res[q][k] for k in ("conditions", "chi2", "dof", "scale")} for q in quantities if q in res}
+        if any(r["dof"] for r in row.values()):
+            per[did] = row
+    out: dict = {}
+    for q in quantities:
+        groups = [(did, row[q]) for did, row in per.items() if q in row and row[q]["dof"]]
+        if not groups:
+            continue
+        c = np.array([g["chi2"] for _, g in groups])
+        d = np.array([g["dof"] for _, g in groups])
+        total, dof = float(c.sum()), int(d.sum())
+        scale = math.sqrt(total / dof)
+        lo = math.sqrt(total / chi2_law.ppf(0.5 + level / 2, dof))
+        hi = math.sqrt(total / chi2_law.ppf(0.5 - level / 2, dof))
+        het = None
+        if len(groups) >= 2 and np.all(c[d > 0] > 0):
+            stat, hdof, p = bartlett_from_chi2(c, d)
+            het = {"statistic": stat, "dof": hdof, "p": p}
+        if het is not None and het["p"] < 1 - level:
+            applied, verdict = (
+                None,
+                (f"the datasets disagree (Bartlett p = {het['p']:.2g}): no common factor; see each dataset's scale"),
+            )
+        elif lo > 1:
+            applied, verdict = scale, f"errors too small: the {level:.0%} interval of k lies above 1"
+        else:
+            applied, verdict = 1.0, f"errors pass: the {level:.0%} interval of k holds 1"
+        out[q] = {
+            "conditions": int(sum(g["conditions"] for _, g in groups)),
+            "datasets": len(groups),
+            "chi2": total,
+            "dof": dof,
+            "scale": scale,
+            "interval": [lo, hi],
+            "heterogeneity": het,
+            "applied": applied,
+            "verdict": verdict,
+        }
+    return {"quantities": out, "datasets": per, "sem_method": sem_method, "level": level}

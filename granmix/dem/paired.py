@@ -173,8 +173,12 @@ def collect_paired_dataset(
         "uncertainty": {
             "delta_tau_star": {
                 "column": "delta_tau_star_sem",
-                "kind": "standard error",
-                "source": "block-average standard errors of the two runs, combined in quadrature (granmix.dem.reduce)",
+                "seed_scale": "delta_tau_star",
+                "kind": "standard uncertainty of what a new seed gives: the column (the two runs' standard errors "
+                "combined) times the seed-to-seed factor of granmix/data/dem_seed_scale.json",
+                "source": "the standard errors of the two runs (by the rule of their campaign, granmix.dem.reduce), "
+                "combined in quadrature; the factor is measured on every shipped condition run at two or more seeds "
+                "(granmix.dem.checks.seed_error_scale), 1 where the seeds agree with the column",
             }
         },
         "licence": "CC-BY-4.0 (granmix reproduction data)",
