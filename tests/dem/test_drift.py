@@ -75,11 +75,15 @@ def test_a_point_whose_drift_carries_one_percent_of_p_is_flagged_and_left_out_li
 def test_shipped_friction_datasets_leave_out_every_point_whose_drift_carries_one_percent_of_p():
     from granmix.data import load
 
-    for did in ("granmix-dem-dry-mu0.3", "granmix-dem-dry-mu0.7", "granmix-dem-dry-mu1"):
+    # the version 6 re-run replaces drifting points one by one, so which friction has one changes:
+    # every point with such a drift is flagged, and the series as a whole still has some to check
+    n_big = 0
+    for did in ("granmix-dem-dry-mu0.1", "granmix-dem-dry-mu0.3", "granmix-dem-dry-mu0.7", "granmix-dem-dry-mu1"):
         t = load(did).table
         big = pd.to_numeric(t["drift_stress_fraction"], errors="coerce").fillna(0) >= DRIFT_LIMIT
-        assert big.any() or did == "granmix-dem-dry-mu0.3", did  # the friction series has such points
+        n_big += int(big.sum())
         assert np.all(flagged(t, "tau_star")[big.to_numpy()]), did
+    assert n_big > 0, "no friction point drifts any more: this check has nothing left to check; retire it"
 
 
 @pytest.mark.slow
