@@ -77,3 +77,22 @@ def test_a_dataset_with_one_rate_is_drawn_against_nu_not_as_a_flow_curve():
     assert model.get_xdata().min() < one.table["nu"].min() < one.table["nu"].max() < model.get_xdata().max()
     many = load("granmix-dem-dry")
     assert fig_flow_curves(many, many.material).axes[0].get_xscale() == "log"  # several rates: a flow curve
+
+
+def test_a_flow_curve_figure_of_many_concentrations_splits_at_nu_c_into_panels_a_reader_can_tell_apart():
+    from matplotlib.container import ErrorbarContainer
+
+    ds = gd.load("granmix-dem-dry")
+    nus = sorted(ds.table["nu"].unique())
+    nu_c = ds.material.nu_c
+    assert len(nus) > 6 and min(nus) < nu_c <= max(nus)
+    fig = F.fig_flow_curves(ds, ds.material)
+    left, right = fig.axes[:2]
+    for ax, side in ((left, [nu for nu in nus if nu < nu_c]), (right, [nu for nu in nus if nu >= nu_c])):
+        labels = [t.get_text() for t in ax.get_legend().get_texts()]
+        assert labels == [rf"$\nu$ = {nu:g}" for nu in side]
+        assert len(labels) <= 6
+        # every point drawn on its own side of nu_c (filled and hollow alike)
+        drawn = sum(len(c.lines[0].get_xdata()) for c in ax.containers if isinstance(c, ErrorbarContainer))
+        assert drawn == int(ds.table["nu"].isin(side).sum())
+    plt.close(fig)

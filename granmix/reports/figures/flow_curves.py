@@ -16,6 +16,7 @@ import numpy as np
 
 from granmix.data.dataset import flagged
 from granmix.model import steady_shear_star
+from granmix.validation.regimes import HIGH_RATE
 
 from ._common import PALETTE, QUANTITY_LABEL, _axes, _friction_panels, _label, _ratio_axis, predictive_band
 
@@ -39,17 +40,65 @@ def fig_flow_curves(
     """tau* vs gammadot* at each nu: data (symbols) and model (lines) -- paper Figs 1, 7a, 8a.
 
     With ``draws`` (posterior draws, see :func:`predictive_band`), each line gets its 95 % predictive
-    band. ``values`` names what ``material``'s calibrated parameters are, for the figure's key.
+    band. ``values`` names what ``material``'s calibrated parameters are, for the figure's key. A new
+    figure of more than six concentrations on both sides of ``nu_c`` gets two panels, one per side.
     """
     df = ds.with_dimensionless()
     u = ds.uncertainty("tau_star")
     if df["shear_rate_star"].nunique() == 1:  # one rate: a flow curve has one point per nu; draw it against nu
         return _single_rate_curve(ds, df, u, material, ax, values)
-    fig, ax = _axes(ax, (6.4, 4.8))
     nus = sorted(df["nu"].unique())
-    cmap = plt.get_cmap("viridis")
-    rs = np.logspace(np.log10(df["shear_rate_star"].min()) - 0.5, np.log10(df["shear_rate_star"].max()) + 0.3, 120)
     bad = flagged(df, "tau_star")
+    below = [nu for nu in nus if nu < material.nu_c]
+    above = [nu for nu in nus if nu >= material.nu_c]
+    # more than six concentrations in one panel give colours a reader cannot tell apart: the flowing
+    # branch (below nu_c) and the quasi-static one (above) get a panel each, with their own key
+    split = ax is None and len(nus) > 6 and bool(below) and bool(above)
+    groups: list[tuple[Axes, list, str | None]]
+    if split:
+        fig, axes = _axes(None, (11.0, 4.6), n=2, sharey=True)
+        groups = [(axes[0], below, rf"below $\nu_c$ = {material.nu_c:.3f}"), (axes[1], above, r"at and above $\nu_c$")]
+    else:
+        fig, ax1 = _axes(ax, (6.4, 4.8))
+        groups = [(ax1, nus, None)]
+    rs = np.logspace(np.log10(df["shear_rate_star"].min()) - 0.5, np.log10(df["shear_rate_star"].max()) + 0.3, 120)
+    for axis, group, subtitle in groups:
+        _flow_curve_panel(axis, ds, df, u, bad, material, group, rs, ppc, draws)
+        axis.set_title(subtitle or _label(ds), fontsize=10 if subtitle else None)
+        # the key outside the data: below the panel, in as many columns as it needs
+        axis.legend(fontsize=7, ncol=min(len(group), 5), loc="upper center", bbox_to_anchor=(0.5, -0.19), frameon=False)
+    if split:
+        groups[1][0].set_ylabel("")
+        fig.suptitle(_label(ds), fontsize=11)
+    fig.subplots_adjust(bottom=0.29 if split else 0.33, wspace=0.08)
+    fig.text(
+        0.01,
+        0.01,
+        "symbols: data with stated uncertainty"
+        + ("; hollow: flagged non-stationary, not used in the fit" if bad.any() else "")
+        + f"; lines: the model at the calibrated values ({values}); bands: 95 % posterior predictive "
+        r"(parameters and discrepancy); dotted: $\dot\gamma^* = 10^{-2}$, above which a point is "
+        "scored in the soft/high-rate regime",
+        fontsize=8,
+        wrap=True,
+    )
+    return fig
+
+
+def _flow_curve_panel(
+    ax: Axes,
+    ds: Dataset,
+    df: pd.DataFrame,
+    u: np.ndarray,
+    bad: np.ndarray,
+    material: Material,
+    nus: list,
+    rs: np.ndarray,
+    ppc: pd.DataFrame | None,
+    draws: list | None,
+) -> None:
+    """One panel of :func:`fig_flow_curves`: the concentrations ``nus``, viridis spread over them."""
+    cmap = plt.get_cmap("viridis")
     for i, nu in enumerate(nus):
         c = cmap(0.9 * i / max(1, len(nus) - 1))  # viridis's last tenth is too pale on white
         g = df[(df["nu"] == nu) & ~bad]
@@ -75,21 +124,8 @@ def fig_flow_curves(
             p = ppc[(ppc["dataset"] == ds.id) & (np.isclose(ppc["nu"], nu))].sort_values("shear_rate_star")
             if len(p):
                 ax.fill_between(p["shear_rate_star"], p["pred_lo95"], p["pred_hi95"], color=c, alpha=0.15, lw=0)
-    ax.axvline(1e-2, color="0.5", ls=":", lw=1)
-    ax.set(xscale="log", yscale="log", xlabel=r"$\dot\gamma^*$", ylabel=r"$\tau^*$", title=_label(ds))
-    ax.legend(fontsize=7, ncol=2)
-    fig.subplots_adjust(bottom=0.2)
-    fig.text(
-        0.01,
-        0.01,
-        "symbols: data with stated uncertainty"
-        + ("; hollow: flagged non-stationary, not used in the fit" if bad.any() else "")
-        + f"; lines: the model at the calibrated values ({values}); bands: 95 % posterior predictive "
-        r"(parameters and discrepancy); dotted: $\dot\gamma^* = 10^{-2}$",
-        fontsize=8,
-        wrap=True,
-    )
-    return fig
+    ax.axvline(HIGH_RATE, color="0.5", ls=":", lw=1)
+    ax.set(xscale="log", yscale="log", xlabel=r"$\dot\gamma^*$", ylabel=r"$\tau^*$")
 
 
 def _single_rate_curve(
