@@ -198,6 +198,13 @@ def seed_factor_text() -> str:
         "and the flow-curve figures use) multiplies the column's standard error by it; where it holds 1, by 1. "
         "The columns `*_sem` stay what the reduction computed: the error of one trajectory's time average."
         + _reading(doc["quantities"])
+        + "\n\nWhat does not take the factor: the fits that build the datasets from the campaigns (`nu_J` and "
+        "`tan_phi_ss` of each friction, the viscous map's `eta_v` and `alpha`, the acceptance checks) read the "
+        "campaigns' own columns. The factor is measured on the datasets those fits write, so applying it there "
+        "would make each depend on the other; their reduced chi-square carries what the factor would add. Rows "
+        "whose `sem_method` is not `acf` (the points the version 6 re-runs have not reached yet) are multiplied "
+        "by the same factor, which was measured on `acf` rows only: their errors stay smaller than the rest "
+        "by what the old rule missed, until the re-run replaces them."
     )
 
 
