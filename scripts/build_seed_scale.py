@@ -4,10 +4,10 @@
 whose table names its seeds (``seed``), and writes, per quantity, the pooled seed test of
 :func:`granmix.dem.checks.seed_error_scale`: the scale ``k`` by which the stated standard errors
 must grow to cover what a new seed does, its 95 % interval, Bartlett's test that the datasets share
-it, and the factor applied (``k`` where the interval lies above 1, else 1).
-:meth:`granmix.data.Dataset.uncertainty` multiplies the DEM datasets' standard errors by it.
-
-Exit 1, naming the quantity, where the datasets disagree: one factor for all would hide that.
+it, and the factor applied (``k`` where the interval lies above 1, else 1; where the datasets
+disagree, the largest factor a dataset's own seeds need, named). :meth:`granmix.data.Dataset.uncertainty`
+multiplies the DEM datasets' standard errors by it. A quantity the datasets disagree on is printed
+with the dataset whose factor is applied.
 """
 
 from __future__ import annotations
@@ -41,8 +41,9 @@ def seed_scale_document() -> dict:
         "cover the scatter of independent seeds (packings and trajectories) of one condition",
         "made_by": "scripts/build_seed_scale.py (granmix.dem.checks.seed_error_scale), from the shipped datasets",
         "rule": "k = sqrt(chi2 / dof) of the seeds about each condition's weighted mean, pooled over datasets; "
-        "applied = k where its 95 % interval lies above 1, 1 where it holds 1, none where Bartlett's test "
-        "says the datasets disagree (p < 0.05)",
+        "applied = k where its 95 % interval lies above 1, 1 where it holds 1; where Bartlett's test says the "
+        "datasets disagree (p < 0.05), the largest factor one dataset's own seeds need (from_dataset), "
+        "by the same rule",
         "sem_method": res["sem_method"],
         "quantities": res["quantities"],
         "datasets": res["datasets"],
@@ -58,19 +59,13 @@ def main(argv: list[str] | None = None) -> int:
     tmp = out.with_name(out.name + ".tmp")
     tmp.write_text(json.dumps(doc, indent=1) + "\n")
     os.replace(tmp, out)
-    bad = []
     for q, r in doc["quantities"].items():
         lo, hi = r["interval"]
         print(
             f"{q}: k = {r['scale']:.3f} [{lo:.3f}, {hi:.3f}] from chi2 {r['chi2']:.1f} on {r['dof']} dof "
             f"({r['conditions']} conditions, {r['datasets']} datasets); applied {r['applied']}: {r['verdict']}"
         )
-        if r["applied"] is None:
-            bad.append(q)
     print(f"{out}: written")
-    if bad:
-        print(f"{out}: no common factor for {', '.join(bad)}: the datasets disagree; decide per dataset")
-        return 1
     return 0
 
 

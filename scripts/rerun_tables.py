@@ -180,7 +180,9 @@ def seed_factor_text() -> str:
             f"| {names.get(q, q)} | {r['conditions']} | {r['datasets']} | {r['chi2']:.1f} on {r['dof']} | "
             f"{r['scale']:.2f} [{lo:.2f}, {hi:.2f}] | "
             + (f"{het['statistic']:.1f} on {het['dof']}, p = {het['p']:.2g}" if het else "-")
-            + f" | {'-' if r['applied'] is None else format(r['applied'], '.3g')} |"
+            + f" | {'-' if r['applied'] is None else format(r['applied'], '.3g')}"
+            + (f" (from `{r['from_dataset']}`)" if r.get("from_dataset") else "")
+            + " |"
         )
     return (
         "Pooled over the datasets (`granmix/data/dem_seed_scale.json`, written by `scripts/build_seed_scale.py`):\n\n"
@@ -191,8 +193,11 @@ def seed_factor_text() -> str:
         + (
             "The datasets share one scale for every quantity (Bartlett's test, p above 0.05), so one pooled factor "
             "per quantity is measured. "
-            if all(r["applied"] is not None for r in doc["quantities"].values())
-            else "The datasets disagree on the scale of some quantity (no factor applied): see each dataset's row. "
+            if not any(_disagree(r) for r in doc["quantities"].values())
+            else "The datasets disagree on the scale of "
+            + ", ".join(f"`{q}`" for q, r in doc["quantities"].items() if _disagree(r))
+            + " (Bartlett's test, p below 0.05): the pooled k fits none of them, and the largest factor one "
+            "dataset's own seeds need is applied to all, so that none is understated (see each dataset's row). "
         )
         + "Where its 95 % interval lies above 1, `Dataset.uncertainty` (what the calibrations, the regime scores "
         "and the flow-curve figures use) multiplies the column's standard error by it; where it holds 1, by 1. "
@@ -206,6 +211,12 @@ def seed_factor_text() -> str:
         "by the same factor, which was measured on `acf` rows only: their errors stay smaller than the rest "
         "by what the old rule missed, until the re-run replaces them."
     )
+
+
+def _disagree(r: dict) -> bool:
+    """Whether Bartlett's test says the datasets do not share this quantity's scale."""
+    het = r.get("heterogeneity") or {}
+    return het.get("p") is not None and het["p"] < 0.05
 
 
 def _reading(q: dict) -> str:

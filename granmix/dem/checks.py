@@ -239,8 +239,11 @@ def seed_error_scale(
     datasets share one scale.
 
     The factor to apply (``applied``) is ``k`` where the interval lies above 1 (the errors are too
-    small at that level), 1 where it holds 1 (the errors pass), and ``None`` where the datasets
-    disagree (Bartlett ``p < 1 - level``): one factor for all would then hide the difference.
+    small at that level) and 1 where it holds 1 (the errors pass). Where the datasets disagree
+    (Bartlett ``p < 1 - level``) the pooled ``k`` describes none of them: each dataset's own factor
+    is found by the same rule on its own seeds, and the largest is applied to all (``from_dataset``
+    names it), so that no dataset's errors are understated; the verdict says so. A dataset without
+    repeated seeds cannot show which group it belongs to, hence one factor for all.
 
     Parameters
     ----------
@@ -257,7 +260,8 @@ def seed_error_scale(
     -------
     dict
         ``quantities``: per quantity ``conditions``, ``datasets``, ``chi2``, ``dof``, ``scale``,
-        ``interval``, ``heterogeneity`` (``statistic``, ``dof``, ``p``), ``applied``, ``verdict``;
+        ``interval``, ``heterogeneity`` (``statistic``, ``dof``, ``p``), ``applied``, ``from_dataset``
+        (the dataset whose factor is applied where they disagree, else ``None``), ``verdict``;
         ``datasets``: per dataset and quantity its ``conditions``, ``chi2``, ``dof``, ``scale``.
     """
     from scipy.stats import chi2 as chi2_law
@@ -285,10 +289,19 @@ def seed_error_scale(
         if len(groups) >= 2 and np.all(c[d > 0] > 0):
             stat, hdof, p = bartlett_from_chi2(c, d)
             het = {"statistic": stat, "dof": hdof, "p": p}
+        source = None
         if het is not None and het["p"] < 1 - level:
-            applied, verdict = (
-                None,
-                (f"the datasets disagree (Bartlett p = {het['p']:.2g}): no common factor; see each dataset's scale"),
+            own = []
+            for (did, g), cg, dg in zip(groups, c, d):
+                lo_d = math.sqrt(cg / chi2_law.ppf(0.5 + level / 2, dg))
+                own.append((g["scale"] if lo_d > 1 else 1.0, did, lo_d))
+            applied, source, lo_d = max(own)
+            source = source if applied > 1 else None
+            verdict = f"the datasets disagree (Bartlett p = {het['p']:.2g}): the pooled k fits none of them; " + (
+                f"applied the largest factor a dataset's own seeds need, {applied:.3g} from {source} (the "
+                f"{level:.0%} interval of its k starts at {lo_d:.3g}), to all"
+                if applied > 1
+                else f"no dataset's own {level:.0%} interval of k lies above 1, so 1"
             )
         elif lo > 1:
             applied, verdict = scale, f"errors too small: the {level:.0%} interval of k lies above 1"
@@ -303,6 +316,7 @@ def seed_error_scale(
             "interval": [lo, hi],
             "heterogeneity": het,
             "applied": applied,
+            "from_dataset": source,
             "verdict": verdict,
         }
     return {"quantities": out, "datasets": per, "sem_method": sem_method, "level": level}

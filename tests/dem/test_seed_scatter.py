@@ -80,11 +80,19 @@ def test_pooled_seed_scale_applies_no_factor_to_honest_errors_and_the_shortfall_
     assert s["heterogeneity"]["p"] > 0.01  # both datasets short by the same factor
 
 
-def test_datasets_that_disagree_get_no_common_factor():
+def test_datasets_that_disagree_get_the_largest_factor_one_of_them_needs_not_the_pooled_one():
+    # a: honest errors; b: scatter three times its stated errors. Pooled, k would be about 2.2, too
+    # large for a and too small for b: b's own factor is applied, so neither is understated
     out = seed_error_scale({"a": _seeds(60, 3, 0.01, 0.01, seed=1), "b": _seeds(60, 3, 0.03, 0.01, seed=2)})
     r = out["quantities"]["tau_star"]
-    assert r["heterogeneity"]["p"] < 1e-6 and r["applied"] is None and "disagree" in r["verdict"]
-    assert out["datasets"]["b"]["tau_star"]["scale"] == pytest.approx(3.0, rel=0.2)
+    own_b = out["datasets"]["b"]["tau_star"]["scale"]
+    assert own_b == pytest.approx(3.0, rel=0.2)
+    assert r["heterogeneity"]["p"] < 1e-6 and "disagree" in r["verdict"]
+    assert r["applied"] == own_b and r["from_dataset"] == "b" and r["applied"] > r["scale"] * 1.2
+    # two datasets that disagree but neither of whose own errors is shown too small: 1
+    out = seed_error_scale({"a": _seeds(60, 3, 0.01, 0.01, seed=1), "b": _seeds(60, 3, 0.002, 0.01, seed=2)})
+    r = out["quantities"]["tau_star"]
+    assert r["heterogeneity"]["p"] < 1e-6 and r["applied"] == 1.0 and r["from_dataset"] is None
 
 
 def test_the_interval_of_the_scale_is_the_chi_square_laws():
