@@ -32,10 +32,21 @@ from granmix.dem.protocols import PROTOCOLS
 from granmix.model import nu_c_from_friction
 
 NO_MATERIAL = (
-    "no model material: the jamming point of these spheres (eq (1) for mu = 0: 0.640) is at or above 0.64, where "
-    "the correlation length of Table 2 (its 1 / (0.64 - nu)) diverges; the data are shipped, a0 is not calibrated "
-    "on them, and nu_J and tan_phi_ss are measured without the model (friction_series)"
+    "no model material: the correlation length of Table 2 (its 1 / (0.64 - nu), with nu_c in place of nu "
+    "above nu_c) diverges at 0.64 and is negative beyond, so the model has no material with nu_c >= 0.64 "
+    "(eq (1) reaches 0.640 only at mu = 0); the data are shipped, a0 is not calibrated on them, and nu_J and "
+    "tan_phi_ss are measured without the model (friction_series)"
 )
+
+
+def no_material_note(fp: dict | None) -> str:
+    """Why a friction gets no model material, with its measured jamming point where there is one."""
+    if not fp:
+        return NO_MATERIAL
+    return (
+        f"measured nu_J = {fp['nu_J']:.4f} [{fp['nu_J_low']:.4f}, {fp['nu_J_high']:.4f}] at gammadot* = "
+        f"{fp['shear_rate_star']:g}, at or above 0.64: " + NO_MATERIAL
+    )
 
 
 #: what a custom protocol's reference says; for this series granmix changed the friction, not a user
@@ -55,10 +66,10 @@ HEADER = """\
 # nu_c at the jamming point MEASURED on its own low-rate pressure (friction_series in its
 # metadata) and its tan_phi_ss the measured quasi-static stress ratio. Points above nu_c at
 # gammadot* < 1e-2, as in the default config. Written by scripts/build_friction_datasets.py
-# (frictions whose nu_J is not measured yet are left out). Table 1's a0 = 0.20 (mu = 0.5,
-# monodisperse, Chialvo et al. 2012) is like for like; its 0.25 at mu = 1 is for Ness & Sun's
-# bidisperse 1 : 1.4 packing and is NOT a reference for a0_dry_mu1 here (see the default config's
-# a0_mu1 for that packing).
+# (frictions whose nu_J is not measured yet, or lies at or above 0.64, are left out: listed
+# below). Table 1's a0 = 0.20 (mu = 0.5, monodisperse, Chialvo et al. 2012) is like for like;
+# its 0.25 at mu = 1 is for Ness & Sun's bidisperse 1 : 1.4 packing and is NOT a reference for
+# a0_dry_mu1 here (see the default config's a0_mu1 for that packing).
 """
 
 
@@ -67,7 +78,14 @@ def parameter_name(mu: float) -> str:
     return "a0_dry_mu" + f"{mu:g}".replace(".", "p")
 
 
-def write_config(entries, path: Path = CONFIG) -> None:
+def write_config(entries, path: Path = CONFIG, left_out=()) -> None:
+    """The ``friction`` config: one ``a0`` and discrepancy scale per friction in ``entries``.
+
+    ``left_out`` (``(dataset, why)`` pairs) are named in the file's header, so a reader of the
+    config sees which frictions are not calibrated and why.
+    """
+    import textwrap
+
     import yaml
 
     cfg = {"name": "friction", "datasets": [], "parameters": {}}
@@ -91,7 +109,11 @@ def write_config(entries, path: Path = CONFIG) -> None:
         cfg["parameters"][sig] = {"value": 0.1, "min": 0.0, "max": 3.0, **half_normal}
     cfg["sampling"] = {"walkers": 32, "steps": 3000, "until_converged": True, "max_steps": 40000, "seed": 20261213}
     tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(HEADER + yaml.safe_dump(cfg, sort_keys=False, width=120))
+    notes = "".join(
+        "\n".join(textwrap.wrap(f"left out: {did}: {why}", 96, initial_indent="# ", subsequent_indent="#   ")) + "\n"
+        for did, why in left_out
+    )
+    tmp.write_text(HEADER + notes + yaml.safe_dump(cfg, sort_keys=False, width=120))
     os.replace(tmp, path)
     print(f"{path}: {len(entries)} frictions")
 
@@ -106,6 +128,7 @@ def main(argv=None):
     load_plan(folder)  # registers the campaign's custom protocols
     st = campaign_status(folder)
     entries = [(0.5, "granmix-dem-dry")]
+    left_out = []
     for proto in sorted({r["point"]["protocol"] for r in st["done"]}):
         mu = PROTOCOLS[proto].mu
         did = dataset_id(mu)
@@ -141,7 +164,7 @@ def main(argv=None):
                 )
             else:
                 meta["material"] = None
-                meta["material_note"] = NO_MATERIAL
+                meta["material_note"] = no_material_note(fp)
             print(
                 f"{did}: {len(ds.table)} points; nu_J = {fp['nu_J']:.4f} [{fp['nu_J_low']:.4f}, {fp['nu_J_high']:.4f}] "
                 f"(bracket {fp['bracket_low']} .. {fp['bracket_high']}; eq (1): {block['nu_c_eq1']:.4f}), "
@@ -155,7 +178,9 @@ def main(argv=None):
         write_dataset(path, meta, ds.table)
         if block["measured"] and meta["material"] is not None:  # two points make an exact fit: still a measurement
             entries.append((mu, did))
-    write_config(entries, Path(args.config_out))
+        else:
+            left_out.append((did, meta["material_note"] if block["measured"] else block["note"]))
+    write_config(entries, Path(args.config_out), left_out)
     return 0
 
 

@@ -56,6 +56,7 @@ __all__ = [
     "flagged",
     "SEED_SCALE_FILE",
     "seed_factor",
+    "micro_parameter",
 ]
 
 #: the seed-to-seed factors of the granmix DEM errors, measured from the shipped datasets by the pipeline
@@ -157,6 +158,10 @@ class Dataset:
             return m.with_params(**over) if over else m
         return Material(**{k: v for k, v in spec.items() if k != "note"})
 
+    def micro_parameter(self, name: str) -> float:
+        """A micro-parameter of the grains (``mu``, ``e_n``): see :func:`micro_parameter`."""
+        return micro_parameter(self, name)
+
     def require_points(self) -> Dataset:
         """The dataset itself; :class:`EmptyDatasetError` (with how to fill it) if it is an empty slot."""
         if self.is_empty:
@@ -229,6 +234,22 @@ class Dataset:
             "empty": self.is_empty,
             "path": str(self.path),
         }
+
+
+def micro_parameter(ds, name: str) -> float:
+    """A micro-parameter of the grains (``mu``, ``e_n``): the dataset's material's, else its DEM protocol's.
+
+    A dataset with no model material (the frictionless series, whose jamming point lies at or
+    above the model's 0.64) still states the friction and restitution it was run with. ``ds``
+    is anything with ``material``, ``metadata`` and ``id``. Raises :class:`DatasetError` naming
+    the dataset if neither states it.
+    """
+    if ds.material is not None:
+        return float(getattr(ds.material, name))
+    proto = (ds.metadata.get("provenance") or {}).get("protocol") or {}
+    if name not in proto:
+        raise DatasetError(f"dataset {ds.id!r} states neither a material nor a DEM protocol with {name!r}")
+    return float(proto[name])
 
 
 def text_line_of(path: Path, offset: int) -> int:

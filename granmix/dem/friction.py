@@ -23,7 +23,7 @@ import pandas as pd
 
 from granmix._errors import GranmixError
 
-from ..data.dataset import flagged
+from ..data.dataset import flagged, micro_parameter
 from .jamming import jamming_point
 
 __all__ = [
@@ -102,13 +102,6 @@ def jamming_bracket(table: pd.DataFrame) -> dict:
     }
 
 
-def _micro(ds, name: str) -> float:
-    """A micro-parameter of the runs: the material's, else the protocol's (a dataset with no model material)."""
-    if ds.material is not None:
-        return getattr(ds.material, name)
-    return float(((ds.metadata.get("provenance") or {}).get("protocol") or {})[name])
-
-
 def friction_point(ds: Dataset, *, nu_min_above: float | None = None, rate_max: float = 1e-3) -> dict:
     """``nu_J``, ``a0`` and ``tan_phi_ss`` (with errors) of one dry DEM dataset.
 
@@ -151,8 +144,8 @@ def friction_point(ds: Dataset, *, nu_min_above: float | None = None, rate_max: 
     lo, hi = bracket["nu_below"], bracket["nu_above"]
     return {
         "dataset": ds.id,
-        "mu": _micro(ds, "mu"),
-        "e_n": _micro(ds, "e_n"),
+        "mu": micro_parameter(ds, "mu"),
+        "e_n": micro_parameter(ds, "e_n"),
         "shear_rate_star": rate,
         "nu_J": jam["nu_J"],
         "nu_J_low": jam["nu_J_low"],

@@ -253,7 +253,7 @@ def dem_vs_literature(all_datasets: dict) -> pd.DataFrame | None:
     for mu, dem_id, table_id, nu_max in _LIKE_FOR_LIKE:
         dem = all_datasets.get(dem_id, (None, ""))[0]
         table = all_datasets.get(table_id, (None, ""))[0]
-        if dem is None or table is None or dem.material is None:
+        if dem is None or table is None:
             continue
         c = compare_with_table(dem, table, nu_max=nu_max)
         if len(c):

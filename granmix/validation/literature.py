@@ -31,7 +31,7 @@ def compare_with_table(
     states none. Raises ``ValueError`` if the materials differ in ``mu`` or ``e_n``.
     """
     for k in ("mu", "e_n"):
-        a, b = getattr(dem.material, k), getattr(table.material, k)
+        a, b = dem.micro_parameter(k), table.micro_parameter(k)
         if abs(a - b) > 1e-9:
             raise GranmixError(
                 f"{dem.id} and {table.id} are different materials ({k} = {a:g} and {b:g}): no like-for-like comparison"

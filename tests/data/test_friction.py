@@ -218,3 +218,35 @@ def test_a_scatter_beyond_the_error_bars_widens_the_law_band_by_chi2_per_dof():
     assert fit["chi2"] / fit["dof"] > 1 and fit["covariance_scale"] == pytest.approx(fit["chi2"] / fit["dof"])
     exact = fit_saturating_law(mu, 0.582 + 0.058 * np.exp(-5 * mu), err)
     assert exact["covariance_scale"] == 1.0
+
+
+def test_a_friction_whose_jamming_point_lies_at_or_above_the_correlation_length_pole_gets_no_a0_and_says_why():
+    """Table 2's L has 1 / (0.64 - nu_c) above nu_c: negative for nu_c > 0.64, so no model material.
+
+    Checked on the shipped friction series against the config and the laws document the
+    pipeline wrote from it: a friction is calibrated if and only if its measured nu_J is below 0.64.
+    """
+    from pathlib import Path
+
+    import yaml
+
+    from granmix.model.kinetic_theory import correlation_length
+
+    # the reason, from the formula itself: above the pole L changes sign
+    assert correlation_length(0.65, 1.0, 0.7, 0.7, 0.6395) > 0 > correlation_length(0.65, 1.0, 0.7, 0.7, 0.6423)
+    root = Path(__file__).resolve().parents[2]
+    cfg_text = (root / "granmix/fitting/configs/friction.yaml").read_text()
+    in_config = {d["id"] for d in yaml.safe_load(cfg_text)["datasets"]}
+    laws = {r["dataset"]: r for r in _shipped_laws()["series"]}
+    for mu in (0, 0.1, 0.3, 0.7, 1):
+        did = f"granmix-dem-dry-mu{mu:g}"
+        ds = gd.load(did)
+        nu_J = ds.metadata["friction_series"]["measured"]["nu_J"]
+        if nu_J >= 0.64:
+            assert ds.material is None and did not in in_config, did
+            assert f"left out: {did}: measured nu_J = {nu_J:.4f}" in cfg_text.replace("\n#   ", " "), did
+            assert laws[did]["a0"] is None and "0.64" in laws[did]["a0_verdict"], did
+            assert ds.micro_parameter("mu") == mu  # the runs' friction is still stated
+        else:
+            assert ds.material.nu_c == pytest.approx(nu_J, abs=1e-4) and did in in_config, did
+            assert laws[did]["a0_low"] < laws[did]["a0"] < laws[did]["a0_high"], did

@@ -72,18 +72,27 @@ def test_a_point_whose_drift_carries_one_percent_of_p_is_flagged_and_left_out_li
     assert flagged(rows, "T_star").tolist() == [False, False, False]  # T is measured about the drift
 
 
-def test_shipped_friction_datasets_leave_out_every_point_whose_drift_carries_one_percent_of_p():
-    from granmix.data import load
+def test_every_drifting_point_the_campaigns_ran_is_flagged_and_no_shipped_row_carries_one_unflagged():
+    from pathlib import Path
 
-    # the version 6 re-run replaces drifting points one by one, so which friction has one changes:
-    # every point with such a drift is flagged, and the series as a whole still has some to check
-    n_big = 0
-    for did in ("granmix-dem-dry-mu0.1", "granmix-dem-dry-mu0.3", "granmix-dem-dry-mu0.7", "granmix-dem-dry-mu1"):
+    from granmix.data import list_datasets, load
+
+    # the drifting results themselves: the version 4 friction campaign keeps them (30 of its 117
+    # points); the version 6 re-run replaced them in the shipped datasets one by one
+    root = Path(__file__).resolve().parents[2]
+    done = [json.loads(p.read_text()) for p in sorted((root / "campaigns/friction/points").glob("*.json"))]
+    rows = pd.DataFrame([point_to_record(r) for r in done if r.get("status") == "done"])
+    big = pd.to_numeric(rows["drift_stress_fraction"], errors="coerce").fillna(0) >= DRIFT_LIMIT
+    assert big.sum() >= 10, "the version 4 friction campaign is the record of the drift; it must keep its points"
+    for q in ("tau_star", "p_star", "stress_ratio"):
+        assert np.all(flagged(rows, q)[big.to_numpy()]), q
+    # and every shipped DEM dataset (whichever still has such a row) leaves it out
+    for did in (d["id"] for d in list_datasets() if d["id"].startswith("granmix-dem-")):
         t = load(did).table
+        if "drift_stress_fraction" not in t:
+            continue
         big = pd.to_numeric(t["drift_stress_fraction"], errors="coerce").fillna(0) >= DRIFT_LIMIT
-        n_big += int(big.sum())
         assert np.all(flagged(t, "tau_star")[big.to_numpy()]), did
-    assert n_big > 0, "no friction point drifts any more: this check has nothing left to check; retire it"
 
 
 @pytest.mark.slow

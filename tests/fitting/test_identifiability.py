@@ -34,7 +34,7 @@ def test_a_sharp_posterior_near_a_wide_priors_bound_is_identified_not_a_bound():
     row = _verdict(np.random.default_rng(0).normal(0.0609, 0.001, 20000))
     assert row["verdict"] == "identified" and row["hdi_gap_low_sd"] > 50
     assert row["headline"].startswith("a0 = 0.06")
-    row = _verdict(np.random.default_rng(1).normal(0.123, 0.0145, 20000))  # a0_dry_mu0 of the friction run
+    row = _verdict(np.random.default_rng(1).normal(0.123, 0.0145, 20000))  # the a0_dry_mu0
     assert row["verdict"] == "identified"
 
 
