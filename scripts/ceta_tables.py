@@ -150,11 +150,176 @@ def ladder_text(ids: set) -> str:
     return "\n".join(lines)
 
 
+def _held(lo: float, hi: float, *values: float) -> list:
+    """The ``values`` that the interval ``[lo, hi]`` holds, in their order."""
+    return [v for v in values if lo <= v <= hi]
+
+
+def reading_text() -> str:
+    """What the numbers of the ``ceta-results`` block say, written from the same numbers.
+
+    Each sentence that states a number takes it from the shipped datasets or the campaign's
+    checks, so a rebuild cannot leave the reading behind its tables.
+    """
+    import numpy as np
+
+    from granmix.fitting.c_eta import ladder_analysis
+    from granmix.fitting.config import load_config
+
+    ids = {r["id"] for r in gd.list_datasets()}
+    cfg = load_config(None)["c_eta"]
+    ref = cfg.get("reference", 247)
+    out = []
+    if "granmix-dem-eq40-ns2015" in ids:
+        lub = gd.load("granmix-dem-eq40-ns2015")
+        pairs = gd.load("granmix-dem-eq40-paired-ns2015") if "granmix-dem-eq40-paired-ns2015" in ids else None
+        table, s = eq40_estimators(lub, pairs)
+        if len(table) and "paper" in s:
+            p, m = s["paper"], s.get("measured")
+            lo, hi = p["hdi95"]
+            held = _held(lo, hi, ref, 0.0)
+            verdict = (
+                f"Table 1's {ref:g} is inside it, but so is zero, so the data neither support nor exclude it"
+                if held == [ref, 0.0]
+                else f"Table 1's {ref:g} is inside it and zero is not"
+                if held == [ref]
+                else f"Table 1's {ref:g} is outside it"
+            )
+            per_nu = ", ".join(f"{r.C_eta_paper:.0f} +- {r.C_eta_paper_err:.0f}" for r in table.itertuples())
+            nus = ", ".join(f"{v:g}" for v in table["nu"])
+            falls = bool(np.all(np.diff(table["C_eta_paper"].to_numpy()) < 0))
+            slopes = ", ".join(f"{v:.2f}" for v in table["slope_lubricated"])
+            gran = table["granular_slope_model"]
+            out.append(
+                f"What the paper's estimator says ({lub.n_points} lubricated points at `eta0* = "
+                f"{s['eta0_star']:g}`, {len(table)} concentrations, each run with its dry partner). The paper's "
+                f"averaging over `nu` gives {s['C_eta_paper_average']:.0f} on our data, and the population value "
+                f"is {p['median']:.0f} with a 95 % HDI of [{lo:.0f}, {hi:.0f}]: {verdict}. The concentrations "
+                + (
+                    f"disagree beyond their errors ({per_nu} at `nu` = {nus}; Cochran's p = {p['p_agree']:.2g})"
+                    if p["p_agree"] < 0.05
+                    else f"agree within their errors ({per_nu} at `nu` = {nus}; Cochran's p = {p['p_agree']:.2g})"
+                )
+                + (", and the estimate falls with `nu`" if falls else "")
+                + f". At the paper's `eta0*` the liquid's slope ({slopes}) is of the order of the model's granular "
+                f"slope ({gran.min():.2f} to {gran.max():.2f}) that eq (40) subtracts, so `C_eta` is the small "
+                "difference of two numbers, the second one a model value."
+                + (
+                    f" With the measured granular slope of the dry partners instead, the variant gives "
+                    f"{m['median']:.0f}, [{m['hdi95'][0]:.0f}, {m['hdi95'][1]:.0f}]."
+                    if m
+                    else ""
+                )
+            )
+    wanted = cfg.get("ladder") or []
+    paired = [gd.load(i) for i in wanted if i in ids]
+    _, fits = ladder_analysis(paired) if paired else (None, [])
+    sec = [gd.load(i) for i in cfg["secant"] if i in ids]
+    _, sg = secant_groups(sec) if sec else (None, {"groups": {}})
+    groups = list(sg["groups"].items())
+    if fits:
+        ns = ", ".join(f"{f['n']:.2f} [{f['n_95'][0]:.2f}, {f['n_95'][1]:.2f}]" for f in fits)
+        outside = [f"{f['nu']:g}" for f in fits if not f["eq36_n_within_95"]]
+        y_pos = [f"{f['nu']:g}" for f in fits if not f["eq36_Y_within_95"] and f["Y"] > 0]
+        out.append(
+            f"\nThe `eta0*` ladder fits `Y + A Sigma^n` with `n` = {ns} at `nu` = "
+            + ", ".join(f"{f['nu']:g}" for f in fits)
+            + ": eq (36)'s `n = 1` lies "
+            + (f"outside at {', '.join(outside)}" if outside else "inside at every `nu`")
+            + "."
+            + (f" Its yield-like offset `Y` is positive at {', '.join(y_pos)}." if y_pos else "")
+            + (
+                " The liquid's excess therefore does not grow as `C_eta Sigma`, and a `C_eta` measured at one `eta0*`"
+                " does not transfer to another"
+                if outside
+                else ""
+            )
+            + (
+                f": this is why the secants fall from {groups[0][1]['median']:.0f} to {groups[1][1]['median']:.0f} "
+                f"when `eta0*` goes from {groups[0][0]} to {groups[1][0]}"
+                if outside and len(groups) == 2
+                else ""
+            )
+            + (
+                ", and why Table 1's value, an eq (40) estimate at one `eta0*`, is compared only with the same "
+                "estimator at the same `eta0*`."
+                if outside
+                else "."
+            )
+        )
+    checks = ROOT / "campaigns/ceta/checks.json"
+    if checks.exists():
+        doc = json.loads(checks.read_text())
+        ts = doc.get("time_step", [])
+        out.append("\nWhat the checks say:")
+        if ts:
+            within = all(abs(c["z"]) < 2 for c in ts)
+            moves = " and ".join(
+                f"{100 * (c['ratio'] - 1):.1f} +- {100 * c['ratio_err']:.1f} % at `eta0* = {c['eta0_star']:g}`"
+                for c in ts
+            )
+            out.append("- **The time step is not the issue.** " if within else "- **The time step matters.** ")
+            out[-1] += f"Halving it moves `tau*` by {moves}" + (
+                ", within the errors: the shipped pairs ran at a stable step." if within else ": beyond the errors."
+            )
+        ov = [v for o in doc.get("overlaps", []) for v in o["overlap_over_hmin_mean"]]
+        if ov:
+            out.append(
+                f"- **The lubricated contacts are soft.** They overlap by about {min(ov):.0f} to {max(ov):.0f} times "
+                "the minimum gap (`delta / h_min`; the channel table above gives the mean overlaps over `d`)."
+            )
+        out += _channel_reading(ids)
+        hm = {c["what"].split(" at ")[0]: c for c in doc.get("h_min", [])}
+        lub_c, exc_c = hm.get("the lubrication's tau*"), hm.get("the liquid's excess tau*_lub - tau*_dry")
+        if lub_c and exc_c:
+            out.append(
+                f"- **Doubling `h_min` cuts the lubrication forces' stress to x{lub_c['ratio']:.2f} +- "
+                f"{lub_c['ratio_err']:.2f}** ({lub_c['reference']['mean']:.2g} to {lub_c['changed']['mean']:.2g}: the "
+                "squeeze resistance goes as `1 / h` at the minimum gap, where these soft contacts sit), **but the "
+                f"liquid's excess only to x{exc_c['ratio']:.2f} +- {exc_c['ratio_err']:.2f}**: it is the contact "
+                "network's response to the liquid, not the saturated squeeze term itself."
+            )
+    return "\n".join(out)
+
+
+def _channel_reading(ids: set) -> list:
+    """The channel table's reading: how much of the liquid's excess the lubrication forces carry."""
+    import numpy as np
+
+    pts = sorted((ROOT / "campaigns/ceta/points").glob("bidisperse-dry_nu0.600_g1e-03_*.json"))
+    dry = [json.loads(p.read_text()) for p in pts]
+    rows = []
+    for i in sorted(i for i in ids if i.startswith("granmix-dem-ceta-ns2015-eta") and "hmin" not in i):
+        ds = gd.load(i)
+        t = ds.table[(ds.table["nu"] == 0.60) & (ds.table["shear_rate_star"] == 1e-3)]
+        if t.empty or "tau_star_lubrication" not in t or ds.material.eta0_star < 2e-3:
+            continue
+        rows.append((ds.material.eta0_star, t))
+    if not dry or not rows:
+        return []
+    tau_dry = np.mean([d["tau_star"] for d in dry])
+    z_dry = np.mean([d["contacts_per_particle"] for d in dry if "contacts_per_particle" in d])
+    parts = []
+    for eta, t in sorted(rows, key=lambda r: r[0]):
+        lub, tau = t["tau_star_lubrication"].mean(), t["tau_star"].mean()
+        parts.append(
+            f"at `eta0* = {eta:g}` the lubrication forces carry {lub:.2g} of `tau* = {tau:.2g}` "
+            f"({100 * lub / tau:.1f} %) and the rest of the excess over the dry partners ({tau - tau_dry - lub:.2g}) "
+            f"is contact stress, with {t['contacts_per_particle'].mean():.2f} contacts per grain against "
+            f"{z_dry:.2f} dry; `tau_lub / (eta0* gammadot*)` = {lub / (eta * 1e-3):.0f}"
+        )
+    return [
+        "- **The liquid's excess is carried by the contacts, not by the lubrication forces**: "
+        + "; ".join(parts)
+        + ". The lubrication's own part scales with `eta0*` as eq (36) says; the contacts' part does not."
+    ]
+
+
 def main() -> int:
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     from doc_blocks import write_or_print
 
-    return write_or_print({"ceta-results": tables})
+    return write_or_print({"ceta-results": tables, "ceta-reading": reading_text})
 
 
 if __name__ == "__main__":

@@ -37,11 +37,13 @@ def _num(x: float | None) -> str:
     return "-" if x is None else f"{x:.2f}"
 
 
-def shipped_rerun_states() -> dict[str, dict[str, dict]]:
+def shipped_rerun_states(counts: dict[str, int] | None = None) -> dict[str, dict[str, dict]]:
     """``{re-run name: {point key: state}}`` from the ``provenance.rerun`` of every shipped dataset.
 
     Read from the datasets, not the campaigns: the table then describes the points shipped, even
-    while a re-run writes new ones.
+    while a re-run writes new ones. A state is a re-run point with an original to compare; a
+    point new in the re-run has none. ``counts``, if given, receives the number of re-run points
+    shipped per re-run (``n_rerun``), states or not.
     """
     out: dict[str, dict[str, dict]] = {}
     for info in gd.list_datasets():
@@ -49,12 +51,15 @@ def shipped_rerun_states() -> dict[str, dict[str, dict]]:
         rerun = (gd.load(did).metadata.get("provenance") or {}).get("rerun")
         if rerun:
             out.setdefault(rerun["rerun"], {}).update({s["key"]: s for s in rerun.get("states", [])})
+            if counts is not None:
+                counts[rerun["rerun"]] = counts.get(rerun["rerun"], 0) + int(rerun.get("n_rerun", 0))
     return out
 
 
 def rerun_text(campaigns: Path = CAMPAIGNS) -> str:
     """A table: per re-run campaign, points re-run, the median new/old standard error, the RMS shift."""
-    shipped = shipped_rerun_states()
+    n_shipped: dict[str, int] = {}
+    shipped = shipped_rerun_states(n_shipped)
     rows = []
     for plan_file in sorted(campaigns.glob("*/campaign.json")):
         plan = load_plan(plan_file.parent)
@@ -77,8 +82,8 @@ def rerun_text(campaigns: Path = CAMPAIGNS) -> str:
             return f"{z.mean():+.2f} +- {z.std(ddof=1) / np.sqrt(z.size):.2f}"
 
         rows.append(
-            f"| `{plan_file.parent.name}` | `{plan['superseded_by']}` | {len(states)} of {len(plan['points'])} | "
-            f"{len(steady)} | {len(independent)} | {_num(med('tau_star'))} | {_num(med('p_star'))} | "
+            f"| `{plan_file.parent.name}` | `{plan['superseded_by']}` | "
+            f"{n_shipped.get(plan['superseded_by'], 0)} of {len(plan['points'])} | {len(states)} | {len(steady)} | {len(independent)} | {_num(med('tau_star'))} | {_num(med('p_star'))} | "
             f"{_num(rms('tau_star'))} | {_num(rms('p_star'))} | "
             f"{_num(expected_rms(independent, 'tau_star'))}, {_num(expected_rms(independent, 'p_star'))} | "
             f"{mean('tau_star')} | {mean('p_star')} |"
@@ -86,10 +91,11 @@ def rerun_text(campaigns: Path = CAMPAIGNS) -> str:
     if not rows:
         return "No campaign has a re-run yet."
     head = (
-        "| campaign | re-run | points re-run and shipped | steady in both runs | of them independent trajectories | "
+        "| campaign | re-run | points re-run and shipped | of them with an original to compare | steady in both runs | "
+        "of them independent trajectories | "
         "new / old sem, `tau*` (median) | new / old sem, `p*` | RMS shift, `tau*` (combined se) | RMS shift, `p*` | "
         "RMS to expect, `tau*`, `p*` | mean shift, `tau*` (+- its se) | mean shift, `p*` |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n"
     )
     return (
         head

@@ -236,7 +236,7 @@ class Dataset:
         }
 
 
-def micro_parameter(ds, name: str) -> float:
+def micro_parameter(ds: Dataset, name: str) -> float:
     """A micro-parameter of the grains (``mu``, ``e_n``): the dataset's material's, else its DEM protocol's.
 
     A dataset with no model material (the frictionless series, whose jamming point lies at or

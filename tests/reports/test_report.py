@@ -125,6 +125,16 @@ def test_main_job_runs_on_the_shipped_data_and_writes_the_report(tmp_path, capsy
     block = readme.split("<!-- run-summary")[1].split("<!-- /run-summary -->")[0]
     printed = block.split("```")[1].strip().splitlines()
     assert printed == out["summary"], "README.md is stale: run python scripts/pipeline.py --step readme"
+    # and its reading of the run (a0 against Table 1, C_eta, Boyer's frame) is written from this run's files
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "readme_blocks", Path(__file__).resolve().parents[2] / "scripts/readme_blocks.py"
+    )
+    rb = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(rb)
+    reading = readme.split("<!-- run-reading")[1].split("-->", 1)[1].split("<!-- /run-reading -->")[0]
+    assert reading.strip() == rb.reading_block(out, tmp_path / "rep").strip(), "README.md's reading is stale"
     # the shipped calibration's chain converged by the rule it states (a headline from a chain that has
     # not settled would not be one to sign)
     (chain,) = [line for line in out["summary"] if line.startswith("chain:")]
