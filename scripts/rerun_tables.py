@@ -83,7 +83,8 @@ def rerun_text(campaigns: Path = CAMPAIGNS) -> str:
 
         rows.append(
             f"| `{plan_file.parent.name}` | `{plan['superseded_by']}` | "
-            f"{n_shipped.get(plan['superseded_by'], 0)} of {len(plan['points'])} | {len(states)} | {len(steady)} | {len(independent)} | {_num(med('tau_star'))} | {_num(med('p_star'))} | "
+            f"{n_shipped.get(plan['superseded_by'], 0)} of {len(plan['points'])} | {len(states)} | {len(steady)} | "
+            f"{len(independent)} | {_num(med('tau_star'))} | {_num(med('p_star'))} | "
             f"{_num(rms('tau_star'))} | {_num(rms('p_star'))} | "
             f"{_num(expected_rms(independent, 'tau_star'))}, {_num(expected_rms(independent, 'p_star'))} | "
             f"{mean('tau_star')} | {mean('p_star')} |"
