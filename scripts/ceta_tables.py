@@ -11,7 +11,7 @@ import sys
 from pathlib import Path
 
 import granmix.data as gd
-from granmix.fitting.c_eta import eq40_estimators, secant_groups
+from granmix.fitting.c_eta import eq40_estimators, reference_and_zero, secant_groups
 from granmix.reports.markdown import markdown_table
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -150,11 +150,6 @@ def ladder_text(ids: set) -> str:
     return "\n".join(lines)
 
 
-def _held(lo: float, hi: float, *values: float) -> list:
-    """The ``values`` that the interval ``[lo, hi]`` holds, in their order."""
-    return [v for v in values if lo <= v <= hi]
-
-
 def reading_text() -> str:
     """What the numbers of the ``ceta-results`` block say, written from the same numbers.
 
@@ -177,14 +172,12 @@ def reading_text() -> str:
         if len(table) and "paper" in s:
             p, m = s["paper"], s.get("measured")
             lo, hi = p["hdi95"]
-            held = _held(lo, hi, ref, 0.0)
-            verdict = (
-                f"Table 1's {ref:g} is inside it, but so is zero, so the data neither support nor exclude it"
-                if held == [ref, 0.0]
-                else f"Table 1's {ref:g} is inside it and zero is not"
-                if held == [ref]
-                else f"Table 1's {ref:g} is outside it"
-            )
+            verdict = {
+                "both": f"Table 1's {ref:g} is inside it, but so is zero, so the data neither support nor exclude it",
+                "reference": f"Table 1's {ref:g} is inside it and zero is not",
+                "zero": f"Table 1's {ref:g} is outside it, and zero is inside",
+                "neither": f"Table 1's {ref:g} is outside it, and so is zero",
+            }[reference_and_zero((lo, hi), ref)]
             per_nu = ", ".join(f"{r.C_eta_paper:.0f} +- {r.C_eta_paper_err:.0f}" for r in table.itertuples())
             nus = ", ".join(f"{v:g}" for v in table["nu"])
             falls = bool(np.all(np.diff(table["C_eta_paper"].to_numpy()) < 0))

@@ -141,9 +141,8 @@ STEPS = {
             "granmix/data/datasets/granmix-dem-*/data.csv",
             "campaigns/ceta/checks.json",
             "granmix/data/datasets/granmix-dem-viscous-*/metadata.json",
-            "scripts/viscous_tables.py",
-            "scripts/rerun_tables.py",
-            "scripts/prior_tables.py",
+            "scripts/*_tables.py",  # every script that writes a block of docs/dem.md
+            "scripts/doc_blocks.py",
             "granmix/fitting/configs/default.yaml",
             "granmix/fitting/*.py",
             "campaigns/*/campaign.json",
@@ -161,6 +160,8 @@ STEPS = {
             "granmix/fitting/*.py",
             "granmix/model/*.py",
             "granmix/validation/*.py",
+            "granmix/reports/**/*.py",  # the figures the README copies and the report it reads
+            "scripts/readme_blocks.py",
         ],
         False,
     ),

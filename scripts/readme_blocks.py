@@ -48,6 +48,7 @@ def reading_block(doc: dict, report_dir: Path) -> str:
     import pandas as pd
 
     from granmix.data.friction_laws import load_friction_laws
+    from granmix.fitting.c_eta import reference_and_zero
     from granmix.fitting.config import load_config
 
     results = Path(doc["results"])
@@ -84,13 +85,14 @@ def reading_block(doc: dict, report_dir: Path) -> str:
     if eq:
         ref = ce.get("reference")
         lo, hi = eq["hdi95"]
-        holds = [v for v in (ref, 0.0) if v is not None and lo <= v <= hi]
         verdict = (
-            f"the 95 % HDI [{lo:.0f}, {hi:.0f}] holds {ref:g} and zero alike"
-            if len(holds) == 2
-            else f"the 95 % HDI [{lo:.0f}, {hi:.0f}] holds {ref:g} and excludes zero"
-            if holds == [ref]
-            else f"the 95 % HDI [{lo:.0f}, {hi:.0f}] excludes {ref:g}"
+            f"the 95 % HDI [{lo:.0f}, {hi:.0f}] "
+            + {
+                "both": f"holds {ref:g} and zero alike",
+                "reference": f"holds {ref:g} and excludes zero",
+                "zero": f"excludes {ref:g} but holds zero",
+                "neither": f"excludes {ref:g} and zero",
+            }[reference_and_zero((lo, hi), ref)]
         )
         t = pd.read_csv(results / "c_eta_eq40.csv")
         per_nu = ", ".join(f"{v:.0f}" for v in t["C_eta_paper"])

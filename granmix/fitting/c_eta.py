@@ -43,6 +43,7 @@ __all__ = [
     "eq40_estimators",
     "secant_groups",
     "reference_statement",
+    "reference_and_zero",
     "c_eta_analysis",
     "ladder_fit",
     "CONFIG_KEYS",
@@ -351,26 +352,54 @@ def secant_groups(paired: list[Dataset], *, nu_c: float | None = None) -> tuple[
     return table, out
 
 
+def reference_and_zero(hdi95: tuple[float, float], reference: float) -> str:
+    """What a 95 % interval says of a reference value and of zero: one of four verdicts.
+
+    ``"both"``: it holds the reference and zero, so the data neither support nor exclude the
+    reference (a value that may be absent is not confirmed). ``"reference"``: it holds the
+    reference and excludes zero. ``"zero"``: it excludes the reference but not zero. ``"neither"``:
+    it excludes both. Every reading of a ``C_eta`` estimate against Table 1 (the run's summary,
+    the README's and docs/dem.md's generated readings) takes its verdict from here.
+    """
+    lo, hi = float(hdi95[0]), float(hdi95[1])
+    if not lo <= hi:
+        raise GranmixError(f"hdi95 = [{lo:g}, {hi:g}]: the lower end must not exceed the upper one")
+    holds_ref, holds_zero = lo <= reference <= hi, lo <= 0.0 <= hi
+    return {(True, True): "both", (True, False): "reference", (False, True): "zero"}.get(
+        (holds_ref, holds_zero), "neither"
+    )
+
+
 def reference_statement(value: float, pooled: dict, what: str) -> str:
-    """Whether a reference value lies inside a pooled estimate's 95 % HDI, in words."""
+    """Whether a reference value lies inside a pooled estimate's 95 % HDI, in words.
+
+    The verdict is :func:`reference_and_zero`'s: an interval that holds zero and the reference
+    neither supports nor excludes the reference.
+    """
     lo, hi = pooled["hdi95"]
+    verdict = reference_and_zero((lo, hi), value)
     where = "inside" if lo <= value <= hi else ("below" if value < lo else "above")
     agree = pooled["p_agree"] >= 0.05 or pooled["n"] < 2
-    if lo <= 0.0:  # the data do not resolve it: an interval that reaches zero says nothing for the reference
+    disagree = (
+        ""
+        if agree
+        else f" (the conditions disagree, p = {pooled['p_agree']:.2g}: a population value, predictive 95 % "
+        f"[{pooled['predictive95'][0]:.4g}, {pooled['predictive95'][1]:.4g}] for a new one)"
+    )
+    if verdict == "both":  # an interval that holds zero and the reference says nothing for the reference
         return (
-            f"{what}: not resolved yet, {pooled['median']:.4g} with a 95 % HDI [{lo:.4g}, {hi:.4g}] that reaches "
-            f"below zero over {pooled['n']} conditions: at most {hi:.4g}, so the reference {value:g} is neither "
-            "supported nor excluded"
+            f"{what}: not resolved yet, {pooled['median']:.4g} with a 95 % HDI [{lo:.4g}, {hi:.4g}] that holds "
+            f"zero over {pooled['n']} conditions: at most {hi:.4g}, so the reference {value:g} is neither "
+            "supported nor excluded" + disagree
+        )
+    if verdict == "zero":
+        return (
+            f"{what}: {pooled['median']:.4g}, 95 % HDI [{lo:.4g}, {hi:.4g}] over {pooled['n']} conditions, which "
+            f"holds zero: the reference {value:g} lies {where} it and is excluded, but a zero value is not" + disagree
         )
     return (
         f"{what}: {pooled['median']:.4g}, 95 % HDI [{lo:.4g}, {hi:.4g}] over {pooled['n']} conditions; "
-        f"the reference {value:g} lies {where} it"
-        + (
-            ""
-            if agree
-            else f" (the conditions disagree, p = {pooled['p_agree']:.2g}: a population value, predictive 95 % "
-            f"[{pooled['predictive95'][0]:.4g}, {pooled['predictive95'][1]:.4g}] for a new one)"
-        )
+        f"the reference {value:g} lies {where} it" + disagree
     )
 
 

@@ -394,7 +394,9 @@ def make_report(
                 "friction",
                 "nu_J, a0 and tan_phi_ss against friction: granmix's dry DEM series (one a0 per friction, "
                 "posterior median and 95 % HDI; nu_J and tan_phi_ss measured on the same data), the fitted laws with "
-                "their 1-sigma bands, eq (1), the appendix formula and Table 1 (hollow: another packing)",
+                "their 1-sigma bands, eq (1), the appendix formula and Table 1 (hollow: another packing); the dotted "
+                "line at nu = 0.64 is where Table 2's correlation length diverges, and a friction whose nu_J lies at "
+                "or above it has no model material and no a0 (said on the a0 panel at its friction)",
                 partial(F.fig_friction, fric["series"], fric["laws"]),
             )
         add(

@@ -171,6 +171,37 @@ def test_an_estimate_whose_interval_reaches_zero_is_a_bound_not_a_confirmation_o
     assert "not resolved" in text and "neither supported nor excluded" in text and "lies inside" not in text
 
 
+@pytest.mark.parametrize(
+    ("hdi", "verdict"),
+    [
+        ((-796.0, 1556.0), "both"),  # the shipped eq (40) interval: holds 247 and zero
+        ((120.0, 400.0), "reference"),
+        ((-300.0, 200.0), "zero"),  # excludes 247 and holds zero: the reference is excluded, not "unresolved"
+        ((300.0, 900.0), "neither"),
+        ((-900.0, -100.0), "neither"),
+        ((0.0, 247.0), "both"),  # the ends count as inside
+    ],
+)
+def test_an_interval_is_read_against_the_reference_and_against_zero_apart(hdi, verdict):
+    from granmix.fitting.c_eta import reference_and_zero
+
+    assert reference_and_zero(hdi, 247.0) == verdict
+
+
+def test_an_interval_that_holds_zero_but_excludes_the_reference_says_the_reference_is_excluded():
+    pooled = {"median": -50.0, "hdi95": [-300.0, 200.0], "n": 3, "p_agree": 0.5, "predictive95": [-400.0, 300.0]}
+    text = reference_statement(247.0, pooled, "C_eta")
+    assert "lies above it and is excluded" in text and "neither supported nor excluded" not in text
+
+
+def test_an_inverted_interval_is_refused():
+    from granmix._errors import GranmixError
+    from granmix.fitting.c_eta import reference_and_zero
+
+    with pytest.raises(GranmixError, match="lower end"):
+        reference_and_zero((5.0, 1.0), 247.0)
+
+
 def _ladder_datasets(root, law, *, noise=0.0, seeds=(1, 2)):
     """Paired datasets of one liquid at three eta0*, the excess on ``law(Sigma)`` exactly (plus noise)."""
     rng = np.random.default_rng(5)

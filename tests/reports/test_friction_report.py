@@ -1,5 +1,7 @@
 """The friction series: the report's friction section, from the shipped friction config on the shipped data."""
 
+import numpy as np
+
 from granmix.fitting import calibrate, load_results
 from granmix.fitting.friction import friction_series
 from granmix.reports import make_report
@@ -29,3 +31,43 @@ def test_the_friction_config_calibrates_one_a0_per_friction_and_the_report_shows
     laws = load_friction_laws(tmp_path / "rep" / "friction_laws.json")
     m = for_friction(0.4, laws=laws).material
     assert 0.57 < m.nu_c < 0.64 and 0.1 < m.a0 < 0.4 and 0.2 < m.tan_phi_ss < 0.45
+
+
+def _series(nu_J_mu0):
+    """Two frictions, the first measured (``nu_J``) but calibrated only when its ``nu_J`` is below 0.64."""
+    import numpy as np
+    import pandas as pd
+
+    a0 = np.nan if nu_J_mu0 >= 0.64 else 0.15
+    return pd.DataFrame(
+        {
+            "mu": [0.0, 0.5],
+            "nu_J": [nu_J_mu0, 0.587],
+            "nu_J_low": [nu_J_mu0 - 0.002, 0.585],
+            "nu_J_high": [nu_J_mu0 + 0.001, 0.589],
+            "a0": [a0, 0.208],
+            "a0_low": [a0 - 0.01, 0.198],
+            "a0_high": [a0 + 0.01, 0.218],
+            "tan_phi_ss": [0.10, 0.386],
+            "tan_phi_ss_sem": [0.005, 0.004],
+        }
+    )
+
+
+def test_the_friction_figure_says_at_its_friction_why_a_jamming_point_past_the_correlation_length_pole_has_no_a0():
+    """Table 2's L has 1 / (0.64 - nu): a friction with nu_J >= 0.64 has no model material, and the
+    a0 panel says so where its point would stand instead of leaving a silent gap."""
+    import matplotlib.pyplot as plt
+
+    from granmix.reports.figures.friction import fig_friction
+
+    fig = fig_friction(_series(0.6423))
+    nu_j_ax, a0_ax = fig.axes[0], fig.axes[1]
+    notes = [t for t in a0_ax.texts if "no $a_0$" in t.get_text()]
+    assert len(notes) == 1 and notes[0].get_position()[0] == 0.0 and "0.64" in notes[0].get_text()
+    pole = [ln for ln in nu_j_ax.lines if np.allclose(ln.get_ydata(), 0.64) and ln.get_linestyle() == ":"]
+    assert len(pole) == 1
+    plt.close(fig)
+    fig = fig_friction(_series(0.630))  # below the pole: calibrated, drawn, and no note
+    assert not [t for t in fig.axes[1].texts if "no $a_0$" in t.get_text()]
+    plt.close(fig)

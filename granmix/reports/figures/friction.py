@@ -29,9 +29,13 @@ def fig_friction(series: pd.DataFrame, laws: dict | None = None, ax: Axes | None
     :func:`granmix.fitting.friction.friction_laws` dict (each law drawn with its 1-sigma band
     over the frictions it was fitted to). ``ax``: three axes to draw into. Table 1's points are
     filled where the packing is ours (``mu = 0.5``, Chialvo et al. 2012) and hollow where it is
-    not (``mu = 1``: Ness & Sun's bidisperse packing, not like for like).
+    not (``mu = 1``: Ness & Sun's bidisperse packing, not like for like). A friction whose measured
+    ``nu_J`` lies at or above 0.64 (Table 2's correlation length diverges there, so the model has
+    no material) has no ``a0``: the ``a0`` panel says so, written upright at its friction, and a dotted line
+    on the ``nu_J`` panel marks 0.64.
     """
     from granmix.data.friction_laws import law_band
+    from granmix.data.tables import NU_C_MAX
     from granmix.model import nu_c_from_friction, presets
     from granmix.model.friction import appendix_tan_phi_ss
 
@@ -78,6 +82,20 @@ def fig_friction(series: pd.DataFrame, laws: dict | None = None, ax: Axes | None
             )
         if q == "nu_J":
             axis.plot(mus, [nu_c_from_friction(float(m)) for m in mus], "k--", lw=1, label="eq (1)")
+            axis.axhline(NU_C_MAX, color="0.45", ls=":", lw=1, label=rf"$\nu$ = {NU_C_MAX:g}: Table 2's $L$ diverges")
+        if q == "a0":  # frictions measured but not calibrated: written where their point would be, not drawn
+            for mu in series["mu"][~ok & np.isfinite(series["nu_J"])]:
+                axis.text(
+                    mu,
+                    0.5,
+                    rf"$\mu_p$ = {mu:g}: no $a_0$ ($\nu_J \geq$ {NU_C_MAX:g}, no model material)",
+                    transform=axis.get_xaxis_transform(),
+                    rotation=90,
+                    ha="center",
+                    va="center",
+                    fontsize=7,
+                    color="C0",
+                )
         if q == "tan_phi_ss":
             # from mu = 0.01: at mu = 0 eq (1) gives nu_c = 0.640, where Table 2's correlation length diverges
             m_app = mus[1:]

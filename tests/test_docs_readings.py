@@ -1,0 +1,50 @@
+"""docs/dem.md's readings are the ones the shipped data give today, not copies that a rebuild left behind.
+
+Each reading states numbers (errors, ratios, z-scores) in sentences; the scripts that write them
+take every number from the shipped datasets and the campaigns' points. A reading that differs
+from what its script writes now is a stale number in the documentation.
+"""
+
+import importlib.util
+import re
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _script(name):
+    spec = importlib.util.spec_from_file_location(name, ROOT / "scripts" / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def _block(name):
+    text = (ROOT / "docs" / "dem.md").read_text()
+    m = re.search(rf"<!-- {re.escape(name)}[^>]*-->\n(.*?)<!-- /{re.escape(name)} -->", text, re.S)
+    assert m, f"docs/dem.md has no block {name}"
+    return m.group(1).strip()
+
+
+@pytest.mark.parametrize(
+    ("block", "script"),
+    [
+        ("viscous-reading", "viscous_tables"),
+        ("suspension-reading", "suspension_tables"),
+        ("ceta-reading", "ceta_tables"),
+    ],
+    ids=["viscous-reading", "suspension-reading", "ceta-reading"],
+)
+def test_each_generated_reading_of_docs_dem_md_states_the_numbers_the_shipped_data_give(block, script, monkeypatch):
+    monkeypatch.syspath_prepend(str(ROOT / "scripts"))
+    assert _block(block) == _script(script).reading_text().strip()
+
+
+@pytest.mark.parametrize(
+    ("block", "function"), [("suspension-jamming", "jamming_text"), ("suspension-machine-time", "machine_time_text")]
+)
+def test_the_suspension_section_states_the_shipped_jamming_point_and_machine_time(block, function, monkeypatch):
+    monkeypatch.syspath_prepend(str(ROOT / "scripts"))
+    assert _block(block) == getattr(_script("suspension_tables"), function)().strip()
