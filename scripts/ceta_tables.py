@@ -275,8 +275,13 @@ def reading_text() -> str:
     return "\n".join(out)
 
 
-def _channel_reading(ids: set) -> list:
-    """The channel table's reading: how much of the liquid's excess the lubrication forces carry."""
+def channel_numbers(ids: set) -> list[dict]:
+    """Per ``eta0* >= 2e-3`` at ``nu = 0.60``, ``gammadot* = 1e-3``: the stress by channel beside the dry partners.
+
+    Each dict: ``eta0_star``, ``tau_lub`` (the lubrication forces' ``tau*``), ``tau`` (the total),
+    ``contact_excess`` (what the contacts add over the dry partners), ``contacts`` and
+    ``contacts_dry`` (per grain), ``lub_scaled`` (``tau_lub / (eta0* gammadot*)``).
+    """
     import numpy as np
 
     pts = sorted((ROOT / "campaigns/ceta/points").glob("bidisperse-dry_nu0.600_g1e-03_*.json"))
@@ -290,22 +295,79 @@ def _channel_reading(ids: set) -> list:
         rows.append((ds.material.eta0_star, t))
     if not dry or not rows:
         return []
-    tau_dry = np.mean([d["tau_star"] for d in dry])
-    z_dry = np.mean([d["contacts_per_particle"] for d in dry if "contacts_per_particle" in d])
-    parts = []
+    tau_dry = float(np.mean([d["tau_star"] for d in dry]))
+    z_dry = float(np.mean([d["contacts_per_particle"] for d in dry if "contacts_per_particle" in d]))
+    out = []
     for eta, t in sorted(rows, key=lambda r: r[0]):
-        lub, tau = t["tau_star_lubrication"].mean(), t["tau_star"].mean()
-        parts.append(
-            f"at `eta0* = {eta:g}` the lubrication forces carry {lub:.2g} of `tau* = {tau:.2g}` "
-            f"({100 * lub / tau:.1f} %) and the rest of the excess over the dry partners ({tau - tau_dry - lub:.2g}) "
-            f"is contact stress, with {t['contacts_per_particle'].mean():.2f} contacts per grain against "
-            f"{z_dry:.2f} dry; `tau_lub / (eta0* gammadot*)` = {lub / (eta * 1e-3):.0f}"
+        lub, tau = float(t["tau_star_lubrication"].mean()), float(t["tau_star"].mean())
+        out.append(
+            {
+                "eta0_star": float(eta),
+                "tau_lub": lub,
+                "tau": tau,
+                "contact_excess": tau - tau_dry - lub,
+                "contacts": float(t["contacts_per_particle"].mean()),
+                "contacts_dry": z_dry,
+                "lub_scaled": lub / (eta * 1e-3),
+            }
         )
+    return out
+
+
+def _channel_reading(ids: set) -> list:
+    """The channel table's reading: how much of the liquid's excess the lubrication forces carry."""
+    parts = [
+        f"at `eta0* = {c['eta0_star']:g}` the lubrication forces carry {c['tau_lub']:.2g} of `tau* = {c['tau']:.2g}` "
+        f"({100 * c['tau_lub'] / c['tau']:.1f} %) and the rest of the excess over the dry partners "
+        f"({c['contact_excess']:.2g}) is contact stress, with {c['contacts']:.2f} contacts per grain against "
+        f"{c['contacts_dry']:.2f} dry; `tau_lub / (eta0* gammadot*)` = {c['lub_scaled']:.0f}"
+        for c in channel_numbers(ids)
+    ]
+    if not parts:
+        return []
     return [
         "- **The liquid's excess is carried by the contacts, not by the lubrication forces**: "
         + "; ".join(parts)
         + ". The lubrication's own part scales with `eta0*` as eq (36) says; the contacts' part does not."
     ]
+
+
+def secant_reading() -> str:
+    """The README's bullet on why the secants are not eq (36)'s ``C_eta``, from the same numbers as
+    docs/dem.md's checks (the stress by channel, the overlaps, the time step and ``h_min``)."""
+    ids = {r["id"] for r in gd.list_datasets()}
+    ch = channel_numbers(ids)
+    checks = ROOT / "campaigns/ceta/checks.json"
+    if not ch or not checks.exists():
+        return ""
+    doc = json.loads(checks.read_text())
+    share = [100 * c["tau_lub"] / c["tau"] for c in ch]
+    scaled = " and ".join(f"{c['lub_scaled']:.0f}" for c in ch)
+    text = (
+        "- **Why the secants are not eq (36)'s `C_eta`** (the stress by channel of the `C_eta` campaign, at "
+        f"`nu = 0.60`, `gammadot* = 1e-3`): the lubrication forces themselves carry only {min(share):.1f} to "
+        f"{max(share):.1f} % of `tau*`, and that part does scale as eq (36) says (`tau_lub / (eta0* gammadot*)` = "
+        f"{scaled} at `eta0*` = " + " and ".join(f"{c['eta0_star']:g}" for c in ch) + "). The rest of the liquid's "
+        "excess over the dry partners is contact stress: the liquid makes the network denser ("
+        + " and ".join(f"{c['contacts']:.2f}" for c in ch)
+        + f" contacts per grain against {ch[0]['contacts_dry']:.2f} dry)"
+    )
+    ov = [v for o in doc.get("overlaps", []) for v in o["overlap_over_hmin_mean"]]
+    if ov:
+        text += f" and its contacts deep (about {min(ov):.0f} to {max(ov):.0f} times the lubrication's minimum gap)"
+    text += "."
+    ts = doc.get("time_step", [])
+    if ts:
+        within = all(abs(c["z"]) < 2 for c in ts)
+        text += " Halving the time step moves `tau*` " + ("within its error" if within else "beyond its error") + ";"
+    hm = {c["what"].split(" at ")[0]: c for c in doc.get("h_min", [])}
+    lub_c, exc_c = hm.get("the lubrication's tau*"), hm.get("the liquid's excess tau*_lub - tau*_dry")
+    if lub_c and exc_c:
+        text += (
+            f" doubling the minimum gap cuts the lubrication forces' stress to x{lub_c['ratio']:.2f} but the "
+            f"excess only to x{exc_c['ratio']:.2f} +- {exc_c['ratio_err']:.2f}"
+        )
+    return text.rstrip(";") + "."
 
 
 def main() -> int:

@@ -162,6 +162,8 @@ STEPS = {
             "granmix/validation/*.py",
             "granmix/reports/**/*.py",  # the figures the README copies and the report it reads
             "scripts/readme_blocks.py",
+            "scripts/ceta_tables.py",  # the stress-by-channel bullet
+            "campaigns/ceta/checks.json",
         ],
         False,
     ),

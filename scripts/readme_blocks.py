@@ -154,6 +154,14 @@ def reading_block(doc: dict, report_dir: Path) -> str:
     return "\n".join(out)
 
 
+def channels_block() -> str:
+    """The README's bullet on the stress by channel, from the ``C_eta`` campaign (as docs/dem.md's checks)."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from ceta_tables import secant_reading
+
+    return secant_reading()
+
+
 def main() -> int:
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "rep"
@@ -168,6 +176,7 @@ def main() -> int:
         replace_block(readme, "run-summary", "```\n" + "\n".join(doc["summary"]) + "\n```")
         replace_block(readme, "run-scores", scores_table(doc["scores"]))
         replace_block(readme, "run-reading", reading_block(doc, out))
+        replace_block(readme, "ceta-channels", channels_block())
         for src, dst in FIGURES.items():
             if (out / "figures" / src).exists():
                 shutil.copy(out / "figures" / src, ROOT / "docs" / dst)

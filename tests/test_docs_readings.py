@@ -34,8 +34,9 @@ def _block(name):
         ("viscous-reading", "viscous_tables"),
         ("suspension-reading", "suspension_tables"),
         ("ceta-reading", "ceta_tables"),
+        ("friction-reading", "friction_tables"),
     ],
-    ids=["viscous-reading", "suspension-reading", "ceta-reading"],
+    ids=["viscous-reading", "suspension-reading", "ceta-reading", "friction-reading"],
 )
 def test_each_generated_reading_of_docs_dem_md_states_the_numbers_the_shipped_data_give(block, script, monkeypatch):
     monkeypatch.syspath_prepend(str(ROOT / "scripts"))
@@ -48,3 +49,11 @@ def test_each_generated_reading_of_docs_dem_md_states_the_numbers_the_shipped_da
 def test_the_suspension_section_states_the_shipped_jamming_point_and_machine_time(block, function, monkeypatch):
     monkeypatch.syspath_prepend(str(ROOT / "scripts"))
     assert _block(block) == getattr(_script("suspension_tables"), function)().strip()
+
+
+def test_the_readme_states_the_stress_by_channel_that_the_c_eta_campaign_gives(monkeypatch):
+    monkeypatch.syspath_prepend(str(ROOT / "scripts"))
+    text = (ROOT / "README.md").read_text()
+    m = re.search(r"<!-- ceta-channels[^>]*-->\n(.*?)<!-- /ceta-channels -->", text, re.S)
+    assert m, "README.md has no ceta-channels block"
+    assert m.group(1).strip() == _script("readme_blocks").channels_block().strip()
