@@ -169,11 +169,14 @@ def test_shipped_lubricated_dem_at_low_rate_grows_more_slowly_than_rate_squared(
     # The viscous (Newtonian) signature needs St = gammadot* / eta0* of order 1 or below, i.e.
     # gammadot* <= 1e-4 at eta0* = 2.15e-4 (data-plan.md); at 1e-3..1e-2 (St = 4.6..46) the shipped
     # data are still Bagnoldian (slope 2.2), which is a finding, not a failure. Checked at every
-    # nu well below nu_c = 0.582 whose lowest shipped rate is 1e-5 (St = 0.047).
+    # nu well below nu_c = 0.582 whose lowest shipped rate is 1e-5 (St = 0.047). A series flagged
+    # "few blocks" is stationary: its mean is a measurement, only its error bar is unreliable, and a
+    # slope between rates ten times apart does not need it (the version 6 re-run of nu = 0.50 at
+    # 1e-5 is such a series: 3 strains hold too few autocorrelation times for the error rule).
     t = _shipped("granmix-dem-lubricated").table
-    t = t[_steady(t, "tau_star")]
+    t = t[~t["flags"].fillna("").str.contains("tau_star non-stationary", regex=False)]
     nus = [nu for nu in (0.50, 0.55) if np.isclose(t.loc[np.isclose(t["nu"], nu), "shear_rate_star"].min(), 1e-5)]
-    assert 0.50 in nus
+    assert nus == [0.50, 0.55]
     for nu in nus:
         slope, g = _lowest_two_rate_slope(t, nu)
         assert g["shear_rate_star"].max() <= 1e-4
