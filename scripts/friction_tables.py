@@ -30,7 +30,9 @@ def main() -> int:
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     from doc_blocks import write_or_print
 
-    return write_or_print({"friction-results": text, "friction-reading": reading_text})
+    return write_or_print(
+        {"friction-results": text, "friction-reading": reading_text, "friction-frictionless": frictionless_text}
+    )
 
 
 #: a rate exponent above this at the loosest quasi-static point: the pressure is still rate-dependent there
@@ -47,6 +49,61 @@ def _exponent_at_loosest(ds, nu_above: list, rate: float) -> float | None:
     lo = t[np.isclose(t["shear_rate_star"], rate)]["p_star"].mean()
     hi = t[np.isclose(t["shear_rate_star"], 10 * rate)]["p_star"].mean()
     return float(np.log(hi / lo) / np.log(10.0)) if lo > 0 and hi > 0 else None
+
+
+def frictionless_text() -> str:
+    """Why ``mu = 0`` has no ``a0``: its measured ``nu_J`` against Table 2's pole, from the shipped data.
+
+    The control is the shear rate of the jamming fit: the paragraph gives the shipped value (the
+    lowest rate with enough quasi-static points) and the same fit one rate up, so a reader sees
+    how the rate moved ``nu_J`` relative to 0.64.
+    """
+    import dataclasses
+
+    import granmix.data as gd
+    from granmix.data.tables import NU_C_MAX
+    from granmix.dem.friction import friction_point
+    from granmix.model import nu_c_from_friction
+
+    ds = gd.load("granmix-dem-dry-mu0")
+    meas = ds.metadata["friction_series"]["measured"]
+    rate, lo, hi = meas["shear_rate_star"], meas["nu_J_low"], meas["nu_J_high"]
+    where = (
+        "above 0.64 with its whole interval"
+        if lo >= NU_C_MAX
+        else ("at or above 0.64 (its interval reaches below)" if meas["nu_J"] >= NU_C_MAX else "below 0.64")
+    )
+    calibrated = ds.material is not None
+    text = (
+        f"**Frictionless spheres.** Eq (1) gives `nu_c = {nu_c_from_friction(0.0):.3f}` at `mu = 0`, where the "
+        "correlation length of Table 2 (its `1 / (0.64 - nu)`, with `nu_c` in place of `nu` above `nu_c`) "
+        "diverges; beyond 0.64 it is negative. The model has no material with `nu_c >= 0.64`, and the appendix "
+        "formula for `tan_phi_ss` goes to zero as `mu -> 0` for that reason. The measured frictionless `nu_J` is "
+        f"{meas['nu_J']:.4f} [{lo:.4f}, {hi:.4f}] at `gammadot* = {rate:g}` ({meas['n_points']} quasi-static "
+        f"concentrations), {where}. "
+    )
+    if calibrated:
+        text += f"`{ds.id}` has a material (`nu_c = {ds.material.nu_c:g}`) and its `a0` is calibrated."
+    else:
+        text += (
+            f"So `mu = 0` is shipped, measured and drawn, but its `a0` is not calibrated: `{ds.id}` has no "
+            "material, and the `friction` config names it as left out, with the reason."
+        )
+    up = ds.table[ds.table["shear_rate_star"] > rate * (1 + 1e-9)]
+    try:
+        other = friction_point(dataclasses.replace(ds, table=up))
+    except ValueError:
+        return text
+    if (meas["nu_J"] >= NU_C_MAX) == (other["nu_J"] >= NU_C_MAX):
+        moved = "both on the same side of 0.64"
+    else:
+        moved = "across the model's pole at 0.64" if meas["nu_J"] >= NU_C_MAX else "back below the model's pole"
+    text += (
+        f" The same fit without the `{rate:g}` points, at `gammadot* = {other['shear_rate_star']:g}`, gives "
+        f"{other['nu_J']:.4f} [{other['nu_J_low']:.4f}, {other['nu_J_high']:.4f}]: the lower rate moved `nu_J` "
+        f"by {meas['nu_J'] - other['nu_J']:+.4f}, {moved}."
+    )
+    return text
 
 
 def reading_text() -> str:

@@ -166,12 +166,18 @@ def jamming_text() -> str:
     )
 
 
+def machine_hours() -> dict[str, float | None]:
+    """Each shipped suspension dataset's machine time in core-hours (None where not recorded)."""
+    return {
+        r["id"]: gd.load(r["id"]).metadata["provenance"].get("machine_time_core_hours")
+        for r in gd.list_datasets()
+        if r["id"].startswith(("granmix-dem-ns2015", "granmix-dem-bidisperse"))
+    }
+
+
 def machine_time_text() -> str:
     """The machine time of the shipped suspension points, from each dataset's provenance."""
-    hours = {}
-    for r in gd.list_datasets():
-        if r["id"].startswith(("granmix-dem-ns2015", "granmix-dem-bidisperse")):
-            hours[r["id"]] = gd.load(r["id"]).metadata["provenance"].get("machine_time_core_hours")
+    hours = machine_hours()
     known = [h for h in hours.values() if h is not None]
     missing = [k for k, h in hours.items() if h is None]
     return (
@@ -357,11 +363,8 @@ def main():
         "\njamming point:",
         json.dumps({k: v for k, v in ds.metadata["provenance"]["jamming_point"].items() if k != "points"}),
     )
-    hours = {}
-    for r in gd.list_datasets():
-        if r["id"].startswith(("granmix-dem-ns2015", "granmix-dem-bidisperse")):
-            hours[r["id"]] = gd.load(r["id"]).metadata["provenance"].get("machine_time_core_hours")
-    print("\nmachine time (core-h):", json.dumps(hours), "total", round(sum(v or 0 for v in hours.values()), 2))
+    print("\nmachine time (core-h):", json.dumps(machine_hours()))
+    print(machine_time_text())
     acc = Path(__file__).resolve().parent.parent / "campaigns/suspension/acceptance.json"
     if acc.exists():
         print("\nacceptance:", acc.read_text()[:3000])

@@ -57,3 +57,16 @@ def test_the_readme_states_the_stress_by_channel_that_the_c_eta_campaign_gives(m
     m = re.search(r"<!-- ceta-channels[^>]*-->\n(.*?)<!-- /ceta-channels -->", text, re.S)
     assert m, "README.md has no ceta-channels block"
     assert m.group(1).strip() == _script("readme_blocks").channels_block().strip()
+
+
+def test_the_frictionless_paragraph_states_the_shipped_jamming_point_and_why_it_has_no_a0(monkeypatch):
+    """The paragraph is the script's today, and what it says holds: a friction without a material
+    has a measured nu_J at or above 0.64, where Table 2's correlation length diverges."""
+    import granmix.data as gd
+
+    monkeypatch.syspath_prepend(str(ROOT / "scripts"))
+    assert _block("friction-frictionless") == _script("friction_tables").frictionless_text().strip()
+    ds = gd.load("granmix-dem-dry-mu0")
+    meas = ds.metadata["friction_series"]["measured"]
+    assert (ds.material is None) == (meas["nu_J"] >= 0.64)
+    assert f"{meas['nu_J']:.4f}" in _block("friction-frictionless")

@@ -71,3 +71,19 @@ def test_the_friction_figure_says_at_its_friction_why_a_jamming_point_past_the_c
     fig = fig_friction(_series(0.630))  # below the pole: calibrated, drawn, and no note
     assert not [t for t in fig.axes[1].texts if "no $a_0$" in t.get_text()]
     plt.close(fig)
+
+
+def test_the_friction_figure_gives_a_friction_left_out_below_the_pole_its_own_reason_not_the_poles():
+    """A friction with nu_J < 0.64 and no a0 is not past the pole: the panel carries its verdict."""
+    import matplotlib.pyplot as plt
+
+    from granmix.reports.figures.friction import fig_friction
+
+    series = _series(0.630)
+    series["a0"] = [np.nan, 0.208]
+    series["a0_verdict"] = ["not calibrated: too few points above nu_c (2 of 3 needed); data shipped", "identified"]
+    fig = fig_friction(series)
+    notes = [t.get_text() for t in fig.axes[1].texts if "no $a_0$" in t.get_text()]
+    assert len(notes) == 1 and "too few points above nu_c (2 of 3 needed)" in notes[0]
+    assert "0.64" not in notes[0] and "model material" not in notes[0]
+    plt.close(fig)

@@ -22,6 +22,23 @@ _TABLE1 = {
 }
 
 
+def _no_a0_reason(row: pd.Series, width: int = 48) -> str:
+    """Why a measured friction has no ``a0``, short enough to stand on the panel.
+
+    Past the correlation length's pole (``nu_J >= 0.64``) the reason is the model's; any other
+    reason is the row's own ``a0_verdict`` (its first clause after "not calibrated: "), cut to
+    ``width`` characters, so a friction left out for another reason is not labelled with this one.
+    """
+    from granmix.data.tables import NU_C_MAX
+
+    if row["nu_J"] >= NU_C_MAX:
+        return rf"$\nu_J \geq$ {NU_C_MAX:g}, no model material"
+    verdict = str(row.get("a0_verdict") or "no verdict recorded")
+    reason = verdict.split(":", 1)[1] if verdict.startswith("not calibrated:") else verdict
+    reason = reason.strip().split(";")[0].split(":")[0].strip()
+    return reason if len(reason) <= width else reason[: width - 1].rstrip() + "\u2026"
+
+
 def fig_friction(series: pd.DataFrame, laws: dict | None = None, ax: Axes | None = None) -> Figure:
     """``nu_J``, ``a0``, ``tan_phi_ss`` against friction: our DEM, the laws, eq (1), the appendix and Table 1.
 
@@ -32,7 +49,8 @@ def fig_friction(series: pd.DataFrame, laws: dict | None = None, ax: Axes | None
     not (``mu = 1``: Ness & Sun's bidisperse packing, not like for like). A friction whose measured
     ``nu_J`` lies at or above 0.64 (Table 2's correlation length diverges there, so the model has
     no material) has no ``a0``: the ``a0`` panel says so, written upright at its friction, and a dotted line
-    on the ``nu_J`` panel marks 0.64.
+    on the ``nu_J`` panel marks 0.64. A friction with no ``a0`` for another reason carries its own
+    ``a0_verdict`` there instead.
     """
     from granmix.data.friction_laws import law_band
     from granmix.data.tables import NU_C_MAX
@@ -84,11 +102,11 @@ def fig_friction(series: pd.DataFrame, laws: dict | None = None, ax: Axes | None
             axis.plot(mus, [nu_c_from_friction(float(m)) for m in mus], "k--", lw=1, label="eq (1)")
             axis.axhline(NU_C_MAX, color="0.45", ls=":", lw=1, label=rf"$\nu$ = {NU_C_MAX:g}: Table 2's $L$ diverges")
         if q == "a0":  # frictions measured but not calibrated: written where their point would be, not drawn
-            for mu in series["mu"][~ok & np.isfinite(series["nu_J"])]:
+            for _, row in series[~ok & np.isfinite(series["nu_J"])].iterrows():
                 axis.text(
-                    mu,
+                    row["mu"],
                     0.5,
-                    rf"$\mu_p$ = {mu:g}: no $a_0$ ($\nu_J \geq$ {NU_C_MAX:g}, no model material)",
+                    rf"$\mu_p$ = {row['mu']:g}: no $a_0$ ({_no_a0_reason(row)})",
                     transform=axis.get_xaxis_transform(),
                     rotation=90,
                     ha="center",
