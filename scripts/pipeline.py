@@ -137,10 +137,10 @@ STEPS = {
         [
             "granmix/data/dem_seed_scale.json",
             "granmix/data/friction_laws.json",
-            "granmix/data/datasets/granmix-dem-ns2015*/metadata.json",
+            # every DEM dataset's metadata: the friction, near-jamming and re-run blocks read it too
+            "granmix/data/datasets/granmix-dem-*/metadata.json",
             "granmix/data/datasets/granmix-dem-*/data.csv",
             "campaigns/ceta/checks.json",
-            "granmix/data/datasets/granmix-dem-viscous-*/metadata.json",
             "scripts/*_tables.py",  # every script that writes a block of docs/dem.md
             "scripts/doc_blocks.py",
             "granmix/fitting/configs/default.yaml",
@@ -237,6 +237,7 @@ def run_step(step: str) -> None:
             "viscous_tables.py",
             "rerun_tables.py",
             "prior_tables.py",
+            "lubricated_tables.py",
         ):
             subprocess.run([sys.executable, str(SCRIPTS / script), "--docs", str(ROOT / "docs/dem.md")], check=True)
     elif step == "readme":

@@ -70,3 +70,16 @@ def test_the_frictionless_paragraph_states_the_shipped_jamming_point_and_why_it_
     meas = ds.metadata["friction_series"]["measured"]
     assert (ds.material is None) == (meas["nu_J"] >= 0.64)
     assert f"{meas['nu_J']:.4f}" in _block("friction-frictionless")
+
+
+def test_the_near_jamming_section_states_the_shipped_lubricated_points_at_low_rate(monkeypatch):
+    """The section is the script's today, and its table holds every shipped packing at nu = 0.58 and
+    1e-4, each flagged or unresolved when its chunk means span more than the factor 3 of the rule."""
+    monkeypatch.syspath_prepend(str(ROOT / "scripts"))
+    mod = _script("lubricated_tables")
+    assert _block("near-jamming") == mod.near_jamming_text().strip()
+    high = [r for r in mod.near_jamming_rows() if r["rate"] == 1e-4]
+    assert len(high) == 3 and {r["seed"] for r in high} == {1, 2, 3}
+    for r in high:
+        if r["spread"] is not None and r["spread"][1] > 3 * r["spread"][0]:
+            assert r["unresolved"] or "tau_star non-stationary" in r["flags"]

@@ -1,0 +1,198 @@
+"""The lubricated campaign near its jamming point at low rate, for docs/dem.md.
+
+``python scripts/lubricated_tables.py [--docs docs/dem.md]``: prints the block, or with ``--docs``
+writes it between the ``near-jamming`` markers of that file. Every number is read from the shipped
+``granmix-dem-lubricated`` (its rows, its ``provenance.points`` and ``unresolved_points``), so the
+table describes the points shipped, whichever run (original or version 6 re-run) each comes from.
+"""
+
+from __future__ import annotations
+
+import re
+import sys
+from pathlib import Path
+
+import numpy as np
+
+import granmix.data as gd
+
+#: the concentration just below the lubricated nu_c that the section is about
+NU_NEAR = 0.58
+#: the two rates it compares: intermittent at the higher, steady at the lower (if the data say so)
+RATE_HIGH, RATE_LOW = 1e-4, 1e-5
+_RANGE = re.compile(r"^tau_star non-stationary: jump: .* range from ([0-9.e+-]+) to ([0-9.e+-]+)$")
+
+
+def _key(nu: float, rate: float, seed: int, n: int, points: dict) -> str | None:
+    head = f"lubricated_nu{nu:.3f}_g{rate:.0e}_s{seed}_N{n}_e"
+    found = [k for k in points if k.startswith(head)]
+    return found[0] if found else None
+
+
+def _spread(warnings: list[str]) -> tuple[float, float] | None:
+    """The lowest and highest of the ten chunk means of ``tau*``, from the jump warning, if any."""
+    for w in warnings:
+        m = _RANGE.match(w)
+        if m:
+            return float(m.group(1)), float(m.group(2))
+    return None
+
+
+def near_jamming_rows() -> list[dict]:
+    """The shipped points at ``nu = NU_NEAR`` and the two low rates, rows and unresolved points alike."""
+    ds = gd.load("granmix-dem-lubricated")
+    prov = ds.metadata["provenance"]
+    points = prov["points"]
+    rerun_keys = {s["key"] for s in (prov.get("rerun") or {}).get("states", [])}
+    rows = []
+    t = ds.table[np.isclose(ds.table["nu"], NU_NEAR)]
+    for _, r in t[np.isin(t["shear_rate_star"], [RATE_HIGH, RATE_LOW])].iterrows():
+        key = _key(NU_NEAR, r["shear_rate_star"], int(r["seed"]), int(r["n_particles"]), points)
+        rows.append(
+            {
+                "key": key,
+                "rate": float(r["shear_rate_star"]),
+                "seed": int(r["seed"]),
+                "n": int(r["n_particles"]),
+                "transient": float(r["strain_transient"]),
+                "measured": float(r["strain_end"] - r["strain_transient"]),
+                "tau": float(r["tau_star"]),
+                "sem": float(r["tau_star_sem"]),
+                "rule": r["sem_method"],
+                "flags": str(r["flags"]) if isinstance(r["flags"], str) else "",
+                "spread": _spread(points[key]["warnings"]) if key else None,
+                "unresolved": False,
+                "rerun": key in rerun_keys or r["sem_method"] == "acf",
+            }
+        )
+    for u in prov.get("unresolved_points") or []:
+        if not (np.isclose(u["nu"], NU_NEAR) and u["shear_rate_star"] in (RATE_HIGH, RATE_LOW)):
+            continue
+        p = points[u["key"]]
+        rows.append(
+            {
+                "key": u["key"],
+                "rate": float(u["shear_rate_star"]),
+                "seed": int(p["seed"]),
+                "n": int(p["n_particles"]),
+                "transient": float(p["strain_window"][0]),
+                "measured": float(p["strain_window"][1] - p["strain_window"][0]),
+                "tau": float(u["tau_star"]),
+                "sem": float(u["tau_star_sem"]),
+                "upper": float(u["tau_star_upper_bound_2se"]),
+                "rule": "acf" if u["key"] in rerun_keys else "blocks-1tau",
+                "flags": "unresolved",
+                "spread": _spread(p["warnings"]),
+                "unresolved": True,
+                "rerun": u["key"] in rerun_keys,
+            }
+        )
+    return sorted(rows, key=lambda r: (-r["rate"], r["n"], r["seed"]))
+
+
+def near_jamming_text() -> str:
+    """The table of the packings at ``RATE_HIGH`` and the reading of both rates, from the shipped data."""
+    ds = gd.load("granmix-dem-lubricated")
+    nu_c = ds.material.nu_c
+    rows = near_jamming_rows()
+    high = [r for r in rows if r["rate"] == RATE_HIGH]
+    low = [r for r in rows if r["rate"] == RATE_LOW and not r["flags"]]
+    out = [
+        f"At `nu = {NU_NEAR:g}`, {nu_c - NU_NEAR:.3f} below the lubricated `nu_c = {nu_c:g}`, the packings at "
+        f"`gammadot* = {RATE_HIGH:g}` are:",
+        "",
+        "| packing | run (error rule) | strain (transient + measured) | `tau*` | ten chunk means of `tau*` |",
+        "|---|---|---|---|---|",
+    ]
+    for r in high:
+        run = ("version 6 re-run" if r["rerun"] else "original") + f" (`{r['rule']}`)"
+        if r["unresolved"]:
+            tau = f"{r['tau']:.3g} ± {100 * r['sem'] / r['tau']:.0f} %: unresolved, `tau* < {r['upper']:.2e}` (2 se)"
+        else:
+            tau = f"{r['tau']:.3g} ± {100 * r['sem'] / r['tau']:.0f} %"
+        spread = "none: steady" if r["spread"] is None else f"{r['spread'][0]:.2g} to {r['spread'][1]:.2g}"
+        if r["spread"] is not None:
+            spread += f" (factor {r['spread'][1] / r['spread'][0]:.0f})"
+        out.append(
+            f"| seed {r['seed']}, N = {r['n']} | {run} | {r['transient']:g} + {r['measured']:g} | {tau} | {spread} |"
+        )
+    out.append("")
+    jumps = [r for r in high if r["spread"] is not None]
+    if high and len(jumps) == len(high):
+        longest = max(high, key=lambda r: r["measured"])
+        largest = max(high, key=lambda r: r["n"])
+        text = (
+            f"The series is intermittent in every packing: the ten chunk means of `tau*` span more than the "
+            "factor 3 of the stationarity rule, so each is flagged (or ships unresolved) and left out of every "
+            f"fit. Neither the longest run (measured strain {longest['measured']:g}) nor the largest box "
+            f"(N = {largest['n']}) made the series stationary."
+        )
+        smaller = [r for r in jumps if r["n"] < largest["n"]]
+        if smaller:
+            f_large = largest["spread"][1] / largest["spread"][0]
+            f_small = min(r["spread"][1] / r["spread"][0] for r in smaller)
+            ratio = f_large / f_small
+            if ratio < 0.5 or ratio > 2.0:
+                text += (
+                    f" The largest box has the {'narrower' if ratio < 1 else 'wider'} spread (factor {f_large:.0f}, "
+                    f"against {f_small:.0f} at best with N = {min(r['n'] for r in smaller)})."
+                )
+            else:
+                text += (
+                    f" The spreads are alike (factor {f_large:.0f} with N = {largest['n']}, {f_small:.0f} at best "
+                    f"with N = {min(r['n'] for r in smaller)}): neither a longer run nor a box twice as large "
+                    "resolves this concentration at this rate."
+                )
+            means = np.array([r["tau"] for r in high])
+            sems = np.array([r["sem"] for r in high])
+            w = 1.0 / sems**2
+            chi2 = float(np.sum(w * (means - np.sum(w * means) / np.sum(w)) ** 2)) / (len(high) - 1)
+            text += (
+                f" The packings' means lie a factor {means.max() / means.min():.0f} apart, with a reduced chi2 of "
+                f"{chi2:.2f} about their weighted mean; their error bars are those of non-stationary series and "
+                "do not make a measurement of them. A steady value here needs a lower rate (below)."
+            )
+        out.append(text)
+    elif high:
+        steady = len(high) - len(jumps)
+        out.append(f"{steady} of the {len(high)} packings are steady by the stationarity rule; the others are flagged.")
+    if len(low) >= 2:
+        tau = np.array([r["tau"] for r in low])
+        sem = np.array([r["sem"] for r in low])
+        w = 1.0 / sem**2
+        mean = float(np.sum(w * tau) / np.sum(w))
+        chi2 = float(np.sum(w * (tau - mean) ** 2)) / (len(low) - 1)
+        vals = " and ".join(f"{r['tau']:.3g} ± {100 * r['sem'] / r['tau']:.1f} %" for r in low)
+        out.append("")
+        text = (
+            f"At `{RATE_LOW:g}` the same concentration is steady"
+            + (" and reproducible" if chi2 < 3.0 else ", but the seeds disagree")
+            + f": {len(low)} seeds give {vals} (reduced chi2 {chi2:.2f} about their weighted mean {mean:.3g})."
+        )
+        means = [r["tau"] for r in high]
+        if means:
+            rise = np.log10(np.array(means) / mean)
+            per = np.log10(RATE_HIGH / RATE_LOW)
+            text += (
+                f" Between `{RATE_LOW:g}` and `{RATE_HIGH:g}` the mean stress rises by {rise.min():.1f} to "
+                f"{rise.max():.1f} decades over {per:g} decade of rate"
+            )
+            text += (
+                f", faster than Bagnold's `tau* ~ gammadot*^2` ({2 * per:g} decades): the stress thickens more "
+                "steeply with rate than in collisional flow."
+                if rise.min() > 2 * per
+                else f"; Bagnold's `tau* ~ gammadot*^2` would give {2 * per:g}."
+            )
+        out.append(text)
+    return "\n".join(out)
+
+
+def main() -> int:
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from doc_blocks import write_or_print
+
+    return write_or_print({"near-jamming": near_jamming_text})
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
