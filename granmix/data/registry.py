@@ -60,7 +60,11 @@ def _candidates():
 
 
 def find(dataset_id: str) -> Path:
-    """The folder of dataset ``dataset_id`` on the search path; :class:`UnknownDatasetError` listing the known ids."""
+    """The folder of dataset ``dataset_id`` on the search path.
+
+    An unknown id raises :class:`UnknownDatasetError`, with the closest known ids (if any are close)
+    and the number known: the whole list, over a hundred ids, would not make a readable one-line error.
+    """
     for d in _candidates():
         if d.name == dataset_id:
             shipped = SHIPPED / dataset_id
@@ -68,8 +72,14 @@ def find(dataset_id: str) -> Path:
                 _WARNED.add(dataset_id)  # said once per process: the user's own data replace a shipped dataset
                 _log.warning(f"dataset {dataset_id!r} is read from {d}, not the shipped one of that id")
             return d
+    import difflib
+
     known = [d.name for d in _candidates()]
-    raise UnknownDatasetError(f"unknown dataset {dataset_id!r}; known: {', '.join(known)}")
+    close = difflib.get_close_matches(dataset_id, known, n=3, cutoff=0.6)
+    hint = f"did you mean {', '.join(close)}? " if close else ""
+    raise UnknownDatasetError(
+        f"unknown dataset {dataset_id!r}; {hint}{len(known)} are known ('granmix data list' shows them)"
+    )
 
 
 def expand_ids(patterns: list[str]) -> list[str]:

@@ -398,3 +398,17 @@ def test_a_dataset_pattern_expands_to_the_matching_ids_in_order_and_an_unmatched
     assert expand_ids(["granmix-dem-dry", "granmix-dem-d?y"]) == ["granmix-dem-dry"]  # each id once
     with pytest.raises(UnknownDatasetError, match="no-such-"):
         expand_ids(["no-such-*"])
+
+
+def test_a_misspelt_dataset_id_gets_a_short_error_that_names_the_id_it_was_likely_meant_to_be():
+    from granmix.data import list_datasets
+    from granmix.data.registry import UnknownDatasetError, find
+
+    with pytest.raises(UnknownDatasetError) as err:
+        find("granmix-dem-lubricatd")
+    msg = str(err.value)
+    assert "'granmix-dem-lubricatd'" in msg and "did you mean granmix-dem-lubricated" in msg
+    assert "\n" not in msg and len(msg) < 250  # the full list of ids would be thousands of characters
+    assert f"{len(list_datasets())} are known" in msg
+    with pytest.raises(UnknownDatasetError, match="'zzz'; [0-9]+ are known"):  # nothing close: no guess
+        find("zzz")
