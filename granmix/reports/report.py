@@ -406,7 +406,9 @@ def make_report(
         )
         add(
             "eq40_lines",
-            "the eq (40) calibration lines (paper Fig 6)",
+            "the eq (40) calibration lines (paper Fig 6): per nu above nu_c, a weighted straight line through "
+            "tau* against gammadot* (flagged points left out); its intercept gives a0 (eqs (17), (40)) and its slope, "
+            "given with its standard error, the rate-dependent part (eq (39) with C_eta eta0* for a liquid)",
             partial(F.fig_eq40_lines, res.paper_method, datasets),
         )
         soil = presets.get("saturated-soil")

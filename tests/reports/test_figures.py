@@ -96,3 +96,22 @@ def test_a_flow_curve_figure_of_many_concentrations_splits_at_nu_c_into_panels_a
         drawn = sum(len(c.lines[0].get_xdata()) for c in ax.containers if isinstance(c, ErrorbarContainer))
         assert drawn == int(ds.table["nu"].isin(side).sum())
     plt.close(fig)
+
+
+def test_the_eq40_lines_figure_labels_rates_that_do_not_overlap_and_names_its_one_dataset_once():
+    """The rates below 1e-2 are written in units of a power of ten, so their tick labels stand
+    apart; one dataset is named in the title, not on each of its lines; a dry line gives a0 and its
+    slope with the slope's standard error."""
+    from granmix.fitting.paper_method import eq40_calibration
+
+    lines = eq40_calibration("granmix-dem-dry")[0].assign(dataset="granmix-dem-dry")
+    fig = F.fig_eq40_lines(lines, {"granmix-dem-dry": gd.load("granmix-dem-dry")})
+    ax = fig.axes[0]
+    fig.canvas.draw()
+    boxes = [t.get_window_extent() for t in ax.get_xticklabels() if t.get_text()]
+    assert len(boxes) >= 3 and all(a.x1 < b.x0 for a, b in zip(boxes, boxes[1:]))
+    assert "10^{-3}" in ax.get_xlabel() and "granmix-dem-dry" in ax.get_title()
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert len(labels) == len(lines) and not any("granmix-dem-dry" in s for s in labels)
+    assert all("$a_0$" in s and "slope" in s and r"$\pm$" in s for s in labels)
+    plt.close(fig)

@@ -27,7 +27,7 @@ __all__ = ["fig_eq40_lines", "fig_temperature", "fig_stress_parts", "fig_eta0_ef
 
 def fig_eq40_lines(lines: pd.DataFrame | None, datasets: dict[str, Dataset], ax: Axes | None = None) -> Figure:
     """The eq (40) straight lines per nu, over the data with their standard errors -- paper Fig 6."""
-    fig, ax = _axes(ax, (6.4, 4.8))
+    fig, ax = _axes(ax, (7.2, 4.6))
     if lines is None or len(lines) == 0:
         ax.text(
             0.5,
@@ -38,6 +38,10 @@ def fig_eq40_lines(lines: pd.DataFrame | None, datasets: dict[str, Dataset], ax:
             transform=ax.transAxes,
         )
         return fig
+    top_rate = max(float(ln.get("shear_rate_star_max", 1e-2)) for _, ln in lines.iterrows())
+    power = int(np.floor(np.log10(top_rate)))  # the rate in units of 10^power: tick labels apart
+    scale = 10.0**-power
+    one_dataset = lines["dataset"].nunique() == 1  # then named once, in the title, not on every line
     for k, (_, ln) in enumerate(lines.iterrows()):
         ds = datasets[ln["dataset"]]
         df = ds.with_dimensionless()
@@ -46,20 +50,34 @@ def fig_eq40_lines(lines: pd.DataFrame | None, datasets: dict[str, Dataset], ax:
         stated = "tau_star" in (ds.metadata.get("uncertainty") or {})
         err = ds.uncertainty("tau_star")[g.index.to_numpy()] if stated else None
         pts = ax.errorbar(
-            g["shear_rate_star"], g["tau_star"], yerr=err, fmt="o", ms=4, capsize=2, color=PALETTE[k % len(PALETTE)]
+            scale * g["shear_rate_star"],
+            g["tau_star"],
+            yerr=err,
+            fmt="o",
+            ms=4,
+            capsize=2,
+            color=PALETTE[k % len(PALETTE)],
         ).lines[0]
         x = np.linspace(0, g["shear_rate_star"].max() * 1.1, 20)
+        if np.isfinite(ln.get("C_eta", np.nan)):
+            what = rf"$C_\eta$ = {ln['C_eta']:.3g}"
+        else:  # a dry line: its intercept gives a0 (eq (17)); its slope is the collisional part, often ~0
+            slope = rf"slope {ln['slope']:.2g} $\pm$ {ln['slope_err']:.2g}" if "slope_err" in ln else ""
+            what = rf"$a_0$ = {ln['a0']:.3g}" + (f", {slope}" if slope else "")
         ax.plot(
-            x,
+            scale * x,
             ln["intercept"] + ln["slope"] * x,
             "--",
             lw=1,
             color=pts.get_color(),
-            label=rf"{ln['dataset']}, $\nu$ = {ln['nu']:g}: $C_\eta$ = {ln['C_eta']:.3g}"
-            if np.isfinite(ln.get("C_eta", np.nan))
-            else rf"{ln['dataset']}, $\nu$ = {ln['nu']:g}: $a_0$ = {ln['a0']:.3g}",
+            label=("" if one_dataset else f"{ln['dataset']}, ") + rf"$\nu$ = {ln['nu']:g}: {what}",
         )
-    ax.set(xlabel=r"$\dot\gamma^*$", ylabel=r"$\tau^*$", title=r"eq (40) lines, $\nu > \nu_c$ (paper Fig 6)")
+    ax.set(
+        xlabel=r"$\dot\gamma^*$" + (rf" ($10^{{{power}}}$)" if power else ""),
+        ylabel=r"$\tau^*$",
+        title=r"eq (40) lines, $\nu > \nu_c$ (paper Fig 6)" + (f": {lines['dataset'].iloc[0]}" if one_dataset else ""),
+    )
+    ax.title.set_fontsize(10)
     ax.legend(
         fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False
     )  # beside: the lines fill the axes
