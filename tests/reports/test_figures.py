@@ -115,3 +115,74 @@ def test_the_eq40_lines_figure_labels_rates_that_do_not_overlap_and_names_its_on
     assert len(labels) == len(lines) and not any("granmix-dem-dry" in s for s in labels)
     assert all("$a_0$" in s and "slope" in s and r"$\pm$" in s for s in labels)
     plt.close(fig)
+
+
+def test_the_viscous_map_legend_gives_the_flagged_points_open_grey_edged_marker_its_own_entry():
+    """Open markers mean two things on the map (the softness repeat, a flagged point): the legend
+    names each, so a reader need not find the difference in the caption."""
+    from granmix.data import list_datasets
+    from granmix.dem.suspension import suspension_frame
+
+    maps = [gd.load(r["id"]) for r in list_datasets() if r["id"].startswith("granmix-dem-viscous-ns2015-eta")]
+    frame = suspension_frame(maps)
+    fig = F.fig_viscous_map(frame, maps[0].metadata["viscous_map"])
+    entries = {t.get_text(): h for h, t in zip(fig.legends[0].legend_handles, fig.legends[0].get_texts())}
+    flagged = [k for k in entries if "flagged" in k]
+    assert len(flagged) == 1 and entries[flagged[0]].get_markeredgecolor() == "0.5"
+    assert entries[flagged[0]].get_markerfacecolor() == "none"
+    assert any("softness" in k for k in entries)
+    plt.close(fig)
+
+
+def test_the_rheology_comparison_keys_only_the_rheologies_drawn_and_keeps_its_keys_off_the_data():
+    """A rheology not calibrated on a group (mu(I) on saturated points) has no key in that panel, and
+    each bottom panel's key sits below its axes, not over the points."""
+    import pandas as pd
+
+    regimes = pd.DataFrame(
+        [
+            ("dry", "flowing", "Bagnoldian", 3, "paper", np.nan, np.nan),
+            ("dry", "flowing", "Bagnoldian", 3, "mu-I", 2.0, 1.0),
+            ("saturated", "flowing", "Newtonian", 3, "paper", np.nan, np.nan),
+            ("saturated", "flowing", "Newtonian", 3, "boyer", 5.0, 1.0),
+        ],
+        columns=["group", "point_set", "regime", "n_points", "rheology", "elpd_minus_paper", "se_of_difference"],
+    )
+    nu = [0.5, 0.55, 0.58]
+    points = pd.DataFrame(
+        {
+            "group": ["dry"] * 3 + ["saturated"] * 3,
+            "point_set": ["flowing"] * 6,
+            "nu": nu + nu,
+            "tau_star": [1e-3, 2e-3, 3e-3] * 2,
+            "tau_paper": [1.1e-3, 2.2e-3, 2.9e-3] * 2,
+            "tau_mu-I": [1.2e-3, 1.9e-3, 3.3e-3] + [np.nan] * 3,
+            "tau_boyer": [np.nan] * 3 + [0.9e-3, 2.5e-3, 3.1e-3],
+        }
+    )
+    fig = F.fig_rheology_comparison(regimes, points)
+    fig.canvas.draw()
+    bottom_dry, bottom_sat = fig.axes[2], fig.axes[3]
+    keys = [[t.get_text() for t in a.get_legend().get_texts()] for a in (bottom_dry, bottom_sat)]
+    assert any("mu(I)" in k for k in keys[0]) and not any("mu(I)" in k for k in keys[1])
+    assert not any("Boyer" in k for k in keys[0]) and any("Boyer" in k for k in keys[1])
+    for a in (bottom_dry, bottom_sat):
+        assert a.get_legend().get_window_extent().y1 <= a.get_window_extent().y0
+    plt.close(fig)
+
+
+def test_the_suspension_acceptance_legend_keys_the_flagged_points_apart_from_the_drag_variants_open_circles():
+    """Open markers: the drag variant (circles, coloured edge) and a flagged point (grey edge) each
+    have their own key, so 'hollow' does not mean two things."""
+    from granmix.data import list_datasets
+    from granmix.reports.sections import suspension_references
+
+    ids = [r["id"] for r in list_datasets() if r["id"].startswith(("granmix-dem-ns2015", "granmix-dem-bidisperse"))]
+    susp = suspension_references({i: (gd.load(i), "") for i in ids})
+    assert any((~f["steady"].astype(bool)).any() for f in susp["frames"].values())  # the shipped data have some
+    fig = F.fig_suspension_acceptance(susp["frames"], susp["nu_J"])
+    keys = {t.get_text(): h for h, t in zip(fig.legends[0].legend_handles, fig.legends[0].get_texts())}
+    flagged = [k for k in keys if "flagged" in k]
+    assert len(flagged) == 1 and keys[flagged[0]].get_markeredgecolor() == "0.5"
+    assert "ns2015-drag" in keys and keys["ns2015-drag"].get_markeredgecolor() != "0.5"
+    plt.close(fig)

@@ -39,7 +39,7 @@ def fig_rheology_comparison(
     pts = points[points["point_set"] == point_set]
     groups = list(dict.fromkeys(reg["group"]))
     if ax is None:  # two rows, one column per group
-        fig, grid = plt.subplots(2, len(groups), figsize=(5.2 * len(groups), 7.0), squeeze=False)
+        fig, grid = plt.subplots(2, len(groups), figsize=(5.2 * len(groups), 8.0), squeeze=False)
         axes = list(grid[0]) + list(grid[1])
     else:  # the top row's axes, then the bottom row's
         fig, axes = _axes(ax, None, n=2 * len(groups))
@@ -64,14 +64,15 @@ def fig_rheology_comparison(
         n_of = reg[reg["group"] == g].groupby("regime")["n_points"].first()
         top.set_xticks(np.arange(len(regs)), [f"{r}\n(n = {int(n_of[r])})" for r in regs])
         top.set_ylabel(r"$\mathrm{elpd}_{\mathrm{LOO}}$ less the paper's model's")
-        top.set_title(f"{g} ({point_set} points): above 0, the alternative predicts better", fontsize=9)
-        top.legend(fontsize=8, title="bars: 2 se", title_fontsize=7)
+        top.set_title(f"{g} ({point_set} points)\nabove 0, the alternative predicts better; bars: 2 se", fontsize=9)
         gp = pts[pts["group"] == g]
         tau = gp.get("tau_star")
         for name in [c[len("tau_") :] for c in gp.columns if c.startswith("tau_") and c != "tau_star"]:
             if tau is None:
                 break
             miss = np.log10(gp[f"tau_{name}"].to_numpy(float) / tau.to_numpy(float))
+            if not np.isfinite(miss).any():  # a rheology not calibrated on this group: no entry, no key
+                continue
             bottom.scatter(
                 gp["nu"],
                 miss,
@@ -85,6 +86,15 @@ def fig_rheology_comparison(
         bottom.axhline(0.0, color="black", lw=0.8)
         bottom.set_xlabel(r"$\nu$")
         bottom.set_ylabel(r"$\log_{10}(\tau^*_{\mathrm{model}} / \tau^*_{\mathrm{DEM}})$ (median)")
-        bottom.legend(fontsize=8, title="grey: within a factor 2", title_fontsize=7)
+        # below the panel, outside the data; the colours are the bars' above too
+        bottom.legend(
+            fontsize=8,
+            title="colour: the rheology (bars above too); grey band: within a factor 2",
+            title_fontsize=7,
+            loc="upper center",
+            bbox_to_anchor=(0.5, -0.16),
+            ncol=2,
+            frameon=False,
+        )
     fig.tight_layout()
     return fig

@@ -174,6 +174,22 @@ def fig_stokes(
 _VARIANT_STYLE = {"ns2015": dict(marker="s", mfc=None, ls="-"), "ns2015-drag": dict(marker="o", mfc="none", ls="--")}
 
 
+def _flagged_key(marker: str = "o"):
+    """The key of a flagged (not steady) point: open, grey edge, on every figure that draws one."""
+    from matplotlib.lines import Line2D
+
+    return Line2D(
+        [],
+        [],
+        color="0.5",
+        marker=marker,
+        mfc="none",
+        mec="0.5",
+        ls="none",
+        label="grey edge, open: flagged (not steady)",
+    )
+
+
 def fig_suspension_acceptance(frames: dict, nu_J: float | None = None, ax: Axes | None = None) -> Figure:
     """Relative viscosity and agitation against St for each liquid variant (saturated-reference acceptance).
 
@@ -239,6 +255,8 @@ def fig_suspension_acceptance(frames: dict, nu_J: float | None = None, ax: Axes 
         )
         for v in frames
     ]
+    if any((~f["steady"].astype(bool)).any() for f in frames.values() if "steady" in f):
+        handles.append(_flagged_key("s"))
     if nu_J is not None:
         handles.append(Line2D([], [], color="k", ls=":", label=rf"Boyer 2011 at $\nu_J - \nu$ ($\nu_J$ = {nu_J:.3f})"))
     for axis, lab in (
@@ -398,6 +416,7 @@ def fig_viscous_map(frame: pd.DataFrame, summary: dict, ax: Axes | None = None) 
     handles += [
         Line2D([], [], color="k", marker="o", ls="none", label=r"the map's $\Sigma$"),
         Line2D([], [], color="k", marker="s", mfc="none", ls="none", label=r"10 $\Sigma$ (softness test)"),
+        _flagged_key(),
         Line2D([], [], color="k", ls="-", label=r"$\eta_v(1+\alpha\,$St$)$, fitted"),
         Line2D([], [], color="k", ls=":", label="the same, extrapolated"),
         Line2D([], [], color="k", ls="--", label=r"$B\,$St, $B$ of the dry partners"),
