@@ -16,6 +16,8 @@ import numpy as np
 
 import granmix.data as gd
 
+ROOT = Path(__file__).resolve().parent.parent
+
 #: the concentration just below the lubricated nu_c that the section is about
 NU_NEAR = 0.58
 #: the two rates it compares: intermittent at the higher, steady at the lower (if the data say so)
@@ -36,6 +38,16 @@ def _spread(warnings: list[str]) -> tuple[float, float] | None:
         if m:
             return float(m.group(1)), float(m.group(2))
     return None
+
+
+def _original_spread(key: str | None) -> tuple[float, float] | None:
+    """The ``tau*`` chunk-mean range of the original run of a re-run point (its campaign record), if it jumped."""
+    import json
+
+    path = ROOT / "campaigns" / "lubricated" / "points" / f"{key}.json"
+    if key is None or not path.exists():
+        return None
+    return _spread(json.loads(path.read_text()).get("warnings") or [])
 
 
 def near_jamming_rows() -> list[dict]:
@@ -101,8 +113,8 @@ def near_jamming_text() -> str:
         f"At `nu = {NU_NEAR:g}`, {nu_c - NU_NEAR:.3f} below the lubricated `nu_c = {nu_c:g}`, the packings at "
         f"`gammadot* = {RATE_HIGH:g}` are:",
         "",
-        "| packing | run (error rule) | strain (transient + measured) | `tau*` | ten chunk means of `tau*` |",
-        "|---|---|---|---|---|",
+        "| packing | run (error rule) | strain (transient + measured) | `tau*` | ten chunk means of `tau*` | flags |",
+        "|---|---|---|---|---|---|",
     ]
     for r in high:
         run = ("version 6 re-run" if r["rerun"] else "original") + f" (`{r['rule']}`)"
@@ -110,11 +122,12 @@ def near_jamming_text() -> str:
             tau = f"{r['tau']:.3g} ± {100 * r['sem'] / r['tau']:.0f} %: unresolved, `tau* < {r['upper']:.2e}` (2 se)"
         else:
             tau = f"{r['tau']:.3g} ± {100 * r['sem'] / r['tau']:.0f} %"
-        spread = "none: steady" if r["spread"] is None else f"{r['spread'][0]:.2g} to {r['spread'][1]:.2g}"
+        spread = "within a factor 3: steady" if r["spread"] is None else f"{r['spread'][0]:.2g} to {r['spread'][1]:.2g}"
         if r["spread"] is not None:
             spread += f" (factor {r['spread'][1] / r['spread'][0]:.0f})"
         out.append(
-            f"| seed {r['seed']}, N = {r['n']} | {run} | {r['transient']:g} + {r['measured']:g} | {tau} | {spread} |"
+            f"| seed {r['seed']}, N = {r['n']} | {run} | {r['transient']:g} + {r['measured']:g} | {tau} | {spread} "
+            f"| {r['flags'] or '-'} |"
         )
     out.append("")
     jumps = [r for r in high if r["spread"] is not None]
@@ -154,8 +167,35 @@ def near_jamming_text() -> str:
             )
         out.append(text)
     elif high:
-        steady = len(high) - len(jumps)
-        out.append(f"{steady} of the {len(high)} packings are steady by the stationarity rule; the others are flagged.")
+        steady = [r for r in high if r["spread"] is None]
+
+        def _one(r: dict) -> str:
+            text = (
+                f"seed {r['seed']}, N = {r['n']} ({'version 6 re-run' if r['rerun'] else 'original'}), "
+                f"{r['tau']:.3g} ± {100 * r['sem'] / r['tau']:.0f} %"
+            )
+            if "p_star non-stationary" in r["flags"]:
+                text += ", its `p*` flagged non-stationary"
+            old = _original_spread(r["key"]) if r["rerun"] else None
+            if old is not None:
+                text += f"; its original run was not steady (chunk means {old[0]:.2g} to {old[1]:.2g})"
+            return text
+
+        text = (
+            f"{len(steady)} of the {len(high)} packings {'is' if len(steady) == 1 else 'are'} steady in `tau*` by "
+            "the stationarity rule: " + "; ".join(_one(r) for r in steady) + ". "
+        )
+        if jumps:
+            text += (
+                "The others' ten chunk means of `tau*` span more than the factor 3 of the rule; they are flagged "
+                "(or ship unresolved) and left out of every fit."
+            )
+        if len(steady) == 1 and jumps:
+            text += (
+                " One steady packing is one measurement, with no seed-to-seed scatter to check its error against;"
+                " a value at this concentration and rate needs more packings of that size."
+            )
+        out.append(text)
     if len(low) >= 2:
         tau = np.array([r["tau"] for r in low])
         sem = np.array([r["sem"] for r in low])

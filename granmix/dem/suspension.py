@@ -127,6 +127,12 @@ def suspension_frame(datasets: list[Dataset]) -> pd.DataFrame:
     return pd.concat(frames, ignore_index=True).sort_values(["nu", "St"]).reset_index(drop=True)
 
 
+def reduced_chi2_text(fit: dict) -> str:
+    """``reduced chi2 X`` of a :func:`viscous_limit_fit`, or why there is none (no degree of freedom left)."""
+    x = fit["reduced_chi2"]
+    return f"reduced chi2 {x:.2g}" if np.isfinite(x) else "no reduced chi2 (as many points as parameters)"
+
+
 def viscous_limit_fit(sub: pd.DataFrame) -> dict | None:
     """``eta_r = eta_v (1 + alpha St)`` by weighted least squares (linear in ``eta_v`` and
     ``eta_v alpha``); ``None`` with fewer than two distinct ``St``.
@@ -201,7 +207,7 @@ def acceptance_checks(
             "not_reached": [f"{nu:g}" for nu in plateau_nu if nu not in found],
             "text": "; ".join(
                 f"nu = {nu:g}: eta_v = {f['eta_v']:.3g} +- {f['eta_v_err']:.2g}, alpha = {f['alpha']:.3g} +- "
-                f"{f['alpha_err']:.2g}, reduced chi2 {f['reduced_chi2']:.2g} ({f['n']} hard points, St "
+                f"{f['alpha_err']:.2g}, {reduced_chi2_text(f)} ({f['n']} hard points, St "
                 f"{f['St_low']:.3g} to {f['St_high']:.3g})"
                 for nu, f in found.items()
             )

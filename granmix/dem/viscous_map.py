@@ -39,7 +39,7 @@ import pandas as pd
 from granmix._errors import GranmixError
 
 from ..data.laws import BOYER_2011, boyer_relative_viscosity
-from .suspension import BOYER_MIN_DISTANCE, VISCOUS_ST_MAX, viscous_limit_fit
+from .suspension import BOYER_MIN_DISTANCE, VISCOUS_ST_MAX, reduced_chi2_text, viscous_limit_fit
 
 __all__ = [
     "map_sigma",
@@ -248,7 +248,7 @@ def viscous_map_summary(frame: pd.DataFrame, dry: pd.DataFrame | None = None, nu
             by: dict[str, Any] = entry["boyer"]
             texts.append(
                 f"nu = {nu:g}: eta_v = {fit['eta_v']:.4g} +- {fit['eta_v_err']:.2g}, alpha = {fit['alpha']:.3g} +- "
-                f"{fit['alpha_err']:.2g}, reduced chi2 {fit['reduced_chi2']:.2g} ({fit['n']} points, St "
+                f"{fit['alpha_err']:.2g}, {reduced_chi2_text(fit)} ({fit['n']} points, St "
                 f"{fit['St_low']:.3g} to {fit['St_high']:.3g}, delta / h_min <= {hard:.2g})"
                 + (f"; Boyer's eta_s {by['boyer_eta_s']:.3g} (x{by['ratio']:.2g})" if by.get("compared") else "")
             )

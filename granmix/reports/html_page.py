@@ -55,9 +55,13 @@ def render_html(
 ) -> str:
     """The report page: one self-contained HTML document with the figures embedded."""
     esc = html.escape
+    # each citation once, below the table; a row gives its number (37 rows share one citation)
+    sources = list(dict.fromkeys(d.citation_text for d, _ in datasets.values() if d is not None))
+    number = {c: k + 1 for k, c in enumerate(sources)}
     prov = "".join(
         f"<tr><td>{esc(i)}</td><td>{esc(role)}</td><td><b>{esc(KIND_SHORT.get(d.kind, d.kind))}</b></td>"
-        f"<td>{esc(d.citation_text)}</td><td>{d.n_points}</td><td>{esc(data_status(d.metadata, d.table))}</td>"
+        f"<td><a href='#source-{number[d.citation_text]}'>[{number[d.citation_text]}]</a></td>"
+        f"<td>{d.n_points}</td><td>{esc(data_status(d.metadata, d.table))}</td>"
         f"<td>{esc(superseded(d))}</td><td>{esc(res.summary['datasets'].get(i, {}).get('hash', ''))}</td></tr>"
         if d is not None
         else f"<tr><td>{esc(i)}</td><td colspan='7'>{esc(role)}</td></tr>"
@@ -84,8 +88,11 @@ def render_html(
         "<h2>Data</h2><p>Every dataset found: those the calibration fitted, those it only scores, and the rest "
         "(empty digitised slots a user can fill, superseded references).</p>"
         f"<p id='kinds'>The kinds, once: {kinds_text}.</p>"
-        "<table id='provenance'><tr><th>dataset</th><th>role</th><th>kind</th><th>citation</th><th>points</th>"
-        "<th>not yet in the data</th><th>superseded</th><th>hash</th></tr>" + prov + "</table>",
+        "<table id='provenance'><tr><th>dataset</th><th>role</th><th>kind</th><th>source</th><th>points</th>"
+        "<th>not yet in the data</th><th>superseded</th><th>hash</th></tr>" + prov + "</table>"
+        "<p>Sources:</p><ol id='sources'>"
+        + "".join(f"<li id='source-{k + 1}'>{esc(c)}</li>" for k, c in enumerate(sources))
+        + "</ol>",
         _suspension_html(susp),
         (
             "<h2>Our DEM against the literature's own table</h2><p>granmix's dry DEM (ours, simulated: "
@@ -202,8 +209,21 @@ def convergence_table(res: CalibrationResults) -> pd.DataFrame:
     return t
 
 
+def _config_cell(v: object) -> object:
+    """One config value as a reader reads it: a mapping as ``key: value`` pairs, a list joined, no ``None``."""
+    if isinstance(v, dict):
+        return "; ".join(f"{k}: {_config_cell(x)}" for k, x in v.items())
+    if isinstance(v, (list, tuple)):
+        return ", ".join(str(_config_cell(x)) for x in v)
+    if v is None:
+        return "-"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    return v
+
+
 def config_tables(res: CalibrationResults) -> dict:
-    """The config as tables: datasets fitted, datasets scored, parameters, sampling."""
+    """The config as tables: datasets fitted, datasets scored, parameters, sampling (one setting a row)."""
     import pandas as pd
 
     cfg = res.config
@@ -212,19 +232,22 @@ def config_tables(res: CalibrationResults) -> dict:
         rows = []
         for d in cfg.get(key) or []:
             row = {
-                k: (", ".join(f"{a} -> {b}" for a, b in v.items()) if isinstance(v, dict) else v) for k, v in d.items()
+                k: (", ".join(f"{a} -> {b}" for a, b in v.items()) if isinstance(v, dict) else _config_cell(v))
+                for k, v in d.items()
             }
             rows.append(row)
         if rows:
             out[title] = pd.DataFrame(rows)
     params = [
-        dict({"parameter": n}, **{k: (json.dumps(v) if isinstance(v, dict) else v) for k, v in (p or {}).items()})
+        dict({"parameter": n}, **{k: _config_cell(v) for k, v in (p or {}).items()})
         for n, p in (cfg.get("parameters") or {}).items()
     ]
     if params:
         out["parameters"] = pd.DataFrame(params)
     if cfg.get("sampling"):
-        out["sampling"] = pd.DataFrame([cfg["sampling"]])
+        out["sampling"] = pd.DataFrame(
+            [{"setting": k, "value": str(_config_cell(v))} for k, v in cfg["sampling"].items()]
+        )
     return out
 
 

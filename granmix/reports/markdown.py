@@ -37,6 +37,8 @@ def render_markdown(
     for k in sorted({d.kind for d, _ in datasets.values() if d is not None}):  # each kind explained once
         out.append(f"- kind **{k}**: {KIND_TEXT.get(k, 'no description')}")
     out.append("")
+    sources = list(dict.fromkeys(d.citation_text for d, _ in datasets.values() if d is not None))
+    number = {c: k + 1 for k, c in enumerate(sources)}  # each citation once, below the list
     for i, (d, role) in datasets.items():
         if d is None:
             out.append(f"- `{i}`: {role}")
@@ -44,10 +46,13 @@ def render_markdown(
         status = data_status(d.metadata, d.table)
         sup = superseded(d)
         out.append(
-            f"- `{i}` ({role}; {KIND_SHORT.get(d.kind, d.kind)}), {d.n_points} points; {d.citation_text}"
+            f"- `{i}` ({role}; {KIND_SHORT.get(d.kind, d.kind)}), {d.n_points} points; "
+            f"source [{number[d.citation_text]}]"
             + (f". Not yet in the data: {status}" if status != "-" else "")
             + (f". Superseded: {sup}" if sup != "-" else "")
         )
+    if sources:
+        out += ["", "Sources:", ""] + [f"{k + 1}. {c}" for k, c in enumerate(sources)]
     if susp and susp["blocks"]:
         out += ["", "## Saturated reference: acceptance checks", ""]
         out += [

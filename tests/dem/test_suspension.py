@@ -172,3 +172,18 @@ def test_paired_dataset_holds_the_lubricated_minus_dry_stress_of_runs_on_the_sam
         np.hypot(res["ns2015"]["tau_star_sem"], res["bidisperse-dry"]["tau_star_sem"]), rel=1e-8
     )
     assert ds.material.eta0_star == pytest.approx(2.15e-4)
+
+
+def test_a_viscous_limit_through_as_many_points_as_parameters_says_it_has_no_reduced_chi2_not_nan():
+    """eta_v (1 + alpha St) through two points fits exactly: chi2/dof is 0/0, which the text says."""
+    import pandas as pd
+
+    from granmix.dem.suspension import reduced_chi2_text, viscous_limit_fit
+
+    two = pd.DataFrame({"St": [0.05, 0.5], "eta_r": [7.0, 7.6], "eta_r_sem": [0.3, 0.3]})
+    fit = viscous_limit_fit(two)
+    # through two points: eta_v = 7 - 0.05 * (0.6 / 0.45), alpha from the slope (0.6 / 0.45) / eta_v
+    assert abs(fit["eta_v"] - (7.0 - 0.05 * 0.6 / 0.45)) < 1e-9
+    assert reduced_chi2_text(fit) == "no reduced chi2 (as many points as parameters)"
+    three = pd.concat([two, pd.DataFrame({"St": [1.5], "eta_r": [9.5], "eta_r_sem": [0.3]})], ignore_index=True)
+    assert reduced_chi2_text(viscous_limit_fit(three)).startswith("reduced chi2 ")

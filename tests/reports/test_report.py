@@ -32,8 +32,17 @@ def test_report_embeds_all_figures_and_tables(synthetic_root, tmp_path):  # noqa
     from granmix.reports.sections import KIND_TEXT
 
     assert _html.unescape(text).count(KIND_TEXT["simulated"]) == 1
+    # each citation once, in the sources below the table; a row gives the number of its source
+    page = _html.unescape(text)
+    sources = dict(re.findall(r"<li id='source-(\d+)'>(.*?)</li>", page))
+    table = page[page.index("<table id='provenance'>") : page.index("</table>", page.index("<table id='provenance'>"))]
+    assert sources and len(set(sources.values())) == len(sources)
+    assert not any(c in table for c in sources.values())
+    assert re.search(r"href='#source-(\d+)'", rows["syn-dry"]).group(1) in sources
     md = (tmp_path / "rep" / "summary.md").read_text()
     assert md.count(KIND_TEXT["simulated"]) == 1 and "(fitted; simulated: ours, NOT the authors' data)" in md
+    for c in sources.values():  # and in the summary: once, under "Sources"
+        assert md.count(c) == 1
     assert len(list((tmp_path / "rep" / "figures").glob("*.svg"))) == len(figs)
     # journal figures: at least 200 dpi (the PNG's own resolution record), a vector copy beside each
     from PIL import Image
