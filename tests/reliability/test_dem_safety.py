@@ -196,8 +196,21 @@ def test_a_campaign_killed_at_random_moments_finishes_each_point_once_with_nothi
             else:
                 os.kill(pid, signal.SIGKILL)
                 pytest.fail(f"LAMMPS {pid} outlived its killed runner by 10 s")
+        # the killed runner's workers (which hold the points' locks) end too: a lock still held after
+        # 10 s would make the next runner leave that point as 'busy', and is a worker that outlived its runner
+        from granmix.dem.locks import _lock_holder_alive
+
+        for lock in (tmp_path / "c" / "work").glob("*/.lock"):
+            for _ in range(100):
+                if not _lock_holder_alive(lock):
+                    break
+                time.sleep(0.1)
+            else:
+                pytest.fail(f"{lock}: held by a worker that outlived its killed runner by 10 s")
     st = run_campaign(tmp_path / "c", jobs=2, progress=False)
-    assert len(st["done"]) == 3 and not st["failed"] and not st["pending"]
+    assert len(st["done"]) == 3 and not st["failed"] and not st["pending"], {
+        k: [r.get("key") if isinstance(r, dict) else r for r in v] for k, v in st.items() if isinstance(v, list)
+    }
     results = sorted((tmp_path / "c" / "points").glob("*.json"))
     assert [f.name for f in results] == sorted(f"{p.key}.json" for p in pts)  # one file per point, no extras
     for f in results:
