@@ -5,7 +5,8 @@ shipped data, the same posterior is sampled for the same number of steps both wa
 (``blocks="joint"`` is the baseline, in the same run). Printed per way: wall time, the largest
 integrated autocorrelation time, and the effective sample size per second of the worst-mixing
 parameter (``walkers x steps / tau_max / seconds``). Target: blocks give at least twice the
-baseline's effective samples per second on both configs.
+baseline's effective samples per second on both configs. ``--record`` keeps the numbers in
+``benchmarks/results/bench_blocks.json``, which the README's sentence is written from.
 """
 
 import sys
@@ -39,8 +40,10 @@ def _run(problem, lsq, blocks, walkers, seed):
     return seconds, tau, walkers * STEPS / tau / seconds
 
 
-def main():
+def main(argv=None):
+    argv = sys.argv[1:] if argv is None else argv
     ok = True
+    record = {"steps": STEPS, "target_gain": 2.0, "configs": {}}
     for name in ("default", "friction"):
         cfg = load_config(name)
         problem = problem_from_config(cfg).check(sampling=True).prepare()
@@ -53,6 +56,19 @@ def main():
         gain = res["independent"][2] / res["joint"][2]
         print(f"{name:9s} {n_blocks} blocks apart: {gain:.1f}x the effective samples per second (target >= 2)")
         ok = ok and gain >= 2.0
+        record["configs"][name] = {
+            "walkers": samp["walkers"],
+            "blocks_apart": n_blocks,
+            **{
+                b: {"seconds": sec, "max_tau_steps": tau, "effective_samples_per_s": ess}
+                for b, (sec, tau, ess) in res.items()
+            },
+            "gain": gain,
+        }
+    if "--record" in argv:
+        from _record import write_record
+
+        write_record("bench_blocks", record, argv)
     return 0 if ok else 1
 
 

@@ -1,9 +1,10 @@
 """Benchmark: vectorised solver + full stress decomposition vs a per-point brentq loop.
 
-Run: ``python benchmarks/bench_temperature.py [--points 1000000] [--baseline-points 3000]``.
+Run: ``python benchmarks/bench_temperature.py [--points 1000000] [--baseline-points 3000] [--record]``.
 Prints points per second for both and their ratio (target: >= 100 on one core).
 The baseline is timed on a subset and reported per point (a full million
-``brentq`` calls would take most of a quarter of an hour).
+``brentq`` calls would take most of a quarter of an hour). ``--record`` keeps the numbers in
+``benchmarks/results/bench_temperature.json``, which the README's sentence is written from.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ def main(argv=None):
     ap.add_argument("--baseline-points", type=int, default=3000)
     ap.add_argument("--preset", default="ness-sun-2015")
     ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--record", action="store_true", help="keep the numbers in benchmarks/results/")
     args = ap.parse_args(argv)
 
     m = granmix.presets.get(args.preset)
@@ -55,6 +57,23 @@ def main(argv=None):
     print(f"brentq loop: {k} points: {k / slow:.3f} s -> {slow:,.0f} points/s")
     print(f"speed-up: {fast / slow:.0f}x (target >= 100x)")
     print(f"max relative difference in T over the baseline points: {err:.2e}")
+    if args.record:
+        from _record import write_record
+
+        write_record(
+            "bench_temperature",
+            {
+                "points": args.points,
+                "baseline_points": k,
+                "preset": args.preset,
+                "vectorised_points_per_s": fast,
+                "brentq_points_per_s": slow,
+                "speed_up": fast / slow,
+                "target_speed_up": 100,
+                "max_relative_difference_T": float(err),
+            },
+            argv,
+        )
     return 0 if fast / slow >= 100 else 1
 
 

@@ -14,7 +14,8 @@ Steps, in dependency order (``--list`` prints them with their inputs):
 ``seed-scale`` the seed-to-seed factors of the DEM errors, ``granmix/data/dem_seed_scale.json``
 ``laws-fit``   calibrates the ``friction`` config and ships ``granmix/data/friction_laws.json``
 ``docs``       the tables of ``docs/dem.md`` between their markers
-``readme``     the README's result blocks and figures, from one ``granmix run`` on the shipped data
+``readme``     the README's result blocks and figures, from one ``granmix run`` on the shipped data, and
+               its benchmark sentences, from the measurements in ``benchmarks/results/``
 =============  ======================================================================================
 
 A step runs when the content of its inputs (campaign results, the step's script, the library
@@ -162,6 +163,8 @@ STEPS = {
             "granmix/validation/*.py",
             "granmix/reports/**/*.py",  # the figures the README copies and the report it reads
             "scripts/readme_blocks.py",
+            "scripts/benchmark_blocks.py",  # the benchmark sentences, from the recorded measurements
+            "benchmarks/results/*.json",
             "scripts/ceta_tables.py",  # the stress-by-channel bullet
             "campaigns/ceta/checks.json",
         ],
@@ -242,6 +245,9 @@ def run_step(step: str) -> None:
             subprocess.run([sys.executable, str(SCRIPTS / script), "--docs", str(ROOT / "docs/dem.md")], check=True)
     elif step == "readme":
         subprocess.run([sys.executable, str(SCRIPTS / "readme_blocks.py")], check=True)
+        subprocess.run(
+            [sys.executable, str(SCRIPTS / "benchmark_blocks.py"), "--docs", str(ROOT / "README.md")], check=True
+        )
 
 
 def _close(a, b, path: str, out: list) -> None:

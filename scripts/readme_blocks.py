@@ -3,7 +3,8 @@
 ``python scripts/readme_blocks.py`` (the pipeline's ``readme`` step): runs the main job into a
 temporary folder, then replaces, between their markers in ``README.md``, ``run-summary`` (what the
 run printed, verbatim), ``run-scores`` (the regime scores of granmix's own datasets) and
-``run-reading`` (the bullets that read the run's numbers, each taken from its files), and copies
+``run-reading`` (the bullets that read the run's numbers, each taken from its files), ``run-time``
+(how long that run took, stage by stage, and at what load), and copies
 the figures the README shows into ``docs/``. ``tests/reports/test_report.py`` runs the same job
 and checks that the README's blocks are what it prints and wrote.
 """
@@ -162,6 +163,24 @@ def channels_block() -> str:
     return secant_reading()
 
 
+def run_time_block(doc: dict) -> str:
+    """How long the run that wrote the README took, stage by stage, and on what machine and load."""
+    st, m = doc["stage_times_s"], doc["machine"]
+    total = doc["wall_time_s"]
+
+    def minutes(x: float) -> str:  # under a minute in seconds: "0.0 min" would say nothing
+        return f"{x:.0f} s" if x < 60 else f"{x / 60:.1f} min"
+
+    comp = st.get("rheology_comparison")
+    return (
+        f"The run that wrote this README's results took {minutes(total)} on {m['cores']} cores "
+        f"(load average {m['load_average_1min']:.1f} when it began; DEM runs beside it slow it): "
+        f"{minutes(st['calibration'])} calibrating"
+        + (f", of which {minutes(comp)} ({100 * comp / total:.0f} % of the run) ranking the rheologies" if comp else "")
+        + f", {minutes(st['validation'])} validating and {minutes(st['report'])} writing the report."
+    )
+
+
 def main() -> int:
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "rep"
@@ -177,6 +196,7 @@ def main() -> int:
         replace_block(readme, "run-scores", scores_table(doc["scores"]))
         replace_block(readme, "run-reading", reading_block(doc, out))
         replace_block(readme, "ceta-channels", channels_block())
+        replace_block(readme, "run-time", run_time_block(doc))
         for src, dst in FIGURES.items():
             if (out / "figures" / src).exists():
                 shutil.copy(out / "figures" / src, ROOT / "docs" / dst)

@@ -83,3 +83,37 @@ def test_the_near_jamming_section_states_the_shipped_lubricated_points_at_low_ra
     for r in high:
         if r["spread"] is not None and r["spread"][1] > 3 * r["spread"][0]:
             assert r["unresolved"] or "tau_star non-stationary" in r["flags"]
+
+
+@pytest.mark.parametrize(
+    ("block", "record"), [("bench-blocks", "bench_blocks"), ("bench-temperature", "bench_temperature")]
+)
+def test_the_readmes_benchmark_sentences_state_the_last_recorded_measurement(block, record, monkeypatch):
+    """Each sentence is the script's from the recorded file, and the record is the measurement of
+    the command it names (the file says which benchmark wrote it)."""
+    import json
+
+    monkeypatch.syspath_prepend(str(ROOT / "scripts"))
+    text = (ROOT / "README.md").read_text()
+    m = re.search(rf"<!-- {block}[^>]*-->\n(.*?)<!-- /{block} -->", text, re.S)
+    assert m, f"README.md has no {block} block"
+    mod = _script("benchmark_blocks")
+    assert m.group(1).strip() == getattr(mod, block.split("-")[1] + "_text")().strip()
+    rec = json.loads((ROOT / "benchmarks" / "results" / f"{record}.json").read_text())
+    assert rec["benchmark"] == record and rec["command"].startswith(f"python benchmarks/{record}.py")
+
+
+def test_the_readmes_run_time_sentence_gives_each_stage_in_minutes_and_the_comparisons_share(monkeypatch):
+    """600 s in all, 400 calibrating of which 300 ranking the rheologies, 50 validating, 150 for
+    the report: 10.0, 6.7, 5.0 (50 %) and 2.5 minutes, worked out by hand, and 50 s (under a
+    minute, in seconds)."""
+    monkeypatch.syspath_prepend(str(ROOT / "scripts"))
+    doc = {
+        "wall_time_s": 600.0,
+        "stage_times_s": {"calibration": 400.0, "rheology_comparison": 300.0, "validation": 50.0, "report": 150.0},
+        "machine": {"cores": 2, "load_average_1min": 2.04},
+    }
+    text = _script("readme_blocks").run_time_block(doc)
+    for part in ("took 10.0 min on 2 cores", "load average 2.0", "6.7 min calibrating", "5.0 min (50 % of the run)"):
+        assert part in text, part
+    assert "50 s validating and 2.5 min writing the report" in text

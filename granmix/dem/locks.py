@@ -8,7 +8,7 @@ from pathlib import Path
 
 from granmix._atomic import pid_alive
 
-__all__ = ["acquire"]
+__all__ = ["acquire", "lock_holder_alive"]
 
 
 def _start_time(pid: int):
@@ -27,7 +27,7 @@ def _is_zombie(pid: int) -> bool:
         return False
 
 
-def _lock_holder_alive(lock: Path) -> bool:
+def lock_holder_alive(lock: Path) -> bool:
     """Whether the runner named in ``lock`` (``pid start_time``) still runs.
 
     A pid whose process started at another time is a reused pid: the lock is stale. An empty or
@@ -59,7 +59,7 @@ def acquire(work: Path) -> Path | None:
         try:
             fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
         except FileExistsError:
-            if _lock_holder_alive(lock):
+            if lock_holder_alive(lock):
                 return None
             lock.unlink(missing_ok=True)  # stale: its runner is gone (or the pid was reused)
             continue

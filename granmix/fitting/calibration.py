@@ -88,9 +88,13 @@ def _rheology_comparison(spec: dict, tables: dict, log) -> dict:
         note = "left out: PSIS-LOO needs ArviZ (pip install 'granmix[arviz]')"
         log(f"[calibrate] rheology comparison {note}")
         return {"skipped": note}
+    import time
+
     from .rheology_comparison import rheology_comparison
 
+    t0 = time.perf_counter()
     c_tables, summary = rheology_comparison(spec)
+    summary["wall_time_s"] = round(time.perf_counter() - t0, 1)  # the README says what share of a run it takes
     tables.update(c_tables)
     for line in summary["statements"]:
         log(f"[calibrate] {line}")

@@ -155,7 +155,8 @@ def friction_laws(series: pd.DataFrame) -> dict:
         ok = np.isfinite(series[col]) & np.isfinite(err) & (err > 0)
         if ok.sum() < 3:
             out[q] = None
-            out[f"{q}_note"] = f"{int(ok.sum())} friction(s) with a measured {q}: a three-constant law needs 3"
+            n = int(ok.sum())
+            out[f"{q}_note"] = f"{n} friction{'' if n == 1 else 's'} with a measured {q}: a three-constant law needs 3"
             continue
         fit = fit_saturating_law(series.loc[ok, "mu"], series.loc[ok, col], err[ok])
         fit["mu_range"] = [float(series.loc[ok, "mu"].min()), float(series.loc[ok, "mu"].max())]

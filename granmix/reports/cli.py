@@ -71,6 +71,9 @@ def cmd_run(args: argparse.Namespace) -> int:
     # checked before any work: the report never replaces its own results, nor either the shipped data
     check_output(out, "report", force=args.force, reading=(results,), protected=(SHIPPED,))
     check_output(results, "calibration results", force=args.force, reading=(out,), protected=(SHIPPED,))
+    import os
+
+    load = round(os.getloadavg()[0], 2)  # the machine's load as the run begins: DEM runs beside it slow it
     _log.info("[run] 1/3 calibrating")
     calibrate(
         args.config,
@@ -80,11 +83,14 @@ def cmd_run(args: argparse.Namespace) -> int:
         compare=True,
         prior_sensitivity=args.prior_sensitivity,
     )
+    t1 = time.time()
     _log.info("[run] 2/3 validating")
     scored = validate_results(load_results(results), results)  # the run's own results folder keeps its scores
     scores = scored.scores
+    t2 = time.time()
     _log.info("[run] 3/3 writing the report")
     html = make_report(results, out, force=args.force, svg=args.svg, progress=True, scored=scored)
+    t3 = time.time()
     res = load_results(results)
     if args.json:
         import json
@@ -99,6 +105,13 @@ def cmd_run(args: argparse.Namespace) -> int:
                     "credibility": [] if res.credibility is None else res.credibility.to_dict("records"),
                     "scores": scores.to_dict("records"),
                     "wall_time_s": time.time() - t0,
+                    "stage_times_s": {
+                        "calibration": t1 - t0,
+                        "rheology_comparison": (res.summary.get("rheology_comparison") or {}).get("wall_time_s"),
+                        "validation": t2 - t1,
+                        "report": t3 - t2,
+                    },
+                    "machine": {"cores": os.cpu_count(), "load_average_1min": load},
                 },
                 indent=1,
                 default=str,

@@ -18,6 +18,7 @@ from .sections import (
     acceptance_table,
     data_status,
     law_lines,
+    numbered_sources,
     param_table,
     prior_sensitivity_table,
     superseded,
@@ -56,8 +57,7 @@ def render_html(
     """The report page: one self-contained HTML document with the figures embedded."""
     esc = html.escape
     # each citation once, below the table; a row gives its number (37 rows share one citation)
-    sources = list(dict.fromkeys(d.citation_text for d, _ in datasets.values() if d is not None))
-    number = {c: k + 1 for k, c in enumerate(sources)}
+    sources, number = numbered_sources(datasets)
     prov = "".join(
         f"<tr><td>{esc(i)}</td><td>{esc(role)}</td><td><b>{esc(KIND_SHORT.get(d.kind, d.kind))}</b></td>"
         f"<td><a href='#source-{number[d.citation_text]}'>[{number[d.citation_text]}]</a></td>"
@@ -89,7 +89,7 @@ def render_html(
         "(empty digitised slots a user can fill, superseded references).</p>"
         f"<p id='kinds'>The kinds, once: {kinds_text}.</p>"
         "<table id='provenance'><tr><th>dataset</th><th>role</th><th>kind</th><th>source</th><th>points</th>"
-        "<th>not yet in the data</th><th>superseded</th><th>hash</th></tr>" + prov + "</table>"
+        "<th>caveats</th><th>superseded</th><th>hash</th></tr>" + prov + "</table>"
         "<p>Sources:</p><ol id='sources'>"
         + "".join(f"<li id='source-{k + 1}'>{esc(c)}</li>" for k, c in enumerate(sources))
         + "</ol>",

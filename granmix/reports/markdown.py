@@ -19,8 +19,10 @@ from .sections import (
     KIND_SHORT,
     KIND_TEXT,
     acceptance_table,
+    counted,
     data_status,
     law_lines,
+    numbered_sources,
     param_table,
     prior_sensitivity_table,
     superseded,
@@ -37,8 +39,7 @@ def render_markdown(
     for k in sorted({d.kind for d, _ in datasets.values() if d is not None}):  # each kind explained once
         out.append(f"- kind **{k}**: {KIND_TEXT.get(k, 'no description')}")
     out.append("")
-    sources = list(dict.fromkeys(d.citation_text for d, _ in datasets.values() if d is not None))
-    number = {c: k + 1 for k, c in enumerate(sources)}  # each citation once, below the list
+    sources, number = numbered_sources(datasets)
     for i, (d, role) in datasets.items():
         if d is None:
             out.append(f"- `{i}`: {role}")
@@ -46,9 +47,9 @@ def render_markdown(
         status = data_status(d.metadata, d.table)
         sup = superseded(d)
         out.append(
-            f"- `{i}` ({role}; {KIND_SHORT.get(d.kind, d.kind)}), {d.n_points} points; "
+            f"- `{i}` ({role}; {KIND_SHORT.get(d.kind, d.kind)}), {counted(d.n_points, 'point')}; "
             f"source [{number[d.citation_text]}]"
-            + (f". Not yet in the data: {status}" if status != "-" else "")
+            + (f". Caveats: {status}" if status != "-" else "")
             + (f". Superseded: {sup}" if sup != "-" else "")
         )
     if sources:

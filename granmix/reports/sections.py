@@ -144,6 +144,25 @@ def datasets_of_results(res: CalibrationResults) -> dict:
     return out
 
 
+def numbered_sources(datasets: dict) -> tuple[list[str], dict[str, int]]:
+    """Each dataset's citation once, numbered from 1 in the order the datasets come.
+
+    Parameters
+    ----------
+    datasets : dict
+        ``{id: (Dataset or None, role)}``, as :func:`datasets_of_results` returns.
+
+    Returns
+    -------
+    sources : list of str
+        The distinct citations, in first-seen order.
+    number : dict
+        ``{citation: its number}``; a table row gives the number, the list below it the citation.
+    """
+    sources = list(dict.fromkeys(d.citation_text for d, _ in datasets.values() if d is not None))
+    return sources, {c: k + 1 for k, c in enumerate(sources)}
+
+
 KIND_TEXT = {
     "simulated": "OUR reproduction DEM (granmix, LAMMPS) following the cited protocol; NOT the authors' data",
     "published-law": "a published closed-form law evaluated with its stated constants",
@@ -163,7 +182,8 @@ KIND_SHORT = {
 }
 
 
-def _count(n: int, noun: str) -> str:
+def counted(n: int, noun: str) -> str:
+    """``n`` and the noun, plural unless ``n`` is 1: ``1 point``, ``3 points``."""
     return f"{n} {noun}" + ("" if n == 1 else "s")
 
 
@@ -179,11 +199,11 @@ def data_status(metadata: dict, table: pd.DataFrame | None = None) -> str:
     pending = prov.get("pending_points", [])
     if pending:
         cost = sum(p.get("estimated_core_hours", 0.0) for p in pending)
-        parts.append(f"{_count(len(pending), 'planned point')} not yet run (about {cost:.1f} core-h)")
+        parts.append(f"{counted(len(pending), 'planned point')} not yet run (about {cost:.1f} core-h)")
     if prov.get("unresolved_points"):
-        parts.append(f"{_count(len(prov['unresolved_points']), 'point')} unresolved, kept as upper bounds")
+        parts.append(f"{counted(len(prov['unresolved_points']), 'point')} unresolved, kept as upper bounds")
     if prov.get("withdrawn_runs"):
-        parts.append(f"{_count(len(prov['withdrawn_runs']), 'run')} withdrawn for a protocol fault (not used)")
+        parts.append(f"{counted(len(prov['withdrawn_runs']), 'run')} withdrawn for a protocol fault (not used)")
     if "uncertainty" in metadata and not metadata["uncertainty"] and not metadata.get("empty"):
         parts.append("no error bars stated by the source (none invented; a fit would use the discrepancy scale alone)")
     if table is not None and "sem_method" in table and (table["sem_method"] == "blocks-1tau").any():
@@ -194,7 +214,7 @@ def data_status(metadata: dict, table: pd.DataFrame | None = None) -> str:
             + (f", their re-run {rerun} pending" if rerun else "")
         )
     if table is not None and "flags" in table and (table["flags"].fillna("") != "").any():
-        parts.append(f"{_count(int((table['flags'].fillna('') != '').sum()), 'point')} with a reducer flag")
+        parts.append(f"{counted(int((table['flags'].fillna('') != '').sum()), 'point')} with a reducer flag")
     return "; ".join(parts) if parts else "-"
 
 

@@ -130,12 +130,15 @@ _RESULTS_CACHE: dict = {}
 
 def _results_folder() -> Path:
     """A real results folder (a short calibration of the probe's config), made once per process."""
+    import atexit
+    import shutil
     import tempfile
 
     if "path" not in _RESULTS_CACHE:
         from granmix.fitting.calibration import calibrate
 
         tmp = Path(tempfile.mkdtemp(prefix="granmix-probe-results-"))
+        atexit.register(shutil.rmtree, tmp, ignore_errors=True)  # made once per process, gone with it
         (tmp / "cfg.yaml").write_text(CONFIG)
         with contextlib.redirect_stderr(io.StringIO()):
             calibrate(str(tmp / "cfg.yaml"), tmp / "res", progress=False, overrides={"steps": 40, "seed": 1})

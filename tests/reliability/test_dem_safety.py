@@ -74,6 +74,9 @@ def test_a_lock_of_a_reused_pid_or_an_old_empty_lock_is_stale(tmp_path):
     lock.unlink()
     assert _acquire(tmp_path) is not None  # ours now
     assert _acquire(tmp_path) is None  # held by a live runner (this process)
+    from granmix.dem.locks import lock_holder_alive
+
+    assert lock_holder_alive(lock) and not lock_holder_alive(tmp_path / "no-such.lock")
 
 
 @needs_lammps
@@ -198,11 +201,11 @@ def test_a_campaign_killed_at_random_moments_finishes_each_point_once_with_nothi
                 pytest.fail(f"LAMMPS {pid} outlived its killed runner by 10 s")
         # the killed runner's workers (which hold the points' locks) end too: a lock still held after
         # 10 s would make the next runner leave that point as 'busy', and is a worker that outlived its runner
-        from granmix.dem.locks import _lock_holder_alive
+        from granmix.dem.locks import lock_holder_alive
 
         for lock in (tmp_path / "c" / "work").glob("*/.lock"):
             for _ in range(100):
-                if not _lock_holder_alive(lock):
+                if not lock_holder_alive(lock):
                     break
                 time.sleep(0.1)
             else:

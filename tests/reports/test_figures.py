@@ -186,3 +186,36 @@ def test_the_suspension_acceptance_legend_keys_the_flagged_points_apart_from_the
     assert len(flagged) == 1 and keys[flagged[0]].get_markeredgecolor() == "0.5"
     assert "ns2015-drag" in keys and keys["ns2015-drag"].get_markeredgecolor() != "0.5"
     plt.close(fig)
+
+
+def test_the_stokes_figures_band_key_says_whether_it_is_predictive_and_when_it_is_too_narrow_to_see():
+    """Draws without a discrepancy scale (a scored, unfitted dataset) give the parameters' band, not a
+    predictive one; identical draws give a band of zero width, which the key says is not visible.
+    Draws with a discrepancy of 0.5 in ln tau* give a predictive band wider than 5 %."""
+    ds = gd.load("granmix-dem-ns2015")
+    m = ds.material
+    texts = {}
+    for sigma in (0.0, 0.5):
+        fig, ax = plt.subplots()
+        F.fig_stokes(presets.get("fall-2010"), ds, m, [(m, sigma)] * 40, ax=ax)
+        texts[sigma] = [t.get_text() for t in ax.get_legend().get_texts()][-1]
+        plt.close(fig)
+    assert "parameters' posterior" in texts[0.0] and "too narrow to see" in texts[0.0]
+    assert "posterior predictive band" in texts[0.5] and "too narrow" not in texts[0.5]
+
+
+def test_the_flow_curve_note_names_the_band_it_draws_and_no_band_it_does_not():
+    """No draws: no band, and the note names none. Draws without a discrepancy scale: the note
+    says the band is the parameters' alone. Draws with one: a posterior predictive band."""
+    ds = gd.load("granmix-dem-ns2015-eta0.00215")
+    m = ds.material
+
+    def note(draws):
+        fig = F.fig_flow_curves(ds, m, draws=draws)
+        text = " ".join(t.get_text() for t in fig.texts)
+        plt.close(fig)
+        return text
+
+    assert "band" not in note(None)
+    assert "scored, not fitted" in note([(m, 0.0)] * 5)
+    assert "posterior predictive band (parameters and discrepancy)" in note([(m, 0.3)] * 5)

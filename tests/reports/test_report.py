@@ -144,6 +144,17 @@ def test_main_job_runs_on_the_shipped_data_and_writes_the_report(tmp_path, capsy
     spec.loader.exec_module(rb)
     reading = readme.split("<!-- run-reading")[1].split("-->", 1)[1].split("<!-- /run-reading -->")[0]
     assert reading.strip() == rb.reading_block(out, tmp_path / "rep").strip(), "README.md's reading is stale"
+    # the run's stage times: the comparison is part of the calibration, and the stages add up to the run
+    st = out["stage_times_s"]
+    assert 0 < st["rheology_comparison"] <= st["calibration"]
+    assert st["calibration"] + st["validation"] + st["report"] <= out["wall_time_s"] + 1e-6
+    assert out["machine"]["cores"] >= 1 and out["machine"]["load_average_1min"] >= 0
+    # the README's run-time sentence has the form the script writes (its numbers are another run's)
+    import re
+
+    said = readme.split("<!-- run-time")[1].split("-->", 1)[1].split("<!-- /run-time -->")[0].strip()
+    form = re.sub(r"\d+(\.\d+)?", "N", rb.run_time_block(out))
+    assert re.sub(r"\d+(\.\d+)?", "N", said) == form, "README.md's run-time sentence is stale"
     # the shipped calibration's chain converged by the rule it states (a headline from a chain that has
     # not settled would not be one to sign)
     (chain,) = [line for line in out["summary"] if line.startswith("chain:")]

@@ -113,6 +113,17 @@ def predictive_band(
     return np.exp(lo), np.exp(hi)
 
 
+def band_description(draws: list) -> str:
+    """What a band drawn from ``draws`` holds: a predictive band, or the parameters' band alone.
+
+    A dataset that is scored but not fitted has no discrepancy scale (every draw's ``sigma`` is 0):
+    its band is the spread of the parameters' posterior, not a posterior predictive band.
+    """
+    if any(sig > 0 for _, sig in draws):
+        return "95 % posterior predictive band (parameters and discrepancy)"
+    return "95 % band of the parameters' posterior (scored, not fitted: no discrepancy scale)"
+
+
 def _friction_panels(datasets, ax=None):
     """``(groups, fig, axes, colours)``: the datasets by friction, one panel each, a colour per restitution."""
     groups = {}

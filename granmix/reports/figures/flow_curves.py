@@ -18,7 +18,16 @@ from granmix.data.dataset import flagged
 from granmix.model import steady_shear_star
 from granmix.validation.regimes import HIGH_RATE
 
-from ._common import PALETTE, QUANTITY_LABEL, _axes, _friction_panels, _label, _ratio_axis, predictive_band
+from ._common import (
+    PALETTE,
+    QUANTITY_LABEL,
+    _axes,
+    _friction_panels,
+    _label,
+    _ratio_axis,
+    band_description,
+    predictive_band,
+)
 
 __all__ = [
     "fig_flow_curves",
@@ -39,9 +48,10 @@ def fig_flow_curves(
 ) -> Figure:
     """tau* vs gammadot* at each nu: data (symbols) and model (lines) -- paper Figs 1, 7a, 8a.
 
-    With ``draws`` (posterior draws, see :func:`predictive_band`), each line gets its 95 % predictive
-    band. ``values`` names what ``material``'s calibrated parameters are, for the figure's key. A new
-    figure of more than six concentrations on both sides of ``nu_c`` gets two panels, one per side.
+    With ``draws`` (posterior draws, see :func:`predictive_band`), each line gets its 95 % band,
+    which the figure's note describes (:func:`band_description`). ``values`` names what
+    ``material``'s calibrated parameters are, for the figure's key. A new figure of more than six
+    concentrations on both sides of ``nu_c`` gets two panels, one per side.
     """
     df = ds.with_dimensionless()
     u = ds.uncertainty("tau_star")
@@ -76,8 +86,9 @@ def fig_flow_curves(
         0.01,
         "symbols: data with stated uncertainty"
         + ("; hollow: flagged non-stationary, not used in the fit" if bad.any() else "")
-        + f"; lines: the model at the calibrated values ({values}); bands: 95 % posterior predictive "
-        r"(parameters and discrepancy); dotted: $\dot\gamma^* = 10^{-2}$, above which a point is "
+        + f"; lines: the model at the calibrated values ({values})"
+        + (f"; bands: {band_description(draws)}" if draws else "")
+        + r"; dotted: $\dot\gamma^* = 10^{-2}$, above which a point is "
         "scored in the soft/high-rate regime",
         fontsize=8,
         wrap=True,

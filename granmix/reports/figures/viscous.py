@@ -19,7 +19,7 @@ from granmix.data.dataset import flagged
 from granmix.model import steady_shear_star
 from granmix.model.kinetic_theory import f_eta, viscosity_function
 
-from ._common import _axes, predictive_band
+from ._common import _axes, band_description, predictive_band
 
 __all__ = [
     "fig_newtonian_viscosity",
@@ -135,6 +135,7 @@ def fig_stokes(
         # Okabe & Ito's warm and pink colours, then black (colour-blind safe, apart from the viridis model
         # lines, which stop short of viridis's pale yellow end)
         warm = [OKABE_ITO[i] for i in (1, 6, 7, 0)]
+        widths = []  # each band's largest hi/lo - 1: a band narrower than the line is said to be, not keyed as seen
         for j, nu in enumerate(dn):
             c = warm[j] if len(dn) <= len(warm) else plt.get_cmap("plasma")(0.85 * j / max(1, len(dn) - 1))
             g = t[t["nu"] == nu]
@@ -151,6 +152,7 @@ def fig_stokes(
             if draws:
                 lo, hi = predictive_band(draws, nu, rs)
                 ax.fill_between(rs / e, lo / (rs * e), hi / (rs * e), color=c, alpha=0.12, lw=0)
+                widths.append(float(np.max(hi / lo)) - 1.0)
     ax.set(
         xscale="log",
         yscale="log",
@@ -165,10 +167,21 @@ def fig_stokes(
     if dem is not None:
         handles += [Line2D([], [], color="0.3", ls="--", lw=0.8, label="the DEM material's calibrated model")]
         if draws:
-            handles.append(Patch(color="0.3", alpha=0.15, label="its 95 % posterior predictive band"))
+            handles.append(Patch(color="0.3", alpha=0.15, label=_stokes_band_label(draws, max(widths, default=0.0))))
     # beside the axes: inside, it covered the curves
     ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), frameon=False)
     return fig
+
+
+def _stokes_band_label(draws: list, width: float) -> str:
+    """The key of the Stokes figure's band: what it holds, and its width where it is too narrow to see.
+
+    What the band holds is :func:`band_description`'s.
+    """
+    label = f"its {band_description(draws)}"
+    if width < 0.05:  # on a log axis spanning decades, under 5 % is inside the line's width
+        label += f" (within {100 * width:.1g} % of the line: too narrow to see)"
+    return label
 
 
 _VARIANT_STYLE = {"ns2015": dict(marker="s", mfc=None, ls="-"), "ns2015-drag": dict(marker="o", mfc="none", ls="--")}
