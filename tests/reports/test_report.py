@@ -153,8 +153,11 @@ def test_main_job_runs_on_the_shipped_data_and_writes_the_report(tmp_path, capsy
     import re
 
     said = readme.split("<!-- run-time")[1].split("-->", 1)[1].split("<!-- /run-time -->")[0].strip()
-    form = re.sub(r"\d+(\.\d+)?", "N", rb.run_time_block(out))
-    assert re.sub(r"\d+(\.\d+)?", "N", said) == form, "README.md's run-time sentence is stale"
+
+    def form(text):  # numbers, and a time's unit (seconds under a minute), replaced
+        return re.sub(r"\d+(\.\d+)?( min\b| s\b)?", "N", text)
+
+    assert form(said) == form(rb.run_time_block(out)), "README.md's run-time sentence is stale"
     # the shipped calibration's chain converged by the rule it states (a headline from a chain that has
     # not settled would not be one to sign)
     (chain,) = [line for line in out["summary"] if line.startswith("chain:")]
