@@ -108,7 +108,15 @@ def near_jamming_text() -> str:
     nu_c = ds.material.nu_c
     rows = near_jamming_rows()
     high = [r for r in rows if r["rate"] == RATE_HIGH]
-    low = [r for r in rows if r["rate"] == RATE_LOW and not r["flags"]]
+    # steady at the low rate: not unresolved, tau* neither non-stationary nor drift-biased ("few blocks"
+    # leaves a point in the fits, with an error the batch means could not check: said below)
+    low = [
+        r
+        for r in rows
+        if r["rate"] == RATE_LOW
+        and not r["unresolved"]
+        and not any(f"tau_star {w}" in r["flags"] for w in ("non-stationary", "drift-biased"))
+    ]
     out = [
         f"At `nu = {NU_NEAR:g}`, {nu_c - NU_NEAR:.3f} below the lubricated `nu_c = {nu_c:g}`, the packings at "
         f"`gammadot* = {RATE_HIGH:g}` are:",
@@ -209,6 +217,14 @@ def near_jamming_text() -> str:
             + (" and reproducible" if chi2 < 3.0 else ", but the seeds disagree")
             + f": {len(low)} seeds give {vals} (reduced chi2 {chi2:.2f} about their weighted mean {mean:.3g})."
         )
+        few = [r for r in low if "tau_star few blocks" in r["flags"]]
+        if few:
+            text += (
+                " The error of "
+                + " and ".join(f"seed {r['seed']} ({'version 6 re-run' if r['rerun'] else 'original'})" for r in few)
+                + " rests on fewer than 8 blocks of 5 autocorrelation times (flagged `tau_star few blocks`):"
+                " it is the autocorrelation estimate alone, which the batch means could not check."
+            )
         means = [r["tau"] for r in high]
         if means:
             rise = np.log10(np.array(means) / mean)

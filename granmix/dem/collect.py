@@ -370,7 +370,7 @@ def collect_dataset(
         "citation": {
             "authors": "granmix contributors",
             "year": 2026,
-            "title": f"Reproduction DEM runs with LAMMPS following the protocol {p.reference}",
+            "title": f"Reproduction DEM runs with LAMMPS: {p.reference}",
             "journal": "this repository",
             "note": "OUR data, made by following the authors' protocol; NOT the points of the cited paper",
         },

@@ -412,3 +412,25 @@ def test_a_misspelt_dataset_id_gets_a_short_error_that_names_the_id_it_was_likel
     assert f"{len(list_datasets())} are known" in msg
     with pytest.raises(UnknownDatasetError, match="'zzz'; [0-9]+ are known"):  # nothing close: no guess
         find("zzz")
+
+
+def test_every_simulated_dataset_cites_its_protocols_reference_and_says_it_is_ours():
+    """A reader of the report's Sources list sees, for each of our datasets, the reference of the
+    protocol that made it, and that the points are not the cited paper's. Protocols derived from
+    one base (micro-parameters changed) share one citation, so the list names each base once."""
+    titles = {}
+    for info in gd.list_datasets():
+        if info["kind"] != "simulated":
+            continue
+        ds = gd.load(info["id"])
+        c = ds.metadata["citation"]
+        assert c["authors"] == "granmix contributors" and "NOT the points of" in c["note"], ds.id
+        src = ds.metadata.get("source", "")
+        if " of granmix.dem.protocols (" not in src:  # the paired tables cite the pairing
+            continue
+        reference = src.split(" of granmix.dem.protocols (", 1)[1][:-1]
+        assert c["title"] == f"Reproduction DEM runs with LAMMPS: {reference}", ds.id
+        titles[ds.id] = c["title"]
+    # the saturated reference at 30-odd liquids: one citation for all of them
+    liquids = {t for i, t in titles.items() if i.startswith("granmix-dem-viscous-ns2015-")}
+    assert len(liquids) == 1, liquids
