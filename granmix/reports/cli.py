@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import os
 import time
 from pathlib import Path
 
@@ -71,7 +72,6 @@ def cmd_run(args: argparse.Namespace) -> int:
     # checked before any work: the report never replaces its own results, nor either the shipped data
     check_output(out, "report", force=args.force, reading=(results,), protected=(SHIPPED,))
     check_output(results, "calibration results", force=args.force, reading=(out,), protected=(SHIPPED,))
-    import os
 
     load = round(os.getloadavg()[0], 2)  # the machine's load as the run begins: DEM runs beside it slow it
     _log.info("[run] 1/3 calibrating")

@@ -198,10 +198,19 @@ def test_the_stokes_figures_band_key_says_whether_it_is_predictive_and_when_it_i
     for sigma in (0.0, 0.5):
         fig, ax = plt.subplots()
         F.fig_stokes(presets.get("fall-2010"), ds, m, [(m, sigma)] * 40, ax=ax)
-        texts[sigma] = [t.get_text() for t in ax.get_legend().get_texts()][-1]
+        texts[sigma] = [t.get_text() for t in ax.get_legend().get_texts()][-1].replace("\n", " ")
         plt.close(fig)
-    assert "parameters' posterior" in texts[0.0] and "too narrow to see" in texts[0.0]
+    assert "parameters' posterior" in texts[0.0] and "under 0.1 % wide, too narrow to see" in texts[0.0]
+    assert " 0 %" not in texts[0.0]  # a zero width is said to be under 0.1 %, not rounded to 0
     assert "posterior predictive band" in texts[0.5] and "too narrow" not in texts[0.5]
+
+
+def test_a_band_width_is_given_to_two_digits_and_never_rounded_to_zero():
+    """0.0004 and 0 are under 0.1 %; 0.0123 is 1.2 %; 0.0456 is 4.6 % (hand-worked)."""
+    from granmix.reports.figures.viscous import _percent_width
+
+    assert _percent_width(0.0) == _percent_width(4e-4) == "under 0.1 %"
+    assert _percent_width(0.0123) == "1.2 %" and _percent_width(0.0456) == "4.6 %"
 
 
 def test_the_flow_curve_note_names_the_band_it_draws_and_no_band_it_does_not():

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import textwrap
 from typing import TYPE_CHECKING
 
 from numpy.typing import ArrayLike
@@ -176,12 +177,20 @@ def fig_stokes(
 def _stokes_band_label(draws: list, width: float) -> str:
     """The key of the Stokes figure's band: what it holds, and its width where it is too narrow to see.
 
-    What the band holds is :func:`band_description`'s.
+    What the band holds is :func:`band_description`'s, wrapped to fit the key beside the axes. A
+    width under 0.1 % is said to be that, not rounded to 0.
     """
-    label = f"its {band_description(draws)}"
+    label = band_description(draws)
     if width < 0.05:  # on a log axis spanning decades, under 5 % is inside the line's width
-        label += f" (within {100 * width:.1g} % of the line: too narrow to see)"
-    return label
+        label += f": {_percent_width(width)} wide, too narrow to see"
+    return "\n".join(textwrap.wrap(label, 34))
+
+
+def _percent_width(width: float) -> str:
+    """A relative width as a percentage with two significant digits, or ``under 0.1 %``."""
+    if width < 1e-3:
+        return "under 0.1 %"
+    return f"{100 * width:.2g} %"
 
 
 _VARIANT_STYLE = {"ns2015": dict(marker="s", mfc=None, ls="-"), "ns2015-drag": dict(marker="o", mfc="none", ls="--")}
