@@ -219,12 +219,7 @@ def near_jamming_text() -> str:
         )
         few = [r for r in low if "tau_star few blocks" in r["flags"]]
         if few:
-            text += (
-                " The error of "
-                + " and ".join(f"seed {r['seed']} ({'version 6 re-run' if r['rerun'] else 'original'})" for r in few)
-                + " rests on fewer than 8 blocks of 5 autocorrelation times (flagged `tau_star few blocks`):"
-                " it is the autocorrelation estimate alone, which the batch means could not check."
-            )
+            text += " " + _few_blocks_sentence(few, chi2, len(low) - 1, every=len(few) == len(low))
         means = [r["tau"] for r in high]
         if means:
             rise = np.log10(np.array(means) / mean)
@@ -241,6 +236,42 @@ def near_jamming_text() -> str:
             )
         out.append(text)
     return "\n".join(out)
+
+
+def _few_blocks_sentence(few: list[dict], reduced_chi2: float, dof: int, *, every: bool) -> str:
+    """What the near-jamming reading says of low-rate errors that rest on fewer than 8 blocks.
+
+    Such an error is the autocorrelation estimate alone (the batch means had too few blocks to check
+    it). Where every seed's error is of that kind, the seeds' scatter about their weighted mean is
+    the one check left: its p value, with the number of degrees of freedom it rests on.
+    """
+    from scipy.stats import chi2 as chi2_dist
+
+    def who(r: dict) -> str:
+        return f"seed {r['seed']} ({'version 6 re-run' if r['rerun'] else 'original'})"
+
+    many = len(few) > 1
+    text = (
+        ("The errors of " if many else "The error of ")
+        + " and ".join(who(r) for r in few)
+        + (" rest" if many else " rests")
+        + " on fewer than 8 blocks of 5 autocorrelation times (flagged `tau_star few blocks`): "
+        + ("each is" if many else "it is")
+        + " the autocorrelation estimate alone, which the batch means could not check."
+    )
+    if every:
+        p = float(chi2_dist.sf(reduced_chi2 * dof, dof))
+        text += (
+            f" The seeds' scatter is then the one check of those errors (p = {p:.2g} on {dof} degree"
+            + ("s" if dof > 1 else "")
+            + " of freedom): "
+            + (
+                "it does not say they are too small, though so few degrees of freedom make it a weak check."
+                if p >= 0.05
+                else "it says they are too small."
+            )
+        )
+    return text
 
 
 def main() -> int:

@@ -85,6 +85,22 @@ def test_the_near_jamming_section_states_the_shipped_lubricated_points_at_low_ra
             assert r["unresolved"] or "tau_star non-stationary" in r["flags"]
 
 
+def test_low_rate_errors_on_few_blocks_are_said_unchecked_and_the_seeds_scatter_is_their_one_check(monkeypatch):
+    """One seed on few blocks: its error is unchecked, singular. Two: plural. When every seed's error
+    is of that kind, the seeds' scatter is the one check: reduced chi2 0.12 on 1 dof is p = 0.73
+    (chi2 survival function of 0.12 on 1 dof, from tables: 0.729); 5.0 on 1 dof is p = 0.025, which
+    says the errors are too small."""
+    monkeypatch.syspath_prepend(str(ROOT / "scripts"))
+    mod = _script("lubricated_tables")
+    one = mod._few_blocks_sentence([{"seed": 1, "rerun": True}], 0.12, 1, every=False)
+    assert one.startswith("The error of seed 1 (version 6 re-run) rests on") and "scatter" not in one
+    two = [{"seed": 1, "rerun": True}, {"seed": 2, "rerun": False}]
+    both = mod._few_blocks_sentence(two, 0.12, 1, every=True)
+    assert both.startswith("The errors of seed 1 (version 6 re-run) and seed 2 (original) rest on")
+    assert "p = 0.73 on 1 degree of freedom" in both and "does not say they are too small" in both
+    assert "says they are too small" in mod._few_blocks_sentence(two, 5.0, 1, every=True)
+
+
 @pytest.mark.parametrize(
     ("block", "record"), [("bench-blocks", "bench_blocks"), ("bench-temperature", "bench_temperature")]
 )
