@@ -228,13 +228,19 @@ def reading_text() -> str:
                 else ""
             )
             + (
-                f": this is why the secants fall from {groups[0][1]['median']:.0f} to {groups[1][1]['median']:.0f} "
-                f"when `eta0*` goes from {groups[0][0]} to {groups[1][0]}"
+                f"; the secants' medians fall from {groups[0][1]['median']:.0f} to {groups[1][1]['median']:.0f} "
+                f"when `eta0*` goes from {groups[0][0]} to {groups[1][0]}, the way `n < 1` makes them fall"
+                + (
+                    f", though the secants alone do not tell the two apart (one value for both: p = "
+                    f"{sg['across']['p_agree']:.2g})"
+                    if (sg.get("across") or {}).get("p_agree", 0.0) >= 0.05
+                    else ""
+                )
                 if outside and len(groups) == 2
                 else ""
             )
             + (
-                ", and why Table 1's value, an eq (40) estimate at one `eta0*`, is compared only with the same "
+                ". This is why Table 1's value, an eq (40) estimate at one `eta0*`, is compared only with the same "
                 "estimator at the same `eta0*`."
                 if outside
                 else "."

@@ -125,18 +125,37 @@ def reading_block(doc: dict, report_dir: Path) -> str:
         if len(groups) == 2:
             (k1, g1), (k2, g2) = groups
             dis = [k for k, g in groups if g["n"] >= 2 and g["p_agree"] < 0.05]
+            sec = ce.get("secant") or {}
+            across = sec.get("across") or {}
+            p_one = across.get("p_agree")
+            liquids = f"{g1['median']:.0f} at `eta0* = {k1}` against {g2['median']:.0f} at {k2}"
+            if p_one is not None and p_one < 0.05:
+                between = f"They differ between the two liquids ({liquids}; one value for both: p = {p_one:.2g})"
+            else:
+                between = (
+                    f"Between the two liquids ({liquids}) the data do not reject one value"
+                    + (f" (p = {p_one:.2g}" if p_one is not None else " (")
+                    + (
+                        f"; the probability that the first is the larger is {sec['p_first_above_second']:.2f})"
+                        if sec.get("p_first_above_second") is not None
+                        else ")"
+                    )
+                )
             text += (
                 "The other values are secants, `(tau_lub - tau_dry) / (eta0* gammadot*)` at one rate and at ten and "
-                f"twenty times the paper's `eta0*`: another quantity. They differ between the two liquids "
-                f"({g1['median']:.0f} at `eta0* = {k1}` against {g2['median']:.0f} at {k2})"
+                f"twenty times the paper's `eta0*`: another quantity. {between}"
                 + (
-                    f" and, at `eta0* = {', '.join(dis)}`, between concentrations (Cochran's test rejects one value "
+                    f"; at `eta0* = {', '.join(dis)}` the concentrations disagree (Cochran's test rejects one value "
                     "there)"
                     if dis
                     else ""
                 )
-                + ", so no single pooled `C_eta` is given as identified: the pooled line is a population value with "
-                "its predictive interval for a new `eta0*`, beside the test."
+                + (
+                    ", so no single pooled `C_eta` is given as identified: the pooled line is a population value with "
+                    "its predictive interval for a new `eta0*`, beside the test."
+                    if dis or (p_one is not None and p_one < 0.05)
+                    else "."
+                )
             )
         out.append(text)
     bf = report_dir / "boyer_frame_scores.csv"
