@@ -193,7 +193,7 @@ def seed_factor_text() -> str:
         )
     return (
         "Pooled over the datasets (`granmix/data/dem_seed_scale.json`, written by `scripts/build_seed_scale.py`):\n\n"
-        "| quantity | conditions | datasets | chi2 on dof | scale k [95 %] | Bartlett: datasets share k | "
+        "| quantity | conditions | datasets | chi2 on dof | scale k [95 %] | Bartlett: one k for all datasets | "
         "factor applied |\n|---|---|---|---|---|---|---|\n"
         + "\n".join(rows)
         + "\n\n"

@@ -138,7 +138,9 @@ def reading_text() -> str:
             parts.append(
                 f"at {nu:g}, `eta_v = {a['eta_v']:.3g} +- {a['eta_v_err']:.2g}` against the suspension campaign's "
                 f"independent `{b['eta_v']:.3g} +- {b['eta_v_err']:.2g}` (other packings, other `Sigma`; "
-                f"`z` = {z:.1f}, " + ("they agree" if abs(z) < 2 else "they disagree") + ")"
+                f"`z` = {z:.1f}, "
+                + ("within 2 standard errors" if abs(z) < 2 else "more than 2 standard errors apart")
+                + ")"
             )
         text += ": " + "; ".join(parts) + "."
     else:

@@ -467,8 +467,8 @@ def c_eta_analysis(spec: dict) -> tuple[dict, dict]:
         statements.append(
             f"C_eta secant, eta0* groups pooled: {a['median']:.4g}, "
             f"95 % HDI [{a['hdi95'][0]:.4g}, {a['hdi95'][1]:.4g}], "
-            f"predictive for a new eta0* [{a['predictive95'][0]:.4g}, {a['predictive95'][1]:.4g}]; groups agree: "
-            f"{'yes' if a['p_agree'] >= 0.05 else 'no'} (p = {a['p_agree']:.2g}"
+            f"predictive for a new eta0* [{a['predictive95'][0]:.4g}, {a['predictive95'][1]:.4g}]; one value for both "
+            f"groups: {'not rejected' if a['p_agree'] >= 0.05 else 'rejected'} (p = {a['p_agree']:.2g}"
             + (
                 f", P(C_eta at {sec_summary['pair_order'][0]} > at {sec_summary['pair_order'][1]}) = "
                 f"{sec_summary['p_first_above_second']:.3f}"

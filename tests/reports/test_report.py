@@ -106,7 +106,11 @@ def test_main_job_runs_on_the_shipped_data_and_writes_the_report(tmp_path, capsy
     assert any(line.startswith("C_eta_x10") and ("HDI" in line or "bound" in line) for line in out["summary"])
     # no headline calls a pooled C_eta identified: the groups are pooled only with their agreement test
     pooled = [line for line in out["summary"] if "groups pooled" in line]
-    assert pooled and all("groups agree:" in line and "predictive" in line for line in pooled)
+    # one value for the groups is rejected or not: a test that does not reject does not show that they agree
+    assert pooled and all(
+        re.search(r"one value for both groups: (not )?rejected \(p = ", line) and "predictive" in line
+        for line in pooled
+    )
     assert not any(line.startswith("C_eta =") for line in out["summary"])
     text = (tmp_path / "rep" / "report.html").read_text()
     for fig in (
