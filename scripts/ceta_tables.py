@@ -133,7 +133,7 @@ def channel_text(ids: set) -> str:
 
 def ladder_text(ids: set) -> str:
     """``tau*_lub - tau*_dry = Y + A Sigma^n`` per ``nu``, over the default config's ladder datasets."""
-    from granmix.fitting.c_eta import ladder_analysis, ladder_statement
+    from granmix.fitting.c_eta import ladder_analysis, ladder_statement, pooled_exponent, pooled_exponent_statement
     from granmix.fitting.config import load_config
 
     wanted = load_config(None)["c_eta"].get("ladder") or []
@@ -147,6 +147,9 @@ def ladder_text(ids: set) -> str:
         f"({len(wanted) - len(paired)} more pending):\n"
     ]
     lines += [f"- {ladder_statement(f)}" for f in fits]
+    pooled = pooled_exponent(fits)
+    if pooled is not None:
+        lines.append(f"- {pooled_exponent_statement(pooled)}")
     return "\n".join(lines)
 
 
@@ -158,7 +161,7 @@ def reading_text() -> str:
     """
     import numpy as np
 
-    from granmix.fitting.c_eta import ladder_analysis
+    from granmix.fitting.c_eta import ladder_analysis, pooled_exponent
     from granmix.fitting.config import load_config
 
     ids = {r["id"] for r in gd.list_datasets()}
@@ -214,6 +217,8 @@ def reading_text() -> str:
         ns = ", ".join(f"{f['n']:.2f} [{f['n_95'][0]:.2f}, {f['n_95'][1]:.2f}]" for f in fits)
         outside = [f"{f['nu']:g}" for f in fits if not f["eq36_n_within_95"]]
         y_pos = [f"{f['nu']:g}" for f in fits if not f["eq36_Y_within_95"] and f["Y"] > 0]
+        pooled = pooled_exponent(fits)
+        outside_common = pooled is not None and pooled["p_agree"] >= 0.05 and not pooled["common"]["eq36_n_within_95"]
         out.append(
             f"\nThe `eta0*` ladder fits `Y + A Sigma^n` with `n` = {ns} at `nu` = "
             + ", ".join(f"{f['nu']:g}" for f in fits)
@@ -222,9 +227,24 @@ def reading_text() -> str:
             + "."
             + (f" Its yield-like offset `Y` is positive at {', '.join(y_pos)}." if y_pos else "")
             + (
-                " The liquid's excess therefore does not grow as `C_eta Sigma`, and a `C_eta` measured at one `eta0*`"
-                " does not transfer to another"
-                if outside
+                f" One `n` for every `nu` (Cochran's test does not reject it, p = {pooled['p_agree']:.2g}) is "
+                f"{pooled['common']['n']:.2f} +- {pooled['common']['n_err']:.2f}, and `n = 1` is "
+                + ("inside" if pooled["common"]["eq36_n_within_95"] else "outside")
+                + " its 95 % interval; letting `n` differ between the concentrations, the population value's "
+                f"95 % HDI [{pooled['hdi95'][0]:.2f}, {pooled['hdi95'][1]:.2f}] "
+                + ("holds" if pooled["eq36_n_within_95"] else "excludes")
+                + " 1: three concentrations bound the spread between them only loosely."
+                if pooled is not None and pooled["p_agree"] >= 0.05
+                else ""
+            )
+            + (
+                (
+                    " On the reading of one `n`, the liquid's excess does not grow as `C_eta Sigma`"
+                    if pooled is not None and pooled["eq36_n_within_95"] and outside_common
+                    else " The liquid's excess therefore does not grow as `C_eta Sigma`"
+                )
+                + ", and a `C_eta` measured at one `eta0*` does not transfer to another"
+                if outside or outside_common
                 else ""
             )
             + (
@@ -236,13 +256,13 @@ def reading_text() -> str:
                     if (sg.get("across") or {}).get("p_agree", 0.0) >= 0.05
                     else ""
                 )
-                if outside and len(groups) == 2
+                if (outside or outside_common) and len(groups) == 2
                 else ""
             )
             + (
                 ". This is why Table 1's value, an eq (40) estimate at one `eta0*`, is compared only with the same "
                 "estimator at the same `eta0*`."
-                if outside
+                if outside or outside_common
                 else "."
             )
         )

@@ -116,11 +116,31 @@ def reading_block(doc: dict, report_dir: Path) -> str:
             )
         )
         if ns:
+            pooled = ce.get("ladder_pooled")
+            common = (pooled or {}).get("common")
+            one_n = bool(common) and pooled["p_agree"] >= 0.05
             text += (
                 "The `eta0*` ladder: the excess over the dry partner grows as `Sigma^n` with `n` from "
                 f"{min(ns):.2f} to {max(ns):.2f} (eq (36) has `n = 1`"
                 + (f"; `n = 1` is outside the 95 % interval at {', '.join(outside)}" if outside else "")
-                + "), so the value depends on the `eta0*` it is measured at. "
+                + ")"
+                + (
+                    f"; one `n` for all (not rejected, p = {pooled['p_agree']:.2g}) is {common['n']:.2f} +- "
+                    f"{common['n_err']:.2f}, which "
+                    + ("holds" if common["eq36_n_within_95"] else "excludes")
+                    + " 1, and a population value that lets `n` differ between concentrations "
+                    + ("holds" if pooled["eq36_n_within_95"] else "excludes")
+                    + f" it (HDI [{pooled['hdi95'][0]:.2f}, {pooled['hdi95'][1]:.2f}])"
+                    if one_n
+                    else ""
+                )
+                + (
+                    ", so, on the reading of one `n`, the value depends on the `eta0*` it is measured at. "
+                    if one_n and not common["eq36_n_within_95"] and pooled["eq36_n_within_95"]
+                    else ", so the value depends on the `eta0*` it is measured at. "
+                    if outside or (one_n and not common["eq36_n_within_95"])
+                    else ". "
+                )
             )
         if len(groups) == 2:
             (k1, g1), (k2, g2) = groups

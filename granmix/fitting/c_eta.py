@@ -46,6 +46,8 @@ __all__ = [
     "reference_and_zero",
     "c_eta_analysis",
     "ladder_fit",
+    "pooled_exponent",
+    "pooled_exponent_statement",
     "CONFIG_KEYS",
     "ladder_analysis",
 ]
@@ -484,6 +486,10 @@ def c_eta_analysis(spec: dict) -> tuple[dict, dict]:
             tables["c_eta_ladder.csv"] = cond
             summary["ladder"] = fits
             statements += [ladder_statement(f) for f in fits]
+            pooled = pooled_exponent(fits)
+            if pooled is not None:
+                summary["ladder_pooled"] = pooled
+                statements.append(pooled_exponent_statement(pooled))
     summary["statements"] = statements
     if spec.get("checks"):  # the numerical checks a campaign's builder stored in a dataset's metadata
         ds = get(spec["checks"])
@@ -500,15 +506,20 @@ def ladder_fit(sigma: ArrayLike, excess: ArrayLike, err: ArrayLike) -> dict:
     ``n < 1`` says the liquid changes the contact network (as soft grains sitting on the minimum
     gap would). Weighted least squares (``scipy.optimize.curve_fit``, absolute errors); the errors
     of ``Y``, ``A`` and ``n`` are from the covariance, widened by ``sqrt(chi2 / dof)`` where that
-    exceeds 1. Needs at least four points (three parameters and one degree of freedom).
+    exceeds 1. The 95 % intervals are ``+- 1.96 err`` where the stated errors are taken as they are,
+    and ``+- t err`` with Student's ``t`` on ``dof`` degrees of freedom where the scatter widened them
+    (the scale is then estimated from ``dof`` residuals). Needs at least four points (three
+    parameters and one degree of freedom).
 
     Returns
     -------
     dict
-        ``Y``, ``A``, ``n`` with ``_err`` and 95 % intervals (``+- 1.96 err``), ``chi2``, ``dof``, and
+        ``Y``, ``A``, ``n`` with ``_err`` and 95 % intervals, ``chi2``, ``dof``, ``covariance_scale``,
+        ``interval_quantile`` (1.96, or Student's ``t``), and
         ``eq36_n_within_95``, ``eq36_Y_within_95``: whether eq (36)'s values lie inside them.
     """
     from scipy.optimize import curve_fit
+    from scipy.stats import t as student_t
 
     x, y, e = (np.asarray(v, dtype=float) for v in (sigma, excess, err))
     if x.size < 4:
@@ -523,10 +534,17 @@ def ladder_fit(sigma: ArrayLike, excess: ArrayLike, err: ArrayLike) -> dict:
     dof = int(x.size - 3)
     scale = max(1.0, chi2 / dof) if dof > 0 else 1.0
     sd = np.sqrt(np.diag(cov) * scale)
-    out: dict = {"chi2": chi2, "dof": dof, "n_points": int(x.size), "covariance_scale": scale}
+    q = float(student_t.ppf(0.975, dof)) if scale > 1.0 else 1.96
+    out: dict = {
+        "chi2": chi2,
+        "dof": dof,
+        "n_points": int(x.size),
+        "covariance_scale": scale,
+        "interval_quantile": q,
+    }
     for k, name in enumerate(("Y", "A", "n")):
         out[name], out[f"{name}_err"] = float(p[k]), float(sd[k])
-        out[f"{name}_95"] = (float(p[k] - 1.96 * sd[k]), float(p[k] + 1.96 * sd[k]))
+        out[f"{name}_95"] = (float(p[k] - q * sd[k]), float(p[k] + q * sd[k]))
     out["eq36_n_within_95"] = bool(out["n_95"][0] <= 1.0 <= out["n_95"][1])
     out["eq36_Y_within_95"] = bool(out["Y_95"][0] <= 0.0 <= out["Y_95"][1])
     return out
@@ -587,6 +605,55 @@ def ladder_analysis(paired: list[Dataset], *, nu_c: float | None = None) -> tupl
             entry.update(ladder_fit(g["Sigma"], g["delta_tau_star"], g["delta_tau_star_err"]))
         fits.append(entry)
     return cond.drop(columns=["propagated", "scatter"]), fits
+
+
+def pooled_exponent(fits: list[dict]) -> dict | None:
+    """The ladder's exponent ``n`` pooled over ``nu`` by :func:`hierarchical_normal`, or ``None``.
+
+    Each concentration's ``n`` is tested against eq (36)'s ``n = 1`` on its own first (the fits of
+    :func:`ladder_analysis`); pooled, the test is of the population value, with Cochran's test of
+    whether one ``n`` fits every ``nu``. ``None`` with fewer than two fitted concentrations.
+
+    Returns
+    -------
+    dict
+        :class:`Pooled`'s fields (the population value, letting ``n`` differ between concentrations),
+        with ``nu`` (the concentrations pooled), ``eq36_n_within_95``, and ``common``: the one ``n``
+        of every ``nu`` if they share it (the weighted mean ``sum(w n) / sum(w)``, ``w = 1 / err^2``,
+        its standard error ``sum(w)^(-1/2)``, 95 % interval and ``eq36_n_within_95``).
+    """
+    done = [f for f in fits if "n" in f]
+    if len(done) < 2:
+        return None
+    n, err = np.array([f["n"] for f in done]), np.array([f["n_err"] for f in done])
+    pooled = hierarchical_normal(n, err)._asdict()
+    pooled["nu"] = [f["nu"] for f in done]
+    pooled["eq36_n_within_95"] = bool(pooled["hdi95"][0] <= 1.0 <= pooled["hdi95"][1])
+    # one n for every nu (what the test does not reject, with so few concentrations, is not shown):
+    # the weighted mean, with its standard error
+    w = 1.0 / err**2
+    common, se = float(np.sum(w * n) / np.sum(w)), float(np.sum(w) ** -0.5)
+    pooled["common"] = {
+        "n": common,
+        "n_err": se,
+        "n_95": (common - 1.96 * se, common + 1.96 * se),
+        "eq36_n_within_95": bool(abs(common - 1.0) <= 1.96 * se),
+    }
+    return pooled
+
+
+def pooled_exponent_statement(pooled: dict) -> str:
+    """One line of :func:`pooled_exponent`: the common ``n`` if every ``nu`` shares it, then the population value."""
+    lo, hi = pooled["hdi95"]
+    c = pooled["common"]
+    agree = "not rejected" if pooled["p_agree"] >= 0.05 else "rejected"
+    return (
+        f"eta0* ladder, n over nu = {', '.join(f'{v:g}' for v in pooled['nu'])}: one n for all ({agree}, "
+        f"p = {pooled['p_agree']:.2g}) is {c['n']:.3g} +- {c['n_err']:.2g}, eq (36)'s n = 1 "
+        f"{'inside' if c['eq36_n_within_95'] else 'outside'} its 95 % interval; letting n differ between "
+        f"concentrations, the population value is {pooled['median']:.3g}, 95 % HDI [{lo:.3g}, {hi:.3g}], n = 1 "
+        f"{'inside' if pooled['eq36_n_within_95'] else 'outside'}"
+    )
 
 
 def ladder_statement(fit: dict) -> str:

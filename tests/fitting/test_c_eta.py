@@ -166,6 +166,47 @@ def test_the_ladder_fit_recovers_a_stated_law_and_says_whether_eq_36_holds():
     assert not fit["eq36_n_within_95"] and not fit["eq36_Y_within_95"]
 
 
+def test_the_ladder_fits_95_percent_interval_covers_the_true_exponent_when_the_errors_are_too_small():
+    """Six points of Y + A Sigma^n (n = 0.6) with scatter three times their stated errors: the errors
+    are widened by sqrt(chi2 / dof) on 3 dof, and the interval must use Student's t (3.182 on 3 dof,
+    from tables), not 1.96 (which would cover about 86 %). 400 replicates: coverage within
+    [0.91, 0.98], 3 binomial standard errors about 0.95. With honest errors the quantile is 1.96."""
+    from granmix.fitting.c_eta import ladder_fit
+
+    rng = np.random.default_rng(7)
+    sigma = np.array([0.0, 5.4e-7, 1.08e-6, 2.15e-6, 4.3e-6, 8.6e-6])
+    err = np.full(sigma.size, 2e-5)
+    truth = 1e-3 + 3.0 * sigma**0.6
+    covered, quantiles = 0, set()
+    for _ in range(400):
+        fit = ladder_fit(sigma, truth + 3.0 * err * rng.standard_normal(sigma.size), err)
+        covered += fit["n_95"][0] <= 0.6 <= fit["n_95"][1]
+        if fit["covariance_scale"] > 1.0:
+            quantiles.add(round(fit["interval_quantile"], 3))
+    assert quantiles == {3.182}
+    assert 0.91 <= covered / 400 <= 0.98, covered / 400
+    honest = ladder_fit(sigma, truth + 0.3 * err * rng.standard_normal(sigma.size), err)
+    assert honest["covariance_scale"] == 1.0 and honest["interval_quantile"] == 1.96
+
+
+def test_the_ladders_exponents_pooled_give_one_n_as_a_weighted_mean_and_a_wider_population_value():
+    """n = 0.6 +- 0.1 at two concentrations: one n for both is 0.6 +- 0.1/sqrt(2) = 0.0707 (hand-worked),
+    95 % interval [0.461, 0.739], which excludes eq (36)'s 1; Cochran's Q is 0 (p = 1). The population
+    value, letting n differ, is at 0.6 with an HDI at least as wide. One fitted concentration: no pooling."""
+    from granmix.fitting.c_eta import pooled_exponent, pooled_exponent_statement
+
+    fits = [{"nu": 0.6, "n": 0.6, "n_err": 0.1}, {"nu": 0.62, "n": 0.6, "n_err": 0.1}, {"nu": 0.64, "note": "3"}]
+    pooled = pooled_exponent(fits)
+    c = pooled["common"]
+    assert c["n"] == pytest.approx(0.6) and c["n_err"] == pytest.approx(0.1 / math.sqrt(2))
+    assert c["n_95"] == pytest.approx((0.4614, 0.7386), abs=1e-4) and not c["eq36_n_within_95"]
+    assert pooled["p_agree"] == pytest.approx(1.0) and pooled["nu"] == [0.6, 0.62]
+    assert pooled["median"] == pytest.approx(0.6, abs=0.01)
+    assert pooled["hdi95"][0] <= c["n_95"][0] and pooled["hdi95"][1] >= c["n_95"][1]
+    assert "one n for all (not rejected, p = 1) is 0.6 +- 0.071" in pooled_exponent_statement(pooled)
+    assert pooled_exponent(fits[:1] + fits[2:]) is None
+
+
 def test_an_estimate_whose_interval_reaches_zero_is_a_bound_not_a_confirmation_of_the_reference():
     text = reference_statement(247.0, hierarchical_normal([6000.0, 8000.0], [7000.0, 9000.0])._asdict(), "C_eta")
     assert "not resolved" in text and "neither supported nor excluded" in text and "lies inside" not in text
