@@ -154,8 +154,6 @@ def test_main_job_runs_on_the_shipped_data_and_writes_the_report(tmp_path, capsy
     assert st["calibration"] + st["validation"] + st["report"] <= out["wall_time_s"] + 1e-6
     assert out["machine"]["cores"] >= 1 and out["machine"]["load_average_1min"] >= 0
     # the README's run-time sentence has the form the script writes (its numbers are another run's)
-    import re
-
     said = readme.split("<!-- run-time")[1].split("-->", 1)[1].split("<!-- /run-time -->")[0].strip()
 
     def form(text):  # numbers, and a time's unit (seconds under a minute), replaced
