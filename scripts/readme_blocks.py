@@ -152,14 +152,13 @@ def reading_block(doc: dict, report_dir: Path) -> str:
             if p_one is not None and p_one < 0.05:
                 between = f"They differ between the two liquids ({liquids}; one value for both: p = {p_one:.2g})"
             else:
-                between = (
-                    f"Between the two liquids ({liquids}) the data do not reject one value"
-                    + (f" (p = {p_one:.2g}" if p_one is not None else " (")
-                    + (
-                        f"; the probability that the first is the larger is {sec['p_first_above_second']:.2f})"
-                        if sec.get("p_first_above_second") is not None
-                        else ")"
-                    )
+                said = ([f"p = {p_one:.2g}"] if p_one is not None else []) + (
+                    [f"the probability that the first is the larger is {sec['p_first_above_second']:.2f}"]
+                    if sec.get("p_first_above_second") is not None
+                    else []
+                )
+                between = f"Between the two liquids ({liquids}) the data do not reject one value" + (
+                    f" ({'; '.join(said)})" if said else ""
                 )
             text += (
                 "The other values are secants, `(tau_lub - tau_dry) / (eta0* gammadot*)` at one rate and at ten and "

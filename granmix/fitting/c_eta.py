@@ -629,7 +629,7 @@ def pooled_exponent(fits: list[dict]) -> dict | None:
     pooled = hierarchical_normal(n, err)._asdict()
     pooled["nu"] = [f["nu"] for f in done]
     pooled["eq36_n_within_95"] = bool(pooled["hdi95"][0] <= 1.0 <= pooled["hdi95"][1])
-    # one n for every nu (what the test does not reject, with so few concentrations, is not shown):
+    # one n for every nu, the reading a test that does not reject one n allows but does not prove:
     # the weighted mean, with its standard error
     w = 1.0 / err**2
     common, se = float(np.sum(w * n) / np.sum(w)), float(np.sum(w) ** -0.5)
