@@ -95,6 +95,37 @@ def register(sub: argparse._SubParsersAction) -> None:
     q.add_argument("--id", required=True, help="id of the dataset to write")
     q.add_argument("--out", required=True, help="folder of datasets to write into")
     q.set_defaults(func=cmd_collect_paired)
+    q = dsub.add_parser(
+        "install-lammps",
+        help="build lmp_granmix: the installed LAMMPS library with the corrected sheared lubrication",
+        description="Fetch Debian's LAMMPS source (sha256-checked), patch lubricate/poly's fluid vorticity "
+        "into a new style lubricate/poly/sheared, and compile it with liblammps into lmp_granmix under "
+        "$GRANMIX_LAMMPS_HOME (default ~/.cache/granmix/lammps). Prints the binary's path.",
+    )
+    q.add_argument("--force", action="store_true", help="build again even if this patch's binary exists")
+    q.add_argument(
+        "--apt", action="store_true", help="first install Debian's lammps, liblammps-dev and patch with apt-get"
+    )
+    q.set_defaults(func=cmd_install_lammps)
+
+
+def cmd_install_lammps(args: argparse.Namespace) -> int:
+    """Build ``lmp_granmix`` (:func:`granmix.dem.lammps_build.build_lmp_granmix`) and print its path."""
+    import shutil
+    import subprocess
+    import sys
+
+    from .lammps_build import build_lmp_granmix
+
+    if args.apt and not (shutil.which("mpicxx") and Path("/usr/include/lammps/lammps.h").is_file()):
+        env = {"DEBIAN_FRONTEND": "noninteractive", "PATH": "/usr/sbin:/usr/bin:/sbin:/bin"}
+        install = ["apt-get", "install", "-y", "-qq", "lammps", "liblammps-dev", "patch"]
+        for cmd in (["apt-get", "update", "-qq"], install):
+            if subprocess.run(cmd, env=env, stdout=subprocess.DEVNULL).returncode != 0:
+                raise GranmixError(f"{' '.join(cmd)} failed (root and Debian's package sources are needed)")
+    path = build_lmp_granmix(force=args.force, log=lambda m: print(m, file=sys.stderr))
+    print(path)
+    return 0
 
 
 def cmd_plan(args: argparse.Namespace) -> int:

@@ -4,10 +4,12 @@ from __future__ import annotations
 
 from granmix._errors import GranmixError
 
+from .lammps_build import SHEARED_STYLE
 from .protocols import (
     MAX_DAMPING_PER_STEP,
     PREPARATION_STEPS,
     PROTOCOLS,
+    SHEARED_LUBRICATION_VERSION,
     Protocol,
     StatePoint,
     contact_constants,
@@ -22,6 +24,7 @@ __all__ = [
     "channel_columns",
     "snapshot_every",
     "lubrication_pair_style",
+    "lubrication_style_name",
     "lubricated_pair_coeffs",
     "write_resume_input",
     "write_input",
@@ -129,29 +132,32 @@ def _transient(point: StatePoint, first_segment: int = 1) -> list:
     return lines + ["reset_timestep 0"]
 
 
-def lubrication_pair_style(p: Protocol, kt: float, gamma_n: float) -> str:
+def lubrication_style_name(protocol_version: int) -> str:
+    """``lubricate/poly/sheared`` (the corrected style of ``lmp_granmix``) from version 7, else the stock one."""
+    return SHEARED_STYLE if protocol_version >= SHEARED_LUBRICATION_VERSION else "lubricate/poly"
+
+
+def lubrication_pair_style(p: Protocol, kt: float, gamma_n: float, protocol_version: int = 6) -> str:
     """The ``pair_style`` line of a lubricated protocol: contacts overlaid with lubrication."""
+    name = lubrication_style_name(protocol_version)
     contacts = f"gran/hooke/history 1.0 {kt:.10g} {gamma_n:.10g} {gamma_n / 2:.10g} {p.mu} 1"
-    lub = f"lubricate/poly {p.eta0_star:.10g} {p.flaglog} {p.flagfld} {p.h_min:.6g} {p.h_cut:.6g} 1 0"
+    lub = f"{name} {p.eta0_star:.10g} {p.flaglog} {p.flagfld} {p.h_min:.6g} {p.h_cut:.6g} 1 0"
     if splits_log_terms(p):  # the one-body terms (flagfld) once, from the first style only
-        squeeze = f"lubricate/poly {p.eta0_star:.10g} 0 0 {p.h_min:.6g} {p.h_cut:.6g} 1 0"
+        squeeze = f"{name} {p.eta0_star:.10g} 0 0 {p.h_min:.6g} {p.h_cut:.6g} 1 0"
         return f"pair_style hybrid/overlay {contacts} {lub} {squeeze}"
     return f"pair_style hybrid/overlay {contacts} {lub}"
 
 
-def lubricated_pair_coeffs(p: Protocol) -> list[str]:
+def lubricated_pair_coeffs(p: Protocol, protocol_version: int = 6) -> list[str]:
     """Contacts on all pairs; lubrication with inner and outer cutoffs per type pair (centre distances)."""
+    name = lubrication_style_name(protocol_version)
     ntypes = len(p.diameters)
     split = splits_log_terms(p)
     lines = ["pair_coeff * * gran/hooke/history"]
     for i in range(1, ntypes + 1):
         for j in range(i, ntypes + 1):
             dij = 0.5 * (p.diameters[i - 1] + p.diameters[j - 1])
-            style = (
-                ("lubricate/poly 1" if p.diameters[i - 1] == p.diameters[j - 1] else "lubricate/poly 2")
-                if split
-                else "lubricate/poly"
-            )
+            style = (f"{name} 1" if p.diameters[i - 1] == p.diameters[j - 1] else f"{name} 2") if split else name
             lines.append(f"pair_coeff {i} {j} {style} {dij * (1 + p.h_min):.10g} {dij * (1 + p.h_cut):.10g}")
     return lines
 
@@ -185,7 +191,7 @@ def write_resume_input(point: StatePoint, from_segment: int, *, from_transient_s
         f"read_restart {restart}",  # pair styles and contact history come with it
     ]
     if p.eta0_star > 0:  # hybrid/overlay does not store its sub-styles' coefficients
-        lines += lubricated_pair_coeffs(p)
+        lines += lubricated_pair_coeffs(p, point.protocol_version)
     lines += [
         "comm_modify vel yes",
         f"neighbor {0.3 * d_max:.4g} bin",
@@ -267,8 +273,8 @@ def write_input(point: StatePoint) -> str:
     ]
     # 3. the protocol's contacts, then shear
     if p.eta0_star > 0:
-        lines.append(lubrication_pair_style(p, kt, gamma_n))
-        lines += lubricated_pair_coeffs(p)
+        lines.append(lubrication_pair_style(p, kt, gamma_n, point.protocol_version))
+        lines += lubricated_pair_coeffs(p, point.protocol_version)
     else:
         lines.append(f"pair_style gran/hooke/history 1.0 {kt:.10g} {gamma_n:.10g} {gamma_n / 2:.10g} {p.mu} 1")
         lines.append("pair_coeff * *")

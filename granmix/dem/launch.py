@@ -19,6 +19,8 @@ __all__ = [
     "LammpsNotFound",
     "lammps_binary",
     "lammps_version",
+    "lammps_patch",
+    "refuse_uncorrected_lammps",
     "launch_command",
     "run_lammps",
     "die_with_parent",
@@ -27,7 +29,10 @@ __all__ = [
 ]
 
 
-INSTALL_HINT = "install LAMMPS with: apt-get update && apt-get install -y lammps (Debian; binary 'lmp')"
+INSTALL_HINT = (
+    "install LAMMPS with: apt-get update && apt-get install -y lammps liblammps-dev (Debian), "
+    "then granmix dem install-lammps (the corrected lubrication)"
+)
 
 
 class LammpsNotFound(GranmixError, RuntimeError):
@@ -37,11 +42,52 @@ class LammpsNotFound(GranmixError, RuntimeError):
 
 
 def lammps_binary(explicit: str | None = None) -> str:
-    """The LAMMPS binary to run: ``explicit``, else ``$GRANMIX_LMP``, else ``lmp`` on the PATH."""
-    exe = explicit or os.environ.get("GRANMIX_LMP") or shutil.which("lmp") or shutil.which("lmp_serial")
+    """The LAMMPS binary to run.
+
+    ``explicit``, else ``$GRANMIX_LMP``, else the project's ``lmp_granmix`` for the current patch
+    (:func:`granmix.dem.lammps_build.built_binary`, built by ``granmix dem install-lammps``), else
+    ``lmp`` on the PATH (which cannot run the lubricated protocols of version 7).
+    """
+    from .lammps_build import built_binary
+
+    built = built_binary()
+    exe = (
+        explicit
+        or os.environ.get("GRANMIX_LMP")
+        or (str(built) if built.is_file() else None)
+        or shutil.which("lmp")
+        or shutil.which("lmp_serial")
+    )
     if not exe or not shutil.which(exe):
         raise LammpsNotFound(f"LAMMPS binary not found ({explicit or 'lmp'}); {INSTALL_HINT}")
     return exe
+
+
+def lammps_patch(exe: str) -> str | None:
+    """The lubrication patch ``exe`` was built with (``lubricate/poly/sheared <id>``), or None for a stock LAMMPS.
+
+    ``lmp_granmix --granmix-patch`` prints it; a stock LAMMPS refuses the flag.
+    """
+    try:
+        proc = subprocess.run([exe, "--granmix-patch"], capture_output=True, text=True, timeout=60, errors="replace")
+    except (subprocess.TimeoutExpired, OSError):
+        return None
+    line = proc.stdout.strip()
+    return line if proc.returncode == 0 and line.startswith("lubricate/poly/sheared ") else None
+
+
+def refuse_uncorrected_lammps(exe: str) -> str:
+    """Return ``exe``'s patch line, or raise a one-line error if it lacks the current sheared-lubrication patch."""
+    from .lammps_build import BUILD_HINT, patch_id
+
+    have = lammps_patch(exe)
+    if have is None or have.split()[-1] != patch_id():
+        what = "a stock LAMMPS" if have is None else f"built with patch {have.split()[-1]}"
+        raise LammpsNotFound(
+            f"{exe} is {what}: the lubricated decks of protocol version 7 need lmp_granmix with the "
+            f"sheared-lubrication patch {patch_id()}; {BUILD_HINT}"
+        )
+    return have
 
 
 def lammps_version(exe: str) -> str:

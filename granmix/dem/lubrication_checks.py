@@ -33,7 +33,15 @@ from .launch import lammps_binary
 from .protocols import PROTOCOLS, Protocol, StatePoint, splits_log_terms
 from .reduce import read_series
 
-__all__ = ["ball_melrose_squeeze_force", "two_sphere_forces", "TwoSphereForces", "stress_split", "stokes_drag_force"]
+__all__ = [
+    "ball_melrose_squeeze_force",
+    "two_sphere_forces",
+    "TwoSphereForces",
+    "sheared_two_sphere_forces",
+    "ShearedPairForces",
+    "stress_split",
+    "stokes_drag_force",
+]
 
 
 def ball_melrose_squeeze_force(a_i: float, a_j: float, eta: float, gap: float, v_n: float) -> float:
@@ -150,6 +158,117 @@ def two_sphere_forces(
         thermo = [float(x) for x in log.splitlines()[head + 1].split()]
     virial = np.array(thermo[1:7]) * thermo[7]
     return TwoSphereForces(vals[0, :3], vals[1, :3], vals[0, 3:], vals[1, 3:], virial)
+
+
+@dataclass(frozen=True)
+class ShearedPairForces:
+    """Force and torque (3-vectors) on each sphere of a pair that moves with a simple shear flow."""
+
+    force_1: np.ndarray
+    force_2: np.ndarray
+    torque_1: np.ndarray
+    torque_2: np.ndarray
+    #: the lubrication style that computed them, and the LAMMPS binary that ran it
+    style: str
+    lmp: str
+
+    def as_array(self) -> np.ndarray:
+        """The four vectors in one (4, 3) array: force 1, force 2, torque 1, torque 2."""
+        return np.vstack([self.force_1, self.force_2, self.torque_1, self.torque_2])
+
+
+def sheared_two_sphere_forces(
+    protocol: Protocol,
+    *,
+    box_length: float,
+    shear_rate: float = 0.01,
+    diameters: tuple[float, float] = (1.0, 1.0),
+    gap: float = 0.01,
+    angle_deg: float = 0.0,
+    deform: bool = True,
+    style: str = "lubricate/poly/sheared",
+    lmp: str | None = None,
+) -> ShearedPairForces:
+    """Lubrication of a pair carried by a simple shear flow, through the campaigns' code path.
+
+    Two spheres of ``protocol`` (its liquid, cutoffs, log and one-body flags, the split of the log
+    terms of :func:`~granmix.dem.deck.lubrication_pair_style`) sit at the middle height of a cubic
+    box of side ``box_length``, their line of centres in the shear plane at ``angle_deg`` from the flow
+    ``x`` (0: along it), at surface gap ``gap``.
+    Each moves with the flow, ``v_x = shear_rate (y - y_lo)``, and spins with its vorticity,
+    ``omega_z = -shear_rate / 2``. With ``deform`` the box is sheared as the campaigns shear it
+    (``fix deform 1 xy erate ... remap v``) and ``run 1`` evaluates the forces, so the pair style's
+    shearing branch runs. Without ``deform`` the fluid is at rest and the same motion is imposed
+    (the reference: the pair terms depend on the relative motion only, which for a pair along ``x``
+    is the same in both frames, ``omega x r = -E r``; the one-body terms do not, so the reference
+    is meaningful for the pair terms alone).
+
+    ``style`` names the lubrication style (``lubricate/poly`` for LAMMPS's own, to show its fault);
+    ``lmp`` the binary (default :func:`~granmix.dem.launch.lammps_binary`).
+    """
+    if protocol.eta0_star <= 0:
+        raise GranmixError(f"protocol {protocol.name!r} has no liquid")
+    if not (box_length > 2 * (sum(diameters) + gap)):
+        raise GranmixError(
+            f"box_length = {box_length}: the pair and its periodic images need at least {2 * (sum(diameters) + gap):g}"
+        )
+    types = list(dict.fromkeys(protocol.diameters))
+    t1, t2 = (types.index(d) + 1 for d in diameters)
+    split = splits_log_terms(protocol)
+    coeffs = [
+        ln.replace("lubricate/poly", style, 1) for ln in lubricated_pair_coeffs(protocol) if "gran/hooke" not in ln
+    ]
+    lub = (
+        f"{style} {protocol.eta0_star:.10g} {protocol.flaglog} {protocol.flagfld} {protocol.h_min:.6g} "
+        f"{protocol.h_cut:.6g} 1 0"
+    )
+    squeeze = f" {style} {protocol.eta0_star:.10g} 0 0 {protocol.h_min:.6g} {protocol.h_cut:.6g} 1 0" if split else ""
+    r = 0.5 * (diameters[0] + diameters[1]) + gap
+    L = box_length
+    c, s = math.cos(math.radians(angle_deg)), math.sin(math.radians(angle_deg))
+    x1, y1, x2, y2, z = 0.5 * (L - r * c), 0.5 * (L - r * s), 0.5 * (L + r * c), 0.5 * (L + r * s), 0.5 * L
+    lines = [
+        "units lj",
+        "atom_style sphere",
+        "atom_modify map array",
+        "boundary p p p",
+        "newton off",
+        "comm_modify vel yes",
+        f"region box prism 0 {L:.12g} 0 {L:.12g} 0 {L:.12g} 0 0 0 units box",
+        f"create_box {len(types)} box",
+        f"create_atoms {t1} single {x1:.12g} {y1:.12g} {z:.12g} units box",
+        f"create_atoms {t2} single {x2:.12g} {y2:.12g} {z:.12g} units box",
+        f"set atom 1 diameter {diameters[0]}",
+        f"set atom 2 diameter {diameters[1]}",
+        "set group all density 1.0",
+        f"pair_style hybrid/overlay {lub}{squeeze}",
+        *coeffs,
+        f"set atom 1 vx {shear_rate * y1:.12g} vy 0 vz 0",
+        f"set atom 2 vx {shear_rate * y2:.12g} vy 0 vz 0",
+        f"set group all omega 0 0 {-0.5 * shear_rate:.12g}",
+        "timestep 1e-6",
+        *([f"fix shear all deform 1 xy erate {shear_rate:.12g} remap v"] if deform else []),
+        "thermo_modify format float %.12g",
+        "run 1",
+        "write_dump all custom forces.txt id fx fy fz tqx tqy tqz modify sort id format float %.15g",
+    ]
+    exe = lammps_binary(lmp)
+    with tempfile.TemporaryDirectory(prefix="granmix-lubshear-") as tmp:
+        Path(tmp, "in.lmp").write_text("\n".join(lines) + "\n")
+        proc = subprocess.run(
+            [exe, "-in", "in.lmp", "-log", "log.lammps", "-screen", "none", "-nocite"],
+            cwd=tmp,
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
+        log = Path(tmp, "log.lammps").read_text() if Path(tmp, "log.lammps").exists() else proc.stdout
+        if proc.returncode != 0:
+            err = [ln for ln in (log + proc.stdout).splitlines() if "ERROR" in ln]
+            raise RuntimeError(err[-1] if err else f"LAMMPS exited with status {proc.returncode}")
+        rows = Path(tmp, "forces.txt").read_text().splitlines()[9:]
+        vals = np.array([[float(x) for x in row.split()[1:]] for row in rows])
+    return ShearedPairForces(vals[0, :3], vals[1, :3], vals[0, 3:], vals[1, 3:], style, exe)
 
 
 def stress_split(point: StatePoint, *, lmp: str | None = None, timeout_s: float = 7200.0) -> dict:

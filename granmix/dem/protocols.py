@@ -61,6 +61,8 @@ __all__ = [
     "PROTOCOLS",
     "BASE_NAMES",
     "WITHDRAWN_VERSIONS",
+    "SHEARED_LUBRICATION_VERSION",
+    "needs_sheared_style",
     "SEGMENT_STEPS",
     "PREPARATION_STEPS",
     "MAX_DAMPING_PER_STEP",
@@ -274,7 +276,13 @@ class StatePoint:
     #: 6: as 5, and the series also records the stress by channel (kinetic, contacts, and for a
     #: liquid the lubrication as the pair total less the contacts), and the measurement writes
     #: :data:`SNAPSHOTS_PER_MEASUREMENT` snapshots of the positions and radii, from which the contact
-    #: overlaps are measured (:mod:`granmix.dem.overlaps`); the physics is that of version 5
+    #: overlaps are measured (:mod:`granmix.dem.overlaps`); the physics is that of version 5;
+    #: 7: as 6, with the lubrication of ``lubricate/poly/sheared`` (``lmp_granmix``,
+    #: :mod:`granmix.dem.lammps_build`): LAMMPS's ``lubricate/poly`` adds the spin of the sheared flow
+    #: as ``0.5 h_rate[5]``, a tilt *velocity*, so that its fluid turns ``L_y`` times too fast; the
+    #: corrected style divides by the box length (``docs/lammps-lubricate-shear.md``). Versions up to 6
+    #: of a protocol whose lubrication has tangential terms (:func:`needs_sheared_style`) are refused
+    #: for new runs; dry and squeeze-only protocols are the same physics at 6 and 7
     protocol_version: int = 1
     extra: dict = field(default_factory=dict, compare=False)
 
@@ -307,8 +315,8 @@ class StatePoint:
                 f"n_particles = {self.n_particles}: from 50 to {MAX_PARTICLES} (one job of this protocol; larger "
                 "boxes need MPI ranks and a plan of their own)"
             )
-        if self.protocol_version not in (1, 2, 3, 4, 5, 6):
-            raise GranmixError(f"protocol_version {self.protocol_version} not 1, 2, 3, 4, 5 or 6")
+        if self.protocol_version not in (1, 2, 3, 4, 5, 6, 7):
+            raise GranmixError(f"protocol_version {self.protocol_version} not 1, 2, 3, 4, 5, 6 or 7")
         if (
             not (math.isfinite(self.transient_strain) and math.isfinite(self.measure_strain))
             or self.transient_strain < 0
@@ -493,12 +501,41 @@ def stable_dt_fraction(
     )
 
 
+#: the first protocol version whose lubrication is ``lubricate/poly/sheared``
+SHEARED_LUBRICATION_VERSION = 7
+
+
+def needs_sheared_style(p: Protocol) -> bool:
+    """True if ``p``'s lubrication has terms that the spin of the sheared flow enters.
+
+    The stock fluid vorticity is wrong by the factor ``L_y`` (``docs/lammps-lubricate-shear.md``).
+    It enters the particle spin relative to the fluid, which acts through the tangential (shear
+    and pump, ``flaglog = 1``) pair terms and the one-body rotational drag (``flagfld = 1``). The
+    squeeze term acts along the line of centres, to which ``omega x r`` is normal, so a
+    squeeze-only liquid (``flaglog = flagfld = 0``, the ``lubricated`` protocol) is not affected;
+    ``tests/dem/test_sheared_lubrication.py`` checks both statements in a sheared box.
+    """
+    return p.eta0_star > 0 and bool(p.flaglog or p.flagfld)
+
+
 def refuse_withdrawn(point: StatePoint) -> None:
-    """Raise ``ValueError`` naming the point and the reason if its protocol version is withdrawn."""
+    """Raise :class:`GranmixError` naming the point and the reason if its protocol version is withdrawn.
+
+    Besides :data:`WITHDRAWN_VERSIONS`, a version before :data:`SHEARED_LUBRICATION_VERSION` of a
+    protocol that :func:`needs_sheared_style` is refused: its deck names LAMMPS's stock
+    ``lubricate/poly``, whose sheared fluid spins ``L_y`` times too fast.
+    """
     if point.protocol_version in WITHDRAWN_VERSIONS:
         raise GranmixError(
             f"{point.key}: DEM protocol version {point.protocol_version} is withdrawn: "
             f"{WITHDRAWN_VERSIONS[point.protocol_version]}; plan the point with protocol_version=5"
+        )
+    p = PROTOCOLS[point.protocol]
+    if point.protocol_version < SHEARED_LUBRICATION_VERSION and needs_sheared_style(p):
+        raise GranmixError(
+            f"{point.key}: protocol {p.name!r} at version {point.protocol_version} lubricates with LAMMPS's "
+            "stock lubricate/poly, whose sheared fluid spins L_y times too fast "
+            f"(docs/lammps-lubricate-shear.md); plan the point with protocol_version={SHEARED_LUBRICATION_VERSION}"
         )
 
 

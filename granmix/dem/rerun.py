@@ -27,7 +27,7 @@ from .plan import campaign_status, load_plan, plan_campaign, write_json_atomic
 from .protocols import StatePoint
 from .records import point_to_record
 
-__all__ = ["RERUN_VERSION", "plan_rerun", "rerun_comparison", "rerun_folder"]
+__all__ = ["RERUN_VERSION", "plan_rerun", "plan_correction", "rerun_comparison", "rerun_folder"]
 
 #: the protocol version a re-run plans its points at (errors by ``emcee.autocorr.integrated_time``,
 #: the drift fix, overlaps and the stress by channel recorded, series kept)
@@ -105,3 +105,47 @@ def rerun_comparison(source: str | Path, keys: set[str] | None = None) -> dict |
     table = lambda results: pd.DataFrame([dict(point_to_record(r), key=r["key"]) for r in results])  # noqa: E731
     comp = compare_reruns(table(new), table(old), on=["key"]) if old else {"states": [], "n": 0}
     return dict(comp, **out)
+
+
+def plan_correction(
+    source: str | Path,
+    select,
+    *,
+    version: int,
+    reason: str,
+    keys: list[str] | None = None,
+    folder: str | Path | None = None,
+) -> Path:
+    """Plan the points of campaign ``source`` that ``select(point)`` picks again at ``version``, beside it.
+
+    A correction is a re-run of some points only (those a fault touched), in
+    ``<source>-v<version>``; its plan records ``corrects`` (the source's name) and ``reason``.
+    Unlike :func:`plan_rerun` it does not mark the source ``superseded_by``: the source's results
+    stay what the shipped datasets read until the correction is complete and every product that
+    depends on it is rebuilt at once (a dataset of half corrected, half faulty rows would be
+    neither). ``keys`` restricts the points further to those keys. ``folder``: where to plan it
+    (default ``<source>-v<version>``). Planning again adds nothing already planned.
+    """
+    source = Path(source)
+    plan = load_plan(source)
+    folder = Path(folder) if folder is not None else rerun_folder(source, version)
+    if (folder / "campaign.json").exists():
+        other = load_plan(folder).get("corrects")
+        if other != source.name:
+            raise GranmixError(
+                f"{folder / 'campaign.json'}: a campaign that does not correct {source.name!r} "
+                f"(its corrects is {other!r}); it is left as it is"
+            )
+    points = [
+        replace(pt, protocol_version=version)
+        for pt in (StatePoint(**p) for p in plan["points"])
+        if pt.protocol_version < version and select(pt) and (keys is None or pt.key in keys)
+    ]
+    if not points:
+        raise GranmixError(f"{source}: no point to correct at version {version}")
+    path = plan_campaign(folder, points, name=folder.name, time_limit_s=plan.get("time_limit_s"))
+    fixed = load_plan(folder)
+    fixed["corrects"] = source.name
+    fixed["reason"] = reason
+    write_json_atomic(path, fixed)
+    return path

@@ -14,7 +14,15 @@ from pathlib import Path
 
 from granmix._errors import GranmixError
 
-from .launch import die_with_parent, lammps_binary, lammps_version, launch_command, run_lammps
+from .launch import (
+    die_with_parent,
+    lammps_binary,
+    lammps_patch,
+    lammps_version,
+    launch_command,
+    refuse_uncorrected_lammps,
+    run_lammps,
+)
 from .locks import acquire
 from .logs import loop_time, merged_series, point_progress, progress_text
 from .plan import (
@@ -110,6 +118,7 @@ def _run_point_locked(point, folder, work, exe, time_limit_s, mpi_ranks, launche
         "protocol": PROTOCOLS[point.protocol].as_dict(),
         "input_sha256_16": input_hash(text),
         "lammps_version": lammps_version(exe),
+        "lammps_patch": lammps_patch(exe),
         "host": socket.gethostname(),
         "platform": platform.platform(),
         "mpi_ranks": mpi_ranks,
@@ -295,6 +304,13 @@ def _queue(folder, exclude, retry_failed):
     return todo, st
 
 
+def _needs_corrected_lammps(point: StatePoint) -> bool:
+    """True for a point whose deck names ``lubricate/poly/sheared`` (a lubricated point of version 7 on)."""
+    from .protocols import SHEARED_LUBRICATION_VERSION
+
+    return PROTOCOLS[point.protocol].eta0_star > 0 and point.protocol_version >= SHEARED_LUBRICATION_VERSION
+
+
 def run_campaign(
     folder: str | Path,
     *,
@@ -330,6 +346,8 @@ def run_campaign(
         return st
     exe = lammps_binary(lmp)
     launch_command([exe], mpi_ranks, launcher)  # a bad launcher or rank count is refused before any point
+    if any(_needs_corrected_lammps(p) for p in todo):
+        refuse_uncorrected_lammps(exe)
     (Path(folder) / STOP_FILE).unlink(missing_ok=True)  # a new run clears an earlier stop
     jobs = jobs or max(1, (os.cpu_count() or 1) // max(1, mpi_ranks))
     t0 = time.time()

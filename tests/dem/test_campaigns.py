@@ -219,6 +219,7 @@ def test_missing_lammps_says_how_to_install(tmp_path, monkeypatch):
     from granmix.dem.launch import LammpsNotFound, lammps_binary
 
     monkeypatch.setenv("PATH", str(tmp_path))
+    monkeypatch.setenv("GRANMIX_LAMMPS_HOME", str(tmp_path / "no-build"))  # nor a built lmp_granmix
     monkeypatch.delenv("GRANMIX_LMP", raising=False)
     with pytest.raises(LammpsNotFound, match="apt-get install -y lammps"):
         lammps_binary()

@@ -112,8 +112,9 @@ def test_cutoffs_are_in_units_of_the_pair_mean_radius_as_ness_and_sun_state_them
     p = PROTOCOLS["ns2015"]
     # h_min = 0.001 a_ij and h_c = 0.05 a_ij, a_ij = d_ij / 2: in units of d_ij half of that
     assert p.h_min == pytest.approx(0.001 / 2) and p.h_cut == pytest.approx(0.05 / 2)
-    text = write_input(StatePoint("ns2015", 0.55, 1e-3, n_particles=100, protocol_version=4))
-    assert "pair_coeff 1 2 lubricate/poly 2 1.2006 1.23" in text  # d_12 = 1.2: 1.2 (1 + 0.0005), 1.2 (1 + 0.025)
+    text = write_input(StatePoint("ns2015", 0.55, 1e-3, n_particles=100, protocol_version=7))
+    # d_12 = 1.2: 1.2 (1 + 0.0005), 1.2 (1 + 0.025)
+    assert "pair_coeff 1 2 lubricate/poly/sheared 2 1.2006 1.23" in text
 
 
 def test_time_step_that_would_make_the_squeeze_damping_unstable_is_refused():
@@ -124,10 +125,10 @@ def test_time_step_that_would_make_the_squeeze_damping_unstable_is_refused():
     c = 6 * math.pi * 6.45e-3 * (a * a / (2 * a)) ** 2 / (0.0005 * 1.0)
     assert lubrication_damping_per_step(p, dt) >= c * dt / (m / 2) * (1 - 1e-12)
     with pytest.raises(ValueError, match="dt_fraction <="):
-        write_input(StatePoint(p.name, 0.55, 1e-3, n_particles=100, protocol_version=4))
-    ok = StatePoint(p.name, 0.55, 1e-3, n_particles=100, protocol_version=4, dt_fraction=0.005)
+        write_input(StatePoint(p.name, 0.55, 1e-3, n_particles=100, protocol_version=7))
+    ok = StatePoint(p.name, 0.55, 1e-3, n_particles=100, protocol_version=7, dt_fraction=0.005)
     assert lubrication_damping_per_step(p, contact_constants(p, 0.005)[1]) <= MAX_DAMPING_PER_STEP
-    assert "lubricate/poly 0.00645 1 0" in write_input(ok)
+    assert "lubricate/poly/sheared 0.00645 1 0" in write_input(ok)
 
 
 @needs_lammps

@@ -145,7 +145,7 @@ def test_a_superseded_by_that_names_a_folder_which_is_not_its_rerun_is_an_error(
 
 
 def test_a_pair_is_formed_by_one_deck_the_original_pair_until_both_partners_are_rerun(tmp_path):
-    lub = StatePoint("ns2015", 0.58, 1e-3, n_particles=200, protocol_version=4)
+    lub = StatePoint("lubricated", 0.58, 1e-3, n_particles=200, protocol_version=4)  # squeeze only: v4 is allowed
     dry = StatePoint("bidisperse-dry", 0.58, 1e-3, n_particles=200, protocol_version=4)
     folder = tmp_path / "susp"
     plan_campaign(folder, [lub, dry])
@@ -153,10 +153,10 @@ def test_a_pair_is_formed_by_one_deck_the_original_pair_until_both_partners_are_
     _write_result(folder, dry, 2.0e-3, 2e-5, acf=False)
     v6 = plan_rerun(folder).parent
     _write_result(v6, StatePoint(**dict(lub.as_dict(), protocol_version=6)), 3.1e-3, 4e-5, acf=True)
-    (pair,) = pair_results(folder, "ns2015", "bidisperse-dry")
+    (pair,) = pair_results(folder, "lubricated", "bidisperse-dry")
     assert [r["point"]["protocol_version"] for r in pair] == [4, 4]  # the dry partner is not re-run yet
     _write_result(v6, StatePoint(**dict(dry.as_dict(), protocol_version=6)), 2.1e-3, 3e-5, acf=True)
-    (pair,) = pair_results(folder, "ns2015", "bidisperse-dry")
+    (pair,) = pair_results(folder, "lubricated", "bidisperse-dry")
     assert [r["point"]["protocol_version"] for r in pair] == [6, 6]
     assert pair[0]["tau_star"] - pair[1]["tau_star"] == pytest.approx(1.0e-3)
 

@@ -142,7 +142,7 @@ def test_paired_dataset_holds_the_lubricated_minus_dry_stress_of_runs_on_the_sam
     from granmix.dem.protocols import StatePoint
     from granmix.dem.runner import run_campaign
 
-    kw = dict(n_particles=100, transient_strain=0.2, measure_strain=0.3, protocol_version=4, dt_fraction=0.016)
+    kw = dict(n_particles=100, transient_strain=0.2, measure_strain=0.3, protocol_version=7, dt_fraction=0.016)
     pts = [StatePoint(p, 0.60, 1e-3, **kw) for p in ("ns2015", "bidisperse-dry")]
     pts.append(StatePoint("ns2015", 0.60, 1e-3, **dict(kw, dt_fraction=0.02)))  # no partner: left out
     plan_campaign(tmp_path / "c", pts)
