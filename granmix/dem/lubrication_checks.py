@@ -29,8 +29,9 @@ import numpy as np
 from granmix._errors import GranmixError
 
 from .deck import lubricated_pair_coeffs, write_input
+from .lammps_build import SHEARED_STYLE
 from .launch import lammps_binary
-from .protocols import PROTOCOLS, Protocol, StatePoint, splits_log_terms
+from .protocols import PROTOCOLS, Protocol, StatePoint, measurement_plan, splits_log_terms
 from .reduce import read_series
 
 __all__ = [
@@ -41,6 +42,7 @@ __all__ = [
     "ShearedPairForces",
     "stress_split",
     "stokes_drag_force",
+    "sheared_box_run",
 ]
 
 
@@ -333,4 +335,82 @@ def stress_split(point: StatePoint, *, lmp: str | None = None, timeout_s: float 
         out["tau_lubrication_direct"] = float(np.mean(-arr[:, col["c_plub[4]"]]))
     for k in ("tau_contacts", "tau_lubrication", "tau_kinetic"):
         out[f"{k}_share"] = out[k] / total if total else float("nan")
+    return out
+
+
+def sheared_box_run(
+    point: StatePoint,
+    box: tuple[float, float, float],
+    *,
+    stock_lubrication: bool = False,
+    lmp: str | None = None,
+    timeout_s: float = 7200.0,
+) -> dict:
+    """Run ``point``'s own deck in a box of sides ``box = (L_x, L_y, L_z)`` and reduce it, with the mean spin.
+
+    The deck is :func:`~granmix.dem.deck.write_input`'s (packing, compression, transient and
+    measurement), with the cube of side ``L`` replaced by ``box`` (same volume, so the same
+    concentration; the product must equal ``L^3`` to 1e-9) and the series extended by the mean
+    particle spin ``<omega_z>``. ``stock_lubrication`` swaps ``lubricate/poly/sheared`` for LAMMPS's
+    own ``lubricate/poly`` (to measure the fault). Returns the reduction of
+    :func:`~granmix.dem.reduce.reduce_series` plus ``spin_z``, its ``spin_z_sem`` and ``spin_ratio``,
+    ``<omega_z> / (-gammadot / 2)`` (1 for spheres that turn with the mean flow's vorticity).
+    """
+    from .reduce import block_statistics, integrated_autocorrelation_time, reduce_series
+
+    text = write_input(point)
+    L = measurement_plan(point).box_length
+    Lx, Ly, Lz = (float(v) for v in box)
+    if not math.isclose(Lx * Ly * Lz, L**3, rel_tol=1e-9):
+        raise GranmixError(f"box {box}: its volume {Lx * Ly * Lz:.6g} is not the point's {L**3:.6g}")
+    L_start = L * (point.nu / 0.15) ** (1.0 / 3.0)
+    s = L_start / L
+    rate = point.shear_rate_star
+    old_new = [
+        (
+            f"region box prism 0 {L_start:.10g} 0 {L_start:.10g} 0 {L_start:.10g} 0 0 0 units box",
+            f"region box prism 0 {s * Lx:.10g} 0 {s * Ly:.10g} 0 {s * Lz:.10g} 0 0 0 units box",
+        ),
+        (
+            f"fix squeeze all deform 1 x final 0 {L:.12g} y final 0 {L:.12g} z final 0 {L:.12g} remap x",
+            f"fix squeeze all deform 1 x final 0 {Lx:.12g} y final 0 {Ly:.12g} z final 0 {Lz:.12g} remap x",
+        ),
+        (
+            f"velocity all ramp vx 0 {rate * L:.12g} y 0 {L:.12g} sum no units box",
+            f"velocity all ramp vx 0 {rate * Ly:.12g} y 0 {Ly:.12g} sum no units box",
+        ),
+        (
+            "compute ptens all pressure tdef\n",
+            "compute ptens all pressure tdef\ncompute om all property/atom omegaz\ncompute spin all reduce ave c_om\n",
+        ),
+        (" c_Tgran v_Tvar v_udrift", " c_Tgran v_Tvar v_udrift c_spin"),
+    ]
+    for old, new in old_new:
+        if old not in text:
+            raise RuntimeError(f"the deck of {point.key} has no line {old.strip()!r} to change")
+        text = text.replace(old, new, 1 if old.startswith(" c_Tgran") else -1)
+    if stock_lubrication:
+        text = text.replace(f"{SHEARED_STYLE} ", "lubricate/poly ")
+    exe = lammps_binary(lmp)
+    with tempfile.TemporaryDirectory(prefix="granmix-box-") as tmp:
+        Path(tmp, "in.lmp").write_text(text)
+        proc = subprocess.run(
+            [exe, "-in", "in.lmp", "-log", "log.lammps", "-screen", "none", "-nocite"],
+            cwd=tmp,
+            capture_output=True,
+            text=True,
+            timeout=timeout_s,
+        )
+        log = Path(tmp, "log.lammps").read_text() if Path(tmp, "log.lammps").exists() else proc.stdout
+        if proc.returncode != 0 or "GRANMIX_DONE" not in log:
+            err = [ln for ln in log.splitlines() if "ERROR" in ln]
+            raise RuntimeError(err[-1] if err else f"LAMMPS exited with status {proc.returncode}")
+        parts = [read_series(f) for f in sorted(Path(tmp).glob("series.*.txt"), key=lambda f: int(f.suffixes[0][1:]))]
+    header = parts[0][0]
+    arr = np.vstack([a for _, a in parts])
+    out = reduce_series(header, arr, point.samples_per_strain)
+    spin = arr[:, header.index("c_spin")]
+    mean, sem, _, _ = block_statistics(spin, integrated_autocorrelation_time(spin))
+    out.update(spin_z=mean, spin_z_sem=sem, spin_ratio=mean / (-0.5 * rate), spin_ratio_sem=sem / (0.5 * rate))
+    out.update(box=[Lx, Ly, Lz], key=point.key, stock_lubrication=stock_lubrication, lammps_binary=exe)
     return out

@@ -27,7 +27,14 @@ from .plan import campaign_status, load_plan, plan_campaign, write_json_atomic
 from .protocols import StatePoint
 from .records import point_to_record
 
-__all__ = ["RERUN_VERSION", "plan_rerun", "plan_correction", "rerun_comparison", "rerun_folder"]
+__all__ = [
+    "RERUN_VERSION",
+    "plan_rerun",
+    "plan_correction",
+    "correction_comparison",
+    "rerun_comparison",
+    "rerun_folder",
+]
 
 #: the protocol version a re-run plans its points at (errors by ``emcee.autocorr.integrated_time``,
 #: the drift fix, overlaps and the stress by channel recorded, series kept)
@@ -149,3 +156,49 @@ def plan_correction(
     fixed["reason"] = reason
     write_json_atomic(path, fixed)
     return path
+
+
+def correction_comparison(folder: str | Path) -> dict:
+    """The finished points of correction campaign ``folder`` against the faulty runs they correct.
+
+    :func:`granmix.dem.checks.compare_reruns` on the two runs of each finished state (matched on
+    the key), plus per state the lubrication channel's share of ``tau*`` in each run, and a summary:
+    how many points are finished of how many, the mean and RMS shift of ``tau*`` in combined
+    standard errors, how many moved by more than 2, and how many had a negative lubrication
+    channel before and after. The shifts are not noise around zero: the correction changes the
+    physics, so the distribution is the measurement of the fault's size, point by point.
+    """
+    folder = Path(folder)
+    plan = load_plan(folder)
+    if not plan.get("corrects"):
+        raise GranmixError(f"{folder / 'campaign.json'}: not a correction campaign (no 'corrects')")
+    source = folder.with_name(str(plan["corrects"]))
+    old_by_key = {r["key"]: r for r in campaign_status(source, follow_rerun=False)["done"]}
+    new = [r for r in campaign_status(folder, follow_rerun=False)["done"] if r["key"] in old_by_key]
+    out: dict = {"corrects": source.name, "n_points": len(plan["points"]), "n_done": len(new)}
+    if not new:
+        return out
+    table = lambda results: pd.DataFrame([dict(point_to_record(r), key=r["key"]) for r in results])  # noqa: E731
+    comp = compare_reruns(table(new), table([old_by_key[r["key"]] for r in new]), on=["key"])
+    share = {}
+    for r in new:
+        o = old_by_key[r["key"]]
+        share[r["key"]] = {
+            w: (res.get("tau_star_lubrication", float("nan")) / res["tau_star"]) for w, res in (("new", r), ("old", o))
+        }
+    for row in comp["states"]:
+        row["lubrication_share_new"] = share[row["key"]]["new"]
+        row["lubrication_share_old"] = share[row["key"]]["old"]
+        row["protocol"] = next(r["point"]["protocol"] for r in new if r["key"] == row["key"])
+    z = [row["tau_star_shift_z"] for row in comp["states"]]
+    out.update(
+        comp,
+        mean_shift_z_tau=float(sum(z) / len(z)),
+        n_moved_over_2se_tau=int(sum(abs(v) > 2 for v in z)),
+        n_negative_lubrication_old=int(sum(s["old"] < 0 for s in share.values())),
+        n_negative_lubrication_new=int(sum(s["new"] < 0 for s in share.values())),
+        note="shift_z: (corrected - faulty) / hypot(sem_corrected, sem_faulty) of tau* and p*; "
+        "lubrication_share: the lubrication channel's tau* (pair forces less contacts, as LAMMPS books "
+        "the xy virial) over the total",
+    )
+    return out

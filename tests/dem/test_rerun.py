@@ -169,3 +169,38 @@ def test_running_a_superseded_campaign_is_refused_with_the_folder_to_run_instead
     assert main(["dem", "run", str(folder)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "superseded by its re-run 'dry-v6'" in err[0] and str(folder.with_name("dry-v6")) in err[0]
+
+
+def test_a_correction_reruns_only_the_selected_points_and_measures_each_shift_against_the_faulty_run(tmp_path):
+    from dataclasses import replace
+
+    from granmix.dem.rerun import correction_comparison, plan_correction
+
+    pts = [StatePoint("lubricated", nu, 1e-3, n_particles=200, protocol_version=5) for nu in (0.55, 0.58, 0.62)]
+    source = tmp_path / "susp"
+    plan_campaign(source, pts)
+    old = {0.55: (1.0e-3, -2e-4), 0.58: (2.0e-3, 1e-4), 0.62: (4.0e-3, 1e-4)}  # tau*, lubrication channel
+    for pt in pts:
+        _write_result(source, pt, old[pt.nu][0], 3e-5, acf=True)
+        res = json.loads(result_path(source, pt).read_text())
+        write_json_atomic(result_path(source, pt), dict(res, tau_star_lubrication=old[pt.nu][1]))
+    fixed = plan_correction(source, lambda p: p.nu < 0.6, version=7, reason="a test", folder=tmp_path / "fix").parent
+    plan = load_plan(fixed)
+    assert plan["corrects"] == "susp" and plan["reason"] == "a test"
+    assert sorted(p["nu"] for p in plan["points"]) == [0.55, 0.58]  # 0.62 is not selected
+    assert "superseded_by" not in load_plan(source)  # the source stays what the datasets read
+    assert correction_comparison(fixed)["n_done"] == 0
+    new = replace(pts[0], protocol_version=7)
+    _write_result(fixed, new, 1.09e-3, 4e-5, acf=True)
+    res = json.loads(result_path(fixed, new).read_text())
+    write_json_atomic(result_path(fixed, new), dict(res, tau_star_lubrication=5e-5))
+    comp = correction_comparison(fixed)
+    assert (comp["n_points"], comp["n_done"]) == (2, 1)
+    (row,) = comp["states"]
+    assert row["tau_star_shift_z"] == pytest.approx((1.09e-3 - 1.0e-3) / np.hypot(4e-5, 3e-5))  # = 1.8
+    assert comp["n_moved_over_2se_tau"] == 0
+    assert row["lubrication_share_old"] == pytest.approx(-0.2)
+    assert row["lubrication_share_new"] == pytest.approx(5e-5 / 1.09e-3)
+    assert (comp["n_negative_lubrication_old"], comp["n_negative_lubrication_new"]) == (1, 0)
+    with pytest.raises(GranmixError, match="not a correction campaign"):
+        correction_comparison(source)
