@@ -2,7 +2,8 @@
 
 Every folder granmix writes carries a marker file, :data:`MARKER`, naming what wrote it. An
 existing output is replaced only if it carries that marker (or the caller passes
-``force=True``): a folder the program did not write is never deleted. The swap is two renames,
+``force=True``, which then keeps the files granmix did not write): a folder the program did not
+write is never deleted, with or without ``force``. The swap is two renames,
 and the old copy is kept, under a hidden sibling name, until the new one is in place; if the
 second rename fails the old copy is moved back. A crash between the two renames leaves the old
 copy beside the output path, never nothing.
@@ -22,7 +23,15 @@ from granmix._errors import GranmixError
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = ["MARKER", "OutputExistsError", "replace_folder", "is_granmix_output", "temporary_sibling"]
+__all__ = [
+    "MARKER",
+    "OutputExistsError",
+    "replace_folder",
+    "is_granmix_output",
+    "temporary_sibling",
+    "package_folder",
+    "check_output",
+]
 
 #: the marker file of every folder granmix writes
 MARKER = ".granmix-output"
@@ -87,51 +96,85 @@ def marker_of(folder: Path) -> dict | None:
     return doc if isinstance(doc, dict) else None
 
 
+def package_folder() -> Path:
+    """The installed ``granmix`` package: no command writes its output into it."""
+    return Path(__file__).resolve().parent
+
+
+def _foreign_files(out: Path, mark: dict) -> list[str]:
+    known = set(mark.get("files") or []) | {MARKER}
+    return sorted(
+        str(p.relative_to(out))
+        for p in out.rglob("*")
+        if (p.is_file() or p.is_symlink()) and str(p.relative_to(out)) not in known
+    )
+
+
 def check_output(out: Path, kind: str, *, force: bool = False, reading: tuple = (), protected: tuple = ()) -> None:
     """Refuse, before any work, an output folder granmix must not replace; nothing is changed.
 
-    ``out`` may not be (or be inside, or contain) a folder the command reads (``reading``): a report
-    written over its results destroys what it renders. An existing ``out`` must be granmix's own
-    output (its marker) of the same ``kind`` (a calibration does not replace a dataset), holding
-    no file granmix did not write there (a user's notes inside a results folder are not deleted
-    with it). ``force`` overrides the last three, never the first. Nor does it a folder inside one of
-    ``protected`` (the shipped datasets: a command's output is never written into the package).
+    The rules, by construction (``--force`` never deletes or overwrites what granmix did not write):
+
+    * ``out`` may not be (or be inside, or contain) a folder the command reads (``reading``), nor
+      lie inside one of ``protected`` (the installed package, with its shipped datasets);
+    * ``out`` may be missing, or an empty folder;
+    * otherwise it must be a real folder (not a symlink) carrying granmix's marker of the same
+      ``kind``, with the list of the files granmix wrote there. A folder without the marker (a
+      repository, a home folder, ``docs/``), or with another kind's, is refused with or without
+      ``force``;
+    * files in it that granmix did not write (a user's notes in a results folder) are refused
+      without ``force``; with ``force`` the replacement keeps them as they are
+      (:func:`replace_folder` carries them over) and replaces only granmix's own files. A legacy
+      marker without a file list is replaced only with ``force``.
     """
-    out = Path(out).resolve()
+    out_given = Path(out)
+    out = out_given.resolve()
     for p in protected:
         p = Path(p).resolve()
         if out == p or p in out.parents:
-            raise OutputExistsError(f"{out}: inside {p}, granmix's shipped data; write your output elsewhere")
+            raise OutputExistsError(
+                f"{out}: inside {p}, granmix's installed package (its code and shipped data); write your output "
+                "elsewhere"
+            )
     for r in reading:
         r = Path(r).resolve()
         if out == r or r in out.parents or out in r.parents:
             raise OutputExistsError(
                 f"{out}: the output would replace {r}, which this command reads; choose another output"
             )
-    if force or not out.exists():
+    if out_given.is_symlink():
+        raise OutputExistsError(f"{out_given}: is a symbolic link (to {out}); granmix writes only into real folders")
+    if not out.exists():
         return
     if not out.is_dir():
         raise OutputExistsError(f"{out}: exists and is not a folder; choose another output path")
+    if not any(out.iterdir()):
+        return
     mark = marker_of(out)
     if mark is None:
+        first = sorted(p.name for p in out.iterdir())[0]
         raise OutputExistsError(
-            f"{out}: the folder exists and was not written by granmix (it has no {MARKER}); "
-            "nothing was changed. Choose another output path, or pass --force to replace it"
+            f"{out}: the folder exists and was not written by granmix (no {MARKER}; it holds {first!r} among "
+            "others); nothing was changed, with or without --force. Choose a new or empty output folder"
         )
     if mark.get("kind") not in (None, kind):
         raise OutputExistsError(
-            f"{out}: the folder holds granmix's {mark.get('kind')}, not a {kind}; nothing was changed. Choose another "
-            "output path, or pass --force to replace it"
+            f"{out}: the folder holds granmix's {mark.get('kind')}, not a {kind}; nothing was changed, with or "
+            "without --force. Choose another output folder"
         )
-    known = set(mark.get("files") or []) | {MARKER}
-    foreign = sorted(
-        str(p.relative_to(out)) for p in out.rglob("*") if p.is_file() and str(p.relative_to(out)) not in known
-    )
-    if foreign and mark.get("files") is not None:
+    if mark.get("files") is None:
+        if not force:
+            raise OutputExistsError(
+                f"{out}: granmix's older output without a list of its files; nothing was changed. Pass --force to "
+                "replace it, or choose another output folder"
+            )
+        return
+    foreign = _foreign_files(out, mark)
+    if foreign and not force:
         shown = ", ".join(foreign[:5]) + (f" and {len(foreign) - 5} more" if len(foreign) > 5 else "")
         raise OutputExistsError(
             f"{out}: holds files granmix did not write there ({shown}); nothing was changed. Move them, choose "
-            "another output path, or pass --force to replace the folder with them"
+            "another output folder, or pass --force to replace granmix's own files and keep these"
         )
 
 
@@ -180,6 +223,20 @@ def replace_folder(tmp: Path, out: Path, *, kind: str = "output", force: bool = 
     if not out.exists():
         os.replace(tmp, out)
         return
+    mark = marker_of(out)
+    if mark is not None and mark.get("files") is not None:  # --force: the user's files stay as they are
+        keep = _foreign_files(out, mark)
+        clash = [name for name in keep if (tmp / name).exists() or (tmp / name).is_symlink()]
+        if clash:
+            raise OutputExistsError(
+                f"{out / clash[0]}: a file granmix did not write, where the new {kind} has one of that name; "
+                "nothing was changed. Move it, or choose another output folder"
+            )
+        for name in keep:
+            (tmp / name).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(out / name, tmp / name, follow_symlinks=False)
+    elif any(out.iterdir()) and mark is None:  # an empty folder is the only unmarked one replaced
+        raise OutputExistsError(f"{out}: was not written by granmix; nothing was changed")
     old = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.old-"))
     os.rmdir(old)
     os.replace(out, old)

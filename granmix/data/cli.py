@@ -178,16 +178,15 @@ def cmd_validate(args: argparse.Namespace) -> int:
 
 def cmd_import(args: argparse.Namespace) -> int:
     """``granmix data import-wpd``: a WebPlotDigitizer project or CSV into a dataset of kind ``digitised``."""
-    from granmix._atomic import check_output
+    from granmix._atomic import check_output, package_folder
 
     from .dataset import check_dataset_id, write_dataset
-    from .registry import SHIPPED
     from .wpd import WPDError, read_wpd_csv, read_wpd_project, to_dataset
 
     f = Path(args.file)
     check_dataset_id(args.id)  # before any reading: an id that would hide or escape its folder
     # a user's dataset is never written into the package, nor over another kind of granmix output
-    check_output(Path(args.out) / args.id, "dataset", force=args.force, reading=(f,), protected=(SHIPPED,))
+    check_output(Path(args.out) / args.id, "dataset", force=args.force, reading=(f,), protected=(package_folder(),))
     if args.rel_error is not None and not (math.isfinite(args.rel_error) and 0 < args.rel_error < 1):
         raise WPDError(f"--rel-error {args.rel_error:g}: a relative uncertainty is a number between 0 and 1")
     if not f.exists():
@@ -239,17 +238,16 @@ def cmd_import(args: argparse.Namespace) -> int:
 
 def cmd_import_table(args: argparse.Namespace) -> int:
     """``granmix data import-table``: another authors' plain-text table into a dataset of kind ``tabulated``."""
-    from granmix._atomic import check_output
+    from granmix._atomic import check_output, package_folder
 
     from .dataset import write_dataset
-    from .registry import SHIPPED
     from .tables import block_to_dataset, read_table_blocks
 
     f = Path(args.file)
     for opt in ("citation", "access_route", "attribution"):  # the provenance is stated, never left empty
         if not str(getattr(args, opt) or "").strip():
             raise GranmixError(f"--{opt.replace('_', '-')} is empty: other authors' numbers ship with their {opt}")
-    check_output(Path(args.out), "dataset", force=True, reading=(f,), protected=(SHIPPED,))
+    check_output(Path(args.out), "dataset", force=True, reading=(f,), protected=(package_folder(),))
     blocks = read_table_blocks(f, extra_columns=args.extra_columns)
     ids = [args.id] if len(blocks) == 1 else [f"{args.id}-b{k}" for k in range(1, len(blocks) + 1)]
     for did, block in zip(ids, blocks):

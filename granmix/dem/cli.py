@@ -133,7 +133,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
     from dataclasses import replace
 
     from .plan import default_points, plan_campaign
-    from .protocols import StatePoint, custom_protocol
+    from .protocols import CURRENT_PROTOCOL_VERSION, StatePoint, custom_protocol
 
     pts = default_points(args.protocol, n_particles=args.n_particles, seeds=tuple(args.seeds))
     proto = args.protocol
@@ -152,7 +152,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
         nus = args.nu or sorted({p.nu for p in pts})
         rates = args.shear_rate_star or sorted({p.shear_rate_star for p in pts})
         pts = [
-            StatePoint(proto, nu, r, seed=s, n_particles=args.n_particles, protocol_version=5)
+            StatePoint(proto, nu, r, seed=s, n_particles=args.n_particles, protocol_version=CURRENT_PROTOCOL_VERSION)
             for s in args.seeds
             for nu in nus
             for r in rates

@@ -69,7 +69,7 @@ def lammps_patch(exe: str) -> str | None:
     ``lmp_granmix --granmix-patch`` prints it; a stock LAMMPS refuses the flag.
     """
     try:
-        proc = subprocess.run([exe, "--granmix-patch"], capture_output=True, text=True, timeout=60, errors="replace")
+        proc = subprocess.run([exe, "--granmix-patch"], capture_output=True, text=True, timeout=20, errors="replace")
     except (subprocess.TimeoutExpired, OSError):
         return None
     line = proc.stdout.strip()

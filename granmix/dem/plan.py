@@ -17,7 +17,7 @@ from numpy.typing import ArrayLike
 from granmix._atomic import write_json_atomic, write_text_atomic
 from granmix._errors import GranmixError
 
-from .protocols import PROTOCOLS, StatePoint, measurement_plan, refuse_withdrawn
+from .protocols import CURRENT_PROTOCOL_VERSION, PROTOCOLS, StatePoint, measurement_plan, refuse_withdrawn
 
 __all__ = [
     "write_text_atomic",
@@ -104,7 +104,7 @@ def default_points(protocol: str, n_particles: int = 1000, seeds: tuple[int, ...
                     n_particles=n_particles,
                     transient_strain=2.0 if r < 1e-2 else 5.0,
                     measure_strain=meas,
-                    protocol_version=5,
+                    protocol_version=CURRENT_PROTOCOL_VERSION,
                     dt_fraction=dt,
                 )
             )

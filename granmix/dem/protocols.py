@@ -62,6 +62,7 @@ __all__ = [
     "BASE_NAMES",
     "WITHDRAWN_VERSIONS",
     "SHEARED_LUBRICATION_VERSION",
+    "CURRENT_PROTOCOL_VERSION",
     "needs_sheared_style",
     "SEGMENT_STEPS",
     "PREPARATION_STEPS",
@@ -503,6 +504,8 @@ def stable_dt_fraction(
 
 #: the first protocol version whose lubrication is ``lubricate/poly/sheared``
 SHEARED_LUBRICATION_VERSION = 7
+#: the version new plans use
+CURRENT_PROTOCOL_VERSION = 7
 
 
 def needs_sheared_style(p: Protocol) -> bool:
@@ -528,7 +531,8 @@ def refuse_withdrawn(point: StatePoint) -> None:
     if point.protocol_version in WITHDRAWN_VERSIONS:
         raise GranmixError(
             f"{point.key}: DEM protocol version {point.protocol_version} is withdrawn: "
-            f"{WITHDRAWN_VERSIONS[point.protocol_version]}; plan the point with protocol_version=5"
+            f"{WITHDRAWN_VERSIONS[point.protocol_version]}; plan the point with "
+            f"protocol_version={CURRENT_PROTOCOL_VERSION}"
         )
     p = PROTOCOLS[point.protocol]
     if point.protocol_version < SHEARED_LUBRICATION_VERSION and needs_sheared_style(p):

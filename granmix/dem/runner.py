@@ -118,7 +118,8 @@ def _run_point_locked(point, folder, work, exe, time_limit_s, mpi_ranks, launche
         "protocol": PROTOCOLS[point.protocol].as_dict(),
         "input_sha256_16": input_hash(text),
         "lammps_version": lammps_version(exe),
-        "lammps_patch": lammps_patch(exe),
+        # the lubrication patch of the binary (None: a stock LAMMPS); a dry deck has no lubrication to patch
+        "lammps_patch": lammps_patch(exe) if PROTOCOLS[point.protocol].eta0_star > 0 else None,
         "host": socket.gethostname(),
         "platform": platform.platform(),
         "mpi_ranks": mpi_ranks,

@@ -145,10 +145,9 @@ def calibrate(
         resume_chain = rpath / "chain.h5"
         out = rpath if out in (None, "results/default") else out
     outp = Path(out)
-    from granmix._atomic import check_output
-    from granmix.data.registry import SHIPPED
+    from granmix._atomic import check_output, package_folder
 
-    check_output(outp, "calibration results", force=force, protected=(SHIPPED,))  # before any work
+    check_output(outp, "calibration results", force=force, protected=(package_folder(),))  # before any work
     cfg = load_config(config) if not isinstance(config, dict) else dict(config)
     problem = problem_from_config(cfg)
     samp_cfg = dict(problem.config["sampling"])

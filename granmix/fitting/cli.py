@@ -131,9 +131,15 @@ def cmd_compare(args: argparse.Namespace) -> int:
     """``granmix compare``: the config's rheology comparison, printed (and written with ``--out``)."""
     from pathlib import Path
 
-    from granmix._atomic import check_output, replace_folder, temporary_sibling, write_csv_atomic, write_json_atomic
+    from granmix._atomic import (
+        check_output,
+        package_folder,
+        replace_folder,
+        temporary_sibling,
+        write_csv_atomic,
+        write_json_atomic,
+    )
     from granmix._errors import GranmixError
-    from granmix.data.registry import SHIPPED
 
     from .config import load_config, problem_from_config
     from .rheology_comparison import rheology_comparison
@@ -144,7 +150,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
         raise GranmixError(f"{args.config or 'default'}: the config has no compare section")
     out = Path(args.out) if args.out else None
     if out is not None:
-        check_output(out, "rheology comparison", force=args.force, protected=(SHIPPED,))
+        check_output(out, "rheology comparison", force=args.force, protected=(package_folder(),))
     tables, summary = rheology_comparison(cfg["compare"])
     if out is not None:
         out.parent.mkdir(parents=True, exist_ok=True)

@@ -66,12 +66,11 @@ def cmd_run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     results = Path(args.results) if args.results else out.with_name(out.name + "-results")
 
-    from granmix._atomic import check_output
-    from granmix.data.registry import SHIPPED
+    from granmix._atomic import check_output, package_folder
 
     # checked before any work: the report never replaces its own results, nor either the shipped data
-    check_output(out, "report", force=args.force, reading=(results,), protected=(SHIPPED,))
-    check_output(results, "calibration results", force=args.force, reading=(out,), protected=(SHIPPED,))
+    check_output(out, "report", force=args.force, reading=(results,), protected=(package_folder(),))
+    check_output(results, "calibration results", force=args.force, reading=(out,), protected=(package_folder(),))
 
     load = round(os.getloadavg()[0], 2)  # the machine's load as the run begins: DEM runs beside it slow it
     _log.info("[run] 1/3 calibrating")

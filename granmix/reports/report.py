@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Callable
 import numpy as np
 import pandas as pd
 
-from granmix._atomic import replace_folder, temporary_sibling
+from granmix._atomic import package_folder, replace_folder, temporary_sibling
 from granmix.data import load
 from granmix.fitting.results import load_results
 from granmix.model import presets
@@ -168,10 +168,9 @@ def make_report(
     The report reads the results folder and writes nothing into it.
     """
     from granmix._atomic import check_output
-    from granmix.data.registry import SHIPPED
 
     # before any work: never over the results it reads, never into the shipped data, never over another kind
-    check_output(Path(out_dir), "report", force=force, reading=(Path(results_path),), protected=(SHIPPED,))
+    check_output(Path(out_dir), "report", force=force, reading=(Path(results_path),), protected=(package_folder(),))
     res = load_results(results_path)
     if (Path(results_path) / "chain.h5").exists():  # a damaged chain is refused before any drawing
         from granmix.fitting.results import check_chain_file

@@ -43,13 +43,16 @@ def test_an_existing_folder_granmix_did_not_write_is_refused_and_left_as_it_was(
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["important"]  # no temporary left
 
 
-def test_granmix_replaces_its_own_output_and_force_replaces_a_foreign_one(tmp_path):
+def test_granmix_replaces_its_own_output_and_force_does_not_replace_a_foreign_one(tmp_path):
     assert _import(tmp_path) == 0
     assert (tmp_path / "out" / "important" / MARKER).is_file()
     assert _import(tmp_path) == 0  # its own: replaced
     (tmp_path / "out" / "important" / MARKER).unlink()
+    before = {p.name: p.read_bytes() for p in (tmp_path / "out" / "important").iterdir() if p.is_file()}
     assert _import(tmp_path) == 2
-    assert _import(tmp_path, "--force") == 0
+    assert _import(tmp_path, "--force") == 2  # without granmix's marker it is not granmix's to replace
+    after = {p.name: p.read_bytes() for p in (tmp_path / "out" / "important").iterdir() if p.is_file()}
+    assert after == before
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["important"]
 
 
@@ -64,7 +67,7 @@ def test_output_folders_get_the_permissions_of_a_normally_made_folder(tmp_path):
 def test_a_failed_swap_puts_the_old_output_back(tmp_path, monkeypatch):
     out = tmp_path / "res"
     out.mkdir()
-    (out / MARKER).write_text("{}")
+    (out / MARKER).write_text('{"files": ["keep.txt"]}')
     (out / "keep.txt").write_text("old")
     new = tmp_path / ".res.new"
     new.mkdir()
