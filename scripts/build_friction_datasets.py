@@ -4,7 +4,7 @@
 
 Writes ``granmix-dem-dry-mu<mu>`` (kind ``simulated``) for every friction of the campaign that
 has finished points, each with its provenance, its pending points and, in ``friction_series``,
-the measured jamming point (``granmix.dem.friction.friction_point``). Where that
+the measured jamming point (``granmix.analysis.friction.friction_point``). Where that
 measurement exists, the dataset's material takes ``nu_c = nu_J`` and ``tan_phi_ss`` = the
 measured quasi-static stress ratio (so that a calibration of ``a0`` uses them); eq (1) and the
 appendix formula stay in ``friction_series`` for comparison. ``mu = 0.5`` is
@@ -24,9 +24,9 @@ import json
 import os
 from pathlib import Path
 
+from granmix.analysis.friction import FRICTION_METHOD, friction_point
 from granmix.data.dataset import read_dataset, write_dataset
 from granmix.dem.collect import collect_dataset
-from granmix.dem.friction import FRICTION_METHOD, friction_point
 from granmix.dem.plan import campaign_status, load_plan
 from granmix.dem.protocols import PROTOCOLS
 from granmix.model import nu_c_from_friction

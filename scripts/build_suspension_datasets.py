@@ -9,7 +9,7 @@ Writes, each of kind ``simulated`` with its provenance:
 * ``granmix-dem-paired-<protocol>``: the lubricated-minus-dry differences of the paired runs;
 * in each lubricated dataset's metadata, ``suspension_reference``: the variant, its role, the
   measured jamming point of the packing and the four acceptance checks of
-  :mod:`granmix.dem.suspension` over all ``eta0*`` of the variant;
+  :mod:`granmix.analysis.suspension` over all ``eta0*`` of the variant;
 * ``superseded_by`` in the old squeeze-only ``granmix-dem-lubricated``, with why.
 
 Re-running it replaces what it wrote before (each dataset folder atomically) and nothing else.
@@ -23,19 +23,19 @@ from pathlib import Path
 
 import numpy as np
 
-from granmix.data.dataset import read_dataset, write_dataset
-from granmix.dem.collect import collect_dataset
-from granmix.dem.jamming import jamming_point
-from granmix.dem.paired import collect_paired_dataset, direct_C_eta, pair_results
-from granmix.dem.plan import campaign_status, load_plan
-from granmix.dem.protocols import BASES, PROTOCOLS
-from granmix.dem.suspension import (
+from granmix.analysis.jamming import jamming_point
+from granmix.analysis.suspension import (
     acceptance_checks,
     agitation_finding,
     equal_stokes_pairs,
     passed_count,
     suspension_frame,
 )
+from granmix.data.dataset import read_dataset, write_dataset
+from granmix.dem.collect import collect_dataset
+from granmix.dem.paired import collect_paired_dataset, direct_C_eta, pair_results
+from granmix.dem.plan import campaign_status, load_plan
+from granmix.dem.protocols import BASES, PROTOCOLS
 
 ROLES = {
     "ns2015": "faithful to Ness & Sun (2015): squeeze, shear and pump lubrication, cutoffs in units of the radius; "
@@ -70,7 +70,7 @@ def measured_jamming(folder) -> dict:
     fit = jamming_point(nu, p, s)
     fit.update(
         method="p* = a (nu - nu_J)^(2/3), weighted least squares over the dry partners above 0.585 at "
-        "gammadot* = 1e-3 (granmix.dem.jamming.jamming_point); a is the model's a0 of eq (19) "
+        "gammadot* = 1e-3 (granmix.analysis.jamming.jamming_point); a is the model's a0 of eq (19) "
         "for this packing (mu = 1, diameters 1 and 1.4, stresses in units of the small diameter)",
         points=[{"nu": float(a), "p_star": float(b), "p_star_sem": float(c)} for a, b, c in zip(nu, p, s)],
     )

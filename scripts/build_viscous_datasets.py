@@ -10,7 +10,7 @@ version 6 (``overlap_over_hmin_mean``: the control ``delta / h_min``):
   material has one ``eta0*``, so a dataset holds one liquid; the map spans ``St`` through ``eta0*``);
 * ``granmix-dem-viscous-bidisperse-dry``: the dry partners (the same packing, no liquid);
 * in each lubricated dataset's metadata, ``viscous_map``: the summary of
-  :func:`granmix.dem.viscous_map.viscous_map_summary` (``eta_v``, ``alpha`` per ``nu`` with errors,
+  :func:`granmix.analysis.viscous_map.viscous_map_summary` (``eta_v``, ``alpha`` per ``nu`` with errors,
   the softness test, the inertial branch, Boyer at the same distance from jamming) and the ids
   of the map's datasets. The jamming point is the one measured on this packing by the
   suspension campaign (``granmix-dem-bidisperse-dry``; the ``suspension`` step ships it).
@@ -27,12 +27,12 @@ from pathlib import Path
 import pandas as pd
 
 from granmix._atomic import write_text_atomic
+from granmix.analysis.suspension import suspension_frame
+from granmix.analysis.viscous_map import viscous_map_summary
 from granmix.data.dataset import flagged, read_dataset, write_dataset
 from granmix.dem.collect import collect_dataset
 from granmix.dem.plan import campaign_status, load_plan
 from granmix.dem.protocols import PROTOCOLS
-from granmix.dem.suspension import suspension_frame
-from granmix.dem.viscous_map import viscous_map_summary
 
 PREFIX = "granmix-dem-viscous-"
 DRY = "bidisperse-dry"

@@ -61,8 +61,8 @@ def frictionless_text() -> str:
     import dataclasses
 
     import granmix.data as gd
+    from granmix.analysis.friction import friction_point
     from granmix.data.tables import NU_C_MAX
-    from granmix.dem.friction import friction_point
     from granmix.model import nu_c_from_friction
 
     ds = gd.load("granmix-dem-dry-mu0")
@@ -119,7 +119,7 @@ def reading_text() -> str:
     import pandas as pd
 
     import granmix.data as gd
-    from granmix.dem.friction import friction_point
+    from granmix.analysis.friction import friction_point
     from granmix.dem.plan import campaign_status
     from granmix.dem.records import DRIFT_LIMIT, machine_time_s
     from granmix.model import presets

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 import granmix.data as gd
-from granmix.dem.suspension import suspension_frame
+from granmix.analysis.suspension import suspension_frame
 from granmix.reports.markdown import markdown_table
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -159,7 +159,7 @@ def jamming_text() -> str:
     table1 = presets.get("ness-sun-2015")
     return (
         "The measured jamming point of this packing (its dry partners; `p* = a (nu - nu_J)^(2/3)`, "
-        "`granmix.dem.jamming.jamming_point`): "
+        "`granmix.analysis.jamming.jamming_point`): "
         f"`nu_J = {jp['nu_J']:.4f}` (interval {jp['nu_J_low']:.4f} to {jp['nu_J_high']:.4f}), `a = {jp['a']:.3g}`, "
         f"from {jp['n']} points (chi2 {jp['chi2']:.1f} on {jp['dof']} dof). Table 1 gives `nu_c = {table1.nu_c:g}` "
         f"for `mu = {table1.mu:g}`."
@@ -192,8 +192,8 @@ def reading_text() -> str:
     Each bullet names the control it varies (distance from jamming, ``St``, the stress scale at
     one ``St``, the time step) and whether a miss is the data's or the check's.
     """
+    from granmix.analysis.suspension import BOYER_MIN_DISTANCE, HARD_LIMIT, VISCOUS_ST_MAX
     from granmix.data.laws import BOYER_2011, boyer_relative_viscosity
-    from granmix.dem.suspension import BOYER_MIN_DISTANCE, HARD_LIMIT, VISCOUS_ST_MAX
 
     out = []
     names = {"ns2015": "faithful (`ns2015`)", "ns2015-drag": "drag (`ns2015-drag`)"}

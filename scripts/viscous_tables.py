@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 import granmix.data as gd
-from granmix.dem.suspension import suspension_frame
+from granmix.analysis.suspension import suspension_frame
 from granmix.reports.markdown import markdown_table
 from granmix.reports.sections import viscous_map_table
 
@@ -34,7 +34,7 @@ def map_text() -> str:
         steady=np.where(f["steady"], "", "flagged"),
     )[["nu", "St", "eta0_star", "shear_rate_star", "Sigma", "eta_r", "delta_over_hmin", "steady"]]
     pending = summary.get("pending_points") or 0
-    from granmix.dem.viscous_map import viscous_fits
+    from granmix.analysis.viscous_map import viscous_fits
     from granmix.validation.model_findings import bagnold_findings, crossover_findings
 
     model = crossover_findings(viscous_fits(summary), dss[0].material) + bagnold_findings(
@@ -73,8 +73,8 @@ def reading_text() -> str:
     The bullets name their control (``delta / h_min``, ``St``, the distance from jamming) and say
     whether a miss is the data's or the check's; a rebuild rewrites them with the tables.
     """
+    from granmix.analysis.suspension import HARD_LIMIT, VISCOUS_ST_MAX
     from granmix.data.laws import BOYER_2011
-    from granmix.dem.suspension import HARD_LIMIT, VISCOUS_ST_MAX
 
     ids = sorted(r["id"] for r in gd.list_datasets() if r["id"].startswith(PREFIX))
     if not ids:

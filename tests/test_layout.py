@@ -1,4 +1,4 @@
-"""The parts depend one way: model <- data <- dem <- fitting, validation <- reports <- cli."""
+"""The parts depend one way: model, stats <- data <- dem <- analysis <- fitting, validation <- reports <- cli."""
 
 import ast
 from pathlib import Path
@@ -7,11 +7,13 @@ ROOT = Path(__file__).resolve().parents[1] / "granmix"
 #: a part may import only the parts listed for it (and the package's private helpers)
 ALLOWED = {
     "model": set(),
-    "data": {"model"},
-    "dem": {"model", "data"},
-    "fitting": {"model", "data", "dem"},
-    "validation": {"model", "data", "dem"},
-    "reports": {"model", "data", "dem", "fitting", "validation"},
+    "stats": set(),
+    "data": {"model", "stats"},
+    "dem": {"model", "stats", "data"},
+    "analysis": {"model", "stats", "data", "dem"},
+    "fitting": {"model", "stats", "data", "dem", "analysis"},
+    "validation": {"model", "stats", "data", "dem", "analysis"},
+    "reports": {"model", "stats", "data", "dem", "analysis", "fitting", "validation"},
 }
 
 

@@ -25,6 +25,7 @@ import subprocess
 import tarfile
 import tempfile
 import urllib.request
+from collections.abc import Callable
 from pathlib import Path
 
 from granmix._errors import GranmixError
@@ -44,12 +45,12 @@ SHEARED_STYLE = "lubricate/poly/sheared"
 
 #: the Debian source package of the installed LAMMPS: its original archive and the sha256 that
 #: Debian's ``lammps_20220106.git7586adbb6a+ds1-2.dsc`` states for it
-DEBIAN_SOURCE = {
+DEBIAN_SOURCE: dict[str, str] = {
     "version": "20220106.git7586adbb6a+ds1",
     "lammps_version": "LAMMPS 29 Sep 2021 - Update 2",
     "url": "http://deb.debian.org/debian/pool/main/l/lammps/lammps_20220106.git7586adbb6a+ds1.orig.tar.xz",
     "sha256": "65146c615ad24d8b8bc64f4e05e86226a7f1fdb45c0b5ea9416562b9f3863082",
-    "size": 80348740,
+    "size_bytes": "80348740",
 }
 
 BUILD_HINT = "build it with: granmix dem install-lammps (needs Debian's lammps and liblammps-dev, and mpicxx)"
@@ -87,14 +88,14 @@ def _sha256(path: Path) -> str:
     return h.hexdigest()
 
 
-def _source_archive(home: Path, log) -> Path:
+def _source_archive(home: Path, log: Callable[[str], object]) -> Path:
     """The Debian source archive, downloaded once (to ``<name>.part``, renamed when its hash matches)."""
     archive = home / Path(DEBIAN_SOURCE["url"]).name
     if archive.is_file() and _sha256(archive) == DEBIAN_SOURCE["sha256"]:
         return archive
     home.mkdir(parents=True, exist_ok=True)
     part = archive.with_suffix(archive.suffix + ".part")
-    log(f"downloading {DEBIAN_SOURCE['url']} ({DEBIAN_SOURCE['size'] / 1e6:.0f} MB)")
+    log(f"downloading {DEBIAN_SOURCE['url']} ({int(DEBIAN_SOURCE['size_bytes']) / 1e6:.0f} MB)")
     try:
         with urllib.request.urlopen(DEBIAN_SOURCE["url"], timeout=120) as r, open(part, "wb") as f:
             shutil.copyfileobj(r, f, 1 << 20)
@@ -141,7 +142,7 @@ def _need(tool: str, what: str) -> str:
     return exe
 
 
-def build_lmp_granmix(*, force: bool = False, log=print) -> Path:
+def build_lmp_granmix(*, force: bool = False, log: Callable[[str], object] = print) -> Path:
     """Build (or find) ``lmp_granmix`` for the current patch; returns its path.
 
     Parameters

@@ -15,6 +15,7 @@ point as the re-run progresses, and each row says which rule gave its errors (``
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 
@@ -116,7 +117,7 @@ def rerun_comparison(source: str | Path, keys: set[str] | None = None) -> dict |
 
 def plan_correction(
     source: str | Path,
-    select,
+    select: Callable[[StatePoint], bool],
     *,
     version: int,
     reason: str,

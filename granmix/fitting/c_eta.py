@@ -33,12 +33,11 @@ from numpy.typing import ArrayLike
 from granmix._errors import GranmixError
 from granmix.data.dataset import Dataset, flagged
 from granmix.model.kinetic_theory import J_jammed_limit
+from granmix.stats.pooling import hierarchical_normal
 
 __all__ = [
     "SeededLine",
     "seeded_line",
-    "Pooled",
-    "hierarchical_normal",
     "granular_slope",
     "eq40_estimators",
     "secant_groups",
@@ -93,108 +92,6 @@ def seeded_line(x: ArrayLike, y: ArrayLike, u: ArrayLike, seed: ArrayLike) -> Se
         dof,
         int(x.size),
         len(seeds),
-    )
-
-
-class Pooled(NamedTuple):
-    """What a normal hierarchical model says of estimates ``c_k +- e_k`` of one quantity."""
-
-    median: float  #: population value, posterior median
-    hdi95: tuple  #: its 95 % highest-density interval
-    spread_median: float  #: between-condition standard deviation ``tau``, posterior median
-    spread_upper95: float  #: its 95 % upper bound
-    predictive95: tuple  #: 95 % interval for a new condition
-    q: float  #: Cochran's Q (weighted scatter about the weighted mean)
-    dof: int
-    p_agree: float  #: p-value of Q under "one value for all" (chi-square, dof = n - 1)
-    n: int
-    log: bool  #: whether the model was in ``ln`` of the quantity (values are back-transformed)
-
-    @property
-    def agree(self) -> bool:
-        """The conditions are consistent with one value (p >= 0.05)."""
-        return self.n < 2 or self.p_agree >= 0.05
-
-
-def _hdi_from_grid(grid: np.ndarray, density: np.ndarray, mass: float = 0.95) -> tuple[float, float]:
-    p = density / density.sum()
-    order = np.argsort(p)[::-1]
-    keep = np.zeros(p.size, dtype=bool)
-    keep[order[: int(np.searchsorted(np.cumsum(p[order]), mass)) + 1]] = True
-    return float(grid[keep].min()), float(grid[keep].max())
-
-
-def _quantile_from_grid(grid: np.ndarray, density: np.ndarray, q: float) -> float:
-    c = np.cumsum(density)
-    return float(np.interp(q, c / c[-1], grid))
-
-
-def hierarchical_normal(
-    estimates: ArrayLike, errors: ArrayLike, *, log: bool = False, spread_max: float | None = None
-) -> Pooled:
-    """Pool estimates ``c_k +- e_k`` by ``c_k ~ N(mu, e_k^2 + tau^2)``, flat priors on ``mu`` and on
-    ``tau`` in ``[0, spread_max]``, integrated on a grid (exact up to the grid).
-
-    Parameters
-    ----------
-    estimates, errors : array_like
-        One value and its standard error per condition.
-    log : bool
-        Model ``ln c`` (errors ``e / c``): for a positive quantity known to a relative precision.
-    spread_max : float, optional
-        Upper bound of the flat prior on ``tau`` (default: twice the range of the estimates plus
-        their largest error, in the model's space). With few conditions the data bound ``tau``
-        only loosely, and the population interval widens accordingly: that is what they can say.
-
-    Returns
-    -------
-    Pooled
-        With ``tau`` bounded to 0 the population posterior is the weighted mean ``sum(w c) / sum(w)``
-        with standard error ``sum(w)^(-1/2)``; the test of ``tests/fitting/test_c_eta.py`` checks it.
-    """
-    c = np.asarray(estimates, dtype=float)
-    e = np.asarray(errors, dtype=float)
-    if c.size == 0 or c.shape != e.shape or not np.all(e > 0) or not np.all(np.isfinite(c)):
-        raise GranmixError("pooling needs finite estimates with positive errors, as many of each")
-    if log:
-        if not np.all(c > 0):
-            raise GranmixError("pooling in ln needs positive estimates")
-        c, e = np.log(c), e / c
-    w = 1.0 / e**2
-    mean_w = float(np.sum(w * c) / np.sum(w))
-    q = float(np.sum(w * (c - mean_w) ** 2))
-    dof = c.size - 1
-    from scipy.special import chdtrc  # the chi-square survival function
-
-    p_agree = float(chdtrc(dof, q)) if dof > 0 else 1.0
-    span = float(np.ptp(c)) + float(e.max())
-    tmax = spread_max if spread_max is not None else 2.0 * span
-    mu = np.linspace(c.min() - 6 * e.max() - span, c.max() + 6 * e.max() + span, 1201)
-    tau = np.linspace(0.0, tmax, 301)
-    var = e[None, None, :] ** 2 + tau[None, :, None] ** 2
-    ll = -0.5 * np.sum((c[None, None, :] - mu[:, None, None]) ** 2 / var + np.log(var), axis=-1)
-    post = np.exp(ll - ll.max())
-    p_mu = post.sum(axis=1)
-    p_tau = post.sum(axis=0)
-    # predictive for a new condition: mu + tau z, (mu, tau) drawn from the grid posterior (fixed seed)
-    rng = np.random.default_rng(0)
-    cum = np.cumsum(post.ravel())
-    k = np.minimum(np.searchsorted(cum, rng.random(40000) * cum[-1]), cum.size - 1)
-    draws = mu[k // tau.size] + tau[k % tau.size] * rng.standard_normal(k.size)
-    pred = tuple(float(v) for v in np.percentile(draws, [2.5, 97.5]))
-    back = np.exp if log else (lambda v: v)
-    lo, hi = _hdi_from_grid(mu, p_mu)
-    return Pooled(
-        float(back(_quantile_from_grid(mu, p_mu, 0.5))),
-        (float(back(lo)), float(back(hi))),
-        _quantile_from_grid(tau, p_tau, 0.5),
-        _quantile_from_grid(tau, p_tau, 0.95),
-        (float(back(pred[0])), float(back(pred[1]))),
-        q,
-        dof,
-        p_agree,
-        int(c.size),
-        log,
     )
 
 

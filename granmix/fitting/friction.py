@@ -4,7 +4,7 @@
 ``friction.yaml``): for every dry DEM dataset of the calibration whose ``a0`` is a parameter of
 its own, the ``a0`` posterior (median, 95 % HDI), and the jamming point ``nu_J`` and
 quasi-static stress ratio ``tan_phi_ss`` measured on the same data
-(:func:`granmix.dem.friction.friction_point`), beside eq (1) and the appendix formula.
+(:func:`granmix.analysis.friction.friction_point`), beside eq (1) and the appendix formula.
 
 :func:`friction_laws` fits the form of eq (1), ``y(mu) = y_inf + (y_0 - y_inf) exp(-mu / mu_s)``,
 to each of the three (weighted least squares, :func:`fit_saturating_law`).
@@ -23,9 +23,9 @@ import pandas as pd
 from numpy.typing import ArrayLike
 
 from granmix._errors import GranmixError
+from granmix.analysis.friction import friction_point, in_friction_series
 from granmix.data import load
 from granmix.data.friction_laws import law_band, saturating_law
-from granmix.dem.friction import friction_point, in_friction_series
 from granmix.model import nu_c_from_friction
 from granmix.model.friction import appendix_tan_phi_ss
 
@@ -56,7 +56,7 @@ def friction_series(res: CalibrationResults) -> pd.DataFrame:
     value), ``a0_low``/``a0_high`` (95 % HDI, else +-1.96 standard errors), ``a0_verdict``,
     ``nu_J``/``nu_J_low``/``nu_J_high``, ``nu_c_eq1``, ``tan_phi_ss``/``tan_phi_ss_sem``,
     ``tan_phi_ss_appendix`` (with ``nu_c`` from eq (1), ``e_n`` of the data), ``n_points_above``.
-    Only the dry DEM of the series' packing enters (:func:`granmix.dem.friction.in_friction_series`).
+    Only the dry DEM of the series' packing enters (:func:`granmix.analysis.friction.in_friction_series`).
     """
     ident = res.identifiability.set_index("parameter") if res.identifiability is not None else None
     rows = []

@@ -48,8 +48,7 @@ from granmix.data.dataset import flagged
 from granmix.data.registry import expand_ids
 from granmix.model import StressBasis
 from granmix.model.rheologies import RHEOLOGY_CITATIONS, boyer_trulsson_stresses, mu_i_stresses
-
-from .summaries import hdi
+from granmix.stats.intervals import hdi
 
 __all__ = [
     "RheologyParameter",

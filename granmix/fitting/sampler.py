@@ -30,7 +30,7 @@ if TYPE_CHECKING:
     from pathlib import Path
 
     import pandas as pd
-from .summaries import hdi_in
+from granmix.stats.intervals import hdi_in
 
 __all__ = ["SamplingResult", "sample_posterior", "prior_sensitivity", "BlockStretchMove"]
 

@@ -8,7 +8,8 @@ import math
 from typing import TYPE_CHECKING, Iterable
 
 import numpy as np
-from numpy.typing import ArrayLike
+
+from granmix.stats.intervals import hdi, hdi_in
 
 from .problem import CalibrationProblem
 
@@ -25,24 +26,6 @@ __all__ = [
     "credibility_table",
     "posterior_predictive_table",
 ]
-
-
-def hdi(x: ArrayLike, mass: float) -> tuple[float, float]:
-    """Shortest interval holding ``mass`` of the samples ``x``."""
-    x = np.sort(np.asarray(x))
-    n = x.size
-    k = max(1, int(math.floor(mass * n)))
-    widths = x[k:] - x[: n - k]
-    i = int(np.argmin(widths))
-    return float(x[i]), float(x[i + k])
-
-
-def hdi_in(x: ArrayLike, mass: float, *, log: bool = False) -> tuple[float, float]:
-    """:func:`hdi` of ``x``, or of ``ln x`` mapped back when ``log`` (for log-uniform parameters)."""
-    if not log:
-        return hdi(x, mass)
-    lo, hi = hdi(np.log(np.asarray(x, dtype=float)), mass)
-    return float(np.exp(lo)), float(np.exp(hi))
 
 
 #: width of the band at each prior bound, in posterior standard deviations (in the sampled space),

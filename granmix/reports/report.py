@@ -243,7 +243,7 @@ def make_report(
                 susp["crossover"][v] = crossover_findings(fits, member.material)
         vmap = susp.get("viscous_map")
         if vmap:
-            from granmix.dem.viscous_map import viscous_fits
+            from granmix.analysis.viscous_map import viscous_fits
 
             fits = viscous_fits(vmap["summary"])
             if fits and vmap["material"] is not None:

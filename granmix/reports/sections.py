@@ -226,7 +226,7 @@ def suspension_references(all_datasets: dict[str, tuple[Dataset | None, str]]) -
     datasets) and ``viscous_map`` (``summary``, ``frame`` and ``material`` of the viscous map's
     datasets among them, or ``None``).
     """
-    from granmix.dem.suspension import suspension_frame
+    from granmix.analysis.suspension import suspension_frame
 
     groups, blocks = {}, {}
     paired = []

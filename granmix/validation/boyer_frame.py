@@ -25,7 +25,7 @@ __all__ = ["reference_in_boyer_frame", "model_in_boyer_frame", "score_against_bo
 
 
 def reference_in_boyer_frame(frame: pd.DataFrame) -> pd.DataFrame:
-    """The steady points of a :func:`granmix.dem.suspension.suspension_frame` as ``(J, mu)``."""
+    """The steady points of a :func:`granmix.analysis.suspension.suspension_frame` as ``(J, mu)``."""
     f = frame[frame["steady"]].copy()
     tau = f["eta_r"] * f["eta0_star"] * f["shear_rate_star"]
     f["mu"] = tau / f["p_star"]

@@ -2,7 +2,7 @@
 
 The DEM's viscous limit is ``eta_r = eta_v (1 + alpha St)`` (Trulsson, Andreotti & Claudin's
 ``K = J + alpha I^2`` at fixed concentration, fitted per ``nu`` over the hard points by
-:func:`granmix.dem.suspension.viscous_limit_fit`). Its viscous and inertial parts are equal at
+:func:`granmix.analysis.suspension.viscous_limit_fit`). Its viscous and inertial parts are equal at
 ``St = 1 / alpha``, and at large ``St`` it tends to a Bagnold law ``tau = B rho_p d^2 gammadot^2``
 with ``B = eta_v alpha``.
 
@@ -130,7 +130,7 @@ def bagnold_findings(inertial: dict, material: Material) -> list[dict]:
     """The Bagnold coefficient measured on dry partners against the model's dry limit, per ``nu``.
 
     ``inertial``: ``{nu: {"bagnold_dry", "bagnold_dry_err", "n_dry", ...}}`` as
-    :func:`granmix.dem.viscous_map.inertial_branch` returns it (dry runs of the packing, no
+    :func:`granmix.analysis.viscous_map.inertial_branch` returns it (dry runs of the packing, no
     liquid, ``B = tau* / gammadot*^2``). The model's is eq (21) at ``eta0 = 0``
     (:func:`model_bagnold_coefficient`); their ratio is the finding.
     """

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 import granmix.data as gd
+from granmix.analysis.friction import friction_point
 from granmix.data.friction_laws import law_band, saturating_law
-from granmix.dem.friction import friction_point
 from granmix.fitting.friction import fit_saturating_law
 
 
@@ -60,7 +60,7 @@ def _synthetic(nu_J=0.60, a0=0.25, ratio=0.40, mu=0.3):
 
 
 def test_rate_exponents_are_bagnold_below_jamming_and_quasi_static_above():
-    from granmix.dem.friction import jamming_bracket, rate_exponents
+    from granmix.analysis.friction import jamming_bracket, rate_exponents
 
     ds = _synthetic()
     ex = rate_exponents(ds.table).set_index("nu")

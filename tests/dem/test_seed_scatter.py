@@ -9,7 +9,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from granmix.dem.checks import bartlett_from_chi2, seed_error_scale, seed_scatter
+from granmix.dem.checks import seed_error_scale, seed_scatter
+from granmix.stats.chi2 import bartlett_from_chi2
 
 
 def _seeds(n_conditions, n_seeds, true_sd, stated_sd, seed=0):

@@ -12,9 +12,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from granmix.analysis.jamming import jamming_point
+from granmix.analysis.suspension import acceptance_checks, equal_stokes_pairs
 from granmix.data.dataset import read_dataset
-from granmix.dem.jamming import jamming_point
-from granmix.dem.suspension import acceptance_checks, equal_stokes_pairs
 
 needs_lammps = pytest.mark.skipif(
     shutil.which("lmp") is None, reason="LAMMPS (lmp) not installed: apt-get install -y lammps"
@@ -101,7 +101,7 @@ def test_the_models_agitation_in_the_viscous_regime_is_a_finding_with_the_models
     """Eqs (26)-(27) at the point's eta0* and rate give the model's T / (d gammadot)^2 (computed here
     with granmix.model directly): the finding reports it beside the data's."""
     import granmix
-    from granmix.dem.suspension import agitation_finding
+    from granmix.analysis.suspension import agitation_finding
 
     m = granmix.presets.get("ness-sun-2015")
     f = _frame(0.50, [0.05], [7.0], [0.73])
@@ -178,7 +178,7 @@ def test_a_viscous_limit_through_as_many_points_as_parameters_says_it_has_no_red
     """eta_v (1 + alpha St) through two points fits exactly: chi2/dof is 0/0, which the text says."""
     import pandas as pd
 
-    from granmix.dem.suspension import reduced_chi2_text, viscous_limit_fit
+    from granmix.analysis.suspension import reduced_chi2_text, viscous_limit_fit
 
     two = pd.DataFrame({"St": [0.05, 0.5], "eta_r": [7.0, 7.6], "eta_r_sem": [0.3, 0.3]})
     fit = viscous_limit_fit(two)

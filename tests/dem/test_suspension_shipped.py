@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 import granmix.data as gd
+from granmix.analysis.suspension import suspension_frame
 from granmix.data.dataset import flagged
-from granmix.dem.suspension import suspension_frame
 
 PAIRED = "granmix-dem-paired-ns2015-eta0.00215"
 

@@ -6,8 +6,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from granmix.analysis.viscous_map import map_sigma, softness_tests, viscous_fits, viscous_map_summary
 from granmix.data.laws import BOYER_2011, boyer_relative_viscosity
-from granmix.dem.viscous_map import map_sigma, softness_tests, viscous_fits, viscous_map_summary
 
 ETA_V, ALPHA = 8.0, 0.5  # the stated viscous limit eta_r = eta_v (1 + alpha St)
 

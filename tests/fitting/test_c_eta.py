@@ -17,12 +17,12 @@ from granmix.data.dataset import read_dataset
 from granmix.fitting.c_eta import (
     eq40_estimators,
     granular_slope,
-    hierarchical_normal,
     reference_statement,
     secant_groups,
     seeded_line,
 )
 from granmix.model.kinetic_theory import J_jammed_limit
+from granmix.stats.pooling import hierarchical_normal
 from tests.datasets import make_dataset
 
 NS = granmix.presets.get("ness-sun-2015")

@@ -120,8 +120,8 @@ def test_the_eq40_lines_figure_labels_rates_that_do_not_overlap_and_names_its_on
 def test_the_viscous_map_legend_gives_the_flagged_points_open_grey_edged_marker_its_own_entry():
     """Open markers mean two things on the map (the softness repeat, a flagged point): the legend
     names each, so a reader need not find the difference in the caption."""
+    from granmix.analysis.suspension import suspension_frame
     from granmix.data import list_datasets
-    from granmix.dem.suspension import suspension_frame
 
     maps = [gd.load(r["id"]) for r in list_datasets() if r["id"].startswith("granmix-dem-viscous-ns2015-eta")]
     frame = suspension_frame(maps)

@@ -4,7 +4,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from granmix.dem.suspension import viscous_limit_fit
+from granmix.analysis.suspension import viscous_limit_fit
 from granmix.model import presets, steady_shear_star
 from granmix.validation.model_findings import crossover_findings, model_bagnold_coefficient, model_crossover_stokes
 

@@ -215,7 +215,7 @@ def _flagged_key(marker: str = "o"):
 def fig_suspension_acceptance(frames: dict, nu_J: float | None = None, ax: Axes | None = None) -> Figure:
     """Relative viscosity and agitation against St for each liquid variant (saturated-reference acceptance).
 
-    ``frames`` maps a variant name to its :func:`granmix.dem.suspension.suspension_frame`.
+    ``frames`` maps a variant name to its :func:`granmix.analysis.suspension.suspension_frame`.
     Left: ``eta_r = tau*/(eta0* gammadot*)`` with standard errors, one colour per ``nu``, one
     marker per variant; Boyer et al.'s (2011) ``eta_s`` at the same distance from the measured
     jamming point ``nu_J`` drawn as a dotted level at the left edge. Right: ``T / (d gammadot)^2``.
@@ -394,12 +394,12 @@ def fig_viscous_map(frame: pd.DataFrame, summary: dict, ax: Axes | None = None) 
     ``eta_v (1 + alpha St)`` drawn over the ``St`` it was fitted on (solid) and beyond (dotted, where
     ``alpha > 0``), and ``B St`` of the dry partners' Bagnold coefficient ``B`` (dashed, at the rates where they ran).
     Right: the softness ``delta / h_min`` of every point, against ``St``: the third control.
-    ``frame``: :func:`granmix.dem.suspension.suspension_frame` of the map's datasets; ``summary``:
-    :func:`granmix.dem.viscous_map.viscous_map_summary`.
+    ``frame``: :func:`granmix.analysis.suspension.suspension_frame` of the map's datasets; ``summary``:
+    :func:`granmix.analysis.viscous_map.viscous_map_summary`.
     """
     from matplotlib.lines import Line2D
 
-    from granmix.dem.viscous_map import with_map_sigma
+    from granmix.analysis.viscous_map import with_map_sigma
 
     from ._common import OKABE_ITO
 

@@ -3,7 +3,7 @@
 For one friction, :func:`friction_point` takes the dry DEM dataset of that material and returns
 
 * ``nu_J`` and ``a0`` from the quasi-static pressure above jamming at the lowest rate,
-  ``p* = a0 (nu - nu_J)^(2/3)`` (eqs (17), (19); :func:`granmix.dem.jamming.jamming_point`);
+  ``p* = a0 (nu - nu_J)^(2/3)`` (eqs (17), (19); :func:`granmix.analysis.jamming.jamming_point`);
 * ``tan_phi_ss``, the mean stress ratio ``tau*/p*`` of the steady points above jamming at the
   lowest rate (eq (18)), with the standard error of that mean.
 
@@ -114,7 +114,7 @@ def friction_point(ds: Dataset, *, nu_min_above: float | None = None, rate_max: 
     in ``nu``), so a point whose other rates are flagged still counts. Rates above ``rate_max``
     are not used for the fit: near jamming the pressure there is not yet quasi-static.
     ``nu_J`` and ``a0`` come from ``p* = a0 (nu - nu_J)^(2/3)`` fitted to them (eqs (17), (19),
-    :func:`granmix.dem.jamming.jamming_point`), ``tan_phi_ss`` is the mean of their
+    :func:`granmix.analysis.jamming.jamming_point`), ``tan_phi_ss`` is the mean of their
     ``tau*/p*`` (eq (18)) with the standard error of that mean, and ``nu_J`` is checked against
     the model-free bracket of :func:`jamming_bracket`.
     """

@@ -12,7 +12,7 @@ What :func:`viscous_map_summary` reports, per ``nu``, each with its numbers:
 * the **viscous limit**: ``eta_r = eta_v (1 + alpha St)`` (Trulsson, Andreotti & Claudin 2012,
   ``K = J + alpha I^2`` at fixed concentration, where ``I^2 / J = St``) by weighted least squares
   over the steady points at the map's own ``Sigma`` with ``St <= 1.5``
-  (:func:`granmix.dem.suspension.viscous_limit_fit`): ``eta_v``, ``alpha``, their errors, the
+  (:func:`granmix.analysis.suspension.viscous_limit_fit`): ``eta_v``, ``alpha``, their errors, the
   reduced chi-square, and the largest ``delta / h_min`` of the points it used;
 * the same law over **every** ``St`` of the map's ``Sigma``: does the additive law carry through
   the crossover (its reduced chi-square says)?
@@ -23,7 +23,7 @@ What :func:`viscous_map_summary` reports, per ``nu``, each with its numbers:
   the ratio of the lubricated to the dry stress at the dry partners' rates;
 * **Boyer et al. (2011)**: ``eta_v`` over ``eta_s`` at the same distance from the measured
   jamming point (``phi_m - (nu_J - nu)``), where that distance is at least
-  :data:`granmix.dem.suspension.BOYER_MIN_DISTANCE`.
+  :data:`granmix.analysis.suspension.BOYER_MIN_DISTANCE`.
 
 The data are granmix's own DEM runs (kind ``simulated``), not Ness & Sun's points.
 """
@@ -201,10 +201,10 @@ def _boyer(nu: float, eta_v: float, nu_J: float | None) -> dict:
 
 
 def viscous_map_summary(frame: pd.DataFrame, dry: pd.DataFrame | None = None, nu_J: float | None = None) -> dict:
-    """Everything the module docstring lists, from a :func:`granmix.dem.suspension.suspension_frame` of the map.
+    """Everything the module docstring lists, from a :func:`granmix.analysis.suspension.suspension_frame` of the map.
 
     Returns ``{"by_nu": {nu: {...}}, "softness": [...], "inertial": {...}, "text": [...]}``; ``by_nu``
-    holds the :func:`~granmix.dem.suspension.viscous_limit_fit` of the viscous limit (its keys at
+    holds the :func:`~granmix.analysis.suspension.viscous_limit_fit` of the viscous limit (its keys at
     top level, so that :func:`granmix.validation.model_findings.crossover_findings` takes it), the
     map's ``Sigma``, the largest ``delta / h_min`` it used, every point's ``(St, eta_r, delta / h_min)``,
     the all-``St`` fit and the Boyer comparison.

@@ -16,7 +16,7 @@ The checks test the data, not the model, each returned with the numbers it rests
 2. ``eta_r`` at the lowest common ``St`` increases with ``nu`` below jamming;
 3. ``eta_v`` is within a factor 2 of Boyer et al.'s (2011) ``eta_s`` at the same distance from
    jamming: ``eta_s(phi_m - (nu_J - nu))``, with ``nu_J`` measured from our own runs
-   (:func:`granmix.dem.jamming.jamming_point`) and Boyer's ``phi_m = 0.585``; points closer than
+   (:func:`granmix.analysis.jamming.jamming_point`) and Boyer's ``phi_m = 0.585``; points closer than
    :data:`BOYER_MIN_DISTANCE` to ``nu_J`` are left out (there ``eta_s`` grows as ``(nu_J - nu)^-2``
    and the comparison says more about ``nu_J`` than about the liquid).
 
@@ -167,7 +167,7 @@ def acceptance_checks(
     frame: pd.DataFrame, nu_J: float | None, *, plateau_nu: tuple[float, float] = (0.50, 0.55)
 ) -> dict:
     """The four checks of the module docstring on a :func:`suspension_frame`; ``nu_J`` from
-    :func:`granmix.dem.jamming.jamming_point` (``None``: check 3 is not made, and says why).
+    :func:`granmix.analysis.jamming.jamming_point` (``None``: check 3 is not made, and says why).
 
     Returns ``{check: {"passed": bool | None, "text": str, ...numbers}}``; ``passed`` is ``None``
     where the data do not reach the check (named points missing).

@@ -3,7 +3,7 @@
 Above jamming the pressure of slowly sheared soft spheres follows the quasi-static law of eqs
 (17) and (19), ``sigma_qs d / k_n = a0 (nu - nu_c)^(2/3)``; fitted to points at a low rate, its root
 ``nu_J`` is the packing's jamming point (the model's ``nu_c``) and its prefactor the model's ``a0``.
-Used by the friction series (:mod:`granmix.dem.friction`) and the saturated reference's dry
+Used by the friction series (:mod:`granmix.analysis.friction`) and the saturated reference's dry
 partners.
 """
 

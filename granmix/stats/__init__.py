@@ -1,0 +1,18 @@
+"""Generic statistics, free of granmix's physics: intervals, pooling, chi-square tests.
+
+``model <- stats``: every other part may use these; they import nothing of granmix but its errors.
+"""
+
+from .chi2 import bartlett_from_chi2
+from .intervals import hdi, hdi_from_grid, hdi_in, quantile_from_grid
+from .pooling import Pooled, hierarchical_normal
+
+__all__ = [
+    "bartlett_from_chi2",
+    "hdi",
+    "hdi_from_grid",
+    "hdi_in",
+    "quantile_from_grid",
+    "Pooled",
+    "hierarchical_normal",
+]
