@@ -111,8 +111,22 @@ EVAL_COLUMNS = [
 ]
 
 
+PRESSURE_EVAL_COLUMNS = [
+    "p_star",
+    "p",
+    "I",
+    "J",
+    "shear_rate_star",
+    "nu",
+    "mu",
+    "tau_star",
+    "regime",
+    "status",
+]
+
+
 def cmd_eval(args: argparse.Namespace) -> None:
-    """``granmix eval``: the model's stresses for a preset at the given ``nu`` and rates, as a table."""
+    """``granmix eval``: the model for a preset at the given ``nu`` (or particle pressure) and rates, as a table."""
     from .model import presets, steady_shear, steady_shear_star
 
     m = presets.get(args.preset)
@@ -127,6 +141,11 @@ def cmd_eval(args: argparse.Namespace) -> None:
             except ValueError:
                 raise UserError(f"--param {item!r}: {val!r} is not a number") from None
         m = m.with_params(**changes)
+    if args.nu is None:
+        _eval_at_pressure(m, args)
+        return
+    if args.inertial_number is not None or args.viscous_number is not None:
+        raise UserError("--inertial-number and --viscous-number go with --pressure or --pressure-star, not --nu")
     nu = np.asarray(args.nu, dtype=float)[:, None]
     if args.shear_rate is not None:
         res = steady_shear(m, nu, np.asarray(args.shear_rate, dtype=float)[None, :])
@@ -135,6 +154,40 @@ def cmd_eval(args: argparse.Namespace) -> None:
     df = res.to_frame()
     rows = [{c: (r[c] if c == "regime" else float(r[c])) for c in EVAL_COLUMNS} for _, r in df.iterrows()]
     _emit(rows, EVAL_COLUMNS, args)
+
+
+def _eval_at_pressure(m, args: argparse.Namespace) -> None:
+    """``granmix eval --pressure[-star] P ... --inertial-number I ...``: the pressure-imposed model, grid P x rate."""
+    from .model.pressure import steady_shear_at_pressure
+
+    p = np.asarray(args.pressure if args.pressure is not None else args.pressure_star, dtype=float)
+    if args.pressure is None:
+        p = p * m.stress_scale
+    kw = {}
+    if args.inertial_number is not None:
+        kw["inertial_number"] = np.asarray(args.inertial_number, dtype=float)[None, :]
+    elif args.viscous_number is not None:
+        kw["viscous_number"] = np.asarray(args.viscous_number, dtype=float)[None, :]
+    elif args.shear_rate is not None:
+        kw["shear_rate"] = np.asarray(args.shear_rate, dtype=float)[None, :]
+    else:
+        kw["shear_rate"] = np.asarray(args.shear_rate_star, dtype=float)[None, :] * m.rate_scale
+    res = steady_shear_at_pressure(m, p[:, None], **kw)
+    df = res.to_frame()
+    df["tau_star"] = df["tau"] / m.stress_scale
+    rows = [
+        {c: (r[c] if c in ("regime", "status") else float(r[c])) for c in PRESSURE_EVAL_COLUMNS}
+        for _, r in df.iterrows()
+    ]
+    _emit(rows, PRESSURE_EVAL_COLUMNS, args)
+    bad = int((~res.steady).sum())
+    if bad and not (args.json or args.csv):
+        print(
+            f"\n{bad} point(s) without a steady state on the model's branch (nu, mu NaN): 'below the dense branch' "
+            "means the pressure is less than the branch's least at that rate (a dilute gas the model does not "
+            "describe); 'above the densest packing' that no packing of spheres carries it",
+            file=sys.stderr,
+        )
 
 
 def _add_output_flags(p):
@@ -162,12 +215,23 @@ def build_parser() -> argparse.ArgumentParser:
     _add_output_flags(p)
     p.set_defaults(func=cmd_presets)
 
-    p = sub.add_parser("eval", help="evaluate the model on a grid of nu x shear rate")
+    p = sub.add_parser(
+        "eval",
+        help="evaluate the model on a grid of nu (or particle pressure) x shear rate (or I, J)",
+        description="At imposed concentration: --nu with --shear-rate or --shear-rate-star. At imposed particle "
+        "pressure: --pressure (Pa) or --pressure-star (p d / k_n) with a rate, --inertial-number or "
+        "--viscous-number; nu is then solved on the model's branch (granmix.model.pressure).",
+    )
     p.add_argument("--preset", required=True, help="preset name (granmix presets)")
-    p.add_argument("--nu", type=float, nargs="+", required=True, help="concentrations in (0, 1)")
+    g = p.add_mutually_exclusive_group(required=True)
+    g.add_argument("--nu", type=float, nargs="+", help="concentrations in (0, 1)")
+    g.add_argument("--pressure", type=float, nargs="+", help="particle pressures in Pa (pressure-imposed)")
+    g.add_argument("--pressure-star", type=float, nargs="+", help="dimensionless particle pressures p d / k_n")
     g = p.add_mutually_exclusive_group(required=True)
     g.add_argument("--shear-rate-star", type=float, nargs="+", help="dimensionless shear rates")
     g.add_argument("--shear-rate", type=float, nargs="+", help="shear rates in 1/s")
+    g.add_argument("--inertial-number", type=float, nargs="+", help="I = gammadot d sqrt(rho_p / p) (with a pressure)")
+    g.add_argument("--viscous-number", type=float, nargs="+", help="J = eta0 gammadot / p (with a pressure)")
     p.add_argument(
         "--param",
         action="append",

@@ -6,6 +6,7 @@ granmix.  Equation numbers refer to the seed paper.
 
 from . import presets
 from .material import Material, effective_restitution, nu_c_from_friction
+from .pressure import PressureImposedResult, steady_shear_at_pressure, steady_shear_at_pressure_star
 from .stresses import REGIMES, SteadyShearResult, StressBasis, steady_shear, steady_shear_star
 
 __all__ = [
@@ -14,6 +15,9 @@ __all__ = [
     "nu_c_from_friction",
     "steady_shear",
     "steady_shear_star",
+    "steady_shear_at_pressure",
+    "steady_shear_at_pressure_star",
+    "PressureImposedResult",
     "SteadyShearResult",
     "StressBasis",
     "REGIMES",

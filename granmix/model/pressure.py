@@ -1,0 +1,298 @@
+"""The model at imposed particle pressure: ``mu(I)``, ``mu(J)``, ``phi(I)`` and ``phi(J)`` of the paper's model.
+
+Pressure-imposed rheometry and depth-averaged flow codes prescribe the particle pressure ``p`` and
+a rate, not the concentration. The model gives the granular normal stress
+``sigma_g(nu, gammadot) = sigma_qs + sigma_col`` (eq (15): eqs (17), (19), (20), (27)), so at an
+imposed ``p`` the concentration is the root ``nu`` of ``sigma_g(nu, gammadot) = p``, and then
+
+* ``mu = tau / p`` with ``tau`` the total shear stress of eq (33);
+* ``I = gammadot d sqrt(rho_p / p)``, the inertial number;
+* ``J = eta0 gammadot / p``, the viscous number (saturated materials).
+
+Given ``p`` with ``I`` (or ``J``) the rate is explicit, ``gammadot = I sqrt(p / rho_p) / d`` (or
+``J p / eta0``), so every point is one root in ``nu`` at a known rate.
+
+**Which root.** At a fixed rate ``sigma_g`` is not monotonic in ``nu``. It falls from the dilute
+limit, where the temperature of a rarefied gas grows with its mean free path, to a least value at
+``nu_min(gammadot)`` (about 0.11 to 0.18 for the shipped presets). From there it rises through the
+collisional branch, and above ``nu_c`` through the quasi-static one. The model's own branch is the
+rising one: it is continuous with the quasi-static limit, and it is the dense kinetic theory the
+paper builds on. :func:`steady_shear_at_pressure` finds ``nu_min`` per point, by a vectorised
+golden-section search, and brackets the root in ``[nu_min, NU_MAX]``, by a vectorised bisection to
+``NU_TOL``. Where the bracket holds no root it says so, per point, instead of returning a wrong one:
+
+* ``below the dense branch``: ``p`` is less than ``sigma_g(nu_min)`` at that rate. The only root
+  is on the dilute branch, a rarefied gas the model does not describe. At a fixed ``p`` this sets
+  an upper bound on ``I``;
+* ``above the densest packing``: ``p`` exceeds ``sigma_g(NU_MAX)``.
+
+**Limits** (derived here, tested in ``tests/model/test_pressure.py``):
+
+* ``I -> 0`` at fixed ``p`` (quasi-static, above ``nu_c``): ``T -> 0``, so ``sigma_col`` and
+  ``tau_col`` vanish and ``tau_l = eta0 F_eta gammadot -> 0``. Hence ``sigma_qs -> p``, that is
+  ``nu -> nu_c + (p d / (a0 k_n))^(3/2)`` (eqs (17), (19)), and ``mu -> tan_phi_ss`` (eq (18)). No
+  steady state exists at ``I = 0`` itself: a zero rate is refused;
+* the Bagnoldian branch of rigid grains (``p* -> 0`` at fixed ``I``, below ``nu_c``): the contact
+  speed term is negligible, so ``T = (d gammadot)^2 Theta(nu)``. Both stresses then scale as
+  ``gammadot^2``, so ``nu`` and ``mu`` are functions of ``I`` alone. ``mu(I)`` is the same curve at
+  every small pressure (the ``I``-scaling of dense granular flow).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from granmix._errors import GranmixError
+
+from .material import NU_MAX, Material
+from .stresses import SteadyShearResult, steady_shear
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+__all__ = [
+    "PressureImposedResult",
+    "steady_shear_at_pressure",
+    "steady_shear_at_pressure_star",
+    "NU_TOL",
+    "STEADY",
+    "BELOW_DENSE_BRANCH",
+    "ABOVE_DENSEST_PACKING",
+]
+
+#: bisection tolerance on ``nu`` (absolute)
+NU_TOL = 1e-15
+#: per-point status words
+STEADY = "steady"
+BELOW_DENSE_BRANCH = "below the dense branch"
+ABOVE_DENSEST_PACKING = "above the densest packing"
+
+#: the search for ``nu_min`` runs over ``[NU_SEARCH_LO, NU_SEARCH_HI]``: the least ``sigma_g`` lies inside
+#: it for every material the presets span (a golden-section search needs a bracket it is inside)
+NU_SEARCH_LO, NU_SEARCH_HI = 1e-3, 0.5
+_GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
+
+
+@dataclass(frozen=True)
+class PressureImposedResult:
+    """The model at imposed particle pressure ``p`` and rate, one entry per point (SI units).
+
+    ``status`` is :data:`STEADY` where the root lies on the model's branch; elsewhere it names why
+    there is none, and the state's entries are NaN.
+    """
+
+    material: Material
+    pressure: np.ndarray  #: imposed particle pressure p (Pa)
+    shear_rate: np.ndarray  #: 1/s
+    nu: np.ndarray  #: concentration on the model's branch (NaN where there is none)
+    status: np.ndarray  #: per point: "steady", or why there is no steady state on the branch
+    state: SteadyShearResult  #: the nu-imposed model at (nu, shear_rate) (NaN rows where not steady)
+    nu_min: np.ndarray  #: where the branch starts at this rate (least sigma_g)
+    pressure_min: np.ndarray  #: the branch's least pressure at this rate (Pa)
+
+    @property
+    def steady(self) -> np.ndarray:
+        """Where the root lies on the model's branch."""
+        return self.status == STEADY
+
+    @property
+    def tau(self) -> np.ndarray:
+        """Total shear stress (Pa), eq (33)."""
+        return np.where(self.steady, self.state.tau, np.nan)
+
+    @property
+    def mu(self) -> np.ndarray:
+        """Stress ratio ``tau / p`` (the liquid's shear stress included, as a rheometer measures it)."""
+        return self.tau / self.pressure
+
+    @property
+    def inertial_number(self) -> np.ndarray:
+        """``I = gammadot d sqrt(rho_p / p)``."""
+        m = self.material
+        return self.shear_rate * m.d * np.sqrt(m.rho_p / self.pressure)
+
+    @property
+    def viscous_number(self) -> np.ndarray:
+        """``J = eta0 gammadot / p`` (0 for a dry material)."""
+        return self.material.eta0 * self.shear_rate / self.pressure
+
+    @property
+    def pressure_star(self) -> np.ndarray:
+        """``p* = p d / k_n``."""
+        return self.pressure / self.material.stress_scale
+
+    @property
+    def shear_rate_star(self) -> np.ndarray:
+        """``gammadot* = gammadot d sqrt(rho_p d / k_n)``."""
+        return self.shear_rate / self.material.rate_scale
+
+    @property
+    def regime(self) -> np.ndarray:
+        """The dominant contribution's regime (``solid-like``, ``Bagnoldian``, ``Newtonian``), ``""`` if unsteady."""
+        return np.where(self.steady, self.state.regime, "")
+
+    def to_frame(self) -> pd.DataFrame:
+        """A pandas DataFrame, one row per point: inputs, ``nu``, ``mu``, ``I``, ``J``, stresses, status."""
+        import pandas as pd
+
+        cols = {
+            "p": self.pressure,
+            "p_star": self.pressure_star,
+            "shear_rate": self.shear_rate,
+            "shear_rate_star": self.shear_rate_star,
+            "I": self.inertial_number,
+            "J": self.viscous_number,
+            "nu": self.nu,
+            "mu": self.mu,
+            "tau": self.tau,
+            "tau_qs": np.where(self.steady, self.state.tau_qs, np.nan),
+            "tau_col": np.where(self.steady, self.state.tau_col, np.nan),
+            "tau_l": np.where(self.steady, self.state.tau_l, np.nan),
+            "T": np.where(self.steady, self.state.T, np.nan),
+            "regime": self.regime,
+            "status": self.status,
+        }
+        return pd.DataFrame({k: np.ravel(v) for k, v in cols.items()})
+
+
+def _positive(values: ArrayLike, name: str) -> np.ndarray:
+    try:
+        arr = np.asarray(values, dtype=float)
+    except (TypeError, ValueError):
+        raise GranmixError(f"{name} = {values!r} is not a number or an array of numbers") from None
+    bad = ~(np.isfinite(arr) & (arr > 0))
+    if bad.any():
+        i = int(np.flatnonzero(bad.ravel())[0])
+        raise GranmixError(f"{name} must be positive and finite; got {float(arr.ravel()[i])!r} at index {i}")
+    return arr
+
+
+def _sigma_g(m: Material, nu: np.ndarray, rate: np.ndarray) -> np.ndarray:
+    return steady_shear(m, nu, rate).sigma_g
+
+
+def _branch_start(m: Material, rate: np.ndarray) -> np.ndarray:
+    """``nu_min(rate)``: where ``sigma_g`` is least, by a golden-section search on all points at once."""
+    a = np.full(rate.shape, NU_SEARCH_LO)
+    b = np.full(rate.shape, NU_SEARCH_HI)
+    c = b - _GOLDEN * (b - a)
+    d = a + _GOLDEN * (b - a)
+    fc, fd = _sigma_g(m, c, rate), _sigma_g(m, d, rate)
+    for _ in range(60):  # 0.618^60 ~ 3e-13 of the bracket
+        left = fc < fd
+        b = np.where(left, d, b)
+        a = np.where(left, a, c)
+        c_new = np.where(left, b - _GOLDEN * (b - a), d)
+        d_new = np.where(left, c, a + _GOLDEN * (b - a))
+        c, d = c_new, d_new
+        # one new evaluation per point: the other end is reused
+        fresh = _sigma_g(m, np.where(left, c, d), rate)
+        fc, fd = np.where(left, fresh, fd), np.where(left, fc, fresh)
+    return 0.5 * (a + b)
+
+
+def steady_shear_at_pressure(
+    material: Material,
+    pressure: ArrayLike,
+    *,
+    shear_rate: ArrayLike | None = None,
+    inertial_number: ArrayLike | None = None,
+    viscous_number: ArrayLike | None = None,
+) -> PressureImposedResult:
+    """Solve the model at imposed particle pressure ``p`` (Pa) and one of a rate, ``I`` or ``J``.
+
+    Parameters
+    ----------
+    material : Material
+    pressure : array_like
+        Particle pressure in Pa, positive.
+    shear_rate, inertial_number, viscous_number : array_like
+        Exactly one: the rate in 1/s, ``I = gammadot d sqrt(rho_p / p)``, or
+        ``J = eta0 gammadot / p`` (a saturated material only). Broadcast with ``pressure``.
+
+    Returns
+    -------
+    PressureImposedResult
+        ``nu`` on the model's rising branch (the module docstring), with per-point ``status``.
+    """
+    if not isinstance(material, Material):
+        raise GranmixError(f"material must be a granmix Material, not {type(material).__name__}")
+    given = {
+        k: v
+        for k, v in (
+            ("shear_rate", shear_rate),
+            ("inertial_number", inertial_number),
+            ("viscous_number", viscous_number),
+        )
+        if v is not None
+    }
+    if len(given) != 1:
+        raise GranmixError(
+            "give exactly one of shear_rate, inertial_number, viscous_number with the pressure"
+            + (f" (got {', '.join(given)})" if given else "")
+        )
+    ((kind, value),) = given.items()
+    p = _positive(pressure, "pressure")
+    x = _positive(value, kind.replace("_", " "))
+    p, x = np.broadcast_arrays(p, x)
+    m = material
+    if kind == "shear_rate":
+        rate = x.astype(float)
+    elif kind == "inertial_number":
+        rate = x * np.sqrt(p / m.rho_p) / m.d
+    else:
+        if m.eta0 <= 0:
+            raise GranmixError(f"a viscous number needs a liquid; material {m.name!r} is dry (eta0 = 0)")
+        rate = x * p / m.eta0
+    rate = np.ascontiguousarray(rate, dtype=float)
+    p = np.ascontiguousarray(p, dtype=float)
+    with np.errstate(all="ignore"):
+        nu_lo = _branch_start(m, rate)
+        p_min = _sigma_g(m, nu_lo, rate)
+        p_max = _sigma_g(m, np.full(rate.shape, NU_MAX), rate)
+    status = np.full(rate.shape, STEADY, dtype=object)
+    status[p < p_min] = BELOW_DENSE_BRANCH
+    status[p > p_max] = ABOVE_DENSEST_PACKING
+    ok = status == STEADY
+    lo = np.where(ok, nu_lo, 0.3)
+    hi = np.full(rate.shape, NU_MAX)
+    n_iter = int(math.ceil(math.log2((NU_MAX - NU_SEARCH_LO) / NU_TOL)))
+    with np.errstate(all="ignore"):
+        for _ in range(n_iter):
+            mid = 0.5 * (lo + hi)
+            above = _sigma_g(m, mid, rate) > p
+            hi = np.where(above, mid, hi)
+            lo = np.where(above, lo, mid)
+    nu = np.where(ok, 0.5 * (lo + hi), np.nan)
+    state = steady_shear(m, np.where(ok, nu, 0.3), rate)
+    return PressureImposedResult(
+        material=m,
+        pressure=p,
+        shear_rate=rate,
+        nu=nu,
+        status=status,
+        state=state,
+        nu_min=nu_lo,
+        pressure_min=p_min,
+    )
+
+
+def steady_shear_at_pressure_star(
+    material: Material,
+    pressure_star: ArrayLike,
+    *,
+    shear_rate_star: ArrayLike | None = None,
+    inertial_number: ArrayLike | None = None,
+    viscous_number: ArrayLike | None = None,
+) -> PressureImposedResult:
+    """As :func:`steady_shear_at_pressure`, with ``p* = p d / k_n`` and the rate as ``gammadot*`` (or ``I``, ``J``)."""
+    p = _positive(pressure_star, "dimensionless pressure p*") * material.stress_scale
+    rate = None if shear_rate_star is None else _positive(shear_rate_star, "gammadot*") * material.rate_scale
+    return steady_shear_at_pressure(
+        material, p, shear_rate=rate, inertial_number=inertial_number, viscous_number=viscous_number
+    )
