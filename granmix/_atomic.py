@@ -25,6 +25,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "MARKER",
+    "FORCE_HELP",
     "OutputExistsError",
     "replace_folder",
     "is_granmix_output",
@@ -35,6 +36,12 @@ __all__ = [
 
 #: the marker file of every folder granmix writes
 MARKER = ".granmix-output"
+
+#: what ``--force`` does, for every command's help
+FORCE_HELP = (
+    "replace granmix's own output there even where you added files to it (yours are kept); a folder granmix did "
+    "not write is never replaced"
+)
 
 
 class OutputExistsError(GranmixError):

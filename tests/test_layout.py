@@ -173,3 +173,31 @@ def test_no_file_of_the_repository_points_outside_it():
     for path in (repo / "scripts").glob("*.py"):
         bad += [f"{path.relative_to(repo)}: ../shared" for line in path.read_text().splitlines() if "../shared" in line]
     assert not bad, "\n".join(bad)
+
+
+def test_every_data_file_of_the_package_is_in_its_package_data():
+    """A file the package reads but the wheel leaves out fails only once installed from the wheel (the
+    missing ``dem_seed_scale.json`` did): every tracked non-Python file under ``granmix/`` must match a
+    ``[tool.setuptools.package-data]`` glob of its package."""
+    import fnmatch
+    import subprocess
+    import tomllib
+
+    root = ROOT.parent
+    globs = tomllib.loads((root / "pyproject.toml").read_text())["tool"]["setuptools"]["package-data"]
+    tracked = subprocess.run(["git", "ls-files", "granmix"], cwd=root, capture_output=True, text=True, check=True)
+    missing = []
+    for name in tracked.stdout.split():
+        path = Path(name)
+        if path.suffix == ".py":
+            continue
+        owners = [pkg for pkg in globs if path.is_relative_to(Path(*pkg.split(".")))]
+        ok = any(
+            fnmatch.fnmatchcase(str(path.relative_to(Path(*pkg.split(".")))), pattern)
+            and len(path.relative_to(Path(*pkg.split("."))).parts) == len(Path(pattern).parts)
+            for pkg in owners
+            for pattern in globs[pkg]
+        )
+        if not ok:
+            missing.append(name)
+    assert not missing, "not in package-data (the wheel would leave them out):\n" + "\n".join(missing)

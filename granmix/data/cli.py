@@ -8,6 +8,7 @@ import math
 import sys
 from pathlib import Path
 
+from granmix._atomic import FORCE_HELP
 from granmix._errors import GranmixError
 
 
@@ -43,7 +44,11 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--citation", default=None, help="the paper the figure is from (kept from the slot when filling one)"
     )
     q.add_argument("--figure", default=None, help="the figure, e.g. 'Fig. 7a' (kept from the slot when filling one)")
-    q.add_argument("--force", action="store_true", help="replace OUT/ID even if granmix did not write it")
+    q.add_argument(
+        "--force",
+        action="store_true",
+        help=FORCE_HELP,
+    )
     q.set_defaults(func=cmd_import)
     q = dsub.add_parser("import-table", help="import other authors' tabulated numbers (kind 'tabulated')")
     q.add_argument(
@@ -69,7 +74,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--extra-columns", nargs="*", default=(), help="names of values rows carry beyond the column line (e.g. CN k)"
     )
     q.add_argument(
-        "--force", action="store_true", help="replace existing dataset folders even if granmix did not write them"
+        "--force",
+        action="store_true",
+        help=FORCE_HELP,
     )
     q.set_defaults(func=cmd_import_table)
 

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from granmix._atomic import FORCE_HELP
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``calibrate`` subcommand to ``sub``."""
@@ -32,7 +34,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="parallel log-probability (default none: the vectorised sampler is faster at this problem size)",
     )
     p.add_argument(
-        "--force", action="store_true", help="replace --out even if granmix did not write it (default: refuse)"
+        "--force",
+        action="store_true",
+        help=FORCE_HELP,
     )
     p.add_argument(
         "--resume",
@@ -61,7 +65,11 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="YAML config with a compare section, or a shipped one by name (default: default)",
     )
     p.add_argument("--out", default=None, help="folder for the comparison's tables (default: print only)")
-    p.add_argument("--force", action="store_true", help="replace --out even if granmix did not write it")
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help=FORCE_HELP,
+    )
     p.add_argument("--json", action="store_true", help="print the statements and the ranking as JSON")
     p.set_defaults(func=cmd_compare)
 

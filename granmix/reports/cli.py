@@ -8,6 +8,8 @@ import os
 import time
 from pathlib import Path
 
+from granmix._atomic import FORCE_HELP
+
 _log = logging.getLogger(__name__)
 
 
@@ -25,7 +27,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--force",
         action="store_true",
-        help="replace OUT and the results folder even if granmix did not write them (default: refuse)",
+        help=FORCE_HELP,
     )
     p.add_argument(
         "--svg",
@@ -43,7 +45,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("report", help="write the HTML report of a results folder")
     p.add_argument("results", help="a results folder written by granmix calibrate or run")
     p.add_argument("--out", default=None, help="report folder (default: RESULTS-report beside it)")
-    p.add_argument("--force", action="store_true", help="replace OUT even if granmix did not write it")
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help=FORCE_HELP,
+    )
     p.add_argument(
         "--svg",
         action=argparse.BooleanOptionalAction,

@@ -389,9 +389,15 @@ def test_protocol_version_2_measures_temperature_about_the_mean_velocity(tmp_pat
     plan_campaign(tmp_path / "c", [pt])
     st = run_campaign(tmp_path / "c", jobs=1, progress=False)
     r = st["done"][0]
-    assert "drift removed" in r["T_definition"] and r["drift_speed_mean"] >= 0
+    assert "drift removed" in r["T_definition"]
     series = (tmp_path / "c" / "work" / pt.key / "series.1.txt").read_text()
     assert "v_Tvar v_udrift" in series
+    # the reported drift is the series' own mean of |U| (an independent read of the file)
+    lines = [ln for ln in series.splitlines() if ln.strip() and not ln.startswith("#")]
+    header = [ln for ln in series.splitlines() if ln.startswith("# TimeStep")][0].split()[1:]
+    col = header.index("v_udrift")
+    drift = np.array([float(ln.split()[col]) for ln in lines])
+    assert r["drift_speed_mean"] == pytest.approx(drift[drift.size - r["n_rows"] :].mean(), rel=1e-9)
 
 
 def test_withdrawn_protocol_version_3_is_refused_with_its_reason(tmp_path):

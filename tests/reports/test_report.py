@@ -1,5 +1,7 @@
 """The main job on synthetic data: the HTML report embeds every figure and every table."""
 
+import math
+import os
 import re
 
 import pytest
@@ -152,7 +154,8 @@ def test_main_job_runs_on_the_shipped_data_and_writes_the_report(tmp_path, capsy
     st = out["stage_times_s"]
     assert 0 < st["rheology_comparison"] <= st["calibration"]
     assert st["calibration"] + st["validation"] + st["report"] <= out["wall_time_s"] + 1e-6
-    assert out["machine"]["cores"] >= 1 and out["machine"]["load_average_1min"] >= 0
+    assert out["machine"]["cores"] == os.cpu_count()  # the machine it ran on, this one
+    assert math.isfinite(out["machine"]["load_average_1min"])
     # the README's run-time sentence has the form the script writes (its numbers are another run's)
     said = readme.split("<!-- run-time")[1].split("-->", 1)[1].split("<!-- /run-time -->")[0].strip()
 
