@@ -42,8 +42,14 @@ PAIR_FIELDS = (
 )
 
 
+#: protocol versions whose dry deck is the same: version 7 changes only the name of the lubrication
+#: style (the corrected ``lubricate/poly/sheared``), so a dry run at 6 is the partner of a lubricated
+#: run at 7 on the same packing (``tests/dem/test_rerun.py`` checks that the two dry decks are identical)
+SAME_DRY_DECK = {7: 6}
+
+
 def _pair_key(point: dict) -> tuple:
-    return tuple(point[f] for f in PAIR_FIELDS)
+    return tuple(SAME_DRY_DECK.get(point[f], point[f]) if f == "protocol_version" else point[f] for f in PAIR_FIELDS)
 
 
 def pair_results(folder: str | Path, lubricated: str, dry: str) -> list[tuple[dict, dict]]:

@@ -265,13 +265,29 @@ def read_result(path: Path) -> dict | None:
     return res
 
 
+def _corrected(folder: Path, plan: dict) -> dict[str, dict]:
+    """The results of the correction campaign that ``plan`` has adopted (``corrected_by``), by key; ``{}`` if none."""
+    name = plan.get("corrected_by")
+    if not name:
+        return {}
+    other = Path(folder).with_name(str(name))
+    if load_plan(other).get("corrects") != Path(folder).name:
+        raise GranmixError(
+            f"{Path(folder) / 'campaign.json'}: corrected_by names {other}, which does not correct it "
+            "(that plan's corrects differs)"
+        )
+    return {r["key"]: r for r in campaign_status(other, follow_rerun=False)["done"]}
+
+
 def campaign_status(folder: str | Path, *, follow_rerun: bool = True) -> dict:
     """``{plan, points, done, failed, pending, superseded}`` of a campaign, read from its plan and result files.
 
     A campaign whose plan names a re-run (``superseded_by``, written by
     :func:`granmix.dem.rerun.plan_rerun`) reports each point the re-run has finished with the
     re-run's result (its protocol version in ``result["point"]``), and lists those keys in
-    ``superseded``; ``follow_rerun=False`` reads the campaign's own results only.
+    ``superseded``. A correction adopted by :func:`granmix.dem.rerun.adopt_correction`
+    (``corrected_by``, in the campaign's plan or in its re-run's) replaces the results of the points
+    it corrects the same way. ``follow_rerun=False`` reads the campaign's own results only.
     """
     plan = load_plan(folder)
     pts = [StatePoint(**p) for p in plan["points"]]
@@ -284,6 +300,9 @@ def campaign_status(folder: str | Path, *, follow_rerun: bool = True) -> dict:
                 "(that plan's rerun_of differs)"
             )
         newer = {r["key"]: r for r in campaign_status(other, follow_rerun=False)["done"]}
+        newer.update(_corrected(other, load_plan(other)))  # the re-run's own adopted correction, if any
+    if follow_rerun:
+        newer.update(_corrected(Path(folder), plan))
     done, failed, pending, superseded = [], [], [], []
     for pt in pts:
         if pt.key in newer:

@@ -32,6 +32,7 @@ __all__ = [
     "RERUN_VERSION",
     "plan_rerun",
     "plan_correction",
+    "adopt_correction",
     "correction_comparison",
     "rerun_comparison",
     "rerun_folder",
@@ -203,3 +204,30 @@ def correction_comparison(folder: str | Path) -> dict:
         "the xy virial) over the total",
     )
     return out
+
+
+def adopt_correction(folder: str | Path) -> Path:
+    """Make the shipped datasets read correction campaign ``folder``: its source plan gains ``corrected_by``.
+
+    Refused (nothing changed) unless every planned point of the correction is done: a dataset of
+    half corrected, half faulty rows would be neither. From then on
+    :func:`granmix.dem.plan.campaign_status` of the source (or of the original it re-runs) reports
+    each corrected point with the correction's result. Returns the source's plan path.
+    """
+    folder = Path(folder)
+    plan = load_plan(folder)
+    if not plan.get("corrects"):
+        raise GranmixError(f"{folder / 'campaign.json'}: not a correction campaign (no 'corrects')")
+    st = campaign_status(folder, follow_rerun=False)
+    if st["pending"] or st["failed"]:
+        raise GranmixError(
+            f"{folder}: {len(st['pending'])} point(s) pending and {len(st['failed'])} failed of "
+            f"{len(st['points'])}; a correction is adopted whole, when every point is done"
+        )
+    source = folder.with_name(str(plan["corrects"]))
+    src = load_plan(source)
+    if src.get("corrected_by") not in (None, folder.name):
+        raise GranmixError(f"{source / 'campaign.json'}: already corrected by {src['corrected_by']!r}")
+    src["corrected_by"] = folder.name
+    write_json_atomic(source / "campaign.json", src)
+    return source / "campaign.json"

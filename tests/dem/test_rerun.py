@@ -204,3 +204,51 @@ def test_a_correction_reruns_only_the_selected_points_and_measures_each_shift_ag
     assert (comp["n_negative_lubrication_old"], comp["n_negative_lubrication_new"]) == (1, 0)
     with pytest.raises(GranmixError, match="not a correction campaign"):
         correction_comparison(source)
+
+
+def test_a_correction_is_adopted_whole_and_then_replaces_the_faulty_results_through_the_rerun_chain(original, tmp_path):
+    from dataclasses import replace
+
+    from granmix.dem.rerun import adopt_correction, plan_correction
+
+    folder, pts = original  # dry at version 2, three points
+    v6 = plan_rerun(folder).parent
+    for pt, tau in zip(pts, (1.1e-3, 2.1e-3, 4.1e-3)):
+        _write_result(v6, replace(pt, protocol_version=6), tau, 1e-5, acf=True)
+    fix = plan_correction(v6, lambda p: p.nu < 0.6, version=7, reason="a test", folder=tmp_path / "dry-v7").parent
+    _write_result(fix, replace(pts[0], protocol_version=7), 1.5e-3, 1e-5, acf=True)
+    with pytest.raises(GranmixError, match="1 point\\(s\\) pending"):
+        adopt_correction(fix)
+    assert "corrected_by" not in load_plan(v6)
+    _write_result(fix, replace(pts[1], protocol_version=7), 2.5e-3, 1e-5, acf=True)
+    adopt_correction(fix)
+    assert load_plan(v6)["corrected_by"] == "dry-v7"
+    # the original reads its re-run, and the re-run's adopted correction on top
+    by_nu = {r["point"]["nu"]: r for r in campaign_status(folder)["done"]}
+    assert {nu: (r["point"]["protocol_version"], r["tau_star"]) for nu, r in by_nu.items()} == {
+        0.55: (7, 1.5e-3),
+        0.58: (7, 2.5e-3),
+        0.60: (6, 4.1e-3),
+    }
+    assert {r["point"]["protocol_version"] for r in campaign_status(v6, follow_rerun=False)["done"]} == {6}
+
+
+def test_a_corrected_lubricated_run_pairs_with_its_version_6_dry_partner_whose_deck_is_the_same(tmp_path):
+    from dataclasses import replace
+
+    from granmix.dem.deck import write_input
+    from granmix.dem.rerun import adopt_correction, plan_correction
+
+    dry6 = StatePoint("bidisperse-dry", 0.55, 1e-3, n_particles=200, protocol_version=6)
+    assert write_input(dry6) == write_input(replace(dry6, protocol_version=7))  # one dry deck for 6 and 7
+    lub = StatePoint("lubricated", 0.55, 1e-3, n_particles=200, protocol_version=6)
+    folder = tmp_path / "susp"
+    plan_campaign(folder, [lub, dry6])
+    _write_result(folder, lub, 3.0e-3, 3e-5, acf=True)
+    _write_result(folder, dry6, 2.0e-3, 2e-5, acf=True)
+    fix = plan_correction(folder, lambda p: p.protocol == "lubricated", version=7, reason="t", folder=tmp_path / "f")
+    _write_result(fix.parent, replace(lub, protocol_version=7), 3.4e-3, 3e-5, acf=True)
+    adopt_correction(fix.parent)
+    (pair,) = pair_results(folder, "lubricated", "bidisperse-dry")
+    assert [r["point"]["protocol_version"] for r in pair] == [7, 6]
+    assert pair[0]["tau_star"] - pair[1]["tau_star"] == pytest.approx(1.4e-3)
