@@ -83,6 +83,8 @@ KNOWN_COLUMNS = {
     "viscous_number": ("-", "Iv = eta_f gammadot / P_p", (0.0, math.inf)),
     "friction_coefficient": ("-", "mu(Iv) = tau / P_p", (0.0, math.inf)),
     "normal_viscosity": ("-", "P_p / (eta_f gammadot)", (0.0, math.inf)),
+    "inertial_number": ("-", "I = gammadot d sqrt(rho_p / p)", (0.0, math.inf)),
+    "p": ("Pa", "particle pressure", (0.0, math.inf)),
 }
 
 REQUIRED_KEYS = (
@@ -204,6 +206,8 @@ class Dataset:
             df["shear_rate_star"] = df["shear_rate"] / m.rate_scale
         if "shear_rate_star" in df and "shear_rate" not in df:
             df["shear_rate"] = df["shear_rate_star"] * m.rate_scale
+        if "p" in df and "p_star" not in df:
+            df["p_star"] = df["p"] / m.stress_scale
         if "tau" in df and "tau_star" not in df:
             df["tau_star"] = df["tau"] / m.stress_scale
         if "tau_star" in df and "tau" not in df:

@@ -69,7 +69,14 @@ if TYPE_CHECKING:
 __all__ = ["ParameterSpec", "DatasetTerm", "CalibrationProblem", "ConfigError", "MATERIAL_PARAMETERS"]
 
 MATERIAL_PARAMETERS = ("a0", "C_eta", "nu_c", "tan_phi_ss")
-QUANTITIES = ("tau_star", "relative_viscosity", "paired_difference")
+QUANTITIES = ("tau_star", "relative_viscosity", "paired_difference", "mu_at_pressure")
+#: the rate of a pressure-imposed point, by the first of these columns it has
+PRESSURE_RATE_COLUMNS = ("inertial_number", "viscous_number", "shear_rate_star")
+#: its measured stress ratio, by the first of these it has
+PRESSURE_MU_COLUMNS = ("friction_coefficient", "stress_ratio")
+#: the residual of a pressure-imposed point where the parameters leave it no steady state on the
+#: model's branch (the model then has no such flow: a likelihood of about zero, finite for least squares)
+NO_STEADY_STATE_RESIDUAL = 1e3
 PRIOR_KINDS = ("uniform", "log-uniform", "normal")
 
 
@@ -173,6 +180,7 @@ class DatasetTerm:
     abs_u: np.ndarray = field(default=None, repr=False)  #: paired differences: absolute uncertainty / scale
     scale: float = 1.0  #: paired differences: the unit they are evaluated in (median uncertainty)
     dry_basis: object = field(default=None, repr=False)
+    pressure: np.ndarray = field(default=None, repr=False)  #: pressure-imposed points: p (Pa)
 
     @property
     def paired(self) -> bool:
@@ -203,6 +211,8 @@ class DatasetTerm:
         df = ds.with_dimensionless()
         if self.quantity == "relative_viscosity":
             return self._prepare_newtonian(ds, m, df)
+        if self.quantity == "mu_at_pressure":
+            return self._prepare_pressure_imposed(ds, m, df)
         if self.paired:
             if not set(self.parameter_map) <= {"a0", "C_eta"}:
                 raise ConfigError(
@@ -295,6 +305,65 @@ class DatasetTerm:
         self.y = np.array(ys)[order]
         self._combined_u = np.array(us)[order]
 
+    def _prepare_pressure_imposed(self, ds, m, df):
+        """``mu`` at imposed particle pressure (``granmix.model.pressure``): residual in ``ln mu``.
+
+        Columns: ``p_star`` (or ``p`` in Pa), a rate (:data:`PRESSURE_RATE_COLUMNS`: ``I``, ``J`` or
+        ``gammadot*``) and ``mu`` (:data:`PRESSURE_MU_COLUMNS`). The rate of each point is then fixed
+        (``gammadot = I sqrt(p / rho_p) / d``, or ``J p / eta0``), and the model's ``nu`` is solved at it.
+        """
+        if not set(self.parameter_map) <= {"a0", "tan_phi_ss", "C_eta"}:
+            raise ConfigError(
+                f"dataset {self.dataset_id!r}: a pressure-imposed term calibrates a0, tan_phi_ss and C_eta, not "
+                f"{sorted(set(self.parameter_map) - {'a0', 'tan_phi_ss', 'C_eta'})}"
+            )
+        if self.nu_above_nu_c is not None:
+            raise ConfigError(
+                f"dataset {self.dataset_id!r}: nu_above_nu_c filters on the concentration, which a pressure-imposed "
+                "dataset does not impose; leave it out"
+            )
+        rate_col = next((c for c in PRESSURE_RATE_COLUMNS if c in df), None)
+        mu_col = next((c for c in PRESSURE_MU_COLUMNS if c in df), None)
+        missing = [
+            what
+            for what, ok in (
+                ("p_star (or p in Pa)", "p_star" in df),
+                (" or ".join(PRESSURE_RATE_COLUMNS), rate_col),
+                (" or ".join(PRESSURE_MU_COLUMNS), mu_col),
+            )
+            if not ok
+        ]
+        if missing:
+            raise ConfigError(f"dataset {self.dataset_id!r}: a pressure-imposed term needs a column {missing[0]}")
+        p = df["p_star"].to_numpy(float) * m.stress_scale
+        x = df[rate_col].to_numpy(float)
+        if rate_col == "inertial_number":
+            rate = x * np.sqrt(p / m.rho_p) / m.d
+        elif rate_col == "viscous_number":
+            if not m.eta0 > 0:
+                raise ConfigError(f"dataset {self.dataset_id!r}: a viscous number needs a material with a liquid")
+            rate = x * p / m.eta0
+        else:
+            rate = x * m.rate_scale
+        sel = ~flagged(df, mu_col)
+        if self.error_model not in ("stated", "discrepancy-only"):
+            raise ConfigError(
+                f"dataset {self.dataset_id!r}: error_model {self.error_model!r} is not 'stated' or 'discrepancy-only'"
+            )
+        if self.error_model == "stated" and mu_col not in (ds.metadata.get("uncertainty") or {}):
+            raise ConfigError(
+                f"dataset {self.dataset_id!r} states no uncertainty for {mu_col!r}; to fit it with the "
+                "discrepancy scale alone, say so: error_model: discrepancy-only"
+            )
+        u = ds.uncertainty(mu_col) if self.error_model == "stated" else np.zeros(len(df))
+        self.dataset, self.material = ds, m
+        self.row_index = np.flatnonzero(sel)
+        self.pressure, self.rate = p[sel], rate[sel] / m.rate_scale  # the rate as gammadot*, as in every term
+        self.nu = np.full(int(sel.sum()), np.nan)  # not imposed: solved for by the model
+        self.y = df[mu_col].to_numpy(float)[sel]
+        self.rel_u = u[sel] / self.y
+        return self
+
     def _prepare_newtonian(self, ds, m, df):
         """Relative viscosity as St -> 0 below nu_c: the model's limit is F_eta(nu) (eqs (30), (34)-(35))."""
         for col in ("nu", "relative_viscosity"):
@@ -315,6 +384,13 @@ class DatasetTerm:
     def model(self, values: dict, use_basis: bool) -> np.ndarray:
         """Model at the term's points; ``values`` maps global names to arrays (walkers) or floats."""
         local = {mp: values[g] for mp, g in self.parameter_map.items()}
+        if self.quantity == "mu_at_pressure":  # every walker at once (granmix.model.pressure)
+            from granmix.model.pressure import stress_ratio_at_pressure
+
+            arrays = {k: np.asarray(v, dtype=float)[..., None] for k, v in local.items()}
+            rate = self.rate * self.material.rate_scale
+            _, mu = stress_ratio_at_pressure(self.material, self.pressure, rate, **arrays)
+            return mu if any(np.ndim(v) for v in local.values()) else mu.reshape(-1)
         if self.quantity == "relative_viscosity":
             nu_c = np.asarray(local.get("nu_c", self.material.nu_c), dtype=float)[..., None]
             ce = np.asarray(local.get("C_eta", self.material.C_eta), dtype=float)[..., None]
@@ -478,7 +554,9 @@ class CalibrationProblem:
         self.prepare()
         parts = []
         for _, _, r, s2 in self.term_parts(vals):
-            parts.append(r)
+            # a point the parameters leave without a steady state (pressure-imposed terms only): a large
+            # finite residual, so that least squares steps back from there (ln L is -inf there)
+            parts.append(np.where(np.isnan(r), NO_STEADY_STATE_RESIDUAL, r))
             parts.append(np.sqrt(np.log(s2) + self._K))
         return np.concatenate(parts)
 

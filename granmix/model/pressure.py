@@ -57,6 +57,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "PressureImposedResult",
+    "stress_ratio_at_pressure",
     "steady_shear_at_pressure",
     "steady_shear_at_pressure_star",
     "NU_TOL",
@@ -296,3 +297,55 @@ def steady_shear_at_pressure_star(
     return steady_shear_at_pressure(
         material, p, shear_rate=rate, inertial_number=inertial_number, viscous_number=viscous_number
     )
+
+
+def stress_ratio_at_pressure(
+    material: Material,
+    pressure: ArrayLike,
+    shear_rate: ArrayLike,
+    *,
+    a0: ArrayLike | None = None,
+    tan_phi_ss: ArrayLike | None = None,
+    C_eta: ArrayLike | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(nu, mu)`` on the model's branch at ``p`` (Pa) and rate (1/s), for many parameter values at once.
+
+    The calibration's fast path: ``a0``, ``tan_phi_ss`` and ``C_eta`` may be arrays (one value per
+    walker, shape ``(W, 1)`` against points ``(N,)``), broadcast with the points. It rests on how the
+    three enter the model (eqs (17)-(21), (27)-(30)). ``sigma_qs`` is linear in ``a0``.
+    ``tan_phi_ss`` multiplies ``sigma_qs`` in ``tau_qs``. ``C_eta`` enters only ``F_eta`` in ``tau_l``.
+    None of them enters ``T``, ``sigma_col`` or ``tau_col``. So one evaluation of the model at the
+    material's own values gives every walker's stresses, and the root in ``nu`` is bisected for all
+    walkers and points together. The branch's start ``nu_min`` lies below ``nu_c``, where
+    ``sigma_qs = 0``, so it does not depend on ``a0``.
+    Where there is no root on the branch, ``nu`` and ``mu`` are NaN (see
+    :func:`steady_shear_at_pressure` for the statuses).
+    """
+    from .kinetic_theory import viscosity_function
+
+    m = material
+    p = _positive(pressure, "pressure")
+    rate = _positive(shear_rate, "shear rate")
+    a0_ = np.asarray(m.a0 if a0 is None else a0, dtype=float)
+    tan_ = np.asarray(m.tan_phi_ss if tan_phi_ss is None else tan_phi_ss, dtype=float)
+    ce_ = np.asarray(m.C_eta if C_eta is None else C_eta, dtype=float)
+    shape = np.broadcast_shapes(p.shape, rate.shape, a0_.shape, tan_.shape, ce_.shape)
+    p, rate_b, a0_ = (np.broadcast_to(v, shape) for v in (p, rate, a0_))
+    scale = a0_ / m.a0
+
+    def sigma_g(nu):
+        res = steady_shear(m, nu, rate_b)
+        return res.sigma_col + res.sigma_qs * scale
+
+    with np.errstate(all="ignore"):
+        nu_lo = np.broadcast_to(_branch_start(m, np.ascontiguousarray(rate_b)), shape)
+        ok = (p >= sigma_g(nu_lo)) & (p <= sigma_g(np.full(shape, NU_MAX)))
+        lo, hi = np.where(ok, nu_lo, 0.3), np.full(shape, NU_MAX)
+        for _ in range(int(math.ceil(math.log2((NU_MAX - NU_SEARCH_LO) / NU_TOL)))):
+            mid = 0.5 * (lo + hi)
+            above = sigma_g(mid) > p
+            hi, lo = np.where(above, mid, hi), np.where(above, lo, mid)
+        nu = np.where(ok, 0.5 * (lo + hi), np.nan)
+        res = steady_shear(m, np.where(ok, nu, 0.3), rate_b)
+        tau = tan_ * res.sigma_qs * scale + res.tau_col + m.eta0 * viscosity_function(res.nu, m.nu_c, ce_) * rate_b
+    return nu, np.where(ok, tau / p, np.nan)

@@ -24,6 +24,7 @@ from granmix.model.pressure import (
     STEADY,
     steady_shear_at_pressure,
     steady_shear_at_pressure_star,
+    stress_ratio_at_pressure,
 )
 from granmix.model.scalar_reference import reference_point
 
@@ -139,3 +140,20 @@ def test_eval_refuses_an_inertial_number_at_imposed_concentration(capsys):
     assert main(["eval", "--nu", "0.5", "--inertial-number", "0.1", "--preset", "chialvo-2012-dry"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--pressure" in err[0]
+
+
+def test_the_many_walker_fast_path_equals_the_one_material_solve_for_each_parameter_set():
+    m = presets.get("fall-2010")
+    p = np.array([20.0, 200.0, 2000.0])
+    rate = np.array([5.0, 50.0, 500.0])
+    a0 = np.array([[0.15], [0.25], [0.4]])
+    tan = np.array([[0.3], [0.4], [0.5]])
+    ce = np.array([[100.0], [247.0], [600.0]])
+    nu, mu = stress_ratio_at_pressure(m, p, rate, a0=a0, tan_phi_ss=tan, C_eta=ce)
+    assert nu.shape == mu.shape == (3, 3)
+    for w in range(3):
+        one = steady_shear_at_pressure(
+            m.with_params(a0=float(a0[w, 0]), tan_phi_ss=float(tan[w, 0]), C_eta=float(ce[w, 0])), p, shear_rate=rate
+        )
+        assert np.allclose(nu[w], one.nu, rtol=1e-12, equal_nan=True)
+        assert np.allclose(mu[w], one.mu, rtol=1e-10, equal_nan=True)
