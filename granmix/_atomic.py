@@ -32,6 +32,7 @@ __all__ = [
     "temporary_sibling",
     "package_folder",
     "check_output",
+    "check_output_location",
 ]
 
 #: the marker file of every folder granmix writes
@@ -117,6 +118,29 @@ def _foreign_files(out: Path, mark: dict) -> list[str]:
     )
 
 
+def check_output_location(out: Path, *, reading: tuple = (), protected: tuple = ()) -> Path:
+    """Refuse an output path inside one of ``protected`` or overlapping a path the command reads; returns it resolved.
+
+    The part of :func:`check_output` that also holds for a folder of outputs (``import-table --out``
+    writes one dataset folder per block into it, each checked by :func:`check_output`).
+    """
+    out = Path(out).resolve()
+    for p in protected:
+        p = Path(p).resolve()
+        if out == p or p in out.parents:
+            raise OutputExistsError(
+                f"{out}: inside {p}, granmix's installed package (its code and shipped data); write your output "
+                "elsewhere"
+            )
+    for r in reading:
+        r = Path(r).resolve()
+        if out == r or r in out.parents or out in r.parents:
+            raise OutputExistsError(
+                f"{out}: the output would replace {r}, which this command reads; choose another output"
+            )
+    return out
+
+
 def check_output(out: Path, kind: str, *, force: bool = False, reading: tuple = (), protected: tuple = ()) -> None:
     """Refuse, before any work, an output folder granmix must not replace; nothing is changed.
 
@@ -135,20 +159,7 @@ def check_output(out: Path, kind: str, *, force: bool = False, reading: tuple = 
       marker without a file list is replaced only with ``force``.
     """
     out_given = Path(out)
-    out = out_given.resolve()
-    for p in protected:
-        p = Path(p).resolve()
-        if out == p or p in out.parents:
-            raise OutputExistsError(
-                f"{out}: inside {p}, granmix's installed package (its code and shipped data); write your output "
-                "elsewhere"
-            )
-    for r in reading:
-        r = Path(r).resolve()
-        if out == r or r in out.parents or out in r.parents:
-            raise OutputExistsError(
-                f"{out}: the output would replace {r}, which this command reads; choose another output"
-            )
+    out = check_output_location(out_given, reading=reading, protected=protected)
     if out_given.is_symlink():
         raise OutputExistsError(f"{out_given}: is a symbolic link (to {out}); granmix writes only into real folders")
     if not out.exists():

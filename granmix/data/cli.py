@@ -245,7 +245,7 @@ def cmd_import(args: argparse.Namespace) -> int:
 
 def cmd_import_table(args: argparse.Namespace) -> int:
     """``granmix data import-table``: another authors' plain-text table into a dataset of kind ``tabulated``."""
-    from granmix._atomic import check_output, package_folder
+    from granmix._atomic import check_output_location, package_folder
 
     from .dataset import write_dataset
     from .tables import block_to_dataset, read_table_blocks
@@ -254,7 +254,7 @@ def cmd_import_table(args: argparse.Namespace) -> int:
     for opt in ("citation", "access_route", "attribution"):  # the provenance is stated, never left empty
         if not str(getattr(args, opt) or "").strip():
             raise GranmixError(f"--{opt.replace('_', '-')} is empty: other authors' numbers ship with their {opt}")
-    check_output(Path(args.out), "dataset", force=True, reading=(f,), protected=(package_folder(),))
+    check_output_location(Path(args.out), reading=(f,), protected=(package_folder(),))  # each dataset: below
     blocks = read_table_blocks(f, extra_columns=args.extra_columns)
     ids = [args.id] if len(blocks) == 1 else [f"{args.id}-b{k}" for k in range(1, len(blocks) + 1)]
     for did, block in zip(ids, blocks):

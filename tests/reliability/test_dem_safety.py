@@ -159,8 +159,11 @@ def test_a_hand_given_grid_is_planned_with_the_current_protocol_version(tmp_path
         main(["dem", "plan", str(tmp_path / "c"), "--protocol", "dry", "--nu", "0.6", "--shear-rate-star", "1e-3"]) == 0
     )
     plan = json.loads((tmp_path / "c" / "campaign.json").read_text())
-    assert [p["protocol_version"] for p in plan["points"]] == [5]
-    assert {p.protocol_version for p in default_points("dry")} == {5}
+    from granmix.dem.protocols import CURRENT_PROTOCOL_VERSION
+
+    assert CURRENT_PROTOCOL_VERSION == 7  # the corrected sheared lubrication (docs/lammps-lubricate-shear.md)
+    assert [p["protocol_version"] for p in plan["points"]] == [CURRENT_PROTOCOL_VERSION]
+    assert {p.protocol_version for p in default_points("dry")} == {CURRENT_PROTOCOL_VERSION}
 
 
 @pytest.mark.lammps

@@ -89,6 +89,31 @@ def _check_paired_c_eta_against_the_exact_marginal(results):
             assert abs(at - p) < tol, (c_eta, p, at, tol)
 
 
+_NUMBER = re.compile(r"[-+]?\d+(?:\.\d+)?(?:e[-+]?\d+)?")
+
+
+def same_within_sampling_error(a: str, b: str, rel: float = 0.05, abs_: float = 0.02) -> bool:
+    """Whether two texts say the same with numbers equal to within ``rel`` (relative) plus ``abs_``.
+
+    The tolerance is that of a posterior's summaries from another chain of the same length: a median or
+    an HDI bound moves by a few tenths of a percent, an effective sample size or a p-value by more.
+    """
+    words_a, words_b = _NUMBER.split(a), _NUMBER.split(b)
+    if words_a != words_b:
+        return False
+    for x, y in zip(map(float, _NUMBER.findall(a)), map(float, _NUMBER.findall(b))):
+        if abs(x - y) > rel * max(abs(x), abs(y)) + abs_:
+            return False
+    return True
+
+
+def test_the_readme_comparison_tells_a_changed_word_or_a_moved_number_from_sampling_noise():
+    said = "a0_dry = 0.2079, 95 % HDI [0.1986, 0.2182] (posterior median; identified)"
+    assert same_within_sampling_error(said, "a0_dry = 0.208, 95 % HDI [0.1986, 0.2187] (posterior median; identified)")
+    assert not same_within_sampling_error(said, said.replace("identified", "a bound"))
+    assert not same_within_sampling_error(said, said.replace("0.2079", "0.25"))
+
+
 def test_main_job_runs_on_the_shipped_data_and_writes_the_report(tmp_path, capsys):
     import json
 
@@ -139,7 +164,11 @@ def test_main_job_runs_on_the_shipped_data_and_writes_the_report(tmp_path, capsy
     readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
     block = readme.split("<!-- run-summary")[1].split("<!-- /run-summary -->")[0]
     printed = block.split("```")[1].strip().splitlines()
-    assert printed == out["summary"], "README.md is stale: run python scripts/pipeline.py --step readme"
+    # the words are the run's, the numbers its within the sampler's Monte Carlo error: a chain's random
+    # path depends on the libraries' versions and the machine, so the digits are not pinned
+    assert len(printed) == len(out["summary"]), "README.md is stale: run python scripts/pipeline.py --step readme"
+    for said, ran in zip(printed, out["summary"]):
+        assert same_within_sampling_error(said, ran), f"README.md is stale ({said!r} against {ran!r})"
     # and its reading of the run (a0 against Table 1, C_eta, Boyer's frame) is written from this run's files
     import importlib.util
 
@@ -149,7 +178,9 @@ def test_main_job_runs_on_the_shipped_data_and_writes_the_report(tmp_path, capsy
     rb = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(rb)
     reading = readme.split("<!-- run-reading")[1].split("-->", 1)[1].split("<!-- /run-reading -->")[0]
-    assert reading.strip() == rb.reading_block(out, tmp_path / "rep").strip(), "README.md's reading is stale"
+    assert same_within_sampling_error(reading.strip(), rb.reading_block(out, tmp_path / "rep").strip()), (
+        "README.md's reading is stale"
+    )
     # the run's stage times: the comparison is part of the calibration, and the stages add up to the run
     st = out["stage_times_s"]
     assert 0 < st["rheology_comparison"] <= st["calibration"]
