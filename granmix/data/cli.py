@@ -79,6 +79,23 @@ def register(sub: argparse._SubParsersAction) -> None:
         help=FORCE_HELP,
     )
     q.set_defaults(func=cmd_import_table)
+    q = dsub.add_parser(
+        "import-csv",
+        help="your own plain table (CSV, TSV or whitespace) into a dataset of kind 'user'",
+        description="Columns named in order by --columns (I, J, mu, phi, p, p_star, gammadot, gammadot_star, tau, "
+        "tau_star, each optionally with NAME_err); '#' lines are comments, a header row is skipped; dimensional "
+        "values are converted to SI with pint (--units p=kPa,gammadot=1/s).",
+    )
+    q.add_argument("file", help="the table")
+    q.add_argument("--id", required=True, help="the dataset id to write")
+    q.add_argument("--columns", required=True, help="the columns in order, e.g. I,mu,mu_err or p,gammadot,tau,tau_err")
+    q.add_argument("--units", default=None, help="units of dimensional columns, e.g. p=kPa,gammadot=1/s,tau=Pa")
+    q.add_argument("--preset", required=True, help="the material: a preset name (granmix presets)")
+    q.add_argument("--title", default=None, help="a title for the dataset")
+    q.add_argument("--citation", default=None, help="where the numbers come from (your measurement, a paper)")
+    q.add_argument("--out", required=True, help="folder of datasets to write into")
+    q.add_argument("--force", action="store_true", help=FORCE_HELP)
+    q.set_defaults(func=cmd_import_csv)
 
 
 def cmd_list(args: argparse.Namespace) -> int:
@@ -240,6 +257,30 @@ def cmd_import(args: argparse.Namespace) -> int:
         meta["filled_slot"] = {"id": args.id, "how_to_fill": slot.metadata.get("how_to_fill", "")}
     out = write_dataset(Path(args.out) / args.id, meta, df, extra, force=args.force)
     print(f"wrote {out} ({len(df)} points in {len(series)} series)")
+    return 0
+
+
+def cmd_import_csv(args: argparse.Namespace) -> int:
+    """``granmix data import-csv``: a user's plain table into a dataset of kind ``user``."""
+    from granmix._atomic import check_output, package_folder
+
+    from .dataset import check_dataset_id, write_dataset
+    from .user_table import user_table_dataset
+
+    f = Path(args.file)
+    check_dataset_id(args.id)
+    check_output(Path(args.out) / args.id, "dataset", force=args.force, reading=(f,), protected=(package_folder(),))
+    meta, df = user_table_dataset(
+        f,
+        dataset_id=args.id,
+        columns=args.columns,
+        preset=args.preset,
+        units=args.units,
+        title=args.title,
+        citation=args.citation,
+    )
+    out = write_dataset(Path(args.out) / args.id, meta, df, {f"source/{f.name}": f.read_bytes()}, force=args.force)
+    print(f"wrote {out} ({len(df)} points, kind 'user'); add it with GRANMIX_DATA_PATH={Path(args.out).resolve()}")
     return 0
 
 

@@ -64,7 +64,8 @@ __all__ = [
 SEED_SCALE_FILE = Path(__file__).resolve().parent / "dem_seed_scale.json"
 
 #: ``tabulated``: other authors' numbers copied from a table they published (not ours, not digitised)
-KINDS = ("digitised", "simulated", "published-law", "experiment", "tabulated")
+#: ``user``: a user's own table, imported by ``granmix data import-csv`` (its provenance is the file's hash)
+KINDS = ("digitised", "simulated", "published-law", "experiment", "tabulated", "user")
 
 #: Known quantities: unit expected, whether it must be positive (log axis), physical bounds.
 KNOWN_COLUMNS = {

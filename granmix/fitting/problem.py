@@ -181,6 +181,7 @@ class DatasetTerm:
     scale: float = 1.0  #: paired differences: the unit they are evaluated in (median uncertainty)
     dry_basis: object = field(default=None, repr=False)
     pressure: np.ndarray = field(default=None, repr=False)  #: pressure-imposed points: p (Pa)
+    nu_start: np.ndarray = field(default=None, repr=False)  #: and where the model's branch starts at their rate
 
     @property
     def paired(self) -> bool:
@@ -359,6 +360,9 @@ class DatasetTerm:
         self.dataset, self.material = ds, m
         self.row_index = np.flatnonzero(sel)
         self.pressure, self.rate = p[sel], rate[sel] / m.rate_scale  # the rate as gammadot*, as in every term
+        from granmix.model.pressure import branch_start
+
+        self.nu_start = branch_start(m, rate[sel])  # depends on no calibrated parameter: found once
         self.nu = np.full(int(sel.sum()), np.nan)  # not imposed: solved for by the model
         self.y = df[mu_col].to_numpy(float)[sel]
         self.rel_u = u[sel] / self.y
@@ -389,7 +393,7 @@ class DatasetTerm:
 
             arrays = {k: np.asarray(v, dtype=float)[..., None] for k, v in local.items()}
             rate = self.rate * self.material.rate_scale
-            _, mu = stress_ratio_at_pressure(self.material, self.pressure, rate, **arrays)
+            _, mu = stress_ratio_at_pressure(self.material, self.pressure, rate, nu_start=self.nu_start, **arrays)
             return mu if any(np.ndim(v) for v in local.values()) else mu.reshape(-1)
         if self.quantity == "relative_viscosity":
             nu_c = np.asarray(local.get("nu_c", self.material.nu_c), dtype=float)[..., None]

@@ -18,8 +18,8 @@ limit, where the temperature of a rarefied gas grows with its mean free path, to
 collisional branch, and above ``nu_c`` through the quasi-static one. The model's own branch is the
 rising one: it is continuous with the quasi-static limit, and it is the dense kinetic theory the
 paper builds on. :func:`steady_shear_at_pressure` finds ``nu_min`` per point, by a vectorised
-golden-section search, and brackets the root in ``[nu_min, NU_MAX]``, by a vectorised bisection to
-``NU_TOL``. Where the bracket holds no root it says so, per point, instead of returning a wrong one:
+golden-section search, and brackets the root in ``[nu_min, NU_MAX]``, by a vectorised Illinois
+(regula falsi) iteration to ``NU_TOL`` in ``nu`` or ``RESIDUAL_TOL`` in the pressure. Where the bracket holds no root it says so, per point, instead of returning a wrong one:
 
 * ``below the dense branch``: ``p`` is less than ``sigma_g(nu_min)`` at that rate. The only root
   is on the dilute branch, a rarefied gas the model does not describe. At a fixed ``p`` this sets
@@ -58,6 +58,7 @@ if TYPE_CHECKING:
 __all__ = [
     "PressureImposedResult",
     "stress_ratio_at_pressure",
+    "branch_start",
     "steady_shear_at_pressure",
     "steady_shear_at_pressure_star",
     "NU_TOL",
@@ -66,8 +67,9 @@ __all__ = [
     "ABOVE_DENSEST_PACKING",
 ]
 
-#: bisection tolerance on ``nu`` (absolute)
+#: tolerance of the root on ``nu`` (absolute), and on the pressure it meets (relative)
 NU_TOL = 1e-15
+RESIDUAL_TOL = 1e-14
 #: per-point status words
 STEADY = "steady"
 BELOW_DENSE_BRANCH = "below the dense branch"
@@ -177,6 +179,13 @@ def _sigma_g(m: Material, nu: np.ndarray, rate: np.ndarray) -> np.ndarray:
     return steady_shear(m, nu, rate).sigma_g
 
 
+def branch_start(material: Material, shear_rate: ArrayLike) -> np.ndarray:
+    """``nu_min``: where the model's rising branch starts at each rate (1/s), the least ``sigma_g``."""
+    rate = np.ascontiguousarray(_positive(shear_rate, "shear rate"))
+    with np.errstate(all="ignore"):
+        return _branch_start(material, rate)
+
+
 def _branch_start(m: Material, rate: np.ndarray) -> np.ndarray:
     """``nu_min(rate)``: where ``sigma_g`` is least, by a golden-section search on all points at once."""
     a = np.full(rate.shape, NU_SEARCH_LO)
@@ -195,6 +204,57 @@ def _branch_start(m: Material, rate: np.ndarray) -> np.ndarray:
         fresh = _sigma_g(m, np.where(left, c, d), rate)
         fc, fd = np.where(left, fresh, fd), np.where(left, fc, fresh)
     return 0.5 * (a + b)
+
+
+def _illinois_root(g, p: np.ndarray, lo: np.ndarray, hi: np.ndarray, ok: np.ndarray) -> np.ndarray:
+    """The root in ``[lo, hi]`` of ``g(nu) = p`` at every point where ``ok`` (``g(lo) <= p <= g(hi)``, rising).
+
+    The Illinois variant of regula falsi on ``ln g - ln p``, vectorised (``sigma_g`` spans decades over
+    the bracket; its logarithm is nearly straight): superlinear where ``g`` is smooth, and still
+    bracketing where it is not (``sigma_qs ~ (nu - nu_c)^(2/3)`` at ``nu_c``). Every point stops when its
+    bracket is below :data:`NU_TOL`; points that have stopped are not evaluated again.
+    """
+    lo, hi = np.array(lo, dtype=float), np.array(hi, dtype=float)
+    ln_p = np.log(p)
+    f_lo, f_hi = np.log(g(lo, None)) - ln_p, np.log(g(hi, None)) - ln_p  # in ln: sigma_g spans decades
+    side = np.zeros(lo.shape, dtype=int)
+    active = ok & (hi - lo > NU_TOL) & (f_lo < 0) & (f_hi > 0)
+    x = np.where(ok & (f_lo >= 0), lo, np.where(ok & (f_hi <= 0), hi, 0.5 * (lo + hi)))
+    for _ in range(200):
+        if not active.any():
+            break
+        idx = np.flatnonzero(active)
+        a, b, fa, fb = lo.flat[idx], hi.flat[idx], f_lo.flat[idx], f_hi.flat[idx]
+        xi = (a * fb - b * fa) / (fb - fa)
+        bad = ~((xi > a) & (xi < b))
+        xi = np.where(bad, 0.5 * (a + b), xi)
+        fx = np.log(g(xi, idx)) - ln_p.flat[idx]
+        left = fx < 0  # the root is above xi: xi becomes the new lower end
+        s = side.flat[idx]
+        new_fa = np.where(left, fx, np.where(s == -1, 0.5 * fa, fa))  # Illinois: halve the end kept twice
+        new_fb = np.where(left, np.where(s == 1, 0.5 * fb, fb), fx)
+        lo.flat[idx] = np.where(left, xi, a)
+        hi.flat[idx] = np.where(left, b, xi)
+        f_lo.flat[idx], f_hi.flat[idx] = new_fa, new_fb
+        side.flat[idx] = np.where(left, 1, -1)
+        x.flat[idx] = xi
+        # done when the bracket is below NU_TOL, or the pressure is met to RESIDUAL_TOL: where sigma_g is
+        # steep (just above nu_c) the bracket shrinks slowly but nu is then already exact to far below NU_TOL
+        met = np.abs(fx) <= RESIDUAL_TOL
+        active.flat[idx] = ~((hi.flat[idx] - lo.flat[idx] <= NU_TOL) | met)
+    return np.where(ok, x, np.nan)
+
+
+def _bracket(m: Material, g, p: np.ndarray, nu_lo: np.ndarray, a0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A tight bracket of each root: ``[nu_c, nu_qs]`` where the root lies above ``nu_c``, else ``[nu_min, nu_c]``.
+
+    Above ``nu_c``, ``sigma_g = sigma_qs + sigma_col >= sigma_qs``, so the quasi-static root
+    ``nu_qs = nu_c + (p d / (a0 k_n))^(3/2)`` (eqs (17), (19)) is an upper bound of the root.
+    """
+    nu_c = np.full(p.shape, m.nu_c)
+    above = p >= g(nu_c, None)
+    nu_qs = np.minimum(m.nu_c + (p / (a0 * m.stress_scale)) ** 1.5, NU_MAX)
+    return np.where(above, nu_c, nu_lo), np.where(above, nu_qs, nu_c)
 
 
 def steady_shear_at_pressure(
@@ -260,16 +320,13 @@ def steady_shear_at_pressure(
     status[p < p_min] = BELOW_DENSE_BRANCH
     status[p > p_max] = ABOVE_DENSEST_PACKING
     ok = status == STEADY
-    lo = np.where(ok, nu_lo, 0.3)
-    hi = np.full(rate.shape, NU_MAX)
-    n_iter = int(math.ceil(math.log2((NU_MAX - NU_SEARCH_LO) / NU_TOL)))
+
+    def g(nu, idx):
+        return _sigma_g(m, nu, rate if idx is None else rate.flat[idx])
+
     with np.errstate(all="ignore"):
-        for _ in range(n_iter):
-            mid = 0.5 * (lo + hi)
-            above = _sigma_g(m, mid, rate) > p
-            hi = np.where(above, mid, hi)
-            lo = np.where(above, lo, mid)
-    nu = np.where(ok, 0.5 * (lo + hi), np.nan)
+        lo, hi = _bracket(m, g, p, np.where(ok, nu_lo, 0.3), np.full(p.shape, m.a0))
+        nu = _illinois_root(g, p, lo, hi, ok)
     state = steady_shear(m, np.where(ok, nu, 0.3), rate)
     return PressureImposedResult(
         material=m,
@@ -307,6 +364,7 @@ def stress_ratio_at_pressure(
     a0: ArrayLike | None = None,
     tan_phi_ss: ArrayLike | None = None,
     C_eta: ArrayLike | None = None,
+    nu_start: ArrayLike | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """``(nu, mu)`` on the model's branch at ``p`` (Pa) and rate (1/s), for many parameter values at once.
 
@@ -319,7 +377,8 @@ def stress_ratio_at_pressure(
     walkers and points together. The branch's start ``nu_min`` lies below ``nu_c``, where
     ``sigma_qs = 0``, so it does not depend on ``a0``.
     Where there is no root on the branch, ``nu`` and ``mu`` are NaN (see
-    :func:`steady_shear_at_pressure` for the statuses).
+    :func:`steady_shear_at_pressure` for the statuses). ``nu_start``: the branch's start at each
+    point's rate (:func:`branch_start`), if already known (a calibration computes it once).
     """
     from .kinetic_theory import viscosity_function
 
@@ -333,19 +392,23 @@ def stress_ratio_at_pressure(
     p, rate_b, a0_ = (np.broadcast_to(v, shape) for v in (p, rate, a0_))
     scale = a0_ / m.a0
 
-    def sigma_g(nu):
-        res = steady_shear(m, nu, rate_b)
-        return res.sigma_col + res.sigma_qs * scale
+    rate_c = np.ascontiguousarray(rate_b)
+    scale_c = np.ascontiguousarray(scale)
+
+    def sigma_g(nu, idx=None):
+        r, s = (rate_c, scale_c) if idx is None else (rate_c.flat[idx], scale_c.flat[idx])
+        res = steady_shear(m, nu, r)
+        return res.sigma_col + res.sigma_qs * s
 
     with np.errstate(all="ignore"):
-        nu_lo = np.broadcast_to(_branch_start(m, np.ascontiguousarray(rate_b)), shape)
-        ok = (p >= sigma_g(nu_lo)) & (p <= sigma_g(np.full(shape, NU_MAX)))
-        lo, hi = np.where(ok, nu_lo, 0.3), np.full(shape, NU_MAX)
-        for _ in range(int(math.ceil(math.log2((NU_MAX - NU_SEARCH_LO) / NU_TOL)))):
-            mid = 0.5 * (lo + hi)
-            above = sigma_g(mid) > p
-            hi, lo = np.where(above, mid, hi), np.where(above, lo, mid)
-        nu = np.where(ok, 0.5 * (lo + hi), np.nan)
+        if nu_start is None:
+            nu_lo = np.broadcast_to(_branch_start(m, np.ascontiguousarray(rate)), shape)
+        else:
+            nu_lo = np.broadcast_to(np.asarray(nu_start, dtype=float), shape)
+        p_c = np.ascontiguousarray(p)
+        ok = (p_c >= sigma_g(nu_lo)) & (p_c <= sigma_g(np.full(shape, NU_MAX)))
+        lo, hi = _bracket(m, sigma_g, p_c, np.where(ok, nu_lo, 0.3), np.ascontiguousarray(a0_))
+        nu = _illinois_root(sigma_g, p_c, lo, hi, ok)
         res = steady_shear(m, np.where(ok, nu, 0.3), rate_b)
         tau = tan_ * res.sigma_qs * scale + res.tau_col + m.eta0 * viscosity_function(res.nu, m.nu_c, ce_) * rate_b
     return nu, np.where(ok, tau / p, np.nan)
