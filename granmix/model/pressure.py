@@ -18,8 +18,9 @@ limit, where the temperature of a rarefied gas grows with its mean free path, to
 collisional branch, and above ``nu_c`` through the quasi-static one. The model's own branch is the
 rising one: it is continuous with the quasi-static limit, and it is the dense kinetic theory the
 paper builds on. :func:`steady_shear_at_pressure` finds ``nu_min`` per point, by a vectorised
-golden-section search, and brackets the root in ``[nu_min, NU_MAX]``, by a vectorised Illinois
-(regula falsi) iteration to ``NU_TOL`` in ``nu`` or ``RESIDUAL_TOL`` in the pressure. Where the bracket holds no root it says so, per point, instead of returning a wrong one:
+golden-section search. It then brackets the root in ``[nu_min, NU_MAX]`` and solves it by a
+vectorised Illinois (regula falsi) iteration, to ``NU_TOL`` in ``nu`` or ``RESIDUAL_TOL`` in the
+pressure. Where the bracket holds no root it says so, per point, instead of returning a wrong one:
 
 * ``below the dense branch``: ``p`` is less than ``sigma_g(nu_min)`` at that rate. The only root
   is on the dilute branch, a rarefied gas the model does not describe. At a fixed ``p`` this sets
