@@ -90,6 +90,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     q.add_argument("--id", required=True, help="the dataset id to write")
     q.add_argument("--columns", required=True, help="the columns in order, e.g. I,mu,mu_err or p,gammadot,tau,tau_err")
     q.add_argument("--units", default=None, help="units of dimensional columns, e.g. p=kPa,gammadot=1/s,tau=Pa")
+    q.add_argument(
+        "--constant",
+        action="append",
+        metavar="NAME=VALUE",
+        help="a value every row shares, e.g. --constant p_star=1e-4 (a mu(I) table at one pressure)",
+    )
     q.add_argument("--preset", required=True, help="the material: a preset name (granmix presets)")
     q.add_argument("--title", default=None, help="a title for the dataset")
     q.add_argument("--citation", default=None, help="where the numbers come from (your measurement, a paper)")
@@ -276,6 +282,7 @@ def cmd_import_csv(args: argparse.Namespace) -> int:
         columns=args.columns,
         preset=args.preset,
         units=args.units,
+        constants=args.constant,
         title=args.title,
         citation=args.citation,
     )

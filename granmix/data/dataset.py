@@ -46,6 +46,8 @@ from granmix._errors import GranmixError
 __all__ = [
     "KINDS",
     "KNOWN_COLUMNS",
+    "PRESSURE_RATE_COLUMNS",
+    "PRESSURE_MU_COLUMNS",
     "Dataset",
     "DatasetError",
     "read_dataset",
@@ -87,6 +89,11 @@ KNOWN_COLUMNS = {
     "inertial_number": ("-", "I = gammadot d sqrt(rho_p / p)", (0.0, math.inf)),
     "p": ("Pa", "particle pressure", (0.0, math.inf)),
 }
+
+#: a pressure-imposed point's rate, by the first of these columns it has (with ``p_star``, or ``p`` in Pa)
+PRESSURE_RATE_COLUMNS = ("inertial_number", "viscous_number", "shear_rate_star")
+#: and its measured stress ratio ``mu = tau / p``, by the first of these
+PRESSURE_MU_COLUMNS = ("friction_coefficient", "stress_ratio")
 
 REQUIRED_KEYS = (
     "id",

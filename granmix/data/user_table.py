@@ -72,10 +72,10 @@ def convert_unit(value: float, unit: str, target: str, *, where: str) -> float:
     try:
         q = _UREG.Quantity(value, unit)
         return float(q.to(target).magnitude)
+    except pint.errors.DimensionalityError:  # before the parse errors: it is a TypeError too
+        raise GranmixError(f"{where}: unit {unit!r} is not a unit of {target!r}") from None
     except (pint.errors.UndefinedUnitError, pint.errors.DefinitionSyntaxError, AssertionError, ValueError, TypeError):
         raise GranmixError(f"{where}: unit {unit!r} does not parse (e.g. Pa, kPa, 1/s, mPa*s)") from None
-    except pint.errors.DimensionalityError:
-        raise GranmixError(f"{where}: unit {unit!r} is not a unit of {target!r}") from None
 
 
 def _parse_columns(spec: str) -> list[tuple[str, str, bool]]:
@@ -103,14 +103,37 @@ def _parse_units(spec: str | None, names: list[str]) -> dict[str, str]:
             raise GranmixError(f"--units {item!r}: expected NAME=UNIT, e.g. p=kPa")
         key = key.strip()
         if key not in names:
-            raise GranmixError(f"--units {item!r}: {key!r} is not one of the columns ({', '.join(names)})")
+            raise GranmixError(f"--units {item!r}: {key!r} is not one of the columns or constants ({', '.join(names)})")
         if USER_COLUMNS[key.removesuffix("_err")][1] == "-":
             raise GranmixError(f"--units {item!r}: {key!r} is dimensionless")
         units[key] = unit.strip()
     return units
 
 
-def read_user_table(path: str | Path, columns: str, units: str | None = None) -> tuple[list[dict], dict]:
+def _parse_constants(items: list[str] | None, unit_of: dict) -> dict[str, tuple[str, float]]:
+    """``["p_star=1e-4"]`` -> ``{"p_star": ("p_star", 1e-4)}``: a value every row shares (unit as ``--units``)."""
+    out: dict[str, tuple[str, float]] = {}
+    for item in items or []:
+        key, sep, val = item.partition("=")
+        key = key.strip()
+        if not sep or key not in USER_COLUMNS:
+            raise GranmixError(f"--constant {item!r}: expected NAME=VALUE with NAME one of {', '.join(USER_COLUMNS)}")
+        try:
+            v = float(val)
+        except ValueError:
+            raise GranmixError(f"--constant {item!r}: {val!r} is not a number") from None
+        col, si, lo, hi = USER_COLUMNS[key]
+        if si != "-":
+            v = convert_unit(v, unit_of.get(key, si), si, where=f"--constant {item!r}")
+        if not math.isfinite(v) or (lo is not None and not v > lo) or (hi is not None and v > hi):
+            raise GranmixError(f"--constant {item!r}: {v!r} is outside the range of {key}")
+        out[key] = (col, v)
+    return out
+
+
+def read_user_table(
+    path: str | Path, columns: str, units: str | None = None, constants: list[str] | None = None
+) -> tuple[list[dict], dict]:
     """The rows of a plain table as dicts of dataset columns (SI), and the mapping used.
 
     Raises
@@ -124,8 +147,13 @@ def read_user_table(path: str | Path, columns: str, units: str | None = None) ->
     if path.stat().st_size > 50_000_000:
         raise GranmixError(f"{path}: larger than 50 MB; a table of points is far smaller")
     cols = _parse_columns(columns)
+    const_names = [c.partition("=")[0].strip() for c in constants or []]
     names = [c[0] for c in cols]
-    unit_of = _parse_units(units, names)
+    unit_of = _parse_units(units, names + const_names)
+    fixed = _parse_constants(constants, unit_of)
+    clash = [k for k in fixed if k in names]
+    if clash:
+        raise GranmixError(f"--constant {clash[0]}: that quantity is also a column of the table")
     try:
         text = path.read_text()
     except UnicodeDecodeError:
@@ -163,6 +191,7 @@ def read_user_table(path: str | Path, columns: str, units: str | None = None) ->
                 bound = f"above {lo:g}" + (f" and at most {hi:g}" if hi is not None else "")
                 raise GranmixError(f"{where}: {field!r} must be {bound}")
             row[col + ("_err" if is_err else "")] = v
+        row.update({col: v for col, v in fixed.values()})
         rows.append(row)
     if not rows:
         raise GranmixError(f"{path}: no rows of numbers")
@@ -171,6 +200,8 @@ def read_user_table(path: str | Path, columns: str, units: str | None = None) ->
         si = USER_COLUMNS[raw.removesuffix("_err")][1]
         given = unit_of.get(raw, unit_of.get(raw.removesuffix("_err"), si))
         mapping[raw] = {"column": col + ("_err" if is_err else ""), "unit_in_file": given, "unit": si}
+    for key, (col, v) in fixed.items():
+        mapping[key] = {"column": col, "constant": v, "unit": USER_COLUMNS[key][1]}
     return rows, mapping
 
 
@@ -189,6 +220,7 @@ def user_table_dataset(
     columns: str,
     preset: str,
     units: str | None = None,
+    constants: list[str] | None = None,
     title: str | None = None,
     citation: str | None = None,
 ) -> tuple[dict, pd.DataFrame]:
@@ -200,7 +232,7 @@ def user_table_dataset(
     if preset not in presets.names():
         raise GranmixError(f"--preset {preset!r} is not one of {', '.join(presets.names())}")
     path = Path(path)
-    rows, mapping = read_user_table(path, columns, units)
+    rows, mapping = read_user_table(path, columns, units, constants)
     df = pd.DataFrame(rows)
     uncertainty = {
         c[: -len("_err")]: {"column": c, "kind": "1-sigma", "source": f"column {raw!r} of {path.name}"}

@@ -59,7 +59,7 @@ from numpy.typing import ArrayLike
 
 from granmix._errors import GranmixError
 from granmix.data import load
-from granmix.data.dataset import flagged
+from granmix.data.dataset import PRESSURE_MU_COLUMNS, PRESSURE_RATE_COLUMNS, flagged
 from granmix.model import StressBasis, steady_shear_star
 from granmix.model.kinetic_theory import viscosity_function
 
@@ -70,10 +70,6 @@ __all__ = ["ParameterSpec", "DatasetTerm", "CalibrationProblem", "ConfigError", 
 
 MATERIAL_PARAMETERS = ("a0", "C_eta", "nu_c", "tan_phi_ss")
 QUANTITIES = ("tau_star", "relative_viscosity", "paired_difference", "mu_at_pressure")
-#: the rate of a pressure-imposed point, by the first of these columns it has
-PRESSURE_RATE_COLUMNS = ("inertial_number", "viscous_number", "shear_rate_star")
-#: its measured stress ratio, by the first of these it has
-PRESSURE_MU_COLUMNS = ("friction_coefficient", "stress_ratio")
 #: the residual of a pressure-imposed point where the parameters leave it no steady state on the
 #: model's branch (the model then has no such flow: a likelihood of about zero, finite for least squares)
 NO_STEADY_STATE_RESIDUAL = 1e3

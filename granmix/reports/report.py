@@ -206,6 +206,17 @@ def make_report(
                 f"apparent viscosity vs nu ({did}); paper Figs 2, 7b, 8b",
                 partial(F.fig_apparent_viscosity, ds, mats[did]),
             )
+        for d in res.config["datasets"]:  # pressure-imposed datasets: mu against I (or J) with the model
+            if d.get("quantity") == "mu_at_pressure":
+                pds = load(d["id"])
+                base = presets.get(d["material"]) if d.get("material") else pds.material
+                m = base.with_params(**{mp: res.values[g] for mp, g in (d.get("parameters") or {}).items()})
+                add(
+                    f"pressure_imposed_{d['id']}",
+                    f"mu against the rate number at imposed pressure ({d['id']}): the data with their errors and "
+                    "the calibrated model at each of their pressures (granmix.model.pressure)",
+                    partial(F.fig_pressure_imposed, pds, m),
+                )
         wet = next((m for m in mats.values() if m.eta0 > 0), None)
         if wet is None:  # no saturated flow-curve data: the C_eta of a Newtonian-limit fit, if any
             wet = presets.get("ness-sun-2015").with_params(C_eta=res.values.get("C_eta", 247.0))

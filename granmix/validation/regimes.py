@@ -38,6 +38,7 @@ __all__ = [
     "classify_data_regime",
     "score_dataset",
     "score_boyer_law",
+    "score_pressure_imposed",
     "score_paired",
     "score_all",
     "REGIME_NAMES",
@@ -166,6 +167,70 @@ def _score_quantity(ds, df, pts, quantity, model, steady):
     return rows
 
 
+def score_pressure_imposed(ds: Dataset, material: Material) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Per-regime scores of ``mu`` at imposed pressure (``granmix.model.pressure``) against dataset ``ds``.
+
+    Each point's rate follows from its ``I``, ``J`` or ``gammadot*`` and its pressure, the model's
+    ``nu`` is solved on its branch, and the residual is ``log10 mu_data - log10 mu_model``. The regime is
+    the model's dominant contribution there. A point the model has no steady state for is counted
+    (``n_no_steady_state``) and left out of the residuals: it is a miss of the model, not a number.
+    """
+    from granmix.data.dataset import PRESSURE_MU_COLUMNS, PRESSURE_RATE_COLUMNS
+    from granmix.model.pressure import steady_shear_at_pressure
+
+    df = ds.with_dimensionless()
+    rate_col = next(c for c in PRESSURE_RATE_COLUMNS if c in df)
+    mu_col = next(c for c in PRESSURE_MU_COLUMNS if c in df)
+    p = df["p_star"].to_numpy(float) * material.stress_scale
+    x = df[rate_col].to_numpy(float)
+    kw = {
+        "inertial_number": {"inertial_number": x},
+        "viscous_number": {"viscous_number": x},
+        "shear_rate_star": {"shear_rate": x * material.rate_scale},
+    }[rate_col]
+    res = steady_shear_at_pressure(material, p, **kw)
+    y = df[mu_col].to_numpy(float)
+    u = ds.uncertainty(mu_col, missing_ok=True)
+    pts = pd.DataFrame(
+        {
+            "dataset": ds.id,
+            "p_star": res.pressure_star,
+            "inertial_number": res.inertial_number,
+            "mu": y,
+            "mu_u": u,
+            "model": res.mu,
+            "model_nu": res.nu,
+            "model_regime": res.regime,
+            "status": res.status,
+            "log10_residual": np.log10(y) - np.log10(res.mu),
+        }
+    )
+    pts["steady"] = ~flagged(df, mu_col)
+    rows = []
+    for reg in REGIME_NAMES:
+        g = pts[(pts["model_regime"] == reg) & pts["steady"]]
+        if g.empty:
+            continue
+        r = g["log10_residual"]
+        within = np.abs(g["mu"] - g["model"]) <= g["mu_u"]
+        rows.append(
+            {
+                "dataset": ds.id,
+                "kind": ds.kind,
+                "quantity": "mu_at_pressure",
+                "regime": reg,
+                "n_points": len(g),
+                "rmse_log10": float(np.sqrt(np.mean(r**2))),
+                "bias_log10": float(r.mean()),
+                "largest_miss_log10": float(r.abs().max()),
+                "frac_within_uncertainty": float(within.mean()) if np.isfinite(u).any() else float("nan"),
+                "n_regime_disagreements": 0,
+                "n_no_steady_state": int((pts["status"] != "steady").sum()),
+            }
+        )
+    return pts, pd.DataFrame(rows)
+
+
 def score_boyer_law(material: Material, dataset_id: str = "boyer-2011-law") -> tuple[pd.DataFrame, dict]:
     """Newtonian-regime check: the model's St -> 0 relative viscosity F_eta(nu) against the Boyer et al. law."""
     from granmix.data import load
@@ -282,6 +347,10 @@ def score_all(
         m = base.with_params(**{mp: best[g] for mp, g in (d.get("parameters") or {}).items()})
         c_eta = (d.get("parameters") or {}).get("C_eta")
         source = f"{c_eta}, calibrated on {d['id']}" if c_eta else f"the preset value of {d['id']}'s material"
+        if d.get("quantity", "tau_star") == "mu_at_pressure":
+            _, sc = score_pressure_imposed(ds, m)  # not a flow curve: its figures are the pressure-imposed ones
+            frames.append(sc)
+            continue
         if d.get("quantity", "tau_star") == "paired_difference":
             _, sc = score_paired(ds, m)
             frames.append(pd.DataFrame([sc]))
