@@ -51,6 +51,7 @@ from __future__ import annotations
 
 import copy
 import math
+import warnings
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Iterator
 
@@ -354,11 +355,29 @@ class DatasetTerm:
             )
         u = ds.uncertainty(mu_col) if self.error_model == "stated" else np.zeros(len(df))
         self.dataset, self.material = ds, m
+        from granmix.model.pressure import branch_start
+        from granmix.model.stresses import steady_shear
+
+        # where the model's branch starts at each rate, and its least pressure there, depend on no
+        # parameter this term calibrates (a0, tan_phi_ss and C_eta enter neither T nor sigma_col, and
+        # sigma_qs = 0 below nu_c): a point below the branch is outside the model for every value
+        start = branch_start(m, rate)
+        below = p < steady_shear(m, start, rate).sigma_g
+        if (sel & below).any():
+            k = int(np.flatnonzero(sel & below)[0])
+            warnings.warn(
+                f"dataset {self.dataset_id!r}: {int((sel & below).sum())} point(s) lie below the model's dense "
+                f"branch (a dilute gas it does not describe; the first at p* = {p[k] / m.stress_scale:.3g}, "
+                f"{rate_col} = {x[k]:.3g}); left out of the fit, and counted in the scores",
+                RuntimeWarning,
+                stacklevel=2,
+            )
+        sel &= ~below
+        if not sel.any():
+            raise ConfigError(f"dataset {self.dataset_id!r}: no point lies on the model's dense branch")
         self.row_index = np.flatnonzero(sel)
         self.pressure, self.rate = p[sel], rate[sel] / m.rate_scale  # the rate as gammadot*, as in every term
-        from granmix.model.pressure import branch_start
-
-        self.nu_start = branch_start(m, rate[sel])  # depends on no calibrated parameter: found once
+        self.nu_start = start[sel]
         self.nu = np.full(int(sel.sum()), np.nan)  # not imposed: solved for by the model
         self.y = df[mu_col].to_numpy(float)[sel]
         self.rel_u = u[sel] / self.y
