@@ -34,7 +34,7 @@ import hashlib
 import math
 import re
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from granmix._errors import GranmixError
 
@@ -59,7 +59,7 @@ USER_COLUMNS: dict[str, tuple[str, str, float | None, float | None]] = {
 }
 
 _SPLIT = re.compile(r"[,\t; ]+")
-_UREG = None
+_UREG: Any = None
 
 
 def convert_unit(value: float, unit: str, target: str, *, where: str) -> float:
@@ -195,7 +195,7 @@ def read_user_table(
         rows.append(row)
     if not rows:
         raise GranmixError(f"{path}: no rows of numbers")
-    mapping = {}
+    mapping: dict[str, dict[str, Any]] = {}
     for raw, col, is_err in cols:
         si = USER_COLUMNS[raw.removesuffix("_err")][1]
         given = unit_of.get(raw, unit_of.get(raw.removesuffix("_err"), si))

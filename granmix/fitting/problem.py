@@ -53,7 +53,7 @@ import copy
 import math
 import warnings
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Iterator
+from typing import TYPE_CHECKING, Any, Iterator
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -177,8 +177,8 @@ class DatasetTerm:
     abs_u: np.ndarray = field(default=None, repr=False)  #: paired differences: absolute uncertainty / scale
     scale: float = 1.0  #: paired differences: the unit they are evaluated in (median uncertainty)
     dry_basis: object = field(default=None, repr=False)
-    pressure: np.ndarray = field(default=None, repr=False)  #: pressure-imposed points: p (Pa)
-    nu_start: np.ndarray = field(default=None, repr=False)  #: and where the model's branch starts at their rate
+    pressure: Any = field(default=None, repr=False)  #: pressure-imposed points: p (Pa), an array once prepared
+    nu_start: Any = field(default=None, repr=False)  #: and where the model's branch starts at their rate
 
     @property
     def paired(self) -> bool:
@@ -407,8 +407,9 @@ class DatasetTerm:
             from granmix.model.pressure import stress_ratio_at_pressure
 
             arrays = {k: np.asarray(v, dtype=float)[..., None] for k, v in local.items()}
-            rate = self.rate * self.material.rate_scale
-            _, mu = stress_ratio_at_pressure(self.material, self.pressure, rate, nu_start=self.nu_start, **arrays)
+            mat: Any = self.material  # a Material once prepared
+            rate = self.rate * mat.rate_scale
+            _, mu = stress_ratio_at_pressure(mat, self.pressure, rate, nu_start=self.nu_start, **arrays)
             return mu if any(np.ndim(v) for v in local.values()) else mu.reshape(-1)
         if self.quantity == "relative_viscosity":
             nu_c = np.asarray(local.get("nu_c", self.material.nu_c), dtype=float)[..., None]

@@ -16,6 +16,7 @@ import numpy as np
 import pandas as pd
 
 from granmix._atomic import package_folder, replace_folder, temporary_sibling
+from granmix._errors import GranmixError
 from granmix.data import load
 from granmix.fitting.results import load_results
 from granmix.model import presets
@@ -210,6 +211,8 @@ def make_report(
             if d.get("quantity") == "mu_at_pressure":
                 pds = load(d["id"])
                 base = presets.get(d["material"]) if d.get("material") else pds.material
+                if base is None:  # the calibration refused such a dataset already; the report says why too
+                    raise GranmixError(f"dataset {d['id']!r} states no material; name one with 'material'")
                 m = base.with_params(**{mp: res.values[g] for mp, g in (d.get("parameters") or {}).items()})
                 add(
                     f"pressure_imposed_{d['id']}",
