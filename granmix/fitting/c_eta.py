@@ -36,6 +36,7 @@ from granmix.model.kinetic_theory import J_jammed_limit
 from granmix.stats.pooling import hierarchical_normal
 
 __all__ = [
+    "eq40_decomposition",
     "SeededLine",
     "seeded_line",
     "granular_slope",
@@ -182,6 +183,87 @@ def eq40_estimators(
         summary["C_eta_measured_average"] = float(t["C_eta_measured"].mean())
         summary["measured"] = hierarchical_normal(t["C_eta_measured"], t["C_eta_measured_err"])._asdict()
     return table, summary
+
+
+def eq40_decomposition(
+    lubricated: Dataset,
+    dry: Dataset,
+    *,
+    rate_max: float = 0.0099,
+    nu_c: float | None = None,
+    common_weights: bool = False,
+) -> pd.DataFrame:
+    """Eq (40) taken apart, per ``nu > nu_c``: the liquid's own slope, and the model's granular-slope error.
+
+    The paper's estimator is ``C_eta(40) = (s_lub - s_model) / eta0*``, with ``s_lub`` the slope
+    ``d tau* / d gammadot*`` of the lubricated runs and ``s_model = 2 / (3 sqrt(pi)) nu J`` (eq (39)).
+    Write ``s_lub = s_liquid + s_dry``, with ``s_dry`` the dry partners' slope (the same packings and
+    rates) and ``s_liquid`` the slope of the liquid's excess. Then::
+
+        C_eta(40) = s_liquid / eta0*  +  (s_dry - s_model) / eta0*
+                  = C_eta(paired)     +  bias
+
+    ``C_eta(paired)`` measures eq (36)'s ``C_eta`` itself. The bias is the model's granular-slope error
+    on these grains, and vanishes only where the model's granular slope is the DEM's. The three slopes
+    are lines with one intercept per seed (:func:`seeded_line`) on the points both runs of a pair hold.
+    With ``common_weights`` all three lines take one set of weights, the pair's combined error; least
+    squares is then linear in the data and the identity holds exactly. With each line's own errors
+    (the default), the column ``identity_gap`` says by how much it misses.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Per ``nu``: ``C_eta_eq40`` (+ ``_err``), ``C_eta_paired`` (+ ``_err``), ``bias`` (+ ``_err``), the
+        three slopes with errors, ``granular_slope_model``, ``identity_gap`` and the number of pairs.
+    """
+    m = lubricated.material
+    eta0 = m.eta0_star
+    if not eta0 > 0:
+        raise GranmixError(f"{lubricated.id}: eq (40) needs a lubricated dataset (eta0* > 0)")
+    nu_c = m.nu_c if nu_c is None else nu_c
+    keys = ["nu", "shear_rate_star", "seed"]
+    lub = _usable(lubricated, "tau_star", nu_c, rate_max)[keys + ["tau_star", "_u"]]
+    dr = _usable(dry, "tau_star", nu_c, rate_max)[keys + ["tau_star", "_u"]]
+    both = lub.merge(dr, on=keys, suffixes=("_lub", "_dry"))
+    if both.empty:
+        raise GranmixError(f"{lubricated.id} and {dry.id}: no pair of runs on one packing and rate above nu_c")
+    both["delta"] = both["tau_star_lub"] - both["tau_star_dry"]
+    both["u_pair"] = np.hypot(both["_u_lub"], both["_u_dry"])
+    rows = []
+    for nu, g in both.groupby("nu"):
+        if g["shear_rate_star"].nunique() < 2:
+            continue
+        x, s = g["shear_rate_star"], g["seed"]
+        u_lub, u_dry = (g["u_pair"], g["u_pair"]) if common_weights else (g["_u_lub"], g["_u_dry"])
+        ll = seeded_line(x, g["tau_star_lub"], u_lub, s)
+        ld = seeded_line(x, g["tau_star_dry"], u_dry, s)
+        lp = seeded_line(x, g["delta"], g["u_pair"], s)
+        kin = float(granular_slope(nu, m.e_n))
+        eq40 = (ll.slope - kin) / eta0
+        paired = lp.slope / eta0
+        bias = (ld.slope - kin) / eta0
+        rows.append(
+            {
+                "nu": float(nu),
+                "n_pairs": int(len(g)),
+                "slope_lubricated": ll.slope,
+                "slope_lubricated_err": ll.slope_err,
+                "slope_dry": ld.slope,
+                "slope_dry_err": ld.slope_err,
+                "slope_liquid": lp.slope,
+                "slope_liquid_err": lp.slope_err,
+                "granular_slope_model": kin,
+                "C_eta_eq40": eq40,
+                "C_eta_eq40_err": ll.slope_err / eta0,
+                "C_eta_paired": paired,
+                "C_eta_paired_err": lp.slope_err / eta0,
+                "bias": bias,
+                "bias_err": ld.slope_err / eta0,
+                "identity_gap": eq40 - paired - bias,
+                "weights": "common (the pair's combined error)" if common_weights else "each line its own errors",
+            }
+        )
+    return pd.DataFrame(rows)
 
 
 def secant_groups(paired: list[Dataset], *, nu_c: float | None = None) -> tuple[pd.DataFrame, dict]:
@@ -336,6 +418,11 @@ def c_eta_analysis(spec: dict) -> tuple[dict, dict]:
             table, s = eq40_estimators(lub, pairs if pairs is not None and not pairs.is_empty else None)
             tables["c_eta_eq40.csv"] = table
             summary["eq40"] = s
+            dry = get(eq["dry"]) if eq.get("dry") else None
+            if dry is not None and not dry.is_empty:
+                dec = eq40_decomposition(lub, dry)
+                tables["c_eta_eq40_decomposition.csv"] = dec
+                summary["eq40_decomposition"] = dec.to_dict("records")
     sec = [d for d in (get(i) for i in spec.get("secant") or []) if d is not None and not d.is_empty]
     if sec:
         table, s = secant_groups(sec)
@@ -347,6 +434,13 @@ def c_eta_analysis(spec: dict) -> tuple[dict, dict]:
     if "paper" in eq:
         text = f"C_eta by eq (40), the paper's estimator, at eta0* = {eq['eta0_star']:g}"
         statements.append(reference_statement(ref, eq["paper"], text) if ref is not None else text)
+    for r in summary.get("eq40_decomposition") or []:
+        statements.append(
+            f"C_eta at nu = {r['nu']:g} from the liquid's measured slope (lubricated less dry, same packings): "
+            f"{r['C_eta_paired']:.3g} +- {r['C_eta_paired_err']:.2g}; eq (40) as the paper prescribes gives "
+            f"{r['C_eta_eq40']:.3g}, of which {r['bias']:+.3g} +- {r['bias_err']:.2g} is the model's granular-slope "
+            "error on these grains (dry DEM slope less eq (39)'s, over eta0*)"
+        )
     if "measured" in eq:
         m = eq["measured"]
         statements.append(

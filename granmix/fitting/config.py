@@ -56,8 +56,8 @@ def _check_c_eta(spec, where: str) -> None:
     eq = spec.get("eq40")
     if eq is not None:
         if not isinstance(eq, dict) or not isinstance(eq.get("lubricated"), str):
-            raise ConfigError(f"{where}: c_eta.eq40 needs 'lubricated' (a dataset id) and may name 'paired'")
-        _unknown(eq, {"lubricated", "paired"}, f"{where}: c_eta.eq40")
+            raise ConfigError(f"{where}: c_eta.eq40 needs 'lubricated' (a dataset id) and may name 'paired' and 'dry'")
+        _unknown(eq, {"lubricated", "paired", "dry"}, f"{where}: c_eta.eq40")
     sec = spec.get("secant")
     if sec is not None and (not isinstance(sec, list) or not all(isinstance(i, str) for i in sec)):
         raise ConfigError(f"{where}: c_eta.secant must be a list of dataset ids")

@@ -291,3 +291,43 @@ def test_equal_sigma_at_another_stokes_number_stays_its_own_condition(tmp_path):
     assert len(cond) == len(cond.drop_duplicates(["nu", "eta0_star", "shear_rate_star"]))
     few, fits = ladder_analysis(ds[1:])  # two values of Sigma per nu: no fit, and it says why
     assert all("n" not in f and "needs 4" in f["note"] for f in fits)
+
+
+def _weighted_seeded_slope(x, y, w, seed):
+    """An independent weighted least squares (numpy lstsq) of y = b_seed + s x; returns s."""
+    seeds = sorted(set(seed))
+    X = np.column_stack([(np.asarray(seed) == s).astype(float) for s in seeds] + [np.asarray(x, float)])
+    sw = np.sqrt(np.asarray(w, float))
+    beta, *_ = np.linalg.lstsq(X * sw[:, None], np.asarray(y, float) * sw, rcond=None)
+    return float(beta[-1])
+
+
+def test_eq40_is_the_liquids_measured_slope_plus_the_models_granular_slope_error_exactly_with_common_weights():
+    """``C_eta(40) = C_eta(paired) + (s_dry - s_model) / eta0*``: exact when the three lines share weights
+    (least squares is linear in the data), and the gap with each line's own errors is reported."""
+    from granmix.data import load
+    from granmix.fitting.c_eta import eq40_decomposition
+
+    lub, dry = load("granmix-dem-eq40-ns2015"), load("granmix-dem-eq40-bidisperse-dry")
+    common = eq40_decomposition(lub, dry, common_weights=True)
+    own = eq40_decomposition(lub, dry)
+    assert list(common["nu"]) == [0.59, 0.6, 0.62]
+    # eq (39) for Table 1 row 2 (e_n = 0.7), evaluated independently: 2 / (3 sqrt(pi)) nu J
+    assert list(common["granular_slope_model"]) == pytest.approx([0.2151, 0.2188, 0.2261], abs=5e-4)
+    eta0 = lub.material.eta0_star
+    keys = ["nu", "shear_rate_star", "seed"]
+    both = lub.table.merge(dry.table, on=keys, suffixes=("_lub", "_dry"))
+    for r in common.itertuples():
+        g = both[np.isclose(both["nu"], r.nu) & (both["shear_rate_star"] <= 0.0099)]
+        u = np.hypot(g["tau_star_sem_lub"], g["tau_star_sem_dry"])
+        s_lub = _weighted_seeded_slope(g["shear_rate_star"], g["tau_star_lub"], 1 / u**2, g["seed"])
+        s_dry = _weighted_seeded_slope(g["shear_rate_star"], g["tau_star_dry"], 1 / u**2, g["seed"])
+        s_liq = _weighted_seeded_slope(g["shear_rate_star"], g["tau_star_lub"] - g["tau_star_dry"], 1 / u**2, g["seed"])
+        assert r.C_eta_paired == pytest.approx(s_liq / eta0, rel=1e-9)
+        assert r.bias == pytest.approx((s_dry - r.granular_slope_model) / eta0, rel=1e-9)
+        assert r.C_eta_eq40 == pytest.approx((s_lub - r.granular_slope_model) / eta0, rel=1e-9)
+        assert abs(r.identity_gap) < 1e-9 * abs(r.C_eta_eq40)
+    # with each line's own errors the identity is not exact; the gap is reported, and it is smaller
+    # than the paired estimate's error at every nu on these data
+    assert (own["identity_gap"].abs() > 1e-6).all()
+    assert (own["identity_gap"].abs() < own["C_eta_paired_err"]).all()

@@ -43,7 +43,10 @@ datasets:
     residual: ln
     combine_seeds: true
 c_eta:
-  eq40: {lubricated: granmix-dem-eq40-ns2015, paired: granmix-dem-eq40-paired-ns2015}
+  # dry: the lubricated runs' dry partners, to take eq (40) apart (the liquid's own slope, and the
+  # model's granular-slope error, which the paper's estimator carries)
+  eq40: {lubricated: granmix-dem-eq40-ns2015, paired: granmix-dem-eq40-paired-ns2015,
+         dry: granmix-dem-eq40-bidisperse-dry}
   # the shipped pairs and the C_eta campaign's pairs of the same liquids (more seeds of nu = 0.60;
   # halving the time step moved tau* by less than its error there, so both time steps count)
   secant: [granmix-dem-paired-ns2015-eta0.00215, granmix-dem-paired-ns2015-eta0.0043,
