@@ -92,17 +92,28 @@ def _check_paired_c_eta_against_the_exact_marginal(results):
 _NUMBER = re.compile(r"[-+]?\d+(?:\.\d+)?(?:e[-+]?\d+)?")
 
 
-def same_within_sampling_error(a: str, b: str, rel: float = 0.05, abs_: float = 0.02) -> bool:
+def same_within_sampling_error(a: str, b: str, rel: float = 0.05, abs_: float = 0.02, points: float = 2.5) -> bool:
     """Whether two texts say the same with numbers equal to within ``rel`` (relative) plus ``abs_``.
 
     The tolerance is that of a posterior's summaries from another chain of the same length: a median or
-    an HDI bound moves by a few tenths of a percent, an effective sample size or a p-value by more.
+    an HDI bound moves by a few tenths of a percent, an effective sample size or a p-value by more. A
+    number given in percent (a chain's distance from an exact value, say) is itself Monte Carlo error,
+    and is compared to within ``points`` percentage points.
     """
     words_a, words_b = _NUMBER.split(a), _NUMBER.split(b)
     if words_a != words_b:
         return False
-    for x, y in zip(map(float, _NUMBER.findall(a)), map(float, _NUMBER.findall(b))):
-        if abs(x - y) > rel * max(abs(x), abs(y)) + abs_:
+    # a number is in percent if "%" follows it, or if it is an item of a list "x, y and z %"
+    n = len(words_a) - 1
+    pct, listed = [False] * n, [False] * n
+    for i in range(n - 1, -1, -1):
+        after = words_a[i + 1]
+        nxt = i + 1 < n and pct[i + 1]
+        listed[i] = after in (" and ", ", and ") and nxt or (after == ", " and i + 1 < n and listed[i + 1])
+        pct[i] = after.lstrip().startswith("%") or listed[i]
+    for i, (x, y) in enumerate(zip(map(float, _NUMBER.findall(a)), map(float, _NUMBER.findall(b)))):
+        tol = points if pct[i] else rel * max(abs(x), abs(y)) + abs_
+        if abs(x - y) > tol:
             return False
     return True
 
@@ -112,6 +123,9 @@ def test_the_readme_comparison_tells_a_changed_word_or_a_moved_number_from_sampl
     assert same_within_sampling_error(said, "a0_dry = 0.208, 95 % HDI [0.1986, 0.2187] (posterior median; identified)")
     assert not same_within_sampling_error(said, said.replace("identified", "a bound"))
     assert not same_within_sampling_error(said, said.replace("0.2079", "0.25"))
+    chain = "the chain's median and HDI ends are within -0.2, -1.6 and -3.0 % of the exact ones"
+    assert same_within_sampling_error(chain, chain.replace("-0.2, -1.6 and -3.0", "-0.1, -0.8 and -1.7"))
+    assert not same_within_sampling_error(chain, chain.replace("-3.0 %", "-9.0 %"))
 
 
 def test_main_job_runs_on_the_shipped_data_and_writes_the_report(tmp_path, capsys):
