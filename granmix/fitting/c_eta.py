@@ -423,7 +423,9 @@ def c_eta_analysis(spec: dict) -> tuple[dict, dict]:
                 dec = eq40_decomposition(lub, dry)
                 tables["c_eta_eq40_decomposition.csv"] = dec
                 summary["eq40_decomposition"] = dec.to_dict("records")
-    sec = [d for d in (get(i) for i in spec.get("secant") or []) if d is not None and not d.is_empty]
+    from granmix.data.registry import expand_ids
+
+    sec = [d for d in (get(i) for i in expand_ids(spec.get("secant") or [])) if d is not None and not d.is_empty]
     if sec:
         table, s = secant_groups(sec)
         tables["c_eta_secant.csv"] = table
@@ -470,7 +472,7 @@ def c_eta_analysis(spec: dict) -> tuple[dict, dict]:
             )
             + ")"
         )
-    lad = [d for d in (get(i) for i in spec.get("ladder") or []) if d is not None and not d.is_empty]
+    lad = [d for d in (get(i) for i in expand_ids(spec.get("ladder") or [])) if d is not None and not d.is_empty]
     if lad:
         cond, fits = ladder_analysis(lad)
         if len(cond):

@@ -65,9 +65,38 @@ def _check_c_eta(spec, where: str) -> None:
     if lad is not None and (not isinstance(lad, list) or not all(isinstance(i, str) for i in lad)):
         raise ConfigError(f"{where}: c_eta.ladder must be a list of dataset ids (paired runs of one liquid)")
     if spec.get("reference") is not None:
-        _float(spec["reference"], f"{where}: c_eta.reference")
+        ref = _float(spec["reference"], f"{where}: c_eta.reference")
+        if not (math.isfinite(ref) and ref > 0):
+            raise ConfigError(f"{where}: c_eta.reference = {spec['reference']!r}: C_eta is a positive finite number")
     if spec.get("checks") is not None and not isinstance(spec["checks"], str):
         raise ConfigError(f"{where}: c_eta.checks must be a dataset id")
+    _check_c_eta_ids(spec, where)
+
+
+def _check_c_eta_ids(spec: dict, where: str) -> None:
+    """Every id the ``c_eta`` section names exists (a did-you-mean otherwise), patterns match, and no
+    dataset is listed twice in one list (it would count as two conditions). Checked before any work.
+    """
+    from granmix.data.registry import UnknownDatasetError, expand_ids, find
+
+    named: list[tuple[str, str]] = [(f"c_eta.eq40.{k}", v) for k, v in (spec.get("eq40") or {}).items()]
+    if spec.get("checks"):
+        named.append(("c_eta.checks", spec["checks"]))
+    for key in ("secant", "ladder"):
+        ids = spec.get(key) or []
+        try:
+            expanded = [i for pat in ids for i in expand_ids([pat])]
+        except UnknownDatasetError as exc:
+            raise ConfigError(f"{where}: c_eta.{key}: {exc}") from None
+        twice = sorted({i for i in expanded if expanded.count(i) > 1})
+        if twice:
+            raise ConfigError(f"{where}: c_eta.{key} names {twice[0]!r} twice (directly or by a pattern)")
+        named += [(f"c_eta.{key}", i) for i in expanded]
+    for key, dataset_id in named:
+        try:
+            find(dataset_id)
+        except UnknownDatasetError as exc:
+            raise ConfigError(f"{where}: {key}: {exc}") from None
 
 
 def _check_roles(params: list, terms: list, where: str) -> None:

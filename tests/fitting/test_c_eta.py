@@ -6,6 +6,7 @@ between conditions) and from scipy.stats (Cochran's Q against the chi-square dis
 """
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -331,3 +332,47 @@ def test_eq40_is_the_liquids_measured_slope_plus_the_models_granular_slope_error
     # than the paired estimate's error at every nu on these data
     assert (own["identity_gap"].abs() > 1e-6).all()
     assert (own["identity_gap"].abs() < own["C_eta_paired_err"]).all()
+
+
+def _c_eta_config(c_eta):
+    import yaml
+
+    cfg = yaml.safe_load((Path(granmix.__file__).parent / "fitting" / "configs" / "default.yaml").read_text())
+    cfg["c_eta"] = c_eta
+    return cfg
+
+
+@pytest.mark.parametrize(
+    "c_eta, words",
+    [
+        ({"eq40": {"lubricated": "granmix-dem-eq40-ns2051"}}, "c_eta.eq40.lubricated: unknown dataset"),
+        ({"secant": ["granmix-dem-paired-ns2015-eta0.00215", "granmix-dem-paired-ns2015-eta0.00215"]}, "twice"),
+        ({"ladder": ["granmix-dem-ceta-paired-ns2015-*", "granmix-dem-ceta-paired-ns2015-eta0.00215"]}, "twice"),
+        ({"ladder": ["granmix-dem-nothing-*"]}, "matches no dataset"),
+        ({"reference": -247}, "positive finite"),
+        ({"reference": float("nan")}, "positive finite"),
+    ],
+)
+def test_a_c_eta_section_naming_a_dataset_that_does_not_exist_twice_or_by_an_empty_pattern_is_refused_before_work(
+    c_eta, words
+):
+    from granmix.fitting.config import problem_from_config
+    from granmix.fitting.problem import ConfigError
+
+    with pytest.raises(ConfigError, match=words) as exc:
+        problem_from_config(_c_eta_config(c_eta))
+    assert "\n" not in str(exc.value)
+    if "unknown" in words:
+        assert "did you mean granmix-dem-eq40-ns2015" in str(exc.value)
+
+
+def test_a_pattern_in_the_ladder_expands_to_the_datasets_it_matches():
+    from granmix.fitting.c_eta import c_eta_analysis
+
+    _, by_pattern = c_eta_analysis({"ladder": ["granmix-dem-ceta-paired-ns2015-*"]})
+    from granmix.data.registry import expand_ids
+
+    ids = expand_ids(["granmix-dem-ceta-paired-ns2015-*"])
+    assert len(ids) >= 2
+    _, by_list = c_eta_analysis({"ladder": ids})
+    assert by_pattern["ladder"] == by_list["ladder"]
