@@ -246,7 +246,7 @@ def user_table_dataset(
         "id": dataset_id,
         "title": title or f"{path.name}, imported by granmix data import-csv",
         "kind": "user",
-        "citation": {"authors": "the user", "title": citation or f"the user's table {path.name}"},
+        "citation": {"authors": "user-supplied", "title": citation or f"table {path.name}"},
         "source": f"{path.name} (sha256 {hashlib.sha256(path.read_bytes()).hexdigest()})",
         "material": {"preset": preset},
         "columns": col_units,

@@ -101,6 +101,43 @@ def _rheology_comparison(spec: dict, tables: dict, log) -> dict:
     return summary
 
 
+def _refuse_resume_on_other_data(rpath: Path, problem: CalibrationProblem, overrides: dict) -> None:
+    """A resumed chain continues on the data it was made from, with its own random state, or not at all.
+
+    Refused in one line (nothing run): a dataset whose content hash differs from the one the results
+    recorded (another folder shadowing its id, say, or a table edited since), a dataset added or
+    dropped, or a ``seed`` given on the command line (the chain's random state is its own).
+    """
+    import json
+
+    if "seed" in overrides:
+        raise ConfigError(
+            f"{rpath}: --seed with --resume: a resumed chain continues its own random state; drop --seed, "
+            "or start a new chain into another --out"
+        )
+    try:
+        recorded = json.loads((rpath / "summary.json").read_text()).get("datasets") or {}
+    except (OSError, ValueError, UnicodeDecodeError):
+        raise ConfigError(
+            f"{rpath / 'summary.json'}: missing or damaged; the data of the chain cannot be checked"
+        ) from None
+    now = {t.dataset_id: t for t in problem.terms}
+    for did in sorted(set(recorded) | set(now)):
+        if did not in now or did not in recorded:
+            raise ConfigError(
+                f"{rpath}: the chain cannot be continued: dataset {did!r} is "
+                f"{'gone from' if did not in now else 'new in'} the problem (a resumed chain continues on its data)"
+            )
+        was, t = recorded[did], now[did]
+        if was.get("hash") != t.dataset.content_hash():
+            raise ConfigError(
+                f"{rpath}: the chain cannot be continued: dataset {did!r} is not the one it was made from (hash "
+                f"{was.get('hash')} read from "
+                f"{was.get('path')}; now {t.dataset.content_hash()} from {t.dataset.path}); calibrate anew into "
+                "another --out"
+            )
+
+
 def calibrate(
     config: str | Path | dict | None = None,
     out: str | Path = "results/default",
@@ -156,6 +193,8 @@ def calibrate(
 
     check_sampling(samp_cfg, "command line", len(problem.varying))  # overrides too, before any work
     problem.check(sampling=sample).prepare()  # every config error surfaces here, before any work
+    if resume_chain is not None:
+        _refuse_resume_on_other_data(Path(resume_chain).parent, problem, overrides or {})
     log = _log.info if progress else (lambda s: None)
     log(f"[calibrate] {problem.n_points} points from {len(problem.terms)} datasets; varying {problem.varying}")
     lsq = fit_least_squares(problem)

@@ -596,3 +596,43 @@ def test_the_autocorrelation_time_of_a_trending_chain_has_not_settled():
     tau_d = emcee.autocorr.integrated_time(drift, quiet=True, tol=0)
     assert tau_change_over_last_doubling(Fake(drift), tau_d)[0] > TAU_STABLE
     assert max_tau_change(Fake(drift), tau_d) > TAU_STABLE
+
+
+def test_resume_is_refused_on_data_other_than_the_chains_and_with_a_new_seed(tmp_path):
+    """A dataset shadowed or edited since the chain was run, or --seed given again: one line, nothing run."""
+    from granmix.fitting import calibrate
+
+    from .synthetic import make_synthetic
+
+    root = tmp_path / "data"
+    make_synthetic(
+        root,
+        "syn-resume",
+        "chialvo-2012-dry",
+        a0=0.3,
+        C_eta=247,
+        nus=[0.6, 0.62, 0.64],
+        rates=[1e-4, 1e-3, 1e-2],
+        rel_noise=0.03,
+        seed=4,
+    )
+    gd.add_path(root)
+    cfg = {
+        "name": "resume",
+        "datasets": [{"id": "syn-resume", "parameters": {"a0": "a0_r"}, "discrepancy": "s_r", "nu_above_nu_c": True}],
+        "parameters": {"a0_r": {"value": 0.2, "min": 0.01, "max": 2}, "s_r": {"value": 0.1, "min": 1e-3, "max": 1}},
+        "sampling": {"walkers": 8, "steps": 60, "until_converged": False},
+    }
+    with pytest.warns(RuntimeWarning, match="shorter than 50"):
+        path = calibrate(cfg, out=tmp_path / "r", progress=False)
+    chain = (path / "chain.h5").read_bytes()
+    with pytest.raises(ConfigError, match="--seed with --resume"):
+        calibrate(None, resume=path, progress=False, overrides={"steps": 120, "seed": 5})
+    table = root / "syn-resume" / "data.csv"
+    lines = table.read_text().splitlines()
+    lines[1] = lines[1].replace(lines[1].split(",")[2], "1e-3", 1)  # another tau* in one row
+    table.write_text("\n".join(lines) + "\n")
+    with pytest.raises(ConfigError, match="not the one it was made from") as exc:
+        calibrate(None, resume=path, progress=False, overrides={"steps": 120})
+    assert "\n" not in str(exc.value) and "syn-resume" in str(exc.value)
+    assert (path / "chain.h5").read_bytes() == chain  # nothing ran
