@@ -217,6 +217,8 @@ def eq40_decomposition(
         three slopes with errors, ``granular_slope_model``, ``identity_gap`` and the number of pairs.
     """
     m = lubricated.material
+    if m is None:
+        raise GranmixError(f"{lubricated.id}: eq (40) needs a dataset with a material")
     eta0 = m.eta0_star
     if not eta0 > 0:
         raise GranmixError(f"{lubricated.id}: eq (40) needs a lubricated dataset (eta0* > 0)")
@@ -238,13 +240,13 @@ def eq40_decomposition(
         ll = seeded_line(x, g["tau_star_lub"], u_lub, s)
         ld = seeded_line(x, g["tau_star_dry"], u_dry, s)
         lp = seeded_line(x, g["delta"], g["u_pair"], s)
-        kin = float(granular_slope(nu, m.e_n))
+        kin = float(granular_slope(float(nu), m.e_n))  # type: ignore[arg-type]
         eq40 = (ll.slope - kin) / eta0
         paired = lp.slope / eta0
         bias = (ld.slope - kin) / eta0
         rows.append(
             {
-                "nu": float(nu),
+                "nu": float(nu),  # type: ignore[arg-type]
                 "n_pairs": int(len(g)),
                 "slope_lubricated": ll.slope,
                 "slope_lubricated_err": ll.slope_err,

@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING
 import pandas as pd
 
 from granmix._atomic import temporary_sibling
+from granmix.data.dataset import Dataset
 
 from .config import load_config, problem_from_config
 from .least_squares import fit_least_squares
@@ -128,12 +129,13 @@ def _refuse_resume_on_other_data(rpath: Path, problem: CalibrationProblem, overr
                 f"{rpath}: the chain cannot be continued: dataset {did!r} is "
                 f"{'gone from' if did not in now else 'new in'} the problem (a resumed chain continues on its data)"
             )
-        was, t = recorded[did], now[did]
-        if was.get("hash") != t.dataset.content_hash():
+        was, ds = recorded[did], now[did].dataset
+        assert isinstance(ds, Dataset)  # a prepared term holds its dataset
+        if was.get("hash") != ds.content_hash():
             raise ConfigError(
                 f"{rpath}: the chain cannot be continued: dataset {did!r} is not the one it was made from (hash "
                 f"{was.get('hash')} read from "
-                f"{was.get('path')}; now {t.dataset.content_hash()} from {t.dataset.path}); calibrate anew into "
+                f"{was.get('path')}; now {ds.content_hash()} from {ds.path}); calibrate anew into "
                 "another --out"
             )
 
