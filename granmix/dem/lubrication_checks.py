@@ -46,6 +46,41 @@ __all__ = [
 ]
 
 
+def _run_job(exe: str, text: str, read, *, prefix: str, timeout_s: float, needs_done: bool = False):
+    """Run the input ``text`` with LAMMPS ``exe`` in a temporary folder and return ``read(folder, log)``.
+
+    The folder is removed afterwards, whatever happens. A non-zero exit (or, with ``needs_done``, a
+    log without ``GRANMIX_DONE``) raises ``RuntimeError`` with LAMMPS's last ``ERROR`` line.
+    """
+    with tempfile.TemporaryDirectory(prefix=prefix) as tmp:
+        Path(tmp, "in.lmp").write_text(text)
+        proc = subprocess.run(
+            [exe, "-in", "in.lmp", "-log", "log.lammps", "-screen", "none", "-nocite"],
+            cwd=tmp,
+            capture_output=True,
+            text=True,
+            timeout=timeout_s,
+        )
+        log = Path(tmp, "log.lammps").read_text() if Path(tmp, "log.lammps").exists() else proc.stdout
+        if proc.returncode != 0 or (needs_done and "GRANMIX_DONE" not in log):
+            err = [ln for ln in (log + proc.stdout).splitlines() if "ERROR" in ln]
+            raise RuntimeError(err[-1] if err else f"LAMMPS exited with status {proc.returncode}")
+        return read(Path(tmp), log)
+
+
+def _forces(folder: Path) -> np.ndarray:
+    """The rows of ``forces.txt`` (``write_dump ... id fx fy fz tqx tqy tqz``), sorted by id, without the id."""
+    rows = (folder / "forces.txt").read_text().splitlines()[9:]
+    return np.array([[float(x) for x in row.split()[1:]] for row in rows])
+
+
+def _series(folder: Path) -> tuple[list[str], np.ndarray]:
+    """The header and the rows of every ``series.<k>.txt`` of a run, in segment order."""
+    files = sorted(folder.glob("series.*.txt"), key=lambda f: int(f.suffixes[0][1:]))
+    parts = [read_series(f) for f in files]
+    return parts[0][0], np.vstack([a for _, a in parts])
+
+
 def ball_melrose_squeeze_force(a_i: float, a_j: float, eta: float, gap: float, v_n: float) -> float:
     """Magnitude of the leading (``1/h``) squeeze force between spheres of radii ``a_i``, ``a_j``.
 
@@ -141,23 +176,12 @@ def two_sphere_forces(
         "write_dump all custom forces.txt id fx fy fz tqx tqy tqz modify sort id format float %.12g",
     ]
     exe = lammps_binary(lmp)
-    with tempfile.TemporaryDirectory(prefix="granmix-lub-") as tmp:
-        Path(tmp, "in.lmp").write_text("\n".join(lines) + "\n")
-        proc = subprocess.run(
-            [exe, "-in", "in.lmp", "-log", "log.lammps", "-screen", "none", "-nocite"],
-            cwd=tmp,
-            capture_output=True,
-            text=True,
-            timeout=120,
-        )
-        log = Path(tmp, "log.lammps").read_text() if Path(tmp, "log.lammps").exists() else proc.stdout
-        if proc.returncode != 0:
-            err = [ln for ln in log.splitlines() if "ERROR" in ln]
-            raise RuntimeError(err[-1] if err else f"LAMMPS exited with status {proc.returncode}")
-        rows = Path(tmp, "forces.txt").read_text().splitlines()[9:]
-        vals = np.array([[float(x) for x in row.split()[1:]] for row in rows])
+
+    def read(folder, log):
         head = [i for i, ln in enumerate(log.splitlines()) if ln.split()[:1] == ["Step"]][-1]
-        thermo = [float(x) for x in log.splitlines()[head + 1].split()]
+        return _forces(folder), [float(x) for x in log.splitlines()[head + 1].split()]
+
+    vals, thermo = _run_job(exe, "\n".join(lines) + "\n", read, prefix="granmix-lub-", timeout_s=120)
     virial = np.array(thermo[1:7]) * thermo[7]
     return TwoSphereForces(vals[0, :3], vals[1, :3], vals[0, 3:], vals[1, 3:], virial)
 
@@ -255,21 +279,7 @@ def sheared_two_sphere_forces(
         "write_dump all custom forces.txt id fx fy fz tqx tqy tqz modify sort id format float %.15g",
     ]
     exe = lammps_binary(lmp)
-    with tempfile.TemporaryDirectory(prefix="granmix-lubshear-") as tmp:
-        Path(tmp, "in.lmp").write_text("\n".join(lines) + "\n")
-        proc = subprocess.run(
-            [exe, "-in", "in.lmp", "-log", "log.lammps", "-screen", "none", "-nocite"],
-            cwd=tmp,
-            capture_output=True,
-            text=True,
-            timeout=120,
-        )
-        log = Path(tmp, "log.lammps").read_text() if Path(tmp, "log.lammps").exists() else proc.stdout
-        if proc.returncode != 0:
-            err = [ln for ln in (log + proc.stdout).splitlines() if "ERROR" in ln]
-            raise RuntimeError(err[-1] if err else f"LAMMPS exited with status {proc.returncode}")
-        rows = Path(tmp, "forces.txt").read_text().splitlines()[9:]
-        vals = np.array([[float(x) for x in row.split()[1:]] for row in rows])
+    vals = _run_job(exe, "\n".join(lines) + "\n", lambda f, _: _forces(f), prefix="granmix-lubshear-", timeout_s=120)
     return ShearedPairForces(vals[0, :3], vals[1, :3], vals[0, 3:], vals[1, 3:], style, exe)
 
 
@@ -303,22 +313,9 @@ def stress_split(point: StatePoint, *, lmp: str | None = None, timeout_s: float 
     if cols not in text:
         raise RuntimeError("the measurement line of the input was not found (protocol version >= 2 is needed)")
     exe = lammps_binary(lmp)
-    with tempfile.TemporaryDirectory(prefix="granmix-split-") as tmp:
-        Path(tmp, "in.lmp").write_text(text)
-        proc = subprocess.run(
-            [exe, "-in", "in.lmp", "-log", "log.lammps", "-screen", "none", "-nocite"],
-            cwd=tmp,
-            capture_output=True,
-            text=True,
-            timeout=timeout_s,
-        )
-        log = Path(tmp, "log.lammps").read_text() if Path(tmp, "log.lammps").exists() else proc.stdout
-        if proc.returncode != 0 or "GRANMIX_DONE" not in log:
-            err = [ln for ln in log.splitlines() if "ERROR" in ln]
-            raise RuntimeError(err[-1] if err else f"LAMMPS exited with status {proc.returncode}")
-        parts = [read_series(f) for f in sorted(Path(tmp).glob("series.*.txt"))]
-    header = parts[0][0]
-    arr = np.vstack([a for _, a in parts])
+    header, arr = _run_job(
+        exe, text, lambda f, _: _series(f), prefix="granmix-split-", timeout_s=timeout_s, needs_done=True
+    )
     col = {c: i for i, c in enumerate(header)}
     total = float(np.mean(-arr[:, col["c_ptens[4]"]]))
     con = float(np.mean(-arr[:, col["c_pcon[4]"]]))
@@ -392,22 +389,9 @@ def sheared_box_run(
     if stock_lubrication:
         text = text.replace(f"{SHEARED_STYLE} ", "lubricate/poly ")
     exe = lammps_binary(lmp)
-    with tempfile.TemporaryDirectory(prefix="granmix-box-") as tmp:
-        Path(tmp, "in.lmp").write_text(text)
-        proc = subprocess.run(
-            [exe, "-in", "in.lmp", "-log", "log.lammps", "-screen", "none", "-nocite"],
-            cwd=tmp,
-            capture_output=True,
-            text=True,
-            timeout=timeout_s,
-        )
-        log = Path(tmp, "log.lammps").read_text() if Path(tmp, "log.lammps").exists() else proc.stdout
-        if proc.returncode != 0 or "GRANMIX_DONE" not in log:
-            err = [ln for ln in log.splitlines() if "ERROR" in ln]
-            raise RuntimeError(err[-1] if err else f"LAMMPS exited with status {proc.returncode}")
-        parts = [read_series(f) for f in sorted(Path(tmp).glob("series.*.txt"), key=lambda f: int(f.suffixes[0][1:]))]
-    header = parts[0][0]
-    arr = np.vstack([a for _, a in parts])
+    header, arr = _run_job(
+        exe, text, lambda f, _: _series(f), prefix="granmix-box-", timeout_s=timeout_s, needs_done=True
+    )
     out = reduce_series(header, arr, point.samples_per_strain)
     spin = arr[:, header.index("c_spin")]
     mean, sem, _, _ = block_statistics(spin, integrated_autocorrelation_time(spin))

@@ -111,3 +111,31 @@ def test_version_6_decks_of_tangential_lubrication_are_refused_and_version_7_nam
     text = write_input(StatePoint("ns2015", 0.5, 1e-3, n_particles=100, protocol_version=7))
     assert f"{SHEARED_STYLE} 0.000215 1 0" in text
     assert "lubricate/poly 0" not in text  # no stock instance left in the deck
+
+
+def test_the_box_shape_run_of_a_cube_repeats_the_campaign_run_and_measures_the_spin(lmp_granmix, tmp_path):
+    """``sheared_box_run`` changes the box and adds the mean spin to the series, nothing else: in the
+    point's own cube it repeats the campaign's trajectory (the same ``tau*`` to the last digit)."""
+    from granmix.dem.lubrication_checks import sheared_box_run
+    from granmix.dem.plan import plan_campaign
+    from granmix.dem.protocols import measurement_plan
+    from granmix.dem.runner import run_campaign
+
+    pt = StatePoint(
+        "ns2015",
+        0.5,
+        1e-2,
+        n_particles=100,
+        transient_strain=0.2,
+        measure_strain=0.4,
+        protocol_version=7,
+        dt_fraction=0.016,
+    )
+    plan_campaign(tmp_path / "c", [pt])
+    (done,) = run_campaign(tmp_path / "c", jobs=1, progress=False)["done"]
+    L = measurement_plan(pt).box_length
+    cube = sheared_box_run(pt, (L, L, L), lmp=lmp_granmix)
+    assert cube["tau_star"] == done["tau_star"] and cube["p_star"] == done["p_star"]
+    assert np.isfinite(cube["spin_ratio"]) and cube["spin_ratio_sem"] > 0
+    with pytest.raises(GranmixError, match="is not the point's"):
+        sheared_box_run(pt, (L, L, 2 * L), lmp=lmp_granmix)
