@@ -117,7 +117,8 @@ def cmd_install_lammps(args: argparse.Namespace) -> int:
 
     from .lammps_build import build_lmp_granmix
 
-    if args.apt and not (shutil.which("mpicxx") and Path("/usr/include/lammps/lammps.h").is_file()):
+    have = shutil.which("mpicxx") and shutil.which("patch") and shutil.which("lmp")
+    if args.apt and not (have and Path("/usr/include/lammps/lammps.h").is_file()):
         env = {"DEBIAN_FRONTEND": "noninteractive", "PATH": "/usr/sbin:/usr/bin:/sbin:/bin"}
         install = ["apt-get", "install", "-y", "-qq", "lammps", "liblammps-dev", "patch"]
         for cmd in (["apt-get", "update", "-qq"], install):
