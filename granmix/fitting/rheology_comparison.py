@@ -74,6 +74,9 @@ SETS = ("all", "flowing")
 HIGH_RATE = 1e-2
 #: prior range of each discrepancy scale (log-uniform)
 SIGMA_RANGE = (1e-3, 10.0)
+#: a ``sample_log`` parameter's prior is cut at this fraction of its upper bound (a 1e-6 share of a
+#: flat prior that starts at 0)
+SAMPLE_LOG_FLOOR = 1e-6
 #: the regimes, in the order the tables list them
 REGIME_ORDER = ("solid-like", "Newtonian", "Bagnoldian", "soft/high-rate")
 
@@ -87,6 +90,20 @@ class RheologyParameter:
     high: float
     log: bool = False
     meaning: str = ""
+    #: sampled as ``ln x`` with the prior still flat in ``x`` (the Jacobian ``x`` is added), from
+    #: ``max(low, 1e-6 high)``: a difference such as ``mu2 - mu1`` that the data bind only through
+    #: its ratio to a log-scaled parameter lies on a straight ridge in ``ln x`` but on a bent one in
+    #: ``x``, where the ensemble moves mix several times slower
+    sample_log: bool = False
+
+    @property
+    def sampled_bounds(self) -> tuple[float, float]:
+        """The bounds in the sampled coordinate (``ln x`` for log and ``sample_log`` parameters)."""
+        if self.log:
+            return math.log(self.low), math.log(self.high)
+        if self.sample_log:
+            return math.log(max(self.low, SAMPLE_LOG_FLOOR * self.high)), math.log(self.high)
+        return self.low, self.high
 
 
 @dataclass
@@ -170,12 +187,16 @@ def paper_rheology(points: pd.DataFrame) -> Rheology:
     (14) plus the liquid's stress (eq (36)); ``p*`` the granular normal stress ``sigma_g*``
     (eqs (15), (17), (20)), which the DEM's particle pressure measures.
     """
-    parts = []
+    order, bases = [], []
     for did, g in points.groupby("dataset", sort=False):
         mat = load(str(did)).material
         assert mat is not None  # comparison_points refused datasets without a material
-        parts.append((g.index.to_numpy(), StressBasis(mat, g["nu"].to_numpy(), g["shear_rate_star"].to_numpy())))
-    n = len(points)
+        order.append(g.index.to_numpy())
+        bases.append(StressBasis(mat, g["nu"].to_numpy(), g["shear_rate_star"].to_numpy()))
+    # every dataset in one basis: one evaluation per call, whatever the number of datasets
+    basis = StressBasis.concatenate(bases)
+    back = np.empty(len(points), dtype=int)
+    back[np.concatenate(order)] = np.arange(len(points))  # the points' own order from the basis's
     params = []
     if bool((points["nu"] > points["nu_c"]).any()):
         params.append(RheologyParameter("a0", 0.001, 2.0, meaning="quasi-static stiffness, eqs (17), (19)"))
@@ -185,14 +206,9 @@ def paper_rheology(points: pd.DataFrame) -> Rheology:
 
     def predict(theta):
         w = next(iter(theta.values())).shape[0] if theta else 1
-        a0 = theta.get("a0", np.full((w, 1), parts[0][1].material.a0))
-        c_eta = theta.get("C_eta", np.full((w, 1), parts[0][1].material.C_eta))
-        tau = np.empty((w, n))
-        p = np.empty((w, n))
-        for idx, basis in parts:
-            tau[:, idx] = basis.tau_star(a0, c_eta)
-            p[:, idx] = basis.pressure_star(a0)
-        return tau, p
+        a0 = theta.get("a0", np.full((w, 1), bases[0].material.a0))
+        c_eta = theta.get("C_eta", np.full((w, 1), bases[0].material.C_eta))
+        return basis.tau_star(a0, c_eta)[:, back], basis.pressure_star(a0)[:, back]
 
     return Rheology(
         "paper",
@@ -218,7 +234,7 @@ def boyer_trulsson_rheology(points: pd.DataFrame, *, inertia: bool = True) -> Rh
         raise GranmixError("Boyer's mu(J) law without inertia predicts no stress for dry points (eta0* = 0)")
     params = [
         RheologyParameter("mu1", 0.0, 2.0, meaning="friction at vanishing K"),
-        RheologyParameter("dmu", 0.0, 3.0, meaning="mu2 - mu1"),
+        RheologyParameter("dmu", 0.0, 3.0, meaning="mu2 - mu1", sample_log=True),
         RheologyParameter("K0", 1e-6, 10.0, log=True, meaning="J0 (Boyer's I0)"),
         RheologyParameter("phi_m", _phi_low(points), 0.74, meaning="jamming fraction"),
     ]
@@ -253,7 +269,7 @@ def mu_i_rheology(points: pd.DataFrame) -> Rheology:
     nu, rate = (points[c].to_numpy(float) for c in ("nu", "shear_rate_star"))
     params = [
         RheologyParameter("mu_s", 0.0, 2.0, meaning="friction at vanishing I"),
-        RheologyParameter("dmu", 0.0, 3.0, meaning="mu2 - mu_s"),
+        RheologyParameter("dmu", 0.0, 3.0, meaning="mu2 - mu_s", sample_log=True),
         RheologyParameter("I0", 1e-4, 10.0, log=True, meaning="inertial number scale of mu(I)"),
         RheologyParameter("phi_c", _phi_low(points), 0.74, meaning="fraction at vanishing I"),
         RheologyParameter("b", 0.01, 20.0, meaning="dilatancy slope, phi = phi_c - b I"),
@@ -322,9 +338,11 @@ class _Posterior:
         self.n_phys = len(rh.parameters)
         #: column of each point's regime among the discrepancy scales
         self.regime_index = np.array([self.regimes.index(r) for r in reg])
-        self.lo = np.array([math.log(q.low) if q.log else q.low for q in self.params])
-        self.hi = np.array([math.log(q.high) if q.log else q.high for q in self.params])
-        self.is_log = np.array([q.log for q in self.params])
+        self.lo = np.array([q.sampled_bounds[0] for q in self.params])
+        self.hi = np.array([q.sampled_bounds[1] for q in self.params])
+        self.is_log = np.array([q.log or q.sample_log for q in self.params])
+        #: the parameters sampled in ln x under a prior flat in x: their density carries the Jacobian x
+        self.jacobian = np.array([k for k, q in enumerate(self.params) if q.sample_log and not q.log], dtype=int)
         self.ln_tau = np.log(points["tau_star"].to_numpy(float))
         self.ln_p = np.log(points["p_star"].to_numpy(float))
         self.u2_tau = points["u_tau"].to_numpy(float) ** 2
@@ -358,7 +376,7 @@ class _Posterior:
         inside = np.all((z >= self.lo) & (z <= self.hi), axis=1)
         out = np.full(z.shape[0], -np.inf)
         if inside.any():
-            out[inside] = self.pointwise(z[inside]).sum(axis=1)
+            out[inside] = self.pointwise(z[inside]).sum(axis=1) + z[inside][:, self.jacobian].sum(axis=1)
         return out
 
 
@@ -388,48 +406,52 @@ def calibrate_rheology(
     *,
     seed: int = 1,
     walkers: int | None = None,
-    max_steps: int = 20000,
-    chunk: int = 1000,
-    n_over_tau: float = 50.0,
-    tau_change: float = 0.05,
+    ensembles: int = 4,
+    max_steps: int = 40000,
+    target_ess: int = 1000,
+    min_tau: float = 20.0,
     max_draws: int = 4000,
+    chunk: int | None = None,
 ) -> RheologyFit:
-    """Sample the posterior of ``rh`` on ``points`` with emcee until ``N > n_over_tau * tau`` and the
-    largest ``tau`` changed by less than ``tau_change`` over the last doubling of the chain (the rule
-    of :func:`granmix.fitting.sampler.sample_posterior`), or ``max_steps``.
-    """
-    import emcee
+    """Sample the posterior of ``rh`` on ``points`` with the core, :func:`granmix.stats.ensemble.sample_to_ess`.
 
-    from .sampler import max_tau_change
+    ``ensembles`` independent ensembles of ``walkers`` in all (default ``4 dim`` each), stretch and
+    differential-evolution moves half and half, from a small ball around the best of several
+    Nelder-Mead searches; the run stops when every parameter has ``target_ess`` effective samples,
+    R-hat over the ensembles is at most 1.01 and the kept chain is ``min_tau`` autocorrelation times
+    long, or at ``max_steps``. At most ``max_draws`` kept draws (thinned evenly) are returned, with
+    the walkers as chains. ``chunk`` is accepted for old configs and ignored (the core looks at its
+    rule once per doubling of the chain).
+    """
+    from granmix.stats.ensemble import sample_to_ess
 
     post = _Posterior(rh, points)
     rng = np.random.default_rng(seed)
     z0 = _map_start(post, rng)
     ndim = z0.size
-    nw = walkers or max(16, 4 * ndim)
+    per = max(2 * ndim, int(walkers) // ensembles if walkers else 4 * ndim)
+    nw = per * ensembles
     width = 1e-3 * (post.hi - post.lo)
     p0 = np.clip(z0 + width * rng.standard_normal((nw, ndim)), post.lo, post.hi)
-    # differential-evolution moves: the alternatives' posteriors are long, bent ridges (K0 over
-    # decades, mu2 - mu1 barely bound), where the stretch move's autocorrelation time is ten times longer
-    moves = [(emcee.moves.DEMove(), 0.8), (emcee.moves.DESnookerMove(), 0.2)]
-    sampler = emcee.EnsembleSampler(nw, ndim, post, vectorize=True, moves=moves)
-    sampler._random = np.random.mtrand.RandomState(seed)  # reproducible stretch moves
-    state = p0
-    converged = False
-    tau = np.full(ndim, np.nan)
-    change = float("inf")
-    while sampler.iteration < max_steps:
-        state = sampler.run_mcmc(state, chunk, progress=False)
-        tau = sampler.get_autocorr_time(tol=0)
-        change = max_tau_change(sampler, tau)
-        if sampler.iteration > n_over_tau * float(np.max(tau)) and change <= tau_change:
-            converged = True
-            break
-    t_max = float(np.max(tau))
-    burn = int(math.ceil(5 * t_max))
-    kept = sampler.iteration - burn
+    # the alternatives' posteriors are long ridges (K0 over decades, mu2 - mu1 barely bound): the
+    # differential-evolution move follows a ridge's direction, the stretch move its width
+    run = sample_to_ess(
+        post,
+        p0,
+        n_ensembles=ensembles,
+        kinds=(("stretch", 0.5), ("de", 0.5)),
+        seed=seed,
+        target_ess=target_ess,
+        min_tau=min_tau,
+        max_steps=max_steps,
+        first_steps=500,
+    )
+    converged = run.converged
+    t_max = float(np.max(run.tau))
+    burn = run.burn
+    kept = run.n_steps - burn
     thin = max(1, int(math.ceil(kept * nw / max_draws)))
-    z = sampler.get_chain(discard=burn, thin=thin)  # (draws, walkers, dim)
+    z = run.kept_chain(thin=thin)  # (draws, walkers, dim)
     z = np.swapaxes(z, 0, 1)  # walkers as chains
     flat = z.reshape(-1, ndim)
     ll_tau, ll_p = (a.reshape(z.shape[0], z.shape[1], -1) for a in post.pointwise_by_quantity(flat))
@@ -451,14 +473,19 @@ def calibrate_rheology(
         median_prediction=(tau_m[0], p_m[0]),
         diagnostics={
             "converged": converged,
-            "n_steps": int(sampler.iteration),
+            "stopped_because": run.reason,
+            "n_steps": int(run.n_steps),
             "n_walkers": nw,
+            "n_ensembles": ensembles,
             "max_tau": t_max,
-            "N_over_tau": float(sampler.iteration / t_max),
-            "max_tau_change_last_doubling": change,
-            "acceptance": float(np.mean(sampler.acceptance_fraction)),
+            "N_over_tau": float(run.n_steps / t_max),
+            "kept_over_tau": float(run.kept_over_tau),
+            "min_ess": float(np.min(run.ess)),
+            "max_rhat": float(np.nanmax(run.rhat)),
+            "acceptance": run.acceptance,
             "burn": burn,
             "thin": thin,
+            "wall_time_s": run.wall_time_s,
         },
     )
 
@@ -467,13 +494,18 @@ def calibrate_rheology(
 
 
 def _inference_data(fit: RheologyFit):
+    import warnings
+
     import arviz as az
 
     post = {n: fit.samples[:, :, k] for k, n in enumerate(fit.names)}
-    return az.from_dict(
-        posterior=post,
-        log_likelihood={"state": fit.log_likelihood, "tau": fit.log_likelihood_tau, "p": fit.log_likelihood_p},
-    )
+    with warnings.catch_warnings():
+        # the walkers are the chains, on purpose: often more of them than kept draws per walker
+        warnings.filterwarnings("ignore", message="More chains", category=UserWarning)
+        return az.from_dict(
+            posterior=post,
+            log_likelihood={"state": fit.log_likelihood, "tau": fit.log_likelihood_tau, "p": fit.log_likelihood_p},
+        )
 
 
 def _parameter_text(fit: RheologyFit, *, physical: bool) -> str:
@@ -487,6 +519,16 @@ def _parameter_text(fit: RheologyFit, *, physical: bool) -> str:
         lo, hi = (math.exp(lo), math.exp(hi)) if q.log else (lo, hi)
         parts.append(f"{q.name} {np.median(x):.3g} [{lo:.3g}, {hi:.3g}]")
     return "; ".join(parts)
+
+
+def fit_seed(seed: int, group: str, point_set: str, rheology: str) -> int:
+    """The seed of one fit: the config's ``seed`` and the fit's names, hashed (CRC-32, stable across runs).
+
+    Each fit has its own random stream, the same whichever process draws it and in whatever order.
+    """
+    import zlib
+
+    return zlib.crc32(f"{seed}/{group}/{point_set}/{rheology}".encode()) & 0x7FFFFFFF
 
 
 def _fit_job(job: tuple) -> RheologyFit:
@@ -588,7 +630,8 @@ def compare_rheologies(
                 "n_pareto_k_over_0.7": int(np.sum(k > 0.7)),
                 "converged": fit.diagnostics["converged"],
                 "N_over_tau": fit.diagnostics["N_over_tau"],
-                "tau_change_last_doubling": fit.diagnostics.get("max_tau_change_last_doubling", float("nan")),
+                "min_ess": fit.diagnostics.get("min_ess", float("nan")),
+                "max_rhat": fit.diagnostics.get("max_rhat", float("nan")),
                 "rms_log10_tau": float(np.sqrt(np.nanmean((np.log10(points["tau_star"]) - np.log10(tau_m)) ** 2))),
                 "rms_log10_p": float(np.sqrt(np.nanmean((np.log10(points["p_star"]) - np.log10(p_m)) ** 2))),
                 "parameters": _parameter_text(fit, physical=True),
@@ -655,7 +698,16 @@ def _verdict(diff: float, se: float) -> str:
 #: keys of the config's ``compare`` section, of one of its groups, and of its sampling
 CONFIG_KEYS = {"groups", "sets", "sampling"}
 GROUP_KEYS = {"name", "datasets", "rheologies"}
-SAMPLING_KEYS = {"seed": 0, "walkers": 8, "max_steps": 100, "chunk": 10, "max_draws": 100, "jobs": 1}
+SAMPLING_KEYS = {
+    "seed": 0,
+    "walkers": 8,
+    "ensembles": 1,
+    "max_steps": 100,
+    "target_ess": 10,
+    "chunk": 10,
+    "max_draws": 100,
+    "jobs": 1,
+}
 
 
 def check_compare_spec(spec: object, where: str) -> None:
@@ -718,7 +770,12 @@ def rheology_comparison(spec: dict) -> tuple[dict, dict]:
     spec = dict(spec, groups=[dict(g, datasets=expand_ids(list(g["datasets"]))) for g in spec["groups"]])
     sampling = dict(spec.get("sampling") or {})
     n_jobs = int(sampling.pop("jobs", 0) or 0) or (os.cpu_count() or 1)
-    jobs = [(list(g["datasets"]), s, name, sampling) for g in spec["groups"] for s in sets for name in g["rheologies"]]
+    jobs = [
+        (list(g["datasets"]), s, name, dict(sampling, seed=fit_seed(int(sampling.get("seed", 1)), g["name"], s, name)))
+        for g in spec["groups"]
+        for s in sets
+        for name in g["rheologies"]
+    ]
     _log.info(f"[compare] calibrating {len(jobs)} rheology fits on {min(n_jobs, len(jobs))} processes")
     done = iter(_run_fits(jobs, n_jobs))
     rankings, regimes, points = [], [], []
@@ -746,10 +803,10 @@ def rheology_comparison(spec: dict) -> tuple[dict, dict]:
             loose = rk[~rk["converged"].astype(bool)]
             if len(loose):
                 statements[-1] += (
-                    "; not converged (N > 50 tau and tau within 5 % over the last doubling; intervals provisional): "
+                    "; not converged (every parameter's ESS at its target, R-hat <= 1.01 over the ensembles, "
+                    "the kept chain >= 20 tau; intervals provisional): "
                     + ", ".join(
-                        f"{r['rheology']} (N/tau = {r['N_over_tau']:.0f}, tau moved "
-                        f"{100 * r['tau_change_last_doubling']:.0f} %)"
+                        f"{r['rheology']} (smallest ESS {r['min_ess']:.0f}, largest R-hat {r['max_rhat']:.3f})"
                         for r in loose.to_dict("records")
                     )
                 )

@@ -176,7 +176,16 @@ def viscosity_function(nu: ArrayLike, nu_c: ArrayLike, C_eta: ArrayLike) -> np.n
 
     ``C_eta f_eta / (f_eta + C_eta)`` for ``nu <= nu_c``, ``C_eta`` above.
     """
-    fe = f_eta(nu, nu_c)
+    return viscosity_function_of_f_eta(f_eta(nu, nu_c), C_eta)
+
+
+def viscosity_function_of_f_eta(fe: ArrayLike, C_eta: ArrayLike) -> np.ndarray:
+    """Eq (30) from ``f_eta`` (eq (35)) already evaluated: ``C_eta f_eta / (f_eta + C_eta)``, ``C_eta`` where
+    ``f_eta`` is infinite (at and above ``nu_c``).
+
+    ``f_eta`` depends on ``nu`` and ``nu_c`` only, so a likelihood at fixed points evaluates it once.
+    """
+    fe = np.asarray(fe, dtype=float)
     with np.errstate(invalid="ignore"):
         out = C_eta * fe / (fe + C_eta)
     return np.where(np.isinf(fe), C_eta, out)

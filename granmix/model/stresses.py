@@ -23,7 +23,7 @@ from numpy.typing import ArrayLike
 
 from granmix._errors import GranmixError
 
-from .kinetic_theory import CollisionalCoefficients, harmonic_F, viscosity_function
+from .kinetic_theory import CollisionalCoefficients, f_eta, harmonic_F, viscosity_function, viscosity_function_of_f_eta
 from .material import Material
 from .temperature import solve_sqrt_temperature
 
@@ -352,6 +352,35 @@ class StressBasis:
         #: below nu_c F_eta needs eq (30); at and above it F_eta = C_eta, folded in without evaluating eq (30)
         self._below = res.nu < m.nu_c
         self._nu_below = res.nu[self._below]
+        #: eq (35) at the points below nu_c: it does not depend on C_eta
+        self._f_eta_below = f_eta(self._nu_below, m.nu_c)
+
+    @classmethod
+    def concatenate(cls, bases: list[StressBasis]) -> StressBasis:
+        """One basis over the points of ``bases`` in order, each point keeping its own material's constants.
+
+        A likelihood over several datasets (materials) with shared ``a0`` and ``C_eta`` then costs one
+        evaluation instead of one per dataset. ``material`` is the first basis's (the others' differ
+        only in constants already folded into the per-point arrays).
+        """
+        if not bases:
+            raise GranmixError("StressBasis.concatenate needs at least one basis")
+        new = cls.__new__(cls)
+        new.material = bases[0].material
+        for name in (
+            "nu",
+            "shear_rate_star",
+            "tau_col_star",
+            "_sigma_qs_per_a0",
+            "_qs_per_a0",
+            "sigma_col_star",
+            "_eta_rate",
+            "_below",
+        ):
+            setattr(new, name, np.concatenate([getattr(b, name) for b in bases]))
+        new._nu_below = new.nu[new._below]
+        new._f_eta_below = np.concatenate([b._f_eta_below for b in bases])
+        return new
 
     @staticmethod
     def _check(a0: ArrayLike, C_eta: ArrayLike | None = None) -> None:
@@ -377,13 +406,13 @@ class StressBasis:
             self._check(a0, C_eta)
         C = np.asarray(C_eta, dtype=float)
         if self._nu_below.size == self.nu.size:  # all below nu_c: eq (30) everywhere
-            F_eta = viscosity_function(self.nu, self.material.nu_c, C)
+            F_eta = viscosity_function_of_f_eta(self._f_eta_below, C)
         elif not self._nu_below.size:  # all at or above: F_eta = C_eta, no eq (30) at all
             F_eta = C
         else:
             F_eta = np.empty(np.broadcast_shapes(C.shape, self.nu.shape))
             F_eta[...] = C
-            F_eta[..., self._below] = viscosity_function(self._nu_below, self.material.nu_c, C)
+            F_eta[..., self._below] = viscosity_function_of_f_eta(self._f_eta_below, C)
         return a0 * self._qs_per_a0 + self.tau_col_star + self._eta_rate * F_eta
 
     def pressure_star(self, a0: ArrayLike, *, checked: bool = True) -> np.ndarray:

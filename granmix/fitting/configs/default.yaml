@@ -75,9 +75,9 @@ compare:
       datasets: [granmix-dem-ns2015, granmix-dem-ns2015-eta2.15e-05, granmix-dem-ns2015-eta0.00215,
                  granmix-dem-ns2015-eta0.0043, granmix-dem-eq40-ns2015, "granmix-dem-viscous-ns2015-*"]
       rheologies: [paper, boyer-trulsson, boyer]
-  # Boyer-Trulsson on the saturated group has tau of about 500 steps (acceptance 0.08): at 40000 steps
-  # its tau still moved 11 % over the last doubling; it settled (within 5 %) at 54000 steps, 2.5 min
-  sampling: {seed: 1, max_steps: 100000}
+  # each fit: 4 independent ensembles, run until every parameter has 1000 effective samples (what
+  # PSIS-LOO needs), R-hat <= 1.01 over the ensembles and the kept chain >= 20 tau (granmix.stats.ensemble)
+  sampling: {seed: 1, max_steps: 100000, target_ess: 1000}
 # Scored with the calibrated parameters, not fitted. The Chialvo & Sundaresan (2013) tables
 # (other authors' DEM, kind tabulated, no error bars) are all below jamming, where a0 does not
 # enter: their materials take nu_c from eq (1) and tan_phi_ss from the appendix formula where
