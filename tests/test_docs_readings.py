@@ -136,12 +136,15 @@ def test_the_readmes_run_time_sentence_gives_each_stage_in_minutes_and_the_compa
 
 
 def test_the_readme_states_the_reports_figure_resolution_and_its_svg_default():
-    """The README's description of the report's figures is the code's: ``PNG_DPI`` and an SVG copy by
-    default (``granmix run`` without ``--no-svg``)."""
+    """The README's description of the report's figures is the code's: ``PNG_DPI``, and an SVG copy only
+    with ``--svg``."""
     from granmix.cli import build_parser
     from granmix.reports.report import PNG_DPI
 
     text = " ".join((ROOT / "README.md").read_text().split())
-    assert f"a {PNG_DPI} dpi PNG of each figure with an SVG copy beside it" in text
-    assert build_parser().parse_args(["run"]).svg is True
-    assert build_parser().parse_args(["run", "--no-svg"]).svg is False
+    assert (
+        f"a {PNG_DPI} dpi PNG of each figure in `reports/default/figures/`, with an SVG copy beside it under `--svg`"
+        in text
+    )
+    assert build_parser().parse_args(["run"]).svg is False  # SVG only where asked (issue 42)
+    assert build_parser().parse_args(["run", "--svg"]).svg is True

@@ -1,4 +1,8 @@
-"""The posterior as ArviZ ``InferenceData``, with the pointwise log-likelihood, and ArviZ's diagnostics."""
+"""The posterior as ArviZ ``InferenceData``, with the pointwise log-likelihood.
+
+The chain's own diagnostics (ESS, R-hat over independent ensembles) come from the sampling core,
+:mod:`granmix.stats.ensemble`, and need no ArviZ.
+"""
 
 from __future__ import annotations
 
@@ -19,7 +23,7 @@ if TYPE_CHECKING:
     from .sampler import SamplingResult
 from .summaries import chain_in_parameters
 
-__all__ = ["to_arviz", "arviz_diagnostics", "pointwise_log_likelihood", "to_inference_data"]
+__all__ = ["to_arviz", "pointwise_log_likelihood", "to_inference_data"]
 
 
 def to_arviz(
@@ -33,24 +37,6 @@ def to_arviz(
     backend = emcee.backends.HDFBackend(str(chain_file), read_only=True)
     chain = chain_in_parameters(backend.get_chain(discard=burn), names, log_parameters)  # (steps, walkers, ndim)
     return az.from_dict(posterior={n: chain[:, :, k].T for k, n in enumerate(names)})
-
-
-def arviz_diagnostics(
-    chain_file: str | Path, names: list[str], burn: int = 0, log_parameters: Iterable[str] = ()
-) -> dict | None:
-    """R-hat and bulk ESS per parameter via ArviZ, or ``None`` when ArviZ is not installed."""
-    try:
-        import arviz as az
-    except ImportError:
-        return None
-    idata = to_arviz(chain_file, names, burn=burn, log_parameters=log_parameters)
-    rhat = az.rhat(idata)
-    ess = az.ess(idata, method="bulk")
-    return {
-        "rhat": {n: float(rhat[n]) for n in names},
-        "ess_bulk": {n: float(ess[n]) for n in names},
-        "note": "walkers of an affine-invariant ensemble are not independent chains: R-hat is indicative only",
-    }
 
 
 def pointwise_log_likelihood(problem: CalibrationProblem, theta: ArrayLike) -> dict:

@@ -195,6 +195,10 @@ def calibrate(
 
     check_sampling(samp_cfg, "command line", len(problem.varying))  # overrides too, before any work
     problem.check(sampling=sample).prepare()  # every config error surfaces here, before any work
+    if sample and resume is None:
+        from .sampler import check_walkers
+
+        check_walkers(problem, samp_cfg)
     if resume_chain is not None:
         _refuse_resume_on_other_data(Path(resume_chain).parent, problem, overrides or {})
     log = _log.info if progress else (lambda s: None)

@@ -31,16 +31,22 @@ _DS = {
 }
 _PAR = {"value", "vary", "min", "max", "prior", "prior_mean", "prior_sd", "reference", "reference_source", "also_in"}
 SAMPLING_DEFAULTS = {
-    "walkers": 32,
-    "steps": 3000,
+    #: walkers in all, split evenly between the independent ensembles
+    "walkers": 64,
+    #: the first stretch of steps before the stopping rule is looked at
+    "steps": 1000,
+    #: run on until every parameter has target_ess effective samples and R-hat <= 1.01 (granmix.stats.ensemble)
     "until_converged": True,
-    "max_steps": 40000,
+    "max_steps": 100000,
     "seed": 1,
     "pool": None,
     "vectorize": True,
     "thin_target": 2000,
     #: auto: one ensemble per independent block of parameters (none linked by a dataset), unless a pool is asked for
     "blocks": "auto",
+    "target_ess": 4000,
+    #: independent ensembles, compared by R-hat (None: as many as the walkers allow, up to four)
+    "ensembles": None,
 }
 
 
@@ -227,6 +233,20 @@ def check_sampling(samp: dict, where: str, n_varying: int) -> None:
     )
     _int(samp["seed"], f"{where}: sampling.seed", minimum=0, maximum=MAX_SEED, why="numpy's RandomState seeds")
     _int(samp["thin_target"], f"{where}: sampling.thin_target", minimum=1)
+    _int(
+        samp["target_ess"],
+        f"{where}: sampling.target_ess",
+        minimum=10,
+        maximum=10**7,
+        why="the effective samples every parameter must reach before the chain stops",
+    )
+    if samp["ensembles"] is not None:
+        _int(samp["ensembles"], f"{where}: sampling.ensembles", minimum=1, maximum=64)
+    if samp["ensembles"] is not None and samp["walkers"] % samp["ensembles"]:
+        raise ConfigError(
+            f"{where}: sampling.walkers = {samp['walkers']} must be a multiple of sampling.ensembles = "
+            f"{samp['ensembles']} (the walkers are split evenly between the independent ensembles)"
+        )
     _bool(samp["until_converged"], f"{where}: sampling.until_converged")
     _bool(samp["vectorize"], f"{where}: sampling.vectorize")
     if samp["pool"] not in (None, "none", "processes", "mpi"):

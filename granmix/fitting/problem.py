@@ -491,6 +491,7 @@ class CalibrationProblem:
             self._use_basis = all(
                 set(t.parameter_map) <= {"a0", "C_eta"} for t in self.terms if t.quantity == "tau_star"
             )
+            self._stacked = _StackedTerms.build(self)
             self._prepared = True
         return self
 
@@ -547,9 +548,11 @@ class CalibrationProblem:
         return vals
 
     # -- likelihood -------------------------------------------------------------
-    def term_parts(self, vals: dict) -> Iterator[tuple[DatasetTerm, np.ndarray, np.ndarray, np.ndarray]]:
-        """Per term: ``(term, model, normalised residuals, s^2)`` at parameter values ``vals``."""
-        for t in self.terms:
+    def term_parts(
+        self, vals: dict, terms: list[DatasetTerm] | None = None
+    ) -> Iterator[tuple[DatasetTerm, np.ndarray, np.ndarray, np.ndarray]]:
+        """Per term (of ``terms``, default all): ``(term, model, normalised residuals, s^2)`` at values ``vals``."""
+        for t in self.terms if terms is None else terms:
             model = self.terms_model(t, vals)
             sig = np.asarray(vals[t.discrepancy], dtype=float)[..., None]
             if t.linear:
@@ -589,10 +592,16 @@ class CalibrationProblem:
         return float(total) if np.isfinite(total) else -np.inf
 
     def log_likelihood(self, theta: ArrayLike) -> np.ndarray:
-        """``ln L(theta)`` (the module docstring's likelihood); vectorised over walkers."""
+        """``ln L(theta)`` (the module docstring's likelihood); vectorised over walkers.
+
+        The terms whose model is linear in a few stored arrays (:class:`_StackedTerms`) are evaluated
+        together in one pass; the others term by term.
+        """
         self.prepare()
-        total = 0.0
-        for _, _, r, s2 in self.term_parts(self.values(theta)):
+        theta = np.asarray(theta, dtype=float)
+        total = self._stacked.log_likelihood(theta).sum(axis=-1)
+        vals = self.values(theta)
+        for _, _, r, s2 in self.term_parts(vals, self._stacked.others):
             total = total - 0.5 * np.sum(r**2 + np.log(2 * np.pi * s2), axis=-1)
         return np.where(np.isfinite(total), total, -np.inf)
 
@@ -639,7 +648,11 @@ class CalibrationProblem:
             lp = self.parameters[n].log_prior(theta[..., k])
             out[..., block_of[n]] += lp
             safe[..., k] = np.where(np.isfinite(lp), theta[..., k], self.parameters[n].value)
-        for t, _, r, s2 in self.term_parts(self.values(safe)):
+        vals = self.values(safe)
+        st = self._stacked
+        if st.n_points:  # the stacked terms in one pass, each point's log-likelihood summed into its block
+            out += st.log_likelihood(safe) @ st.block_matrix(self, block_of, len(groups))
+        for t, _, r, s2 in self.term_parts(vals, st.others):
             linked = self._term_parameters(t)
             b = block_of[next(iter(linked))] if linked else 0
             out[..., b] += -0.5 * np.sum(r**2 + np.log(2 * np.pi * s2), axis=-1)
@@ -676,3 +689,109 @@ class CalibrationProblem:
                     d["normalised_residual"] = d["ln_residual"] / np.sqrt(t.rel_u**2 + sig**2)
             frames.append(pd.DataFrame(d))
         return pd.concat(frames, ignore_index=True)
+
+
+class _StackedTerms:
+    """The terms whose model at their points is ``a0 A + B + E F_eta(C_eta)``, stacked into one set of arrays.
+
+    ``tau*`` flow curves (eq (14) with eqs (17)-(19), (36)), paired differences (the same for the
+    lubricated and the dry material, less one another, in the term's unit) and Newtonian relative
+    viscosities (``A = B = 0``, ``E = 1``: eq (30)), when they calibrate ``a0`` and ``C_eta`` only.
+    ``A``, ``B``, ``E`` and eq (35)'s ``f_eta`` do not depend on those, so they are computed once
+    (:meth:`~granmix.model.stresses.StressBasis.linear_parts`); a likelihood evaluation over all of
+    them is then one pass over a few arrays, whatever the number of datasets. Each point also carries
+    where its ``a0``, ``C_eta`` and discrepancy scale come from (a varying parameter's column, or a
+    constant), its residual form and its errors. The other terms (``others``) are evaluated term by term.
+    """
+
+    def __init__(self) -> None:
+        self.terms: list[DatasetTerm] = []
+        self.others: list[DatasetTerm] = []
+        self.n_points = 0
+        self._blocks: dict = {}
+
+    @classmethod
+    def build(cls, problem: CalibrationProblem) -> _StackedTerms:
+        from granmix.model.kinetic_theory import f_eta
+
+        st = cls()
+        names = problem.varying
+        cols: dict[str, list] = {k: [] for k in ("A", "B", "E", "fe", "y", "u", "linear", "term")}
+        sources: dict[str, list] = {"a0": [], "C_eta": [], "sigma": []}
+        for t in problem.terms:
+            keys = set(t.parameter_map)
+            if t.quantity == "tau_star" and problem._use_basis and keys <= {"a0", "C_eta"}:
+                basis = StressBasis(t.material, t.nu, t.rate)
+                A, B, E, fe = basis.linear_parts()
+            elif t.paired and keys <= {"a0", "C_eta"}:
+                wet = StressBasis(t.material, t.nu, t.rate).linear_parts()
+                dry = StressBasis(t.material.with_params(eta0=0.0), t.nu, t.rate).linear_parts()
+                A, B, E = ((w - d) / t.scale for w, d in zip(wet[:3], dry[:3]))
+                fe = wet[3]
+            elif t.quantity == "relative_viscosity" and keys <= {"C_eta"}:
+                n = t.nu.size
+                A, B, E, fe = np.zeros(n), np.zeros(n), np.ones(n), f_eta(t.nu, t.material.nu_c)
+            else:
+                st.others.append(t)
+                continue
+            k = len(st.terms)
+            st.terms.append(t)
+            n = t.y.size
+            for key, v in (("A", A), ("B", B), ("E", E), ("fe", fe), ("y", t.y)):
+                cols[key].append(np.asarray(v, dtype=float))
+            cols["u"].append(t.abs_u if t.linear else t.rel_u)
+            cols["linear"].append(np.full(n, t.linear))
+            cols["term"].append(np.full(n, k))
+            for mp in ("a0", "C_eta"):
+                g = t.parameter_map.get(mp)
+                const = getattr(t.material, mp) if g is None else problem.parameters[g].value
+                sources[mp].append((n, names.index(g) if g in names else -1, float(const)))
+            g = t.discrepancy
+            sources["sigma"].append((n, names.index(g) if g in names else -1, float(problem.parameters[g].value)))
+        if not st.terms:
+            return st
+        for key, v in cols.items():
+            setattr(st, "_" + key, np.concatenate(v))
+        st.n_points = int(st._y.size)
+        st._ln_y = np.where(st._linear, 0.0, np.log(np.where(st._linear, 1.0, st._y)))
+        for mp, src in sources.items():
+            col = np.concatenate([np.full(n, max(k, 0)) for n, k, _ in src])
+            varies = np.concatenate([np.full(n, k >= 0) for n, k, _ in src])
+            const = np.concatenate([np.full(n, c) for n, _, c in src])
+            setattr(st, f"_{mp}_source", (col, varies, const))
+        return st
+
+    @staticmethod
+    def _gather(theta: np.ndarray, source) -> np.ndarray:
+        col, varies, const = source
+        if theta.shape[-1] == 0:
+            return const
+        return np.where(varies, theta[..., col], const)
+
+    def log_likelihood(self, theta: np.ndarray) -> np.ndarray:
+        """Each stacked point's ``ln L`` at ``theta`` (walkers x points, or points)."""
+        from granmix.model.kinetic_theory import viscosity_function_of_f_eta
+
+        if not self.n_points:
+            return np.zeros(theta.shape[:-1] + (0,))
+        a0 = self._gather(theta, self._a0_source)
+        ce = self._gather(theta, self._C_eta_source)
+        sig = self._gather(theta, self._sigma_source)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            model = a0 * self._A + self._B + self._E * viscosity_function_of_f_eta(self._fe, ce)
+            s2 = np.where(self._linear, self._u**2 + (sig * model) ** 2, self._u**2 + sig**2)
+            d = np.where(self._linear, self._y - model, self._ln_y - np.log(np.where(self._linear, 1.0, model)))
+            return -0.5 * (d * d / s2 + np.log(2 * np.pi * s2))
+
+    def block_matrix(self, problem: CalibrationProblem, block_of: dict, n_blocks: int) -> np.ndarray:
+        """``(points, blocks)`` 0/1: each stacked point's block (that of its term's first linked parameter)."""
+        key = (tuple(sorted(block_of.items())), n_blocks)
+        if key not in self._blocks:
+            of_term = []
+            for t in self.terms:
+                linked = problem._term_parameters(t)
+                of_term.append(block_of[next(iter(linked))] if linked else 0)
+            m = np.zeros((self.n_points, n_blocks))
+            m[np.arange(self.n_points), np.asarray(of_term)[self._term]] = 1.0
+            self._blocks[key] = m
+        return self._blocks[key]

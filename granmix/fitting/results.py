@@ -153,10 +153,6 @@ def write_results(
             samp.summary_frame().to_csv(tmp / "posterior_summary.csv", index=False)
             pd.DataFrame(samp.samples, columns=samp.names).to_csv(tmp / "samples.csv.gz", index=False)
             if chain_tmp and Path(chain_tmp).exists():
-                from .arviz_export import arviz_diagnostics
-
-                az_diag = arviz_diagnostics(chain_tmp, samp.names, burn=samp.burn, log_parameters=samp.log_parameters)
-                summary["sampling"]["arviz"] = az_diag or "install granmix[arviz] for R-hat and ESS"
                 shutil.copy(chain_tmp, tmp / "chain.h5")
                 summary["sampling"]["chain_file"] = "chain.h5"
         if credibility is not None:

@@ -1,13 +1,13 @@
-"""Posterior sampling with emcee: the chain, its HDF5 backend, the pool, Ctrl-C between steps.
+"""Posterior sampling of a calibration: the sampling core on the problem, its HDF5 chain, the pool.
 
-The chain starts in a small ball around the least-squares optimum (lmfit issue #601: MCMC after a
-fit, not instead of one). After every run the integrated autocorrelation time ``tau`` of each
-parameter, the acceptance fraction and ``N / tau`` are reported; a chain shorter than ``50 tau`` gives
-a warning, not an error (emcee issues #374, #195). With ``until_converged`` the chain is extended
-until ``N > 50 max(tau)`` or ``max_steps``. Burn-in is ``2 max(tau)`` and thinning
-``max(1, tau_min / 2)``. Chains are stored in emcee's HDF5 backend so a run resumes.
-Parameters that no dataset links are moved apart (:class:`BlockStretchMove`), each block at the
-pace of its own dimension.
+The chain is run by :func:`granmix.stats.ensemble.sample_to_ess`: independent ensembles of walkers
+(four by default), started in a small ball around the least-squares optimum scaled by its standard
+errors (lmfit issue #601: MCMC after a fit, not instead of one), every walker's log-probability in
+one vectorised call, run until every parameter has ``target_ess`` effective samples, R-hat over the
+ensembles is at most 1.01 and the kept chain is at least 20 autocorrelation times long, or
+``max_steps``. Burn-in is ``5 max(tau)`` (the core's one rule) and thinning ``max(1, tau_min / 2)``.
+Parameters that no dataset links are moved apart, each block at the pace of its own dimension.
+Chains are stored in emcee's HDF5 backend, so a run resumes.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ import math
 import sys
 import warnings
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import emcee
 import numpy as np
@@ -32,7 +32,7 @@ if TYPE_CHECKING:
     import pandas as pd
 from granmix.stats.intervals import hdi_in
 
-__all__ = ["SamplingResult", "sample_posterior", "prior_sensitivity", "BlockStretchMove"]
+__all__ = ["SamplingResult", "sample_posterior", "prior_sensitivity"]
 
 
 _log = logging.getLogger(__name__)
@@ -54,12 +54,17 @@ class SamplingResult:
     chain_file: str | None
     wall_time_s: float
     log_parameters: list = None  #: sampled as ln x (the chain file stores ln x for these)
-    #: relative change of each tau between the chain's first half and the whole chain
-    tau_change: np.ndarray | None = None
-    #: the same for the largest tau: the convergence rule's number
-    max_tau_change: float | None = None
     #: the independent blocks, each sampled as an ensemble of its own (None: one joint ensemble)
     blocks: list | None = None
+    #: effective sample size of each parameter (kept steps x walkers / tau)
+    ess: np.ndarray | None = None
+    #: rank-normalised split R-hat of each parameter over the independent ensembles
+    rhat: np.ndarray | None = None
+    n_ensembles: int = 1
+    #: why the chain stopped, in words
+    stopped_because: str = ""
+    #: the stopping rule the chain was held to (target ESS, R-hat, kept length)
+    rule: dict | None = None
 
     @property
     def n_over_tau(self) -> np.ndarray:
@@ -89,26 +94,37 @@ class SamplingResult:
                     "hdi95_high": hi95,
                     "tau": self.tau[k],
                     "N_over_tau": self.n_steps / self.tau[k],
+                    "ess": float(self.ess[k]) if self.ess is not None else float("nan"),
+                    "r_hat": float(self.rhat[k]) if self.rhat is not None else float("nan"),
                 }
             )
         return pd.DataFrame(rows)
 
     def diagnostics(self) -> dict:
-        """Plain data for ``summary.json``: ``tau``, ``N / tau``, acceptance, convergence and its rule."""
+        """Plain data for ``summary.json``: ``tau``, ESS, R-hat, acceptance, convergence and its rule."""
+
+        def per(v):
+            return dict(zip(self.names, map(float, v))) if v is not None else None
+
+        rule = self.rule or {}
         return {
-            "tau": dict(zip(self.names, map(float, self.tau))),
+            "tau": per(self.tau),
+            "ess": per(self.ess),
+            "r_hat": per(self.rhat),
             "acceptance_fraction": self.acceptance,
             "n_steps": self.n_steps,
             "n_walkers": self.n_walkers,
+            "n_ensembles": self.n_ensembles,
             "burn": self.burn,
             "thin": self.thin,
-            "N_over_tau": dict(zip(self.names, map(float, self.n_steps / self.tau))),
-            "converged_N_gt_50_tau": self.converged,
-            "tau_change_last_doubling": (
-                dict(zip(self.names, map(float, self.tau_change))) if self.tau_change is not None else None
+            "N_over_tau": per(self.n_steps / self.tau),
+            "converged": self.converged,
+            "stopped_because": self.stopped_because,
+            "convergence_rule": (
+                f"every parameter's ESS >= {rule.get('target_ess', float('nan')):.0f}, R-hat <= "
+                f"{rule.get('max_rhat', float('nan'))} over {self.n_ensembles} independent ensembles, and the kept "
+                f"chain >= {rule.get('min_kept_over_tau', float('nan')):.0f} max(tau); burn-in 5 max(tau)"
             ),
-            "max_tau_change_last_doubling": self.max_tau_change,
-            "convergence_rule": f"N > 50 max(tau), and max(tau) within {100 * TAU_STABLE:.0f} % of its value at N / 2",
             "n_samples": int(self.samples.shape[0]),
             "log_parameters": list(self.log_parameters or []),
             "wall_time_s": self.wall_time_s,
@@ -211,7 +227,7 @@ class _LogProb:
     def __init__(self, problem, log_idx, groups=None):
         self.problem = problem
         self.log_idx = list(log_idx)
-        self.groups = groups  #: with blocks: also each block's part, as emcee blobs (:class:`BlockStretchMove`)
+        self.groups = groups  #: with blocks: also each block's part, as emcee blobs (the core's block moves)
 
     def to_x(self, z):
         x = np.array(z, dtype=float, copy=True)
@@ -231,130 +247,34 @@ class _LogProb:
         return np.concatenate([parts.sum(axis=-1, keepdims=True), parts], axis=-1)
 
 
-class BlockStretchMove(emcee.moves.Move):
-    """The stretch move (Goodman & Weare 2010) made in each independent block of parameters apart.
+def ensemble_count(walkers: int, ensembles: int | None, widest: int) -> int:
+    """The independent ensembles ``walkers`` are split into; ``GranmixError`` if they cannot be.
 
-    When no dataset links two blocks (:meth:`CalibrationProblem.independent_blocks`), the
-    posterior is the product of one factor per block. Each half-step proposes a stretch in every
-    block at once, each with its own ``z`` and its own partner from the other half of the ensemble,
-    evaluates all of them in one vectorised call, and accepts or rejects each block on its own
-    factor (``ln p_b``, the blobs of :class:`_LogProb`), with the factor ``z^(d_b - 1)`` of its
-    own dimension. Each block's update is the stretch move on that block's factor, so the product
-    leaves the whole posterior invariant. The stretch move's autocorrelation time grows with the
-    dimension it moves in: a block of two parameters mixes in tens of steps where twelve together
-    need hundreds, for the cost of one joint step.
-
-    ``accepted`` counts, per walker and step, the fraction of blocks that moved (emcee's
-    acceptance fraction is then the mean over blocks).
+    ``ensembles=None``: as many as the walkers allow, up to four. Each ensemble needs a whole number
+    of at least ``2 widest`` walkers (``widest``: the parameters of the largest block moved at once).
     """
-
-    def __init__(self, groups: list, a: float = 2.0) -> None:
-        self.groups = [np.asarray(g, dtype=int) for g in groups]
-        self.a = float(a)
-        ndim = int(sum(g.size for g in self.groups))
-        self._block_of = np.empty(ndim, dtype=int)  # each column's block
-        for b, g in enumerate(self.groups):
-            self._block_of[g] = b
-        self._dims = np.array([g.size for g in self.groups], dtype=float)
-
-    def propose(self, model: Any, state: emcee.State) -> tuple[emcee.State, np.ndarray]:
-        """One step of every walker: two half-ensembles, each block accepted on its own factor."""
-        nwalkers, ndim = state.coords.shape
-        nb, cols, block_of = len(self.groups), np.arange(ndim), self._block_of
-        coords = np.array(state.coords, dtype=float, copy=True)
-        parts = np.array(state.blobs, dtype=float, copy=True).reshape(nwalkers, nb)
-        moved = np.zeros(nwalkers)
-        halves = np.arange(nwalkers) % 2
-        model.random.shuffle(halves)
-        for half in (0, 1):
-            mine, other = np.flatnonzero(halves == half), np.flatnonzero(halves != half)
-            s = coords[mine]
-            # per walker and block: a stretch z and a partner from the other half
-            z = ((self.a - 1.0) * model.random.rand(mine.size, nb) + 1.0) ** 2 / self.a
-            partner = coords[other[model.random.randint(other.size, size=(mine.size, nb))][:, block_of], cols]
-            q = partner - (partner - s) * z[:, block_of]
-            factors = (self._dims - 1.0) * np.log(z)
-            _, new_parts = model.compute_log_prob_fn(q)
-            new_parts = np.asarray(new_parts, dtype=float).reshape(mine.size, nb)
-            with np.errstate(invalid="ignore"):  # -inf - -inf: never accepted
-                accept = factors + new_parts - parts[mine] > np.log(model.random.rand(mine.size, nb))
-            coords[mine] = np.where(accept[:, block_of], q, s)
-            parts[mine] = np.where(accept, new_parts, parts[mine])
-            moved[mine] = accept.mean(axis=1)
-        new = emcee.State(coords, log_prob=parts.sum(axis=1), blobs=parts, random_state=state.random_state)
-        return new, moved
+    if ensembles is None:
+        return max([k for k in range(1, 5) if walkers % k == 0 and walkers // k >= 2 * widest] or [1])
+    n = int(ensembles)
+    if n < 1 or walkers % n or walkers // n < 2 * widest:
+        raise GranmixError(
+            f"walkers = {walkers} in {n} ensembles: each ensemble needs a whole number of at least "
+            f"2 x {widest} walkers (the largest block's parameters); use a multiple of {n} from {2 * widest * n}"
+        )
+    return n
 
 
-def _run_steps(sampler, state, steps: int, show: bool):
-    """Advance ``sampler`` by ``steps`` from ``state`` and return the last state.
-
-    Ctrl-C is taken between steps, not inside the log-probability: emcee prints its own traceback
-    for any exception raised in the user's function, a KeyboardInterrupt included, so a SIGINT that
-    lands there would reach the user as a screenful. The first SIGINT is noted and raised as
-    ``KeyboardInterrupt`` once the current step is complete (so a chain file holds whole steps);
-    a second one interrupts at once.
-    """
-    import signal
-    import threading
-
-    if steps <= 0:
-        return state
-    if threading.current_thread() is not threading.main_thread() or signal.getsignal(signal.SIGINT) in (
-        signal.SIG_IGN,
-        None,
-    ):
-        for state in sampler.sample(state, iterations=steps, progress=show):
-            pass
-        return state
-    asked = []
-
-    def note(signum, frame):
-        if asked:
-            raise KeyboardInterrupt
-        asked.append(signum)
-
-    previous = signal.signal(signal.SIGINT, note)
-    try:
-        for state in sampler.sample(state, iterations=steps, progress=show):
-            if asked:
-                raise KeyboardInterrupt
-    finally:
-        signal.signal(signal.SIGINT, previous)
-    if asked:  # arrived during the last step
-        raise KeyboardInterrupt
-    return state
+def check_walkers(problem: CalibrationProblem, samp: dict) -> None:
+    """Refuse, before any work, walkers that the config's ensembles and blocks cannot be split into."""
+    independent = samp.get("blocks", "auto") == "independent" or (
+        samp.get("blocks", "auto") == "auto" and samp.get("pool") in (None, "none")
+    )
+    blocks = problem.independent_blocks() if independent else [problem.varying]
+    ensemble_count(int(samp["walkers"]), samp.get("ensembles"), max(len(b) for b in blocks))
 
 
-#: the autocorrelation time counts as settled when it changes by at most this over the last doubling of N
-TAU_STABLE = 0.05
-
-
-def tau_change_over_last_doubling(sampler: emcee.EnsembleSampler, tau: np.ndarray) -> np.ndarray:
-    """``|tau(N) - tau(N / 2)| / tau(N)`` per parameter: emcee's documentation advises watching the
-    estimate settle as the chain grows, not only ``N > 50 tau``.
-    """
-    chain = sampler.get_chain()
-    half = chain[: chain.shape[0] // 2]
-    if half.shape[0] < 20:
-        return np.full(np.shape(tau), np.inf)
-    tau_half = emcee.autocorr.integrated_time(half, quiet=True, tol=0)
-    return np.abs(np.asarray(tau) - tau_half) / np.asarray(tau)
-
-
-def max_tau_change(sampler: emcee.EnsembleSampler, tau: np.ndarray) -> float:
-    """``|max tau(N) - max tau(N / 2)| / max tau(N)``: whether the longest autocorrelation has settled.
-
-    The convergence rule of :func:`sample_posterior` uses it, not the per-parameter changes: each
-    parameter's estimate carries a noise of several per cent at ``N / tau`` of order 100 with 32
-    walkers, so requiring every one of a dozen to move by under 5 % would extend a settled chain
-    to its step limit.
-    """
-    chain = sampler.get_chain()
-    half = chain[: chain.shape[0] // 2]
-    if half.shape[0] < 20:
-        return float("inf")
-    tau_half = emcee.autocorr.integrated_time(half, quiet=True, tol=0)
-    return float(abs(np.max(tau) - np.max(tau_half)) / np.max(tau))
+#: chain-file attribute holding the number of independent ensembles (a chain resumes with its own)
+ENSEMBLES_ATTR = "granmix_ensembles"
 
 
 def sample_posterior(
@@ -362,10 +282,10 @@ def sample_posterior(
     start: dict,
     stderr: dict,
     *,
-    walkers: int = 32,
-    steps: int = 3000,
+    walkers: int = 64,
+    steps: int = 1000,
     until_converged: bool = True,
-    max_steps: int = 40000,
+    max_steps: int = 100000,
     seed: int = 1,
     chain_file: str | Path | None = None,
     pool: str | None = None,
@@ -373,8 +293,10 @@ def sample_posterior(
     progress: bool = True,
     thin_target: int = 2000,
     blocks: str = "auto",
+    target_ess: int = 4000,
+    ensembles: int | None = None,
 ) -> SamplingResult:
-    """Sample the posterior of ``problem`` with emcee's ensemble sampler, starting near ``start``.
+    """Sample the posterior of ``problem`` with the sampling core, starting near ``start``.
 
     Parameters
     ----------
@@ -382,36 +304,46 @@ def sample_posterior(
         The likelihood and the priors (log-uniform parameters are sampled in ``ln x``).
     start, stderr : dict
         Least-squares values and standard errors: the walkers start in a small ball around them.
-    walkers, steps : int
-        Ensemble size (at least twice the varying parameters) and the first run's length.
+    walkers : int
+        Walkers in all, a multiple of ``ensembles`` with at least twice the largest block's
+        parameters in each ensemble.
+    steps : int
+        The first stretch of steps, before the stopping rule is looked at (without
+        ``until_converged``: the chain's length).
     until_converged : bool
-        Extend the chain until ``N > 50 max(tau)`` and ``max(tau)`` has settled (within
-        :data:`TAU_STABLE` of its value at ``N / 2``), or ``max_steps``.
+        Run on until every parameter has ``target_ess`` effective samples, R-hat over the ensembles
+        is at most 1.01 and the kept chain is 20 ``tau`` long, or ``max_steps``.
     seed : int
-        Seeds both the start ball and emcee's moves: a run is reproducible.
+        Seeds both the start ball and the moves: a run is reproducible.
     chain_file : path, optional
-        emcee HDF5 chain (:class:`BufferedHDFBackend`); an existing one of the same shape resumes.
+        emcee HDF5 chain (:class:`BufferedHDFBackend`); an existing one of the same shape resumes,
+        with the number of ensembles it was sampled with.
     pool : str, optional
         ``"processes"`` or ``"mpi"`` for parallel likelihoods (default: vectorised in one process).
     progress : bool
-        A progress bar on a terminal, and log lines when the chain is extended.
+        Log lines each time the rule is looked at (steps, smallest ESS, largest R-hat, an ETA).
     thin_target : int
-        At most ``5 thin_target`` samples are kept after burn-in (``2 tau``) and thinning (``tau / 2``).
+        At most ``5 thin_target`` samples are kept after burn-in and thinning (``tau / 2``).
     blocks : {"auto", "independent", "joint"}
         ``"independent"``: when no dataset links two groups of parameters
-        (:meth:`CalibrationProblem.independent_blocks`), each group is moved apart
-        (:class:`BlockStretchMove`) and mixes as fast as its own dimension allows; the chain file
-        and the result are the same shape as a joint run's, with each block's log-probability as
-        emcee blobs. ``"joint"``: the stretch move in all parameters at once (the only choice with
-        a ``pool``). ``"auto"``: independent without a pool, else joint; a resumed chain goes on
-        the way it was sampled.
+        (:meth:`CalibrationProblem.independent_blocks`), each group is moved apart and mixes as fast
+        as its own dimension allows; the chain file holds each block's log-probability as emcee
+        blobs. ``"joint"``: every parameter moved at once (the only choice with a ``pool``).
+        ``"auto"``: independent without a pool, else joint; a resumed chain goes on the way it was
+        sampled.
+    target_ess : int
+        The effective sample size each parameter must reach.
+    ensembles : int, optional
+        The independent ensembles the walkers are split into (R-hat compares them; with one it is
+        not checked). Default: as many as the walkers allow, up to four, each of at least twice the
+        largest block's parameters. A config states it (``sampling.ensembles``, 4 in the shipped ones).
 
     Returns
     -------
     SamplingResult
-        Samples, ``tau``, acceptance, whether the chain converged, and the chain file.
+        Samples, ``tau``, ESS, R-hat, acceptance, whether the rule was met, and the chain file.
     """
-    import time
+    from granmix.stats.ensemble import sample_to_ess
 
     problem.check(sampling=True).prepare()
     names = problem.varying
@@ -445,6 +377,7 @@ def sample_posterior(
     if not np.all(np.isfinite(fn(p0))):
         raise GranmixError("some starting walkers have zero prior probability; check the bounds and the start values")
     backend = None
+    stored_ensembles = None
     if chain_file:
         from pathlib import Path
 
@@ -452,6 +385,9 @@ def sample_posterior(
         backend = BufferedHDFBackend(str(chain_file))
         if fresh or backend.iteration == 0 or backend.shape != (walkers, ndim):
             backend.reset(walkers, ndim)
+        else:
+            with backend.open() as f:
+                stored_ensembles = int(f[backend.name].attrs.get(ENSEMBLES_ATTR, 1))
     if blocks not in ("auto", "joint", "independent"):
         raise GranmixError(f"blocks = {blocks!r}: use auto, joint or independent")
     resuming = backend is not None and backend.iteration > 0
@@ -466,8 +402,6 @@ def sample_posterior(
             f"pool = {pool!r} with blocks = independent: each block is sampled vectorised in one process; "
             "use one or the other"
         )
-    use_pool = _pool(pool)
-    vec = vectorize and use_pool is None
     groups = None
     if blocks == "independent" and len(problem.independent_blocks()) > 1:
         groups = [[names.index(n) for n in b] for b in problem.independent_blocks()]
@@ -477,95 +411,71 @@ def sample_posterior(
             f"{chain_file}: its chain was sampled with blocks = {'independent' if stored_blocks else 'joint'}; "
             f"it cannot be continued with blocks = {blocks}"
         )
-    moves = BlockStretchMove(groups) if groups else None
-    sampler = emcee.EnsembleSampler(
-        walkers, ndim, fn, pool=use_pool, vectorize=vec, backend=backend, parameter_names=None, moves=moves
-    )
-    sampler.random_state = np.random.RandomState(seed).get_state()
-    t0 = time.perf_counter()
-    initial = p0 if (backend is None or backend.iteration == 0) else backend.get_last_sample()  # resume
-    show = progress and _has_tqdm() and sys.stderr.isatty()  # a bar only on a terminal, never in a log
+    widest = max(len(g) for g in groups) if groups else ndim
+    n_ens = ensemble_count(walkers, stored_ensembles if stored_ensembles is not None else ensembles, widest)
+    if backend is not None:
+        with backend.open("a") as f:
+            f[backend.name].attrs[ENSEMBLES_ATTR] = n_ens
+    use_pool = _pool(pool)
+    log = _log.info if progress else None
     try:
-        state = _run_steps(sampler, initial, max(0, steps - sampler.iteration), show)
-        _flush(backend)
-        tau = sampler.get_autocorr_time(quiet=True, tol=0)
-        change = max_tau_change(sampler, tau)
-        while (
-            until_converged
-            and (sampler.iteration < 50 * np.max(tau) or change > TAU_STABLE)
-            and sampler.iteration < max_steps
-        ):
-            # at least 50 tau, and long enough that the estimate of tau can be seen to settle
-            more = int(min(max_steps - sampler.iteration, max(1000, 50 * np.max(tau) - sampler.iteration + 500)))
-            if progress:
-                _log.info(
-                    f"  chain {sampler.iteration} steps, N/tau = {sampler.iteration / np.max(tau):.1f}; "
-                    f"extending by {more}"
-                )
-            state = _run_steps(sampler, state, more, show)
-            _flush(backend)
-            tau = sampler.get_autocorr_time(quiet=True, tol=0)
-            change = max_tau_change(sampler, tau)
+        run = sample_to_ess(
+            fn,
+            p0,
+            n_ensembles=n_ens,
+            groups=groups,
+            seed=seed,
+            target_ess=target_ess,
+            first_steps=steps,
+            max_steps=max_steps,
+            stop_on_ess=until_converged,
+            backend=backend,
+            pool=use_pool,
+            vectorize=vectorize,
+            progress=log,
+            label="[calibrate] posterior",
+            on_chunk=lambda: _flush(backend),
+        )
     finally:
         _flush(backend)
         if use_pool is not None:
             use_pool.close()
-    n = sampler.iteration
-    long_enough = bool(n > 50 * np.max(tau))
-    stable = bool(change <= TAU_STABLE)
-    per_parameter = tau_change_over_last_doubling(sampler, tau)
-    converged = long_enough and stable
-    if not long_enough:
+    if not run.converged:
         warnings.warn(
-            f"chain of {n} steps is shorter than 50 autocorrelation times (max tau = {np.max(tau):.1f}, "
-            f"N/tau = {n / np.max(tau):.1f}); extend it (until_converged / more steps) before trusting "
-            f"the intervals",
+            f"the chain {run.reason}; extend it (more steps, max_steps) before trusting the intervals",
             RuntimeWarning,
             stacklevel=2,
         )
-    elif not stable:
-        warnings.warn(
-            f"the longest autocorrelation time is still changing: it moved by {100 * change:.0f} % over the last "
-            f"doubling of the chain (at most {100 * TAU_STABLE:.0f} % is taken as settled); extend the chain",
-            RuntimeWarning,
-            stacklevel=2,
-        )
-    burn = int(min(n // 2, math.ceil(2 * np.max(tau))))
+    tau = run.tau
     thin = max(1, int(np.min(tau) / 2))
-    flat = fn.to_x(sampler.get_chain(discard=burn, thin=thin, flat=True))
+    flat = fn.to_x(run.sampler.get_chain(discard=run.burn, thin=thin, flat=True))
     if flat.shape[0] > thin_target * 5:
         flat = flat[rng.choice(flat.shape[0], thin_target * 5, replace=False)]
     return SamplingResult(
         names=names,
         samples=flat,
         tau=np.asarray(tau),
-        n_steps=n,
+        n_steps=run.n_steps,
         n_walkers=walkers,
-        burn=burn,
+        burn=run.burn,
         thin=thin,
-        acceptance=float(np.mean(sampler.acceptance_fraction)),
-        converged=converged,
-        tau_change=np.asarray(per_parameter),
-        max_tau_change=float(change),
+        acceptance=run.acceptance,
+        converged=bool(run.converged),
         chain_file=str(chain_file) if chain_file else None,
-        wall_time_s=time.perf_counter() - t0,
+        wall_time_s=run.wall_time_s,
         log_parameters=[names[k] for k in log_idx],
         blocks=[[names[k] for k in g] for g in groups] if groups else None,
+        ess=np.asarray(run.ess),
+        rhat=np.asarray(run.rhat),
+        n_ensembles=n_ens,
+        stopped_because=run.reason,
+        rule=run.rule,
     )
 
 
 def _flush(backend):
     if isinstance(backend, BufferedHDFBackend):
         backend.flush()
-
-
-def _has_tqdm():
-    try:
-        import tqdm  # noqa: F401
-
-        return True
-    except ImportError:
-        return False
 
 
 def prior_sensitivity(

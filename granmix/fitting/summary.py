@@ -124,16 +124,13 @@ def summary_lines(res: CalibrationResults, scores: pd.DataFrame) -> list[str]:
             )
     d = s.get("sampling")
     if d:
-        change = d.get("max_tau_change_last_doubling")
-        rule = (
-            "N > 50 tau, the longest tau settled within 5 % over the last doubling"
-            if change is not None
-            else "N > 50 tau"
-        )
         blocks = d.get("blocks")
         how = f", its {len(blocks)} independent blocks moved apart" if blocks else ""
+        ens = d.get("n_ensembles")
+        how += f", {ens} independent ensembles" if ens else ""
+        converged = d.get("converged", d.get("converged_N_gt_50_tau"))
         lines.append(
-            f"chain: {int(d['n_steps'])} steps x {int(d['n_walkers'])} walkers{how}, converged ({rule}): "
-            f"{d['converged_N_gt_50_tau']}" + (f" (it moved {100 * change:.1f} %)" if change is not None else "")
+            f"chain: {int(d['n_steps'])} steps x {int(d['n_walkers'])} walkers{how}; converged: {converged}"
+            + (f" ({d['stopped_because']})" if d.get("stopped_because") else "")
         )
     return lines

@@ -355,6 +355,17 @@ class StressBasis:
         #: eq (35) at the points below nu_c: it does not depend on C_eta
         self._f_eta_below = f_eta(self._nu_below, m.nu_c)
 
+    def linear_parts(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(A, B, E, f_eta)`` at the stored points, with ``tau* = a0 A + B + E F_eta(C_eta)``.
+
+        ``A`` is ``tau_qs* / a0`` (eqs (17), (19)), ``B`` the collisional ``tau_col*`` (eq (14)), ``E``
+        ``eta0* gammadot*`` (eq (36)) and ``f_eta`` eq (35) (``inf`` at and above ``nu_c``), from which
+        :func:`~granmix.model.kinetic_theory.viscosity_function_of_f_eta` gives ``F_eta`` (eq (30)).
+        """
+        fe = np.full(self.nu.shape, np.inf)
+        fe[self._below] = self._f_eta_below
+        return self._qs_per_a0.copy(), self.tau_col_star.copy(), self._eta_rate.copy(), fe
+
     @classmethod
     def concatenate(cls, bases: list[StressBasis]) -> StressBasis:
         """One basis over the points of ``bases`` in order, each point keeping its own material's constants.

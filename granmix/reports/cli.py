@@ -32,8 +32,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--svg",
         action=argparse.BooleanOptionalAction,
-        default=True,
-        help="an SVG copy of each figure beside its PNG (the default; --no-svg skips it)",
+        default=False,
+        help="also an SVG copy of each figure beside its 200 dpi PNG, the vector copy a journal takes (it "
+        "doubles the report's drawing time; off unless asked)",
     )
     p.add_argument(
         "--prior-sensitivity",
@@ -53,8 +54,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--svg",
         action=argparse.BooleanOptionalAction,
-        default=True,
-        help="an SVG copy of each figure beside its PNG (the default; --no-svg skips it)",
+        default=False,
+        help="also an SVG copy of each figure beside its 200 dpi PNG, the vector copy a journal takes (it "
+        "doubles the report's drawing time; off unless asked)",
     )
     p.add_argument("--json", action="store_true", help="print the paths written as JSON")
     p.set_defaults(func=cmd_report)

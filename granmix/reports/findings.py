@@ -57,8 +57,12 @@ def findings(res: CalibrationResults, scores: pd.DataFrame) -> list[str]:
         )
     out += literature_findings(res)
     d = res.summary.get("sampling")
-    if d and not d.get("converged_N_gt_50_tau"):
-        out.append("The chain is shorter than 50 autocorrelation times: intervals are provisional.")
+    if d and not d.get("converged", d.get("converged_N_gt_50_tau")):
+        out.append(
+            "The chain stopped before its rule was met"
+            + (f" ({d['stopped_because']})" if d.get("stopped_because") else "")
+            + ": intervals are provisional."
+        )
     return out
 
 

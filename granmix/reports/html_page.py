@@ -178,16 +178,14 @@ def convergence_table(res: CalibrationResults) -> pd.DataFrame:
     d = res.summary.get("sampling") or {}
     tau = d.get("tau") or {}
     rows = []
-    az: dict = d["arviz"] if isinstance(d.get("arviz"), dict) else {}
     for n, t in tau.items():
         rows.append(
             {
                 "parameter": n,
                 "tau": round(float(t), 1),
                 "N / tau": round(float(d.get("N_over_tau", {}).get(n, float("nan"))), 1),
-                "tau change over the last doubling": (d.get("tau_change_last_doubling") or {}).get(n),
-                "R-hat": (az.get("rhat") or {}).get(n),
-                "ESS (bulk)": (az.get("ess_bulk") or {}).get(n),
+                "ESS": (d.get("ess") or {}).get(n),
+                "R-hat (ensembles)": (d.get("r_hat") or {}).get(n),
             }
         )
     t = pd.DataFrame(rows)
@@ -202,8 +200,10 @@ def convergence_table(res: CalibrationResults) -> pd.DataFrame:
                 else ""
             )
             + f", burn-in {d.get('burn')}, "
-            f"thinning {d.get('thin')}, acceptance {d.get('acceptance_fraction', float('nan')):.2f}; converged: "
-            f"{d.get('converged_N_gt_50_tau')} ({d.get('convergence_rule', 'N > 50 tau')})"
+            f"thinning {d.get('thin')}, acceptance {d.get('acceptance_fraction', float('nan')):.2f}"
+            + (f", {d['n_ensembles']} independent ensembles" if d.get("n_ensembles") else "")
+            + f"; converged: {d.get('converged', d.get('converged_N_gt_50_tau'))} "
+            f"({d.get('convergence_rule', 'N > 50 tau')})"
         )
         t.loc[len(t)] = {"parameter": t.attrs["note"]}
     return t

@@ -154,15 +154,15 @@ def make_report(
     out_dir: str | Path,
     *,
     force: bool = False,
-    svg: bool = True,
+    svg: bool = False,
     progress: bool = False,
     jobs: int | None = None,
     scored: RegimeScores | None = None,
 ) -> Path:
     """Write the self-contained HTML report of ``results_path`` and its Markdown summary into ``out_dir``.
 
-    Figures are embedded as PNG (:data:`PNG_DPI`) and kept in ``figures/`` with an SVG copy of each
-    (the vector copy a journal takes; ``svg=False`` skips it, one drawing less per figure).
+    Figures are embedded as PNG (:data:`PNG_DPI`) and kept in ``figures/``; ``svg=True`` adds an SVG
+    copy of each (the vector copy a journal takes, one more drawing per figure).
     ``progress`` logs each figure. ``jobs``: processes that draw the figures (default: one per core,
     or ``$GRANMIX_REPORT_JOBS``; 1 draws in this process).
     ``scored``: the scores of these results, if already computed (``granmix run`` validates once).

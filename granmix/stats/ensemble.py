@@ -371,10 +371,11 @@ def sample_to_ess(
     """
     p0 = np.asarray(p0, dtype=float)
     nwalkers, ndim = p0.shape
-    if n_ensembles < 1 or nwalkers % n_ensembles or nwalkers // n_ensembles < 2 * ndim:
+    widest = max(len(g) for g in groups) if groups else ndim  # the moves span one block at a time
+    if n_ensembles < 1 or nwalkers % n_ensembles or nwalkers // n_ensembles < 2 * widest:
         raise GranmixError(
             f"{nwalkers} walkers in {n_ensembles} ensembles: each ensemble needs a whole number of at least "
-            f"2 x {ndim} walkers"
+            f"2 x {widest} walkers"
         )
     move = EnsembleMove(n_ensembles, groups, kinds)
     sampler = emcee.EnsembleSampler(
@@ -417,6 +418,11 @@ def sample_to_ess(
         if on_chunk:
             on_chunk()
         d, ok = look()
+    short = (
+        f"smallest ESS {np.min(d['ess']):.0f} of {target_ess:.0f}"
+        + (f", largest R-hat {np.nanmax(d['rhat']):.3f} (at most {max_rhat})" if n_ensembles > 1 else "")
+        + f", kept {d['kept_over_tau']:.0f} tau (at least {min_tau:.0f})"
+    )
     if ok:
         reason = (
             f"every parameter has ESS >= {target_ess:.0f}"
@@ -424,13 +430,9 @@ def sample_to_ess(
             + f" and the kept chain is >= {min_tau:.0f} tau long"
         )
     elif not stop_on_ess:
-        reason = f"a fixed {sampler.iteration} steps (the ESS rule was not applied)"
+        reason = f"ran a fixed {sampler.iteration} steps, which do not meet the rule: {short}"
     else:
-        reason = (
-            f"stopped at max_steps = {max_steps} before the rule was met: smallest ESS "
-            f"{np.min(d['ess']):.0f} of {target_ess:.0f}, largest R-hat {np.nanmax(d['rhat']):.3f}, "
-            f"kept {d['kept_over_tau']:.0f} tau"
-        )
+        reason = f"stopped at max_steps = {max_steps} before the rule was met: {short}"
     if progress is not None and stop_on_ess:
         progress(f"{label}: {sampler.iteration} steps x {nwalkers} walkers, {reason}")
     return EnsembleRun(

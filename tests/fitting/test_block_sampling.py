@@ -124,7 +124,7 @@ def test_a_block_sampled_chain_resumes_from_its_file_keeping_its_first_steps(two
     lsq = fit_least_squares(prob)
     f = tmp_path / "chain.h5"
     kw = dict(walkers=16, until_converged=False, seed=3, progress=False, chain_file=f, blocks="independent")
-    with pytest.warns(RuntimeWarning, match="shorter than 50"):
+    with pytest.warns(RuntimeWarning, match="do not meet the rule"):
         sample_posterior(prob, lsq.best, lsq.stderr, steps=300, **kw)
     first = emcee.backends.HDFBackend(str(f), read_only=True).get_chain()
     with pytest.warns(RuntimeWarning):
@@ -157,7 +157,7 @@ def test_a_start_on_a_prior_bound_spreads_the_walkers_inside_it(two_liquids, tmp
     start, stderr = dict(lsq.best, s_one=0.0), dict(lsq.stderr, s_one=float("nan"))
     f = tmp_path / "chain.h5"
     kw = dict(walkers=16, steps=50, until_converged=False, progress=False, chain_file=f, blocks=blocks)
-    with pytest.warns(RuntimeWarning, match="shorter than 50"):
+    with pytest.warns(RuntimeWarning, match="do not meet the rule"):
         post = sample_posterior(prob, start, stderr, **kw)
     first = emcee.backends.HDFBackend(str(f), read_only=True).get_chain()[0, :, post.names.index("s_one")]
     assert np.unique(first).size == 16 and np.all((first > 0.0) & (first < 1.0))

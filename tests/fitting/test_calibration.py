@@ -100,7 +100,7 @@ def test_posterior_95_interval_covers_true_values_and_results_round_trip(synthet
     post = res.posterior.set_index("parameter")
     for n, v in TRUE.items():
         assert post.loc[n, "hdi95_low"] <= v <= post.loc[n, "hdi95_high"]
-    assert res.summary["sampling"]["converged_N_gt_50_tau"]
+    assert res.summary["sampling"]["converged"]
     assert set(res.credibility["parameter"]) == {"a0_dry", "C_eta"}
     # the paper's a0 = 0.20 is far outside the posterior of data made with a0 = 0.30
     assert not res.credibility.set_index("parameter").loc["a0_dry", "in_hdi95"]
@@ -146,7 +146,7 @@ def test_chain_file_resumes_and_is_readable_by_emcee_and_arviz(synthetic_root, t
     lsq = fit_least_squares(prob)
     f = tmp_path / "chain.h5"
     kw = dict(walkers=16, until_converged=False, seed=3, progress=False, chain_file=f)
-    with pytest.warns(RuntimeWarning, match="shorter than 50"):
+    with pytest.warns(RuntimeWarning, match="do not meet the rule"):
         s1 = sample_posterior(prob, lsq.best, lsq.stderr, steps=300, **kw)
     assert emcee.backends.HDFBackend(str(f), read_only=True).iteration == 300
     with pytest.warns(RuntimeWarning):
@@ -508,10 +508,10 @@ def test_a_calibration_resumes_from_its_chain_file_with_nothing_lost_or_duplicat
 
     cfg = config()
     cfg["sampling"].update(steps=300, until_converged=False)
-    with pytest.warns(RuntimeWarning, match="shorter than 50"):
+    with pytest.warns(RuntimeWarning, match="do not meet the rule"):
         path = calibrate(cfg, out=tmp_path / "r", progress=False)
     first = emcee.backends.HDFBackend(str(path / "chain.h5"), read_only=True).get_chain()
-    with pytest.warns(RuntimeWarning, match="shorter than 50"):
+    with pytest.warns(RuntimeWarning, match="do not meet the rule"):
         calibrate(None, out="results/default", resume=path, progress=False, overrides={"steps": 600})
     again = emcee.backends.HDFBackend(str(path / "chain.h5"), read_only=True).get_chain()
     assert again.shape[0] == 600 and np.array_equal(again[:300], first)
@@ -570,32 +570,21 @@ def test_inference_data_has_one_chain_per_walker_and_finite_r_hat(synthetic_root
     assert float(az.rhat(idata)["a0_dry"]) == pytest.approx(expected, rel=1e-12)
 
 
-def test_the_autocorrelation_time_of_a_trending_chain_has_not_settled():
-    """AR(1) walkers with a = 0.9 (tau = 19): their tau settles; the same with a slow drift added does not."""
-    from granmix.fitting.sampler import TAU_STABLE, max_tau_change, tau_change_over_last_doubling
+def test_a_trending_chain_fails_the_rules_split_rhat_and_a_stationary_one_passes():
+    """AR(1) walkers with a = 0.9 (tau = 19) in 4 ensembles pass R-hat <= 1.01; the same with a slow
+    drift added fail it, through the split halves (each ensemble's first half against its second)."""
+    from granmix.stats.ensemble import convergence_diagnostics
 
     rng = np.random.default_rng(0)
-    n, w = 40000, 8
+    n, w = 20000, 8
     x = np.zeros((n, w, 1))
     for i in range(1, n):
         x[i] = 0.9 * x[i - 1] + rng.standard_normal((w, 1))
-
-    class Fake:
-        def __init__(self, chain):
-            self.chain = chain
-
-        def get_chain(self):
-            return self.chain
-
-    import emcee
-
-    tau = emcee.autocorr.integrated_time(x, quiet=True, tol=0)
-    assert tau[0] == pytest.approx(19.0, rel=0.15)
-    assert tau_change_over_last_doubling(Fake(x), tau)[0] < TAU_STABLE and max_tau_change(Fake(x), tau) < TAU_STABLE
+    still = convergence_diagnostics(x, n_ensembles=4)
+    assert still["tau"][0] == pytest.approx(19.0, rel=0.15)
+    assert still["rhat"][0] <= 1.01
     drift = x + np.linspace(0, 30, n)[:, None, None]
-    tau_d = emcee.autocorr.integrated_time(drift, quiet=True, tol=0)
-    assert tau_change_over_last_doubling(Fake(drift), tau_d)[0] > TAU_STABLE
-    assert max_tau_change(Fake(drift), tau_d) > TAU_STABLE
+    assert convergence_diagnostics(drift, n_ensembles=4)["rhat"][0] > 1.01
 
 
 def test_resume_is_refused_on_data_other_than_the_chains_and_with_a_new_seed(tmp_path):
@@ -623,7 +612,7 @@ def test_resume_is_refused_on_data_other_than_the_chains_and_with_a_new_seed(tmp
         "parameters": {"a0_r": {"value": 0.2, "min": 0.01, "max": 2}, "s_r": {"value": 0.1, "min": 1e-3, "max": 1}},
         "sampling": {"walkers": 8, "steps": 60, "until_converged": False},
     }
-    with pytest.warns(RuntimeWarning, match="shorter than 50"):
+    with pytest.warns(RuntimeWarning, match="do not meet the rule"):
         path = calibrate(cfg, out=tmp_path / "r", progress=False)
     chain = (path / "chain.h5").read_bytes()
     with pytest.raises(ConfigError, match="--seed with --resume"):

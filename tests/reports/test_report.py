@@ -15,7 +15,7 @@ from ..fitting.test_calibration import config, synthetic_root  # noqa: F401
 def test_report_embeds_all_figures_and_tables(synthetic_root, tmp_path):  # noqa: F811
     cfg = config()
     cfg["sampling"].update(steps=400, until_converged=False)
-    with pytest.warns(RuntimeWarning, match="shorter than 50 autocorrelation times"):
+    with pytest.warns(RuntimeWarning, match="do not meet the rule"):
         res = calibrate(cfg, out=tmp_path / "res", progress=False)
     html_path = make_report(res, tmp_path / "rep", svg=True)
     text = html_path.read_text()

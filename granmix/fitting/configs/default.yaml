@@ -125,13 +125,16 @@ parameters:
   sigma_paired_x10: {value: 0.1, min: 0.0, max: 3.0, prior: normal, prior_mean: 0.0, prior_sd: 1.0}
   sigma_paired_x20: {value: 0.1, min: 0.0, max: 3.0, prior: normal, prior_mean: 0.0, prior_sd: 1.0}
 # no dataset links two of the four pairs (a0, its sigma) and (C_eta, its sigma): each pair is moved
-# apart (blocks: auto, emcee's stretch move made in each pair on its own), with tau of 30 to 60
-# steps; moved jointly, all eight had tau of 110 to 290 and needed 40000 steps. The first run of
-# 10000 steps is about 200 tau, so the settling test compares two well-measured estimates.
-# tests/reports/test_report.py checks the sampled C_eta quantiles against the exact marginal on a grid
+# apart (blocks: auto, the stretch move made in each pair on its own), with tau of 30 to 60 steps;
+# moved jointly, all eight had tau of 110 to 290. Four independent ensembles of 16 walkers run
+# until every parameter has 4000 effective samples and R-hat <= 1.01 over the ensembles
+# (granmix.stats.ensemble). tests/reports/test_report.py checks the sampled C_eta quantiles against
+# the exact marginal on a grid
 sampling:
-  walkers: 32
-  steps: 10000
+  walkers: 64
+  ensembles: 4
+  steps: 1000
+  target_ess: 4000
   until_converged: true
   max_steps: 100000
   seed: 20261212

@@ -104,8 +104,10 @@ parameters:
     prior_mean: 0.0
     prior_sd: 1.0
 sampling:
-  walkers: 32
-  steps: 3000
+  walkers: 64
+  ensembles: 4
+  steps: 1000
+  target_ess: 4000
   until_converged: true
-  max_steps: 40000
+  max_steps: 100000
   seed: 20261213

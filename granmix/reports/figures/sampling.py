@@ -122,15 +122,30 @@ def fig_autocorr(chain: np.ndarray, names: list, ax: Axes | None = None) -> Figu
     return fig
 
 
+#: the walkers and the steps a trace figure draws at most
+TRACE_WALKERS = 16
+TRACE_POINTS = 1000
+
+
 def fig_traces(chain: np.ndarray, names: list, ax: Axes | None = None) -> Figure:
-    """Each parameter's walker traces against the step (convergence at a glance)."""
+    """Each parameter's walker traces against the step (convergence at a glance).
+
+    At most :data:`TRACE_WALKERS` walkers (spread evenly over the ensemble, so every independent
+    ensemble is shown) and :data:`TRACE_POINTS` steps (every ``k``-th) are drawn: more lines than
+    that are not told apart on a page, and they made this the slowest figure to draw.
+    """
     k = len(names)
+    n, nw = chain.shape[:2]
+    every = max(1, n // TRACE_POINTS)
+    walkers = np.unique(np.linspace(0, nw - 1, min(nw, TRACE_WALKERS)).astype(int))
+    steps = np.arange(0, n, every)
     fig, axes = _axes(ax, (6.4, 1.3 * k), n=k, rows=True, sharex=True)
     for i, panel in enumerate(axes):
-        panel.plot(chain[:, :, i], lw=0.3, alpha=0.4)
+        panel.plot(steps, chain[::every][:, walkers, i], lw=0.3, alpha=0.4)
         panel.set_ylabel(parameter_label(names[i]), fontsize=7)
     axes[-1].set_xlabel("step")
-    fig.suptitle("walker traces")
+    shown = "" if every == 1 and walkers.size == nw else f" ({walkers.size} of {nw} walkers, every {every} steps)"
+    fig.suptitle("walker traces" + shown)
     if ax is None:  # our own figure: the title close above the panels
         fig.tight_layout()
     return fig
