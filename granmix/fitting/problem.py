@@ -709,6 +709,12 @@ class _StackedTerms:
         self.others: list[DatasetTerm] = []
         self.n_points = 0
         self._blocks: dict = {}
+        empty = np.zeros(0)
+        self._A = self._B = self._E = self._fe = self._y = self._u = self._ln_y = empty
+        self._linear = np.zeros(0, dtype=bool)
+        self._term = np.zeros(0, dtype=int)
+        none: tuple = (np.zeros(0, dtype=int), np.zeros(0, dtype=bool), empty)
+        self._a0_source = self._C_eta_source = self._sigma_source = none
 
     @classmethod
     def build(cls, problem: CalibrationProblem) -> _StackedTerms:
@@ -720,17 +726,17 @@ class _StackedTerms:
         sources: dict[str, list] = {"a0": [], "C_eta": [], "sigma": []}
         for t in problem.terms:
             keys = set(t.parameter_map)
+            m: Any = t.material  # a Material once prepared
             if t.quantity == "tau_star" and problem._use_basis and keys <= {"a0", "C_eta"}:
-                basis = StressBasis(t.material, t.nu, t.rate)
-                A, B, E, fe = basis.linear_parts()
+                A, B, E, fe = StressBasis(m, t.nu, t.rate).linear_parts()
             elif t.paired and keys <= {"a0", "C_eta"}:
-                wet = StressBasis(t.material, t.nu, t.rate).linear_parts()
-                dry = StressBasis(t.material.with_params(eta0=0.0), t.nu, t.rate).linear_parts()
+                wet = StressBasis(m, t.nu, t.rate).linear_parts()
+                dry = StressBasis(m.with_params(eta0=0.0), t.nu, t.rate).linear_parts()
                 A, B, E = ((w - d) / t.scale for w, d in zip(wet[:3], dry[:3]))
                 fe = wet[3]
             elif t.quantity == "relative_viscosity" and keys <= {"C_eta"}:
                 n = t.nu.size
-                A, B, E, fe = np.zeros(n), np.zeros(n), np.ones(n), f_eta(t.nu, t.material.nu_c)
+                A, B, E, fe = np.zeros(n), np.zeros(n), np.ones(n), f_eta(t.nu, m.nu_c)
             else:
                 st.others.append(t)
                 continue
@@ -750,15 +756,19 @@ class _StackedTerms:
             sources["sigma"].append((n, names.index(g) if g in names else -1, float(problem.parameters[g].value)))
         if not st.terms:
             return st
-        for key, v in cols.items():
-            setattr(st, "_" + key, np.concatenate(v))
+        st._A, st._B, st._E, st._fe, st._y, st._u = (np.concatenate(cols[k]) for k in ("A", "B", "E", "fe", "y", "u"))
+        st._linear = np.concatenate(cols["linear"]).astype(bool)
+        st._term = np.concatenate(cols["term"]).astype(int)
         st.n_points = int(st._y.size)
         st._ln_y = np.where(st._linear, 0.0, np.log(np.where(st._linear, 1.0, st._y)))
-        for mp, src in sources.items():
+
+        def source(src: list) -> tuple:
             col = np.concatenate([np.full(n, max(k, 0)) for n, k, _ in src])
             varies = np.concatenate([np.full(n, k >= 0) for n, k, _ in src])
             const = np.concatenate([np.full(n, c) for n, _, c in src])
-            setattr(st, f"_{mp}_source", (col, varies, const))
+            return col, varies, const
+
+        st._a0_source, st._C_eta_source, st._sigma_source = (source(sources[k]) for k in ("a0", "C_eta", "sigma"))
         return st
 
     @staticmethod
