@@ -229,10 +229,13 @@ def convergence_diagnostics(chain: np.ndarray, n_ensembles: int) -> dict:
     kept steps, and R-hat compares the ``n_ensembles`` ensembles (:func:`split_rhat`).
     """
     n, nw, nd = chain.shape
-    tau_late = _tau(chain[n // 2 :])
-    burn = int(min(n // 2, math.ceil(BURN_IN_TAU * float(np.max(tau_late)))))
+    tau_late = _tau(chain[n // 2 :]) if n >= 4 else np.full(nd, np.nan)
+    t_late = float(np.max(tau_late))
+    # a chain too short to estimate tau keeps its second half, and counts no effective samples
+    burn = int(min(n // 2, math.ceil(BURN_IN_TAU * t_late))) if math.isfinite(t_late) else n // 2
     kept = chain[burn:]
-    tau = _tau(kept)
+    tau = _tau(kept) if kept.shape[0] >= 4 else np.full(nd, np.inf)
+    tau = np.where(np.isfinite(tau), tau, np.inf)
     ess = kept.shape[0] * nw / tau
     ens = np.arange(nw) % n_ensembles
     rhat = np.full(nd, np.nan)
@@ -277,6 +280,12 @@ class EnsembleRun:
     def acceptance(self) -> float:
         """The mean acceptance fraction over walkers (over blocks, for block moves)."""
         return float(np.mean(self.sampler.acceptance_fraction))
+
+
+def _largest(x: np.ndarray) -> float:
+    """The largest finite entry of ``x``, or ``nan`` if there is none (R-hat of a chain too short for it)."""
+    x = np.asarray(x, dtype=float)
+    return float(np.max(x[np.isfinite(x)])) if np.isfinite(x).any() else float("nan")
 
 
 def _advance(sampler, state, steps: int):
@@ -409,7 +418,7 @@ def sample_to_ess(
         if progress is not None:
             rate = (time.perf_counter() - t0) / max(1, n - done0)
             eta = rate * max(more, needed)
-            rh = np.nanmax(d["rhat"]) if n_ensembles > 1 else float("nan")
+            rh = _largest(d["rhat"]) if n_ensembles > 1 else float("nan")
             progress(
                 f"{label}: {n} steps, smallest ESS {np.min(d['ess']):.0f} of {target_ess:.0f}, "
                 f"largest R-hat {rh:.3f}, kept {d['kept_over_tau']:.0f} tau; about {eta:.0f} s more"
@@ -420,7 +429,7 @@ def sample_to_ess(
         d, ok = look()
     short = (
         f"smallest ESS {np.min(d['ess']):.0f} of {target_ess:.0f}"
-        + (f", largest R-hat {np.nanmax(d['rhat']):.3f} (at most {max_rhat})" if n_ensembles > 1 else "")
+        + (f", largest R-hat {_largest(d['rhat']):.3f} (at most {max_rhat})" if n_ensembles > 1 else "")
         + f", kept {d['kept_over_tau']:.0f} tau (at least {min_tau:.0f})"
     )
     if ok:
