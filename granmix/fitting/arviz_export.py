@@ -30,8 +30,10 @@ def to_arviz(
     chain_file: str | Path, names: list[str], burn: int = 0, log_parameters: Iterable[str] = ()
 ) -> az.InferenceData:
     """ArviZ InferenceData from an emcee HDF5 chain (R-hat, ESS); needs the ``arviz`` extra (major version 0)."""
+    from granmix._optional import import_arviz
+
     try:
-        import arviz as az
+        az = import_arviz()
     except ImportError:
         raise ImportError("ArviZ diagnostics need: pip install 'granmix[arviz]'") from None
     backend = emcee.backends.HDFBackend(str(chain_file), read_only=True)
@@ -66,8 +68,10 @@ def to_inference_data(problem: CalibrationProblem, samp: SamplingResult) -> az.I
     undefined). ``az.loo(idata, var_name=DATASET)`` gives PSIS-LOO for that dataset's points;
     comparing two calibrations (say ``nu_c`` fixed against free) needs the same points in both.
     """
+    from granmix._optional import import_arviz
+
     try:
-        import arviz as az
+        az = import_arviz()
     except ImportError:
         raise ImportError("InferenceData needs ArviZ: pip install 'granmix[arviz]'") from None
     if samp.chain_file and Path(samp.chain_file).exists():

@@ -83,8 +83,10 @@ def write_friction_laws(folder: Path) -> None:
 
 def _rheology_comparison(spec: dict, tables: dict, log) -> dict:
     """Run the config's ``compare`` section into ``tables``; its summary, or why it was left out."""
+    from granmix._optional import import_arviz
+
     try:
-        import arviz  # noqa: F401
+        import_arviz()
     except ImportError:
         note = "left out: PSIS-LOO needs ArviZ (pip install 'granmix[arviz]')"
         log(f"[calibrate] rheology comparison {note}")

@@ -496,7 +496,9 @@ def calibrate_rheology(
 def _inference_data(fit: RheologyFit):
     import warnings
 
-    import arviz as az
+    from granmix._optional import import_arviz
+
+    az = import_arviz()
 
     post = {n: fit.samples[:, :, k] for k, n in enumerate(fit.names)}
     with warnings.catch_warnings():
@@ -550,9 +552,25 @@ def _run_fits(jobs: list[tuple], n_jobs: int) -> list[RheologyFit]:
     if n_jobs > 1 and "fork" in multiprocessing.get_all_start_methods():
         from granmix._workers import quiet_pool_worker
 
+        # the slowest-mixing laws first, so that no process is left with a long fit at the end; each
+        # fit has its own seed (fit_seed), so the order changes nothing in the results
+        order = sorted(range(len(jobs)), key=lambda k: (_EXPECTED_COST.get(jobs[k][2], 1), -len(jobs[k][0])))
+        out: list = [None] * len(jobs)
         with multiprocessing.get_context("fork").Pool(n_jobs, quiet_pool_worker, (os.getpid(),)) as pool:
-            return list(pool.imap(_fit_job, jobs))
+            for k, fit in pool.imap_unordered(_indexed_fit_job, [(k, jobs[k]) for k in order]):
+                out[k] = fit
+        return out
     return [_fit_job(j) for j in jobs]
+
+
+#: the order fits are handed to the processes in (the smallest first): Boyer-Trulsson's posterior
+#: mixes slowest, the paper's (one or two parameters and their scales) fastest
+_EXPECTED_COST = {"boyer-trulsson": 0, "mu-I": 1, "boyer": 1, "paper": 2}
+
+
+def _indexed_fit_job(item: tuple) -> tuple:
+    k, job = item
+    return k, _fit_job(job)
 
 
 def compare_rheologies(
@@ -574,8 +592,10 @@ def compare_rheologies(
     paper's model and the standard error of that difference (``sqrt(n) sd`` of the pointwise
     differences). ``pointwise``: every point with each rheology's ``elpd_loo`` and Pareto ``k``.
     """
+    from granmix._optional import import_arviz
+
     try:
-        import arviz as az
+        az = import_arviz()
     except ImportError:
         raise GranmixError("the rheology comparison needs ArviZ (PSIS-LOO): pip install 'granmix[arviz]'") from None
     if len(points) < 3:

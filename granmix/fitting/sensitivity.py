@@ -157,8 +157,10 @@ def loo_comparison(inference_data: dict, var_name: str) -> pd.DataFrame:
     be in every calibration. The table has ArviZ's columns (``elpd_loo``, ``elpd_diff``, ``dse``,
     ``warning``, ...); a high Pareto k (``warning``) says the estimate is unreliable.
     """
+    from granmix._optional import import_arviz
+
     try:
-        import arviz as az
+        az = import_arviz()
     except ImportError:
         raise ImportError("the comparison needs ArviZ: pip install 'granmix[arviz]'") from None
     sizes = {k: int(np.prod(v.log_likelihood[var_name].shape[2:])) for k, v in inference_data.items()}
