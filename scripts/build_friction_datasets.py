@@ -107,7 +107,15 @@ def write_config(entries, path: Path = CONFIG, left_out=()) -> None:
         # the discrepancy scale: half-normal, sd 1 (Gelman 2006), as in the default config
         half_normal = {"prior": "normal", "prior_mean": 0.0, "prior_sd": 1.0}
         cfg["parameters"][sig] = {"value": 0.1, "min": 0.0, "max": 3.0, **half_normal}
-    cfg["sampling"] = {"walkers": 32, "steps": 3000, "until_converged": True, "max_steps": 40000, "seed": 20261213}
+    cfg["sampling"] = {
+        "walkers": 64,
+        "ensembles": 4,
+        "steps": 1000,
+        "target_ess": 4000,
+        "until_converged": True,
+        "max_steps": 100000,
+        "seed": 20261213,
+    }
     tmp = path.with_name(path.name + ".tmp")
     notes = "".join(
         "\n".join(textwrap.wrap(f"left out: {did}: {why}", 96, initial_indent="# ", subsequent_indent="#   ")) + "\n"

@@ -118,7 +118,13 @@ class EnsembleMove(emcee.moves.Move):
     The ``accepted`` count of a step is the fraction of a walker's blocks that moved.
     """
 
-    def __init__(self, n_ensembles: int = 1, groups: list | None = None, kinds=(("stretch", 1.0),), a: float = 2.0):
+    def __init__(
+        self,
+        n_ensembles: int = 1,
+        groups: list | None = None,
+        kinds: tuple | list = (("stretch", 1.0),),
+        a: float = 2.0,
+    ) -> None:
         self.n_ensembles = int(n_ensembles)
         if self.n_ensembles < 1:
             raise GranmixError(f"n_ensembles = {n_ensembles!r}: at least one ensemble")
@@ -332,7 +338,7 @@ def sample_to_ess(
     *,
     n_ensembles: int = 4,
     groups: list | None = None,
-    kinds=(("stretch", 1.0),),
+    kinds: tuple | list = (("stretch", 1.0),),
     seed: int = 1,
     target_ess: float = 4000.0,
     max_rhat: float = 1.01,

@@ -110,6 +110,21 @@ def test_each_block_is_sampled_from_its_exact_posterior_and_the_chain_holds_the_
         sd = np.sqrt(np.sum(w * (cs - mean) ** 2))
         assert abs(np.mean(sample) - mean) < 4 * sd / np.sqrt(ess), name
         assert np.std(sample) == pytest.approx(sd, rel=0.08), name
+        # issue 42's agreement: the median and the 94 % HDI's ends within 0.1 posterior sd of the exact ones
+        from granmix.stats import hdi, hdi_from_grid, quantile_from_grid
+
+        fine = np.linspace(cs[0], cs[-1], 3001)  # the density interpolated: HDI ends finer than the grid's
+        wf = np.interp(fine, cs, w)
+        assert abs(np.median(sample) - quantile_from_grid(fine, wf, 0.5)) < 0.1 * sd, name
+        # each HDI end within 0.1 sd or 4 Monte Carlo errors of a 3 % tail quantile at this ESS (a shortest
+        # interval's end scatters more than a quantile; with 100 000 draws both ends agree to 0.01 sd),
+        # sqrt(p (1 - p) / ESS) / f(end), whichever is larger (at ESS 4000: about 0.05 sd for a normal);
+        # the ESS of the kept samples, thinned at tau / 2 and at most 10 000 of them
+        ess_k = min(float(post.ess[col[name]]), ess)
+        density = wf / (wf.sum() * (fine[1] - fine[0]))
+        for ours, exact in zip(hdi(sample, 0.94), hdi_from_grid(fine, wf, 0.94)):
+            mc = np.sqrt(0.03 * 0.97 / ess_k) / np.interp(exact, fine, density)
+            assert abs(ours - exact) < max(0.1 * sd, 4 * mc), name
 
     # the file is one chain of the whole vector: its log-probability is the whole problem's
     back = emcee.backends.HDFBackend(str(f), read_only=True)

@@ -245,7 +245,7 @@ def test_a_sigint_that_lands_inside_the_log_probability_is_taken_after_the_step_
     import emcee
     import numpy as np
 
-    from granmix.fitting.sampler import _run_steps
+    from granmix.stats.ensemble import _advance
 
     calls = []
 
@@ -260,7 +260,7 @@ def test_a_sigint_that_lands_inside_the_log_probability_is_taken_after_the_step_
     inherited = signal.signal(signal.SIGINT, signal.default_int_handler)  # Python's own, even in a background job
     try:
         with pytest.raises(KeyboardInterrupt):
-            _run_steps(sampler, start, 50, False)
+            _advance(sampler, start, 50)
         assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored after the run
     finally:
         signal.signal(signal.SIGINT, inherited)

@@ -123,3 +123,37 @@ def test_a_move_with_an_unknown_kind_or_too_few_walkers_per_ensemble_is_refused(
         EnsembleMove(kinds=(("walk", 1.0),))
     with pytest.raises(GranmixError, match="each ensemble needs"):
         sample_to_ess(correlated_gaussian, np.zeros((12, 2)), n_ensembles=4)
+
+
+def test_the_median_and_94_percent_hdi_of_a_skewed_posterior_are_within_a_tenth_of_its_sd():
+    """ln x normal (x log-normal, skewed), sampled in x: the exact median is 1 and the exact 94 %
+    HDI of x solves f(lo) = f(hi) with 94 % between them; with 20 000 effective samples the
+    Monte Carlo error of each is well under 0.1 sd, so 0.1 sd (issue 42's agreement) is a test
+    of the sampler's law, not of its noise."""
+    from scipy import optimize, stats
+
+    s = 0.4
+    law = stats.lognorm(s)
+
+    def log_prob(x):
+        x = np.atleast_2d(x)[:, 0]
+        out = np.full(x.shape, -np.inf)
+        ok = x > 0
+        out[ok] = law.logpdf(x[ok])
+        return out
+
+    def width(lo):
+        return law.ppf(law.cdf(lo) + 0.94) - lo
+
+    lo = optimize.minimize_scalar(width, bounds=(1e-6, law.ppf(0.059)), method="bounded", options={"xatol": 1e-10}).x
+    exact = (lo, law.ppf(law.cdf(lo) + 0.94))
+    rng = np.random.default_rng(1)
+    p0 = 1.0 + 0.01 * rng.standard_normal((64, 1))
+    run = sample_to_ess(log_prob, p0, n_ensembles=4, seed=3, target_ess=20000)
+    x = run.kept_chain().ravel()
+    from granmix.stats import hdi
+
+    sd = law.std()
+    assert abs(np.median(x) - 1.0) < 0.1 * sd
+    for ours, want in zip(hdi(x, 0.94), exact):
+        assert abs(ours - want) < 0.1 * sd
