@@ -1,8 +1,8 @@
 """Write the README's benchmark sentences from the benchmarks' recorded measurements.
 
-``python scripts/benchmark_blocks.py --docs README.md`` replaces the blocks ``bench-blocks`` and
-``bench-temperature`` with sentences whose every number comes from
-``benchmarks/results/bench_blocks.json`` and ``bench_temperature.json`` (written by
+``python scripts/benchmark_blocks.py --docs README.md`` replaces the blocks ``bench-blocks``,
+``bench-temperature`` and ``bench-main-job`` with sentences whose every number comes from
+``benchmarks/results/bench_blocks.json``, ``bench_temperature.json`` and ``bench_main_job.json`` (written by
 ``python benchmarks/bench_X.py --record``). Without ``--docs`` it prints them. A benchmark run
 again with ``--record`` and this script run again keep the README to the last measurement;
 ``tests/test_docs_readings.py`` fails when the README says something the files do not.
@@ -77,8 +77,41 @@ def temperature_text() -> str:
     )
 
 
+def main_text() -> str:
+    """The main job's sentence: each command's wall time now and at the baseline commit, the effective
+    samples per second, the posterior's agreement, and each target met or not."""
+    rec = _record("bench_main_job")
+    r = rec["results"]
+    old, new = r["baseline_result"], r["new_result"]
+    t_old, t_new, targets = old["seconds"], new["seconds"], r["targets_s"]
+
+    def met(ok: bool) -> str:
+        return "met" if ok else "NOT met"
+
+    parts = [
+        f"`granmix {k}` {t_new[k]:.1f} s against {t_old[k]:.1f} s ({t_old[k] / t_new[k]:.1f} times faster; "
+        f"target under {targets[k]:g} s: {met(t_new[k] < targets[k])})"
+        for k in ("run", "calibrate", "compare", "report")
+    ]
+    gain, worst = r["effective_samples_gain"], r["worst_agreement_sd"]
+    return (
+        "Run time, this tree against commit "
+        + f"`{r['baseline']}` (the sampler and report before the sampling core of `granmix.stats.ensemble`), "
+        + "one after the other on the shipped data: "
+        + "; ".join(parts)
+        + f". With `--svg` the report took {t_new['report_with_svg']:.1f} s. The default posterior's effective "
+        f"samples per second were {new['effective_samples_per_s']:.0f} against {old['effective_samples_per_s']:.0f} "
+        f"({gain:.0f} times; target {r['target_ess_gain']:g}: {met(gain >= r['target_ess_gain'])}), and its "
+        f"medians and 94 % HDI ends moved by at most {worst:.2f} posterior sd (target {r['agreement_target_sd']:g}: "
+        f"{met(worst <= r['agreement_target_sd'])}). The targets are for idle cores (`{rec['command']}`, "
+        f"{_where(rec)})."
+    )
+
+
 def main(argv: list[str] | None = None) -> int:
-    return write_or_print({"bench-blocks": blocks_text, "bench-temperature": temperature_text}, argv)
+    return write_or_print(
+        {"bench-blocks": blocks_text, "bench-temperature": temperature_text, "bench-main-job": main_text}, argv
+    )
 
 
 if __name__ == "__main__":

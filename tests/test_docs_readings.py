@@ -102,7 +102,12 @@ def test_low_rate_errors_on_few_blocks_are_said_unchecked_and_the_seeds_scatter_
 
 
 @pytest.mark.parametrize(
-    ("block", "record"), [("bench-blocks", "bench_blocks"), ("bench-temperature", "bench_temperature")]
+    ("block", "record"),
+    [
+        ("bench-blocks", "bench_blocks"),
+        ("bench-temperature", "bench_temperature"),
+        ("bench-main-job", "bench_main_job"),
+    ],
 )
 def test_the_readmes_benchmark_sentences_state_the_last_recorded_measurement(block, record, monkeypatch):
     """Each sentence is the script's from the recorded file, and the record is the measurement of
@@ -114,7 +119,7 @@ def test_the_readmes_benchmark_sentences_state_the_last_recorded_measurement(blo
     m = re.search(rf"<!-- {block}[^>]*-->\n(.*?)<!-- /{block} -->", text, re.S)
     assert m, f"README.md has no {block} block"
     mod = _script("benchmark_blocks")
-    assert m.group(1).strip() == getattr(mod, block.split("-")[1] + "_text")().strip()
+    assert m.group(1).strip() == getattr(mod, block.split("-")[1] + "_text")().strip()  # bench-main-job: main_text
     rec = json.loads((ROOT / "benchmarks" / "results" / f"{record}.json").read_text())
     assert rec["benchmark"] == record and rec["command"].startswith(f"python benchmarks/{record}.py")
 

@@ -143,10 +143,16 @@ def render_figures(
 
 
 def _logged(results, pending, progress):
-    for k, r in enumerate(results):
-        if progress:
-            _log.info(f"[report] figure {k + 1} of {len(pending)}: {pending[k][0]}")
+    """The drawn figures, with one progress line when they begin and one when they are done."""
+    import time
+
+    t0 = time.perf_counter()
+    if progress:
+        _log.info(f"[report] drawing {len(pending)} figures")
+    for r in results:
         yield r
+    if progress:
+        _log.info(f"[report] {len(pending)} figures drawn in {time.perf_counter() - t0:.1f} s")
 
 
 def make_report(

@@ -51,6 +51,8 @@ __all__ = [
 
 #: the burn-in: this many times the longest autocorrelation time (at most half of the chain)
 BURN_IN_TAU = 5.0
+#: a progress line at the first look at the rule, then at most once per this many seconds
+PROGRESS_EVERY_S = 10.0
 #: the proposals :class:`EnsembleMove` knows
 MOVE_KINDS = ("stretch", "de")
 
@@ -376,7 +378,8 @@ def sample_to_ess(
     backend : emcee backend, optional
         Where the chain is kept (an HDF5 file resumes a stopped run).
     progress : callable, optional
-        Receives one line per look at the rule: steps, the smallest ESS, the largest R-hat, an ETA.
+        Receives a line at the first look at the rule (steps, the smallest ESS, the largest R-hat, an
+        ETA), then at most one per :data:`PROGRESS_EVERY_S`, and one when the run stops.
     on_chunk : callable, optional
         Called after each stretch of steps (a buffered backend flushes there).
 
@@ -410,6 +413,7 @@ def sample_to_ess(
         ok = bool(np.min(d["ess"]) >= target_ess and ok_rhat and d["kept_over_tau"] >= min_tau)
         return d, ok
 
+    said = [-math.inf]  # when the last progress line was written (the first look always writes one)
     state = _advance(sampler, state, max(0, first_steps - sampler.iteration))
     if on_chunk:
         on_chunk()
@@ -421,7 +425,8 @@ def sample_to_ess(
         kept_needed = max(target_ess * tau / nwalkers, min_tau * tau)
         needed = int(math.ceil(BURN_IN_TAU * tau + kept_needed * 1.1)) - n
         more = int(min(max_steps - n, max(needed, n // 4, 100), n))  # at most a doubling per look
-        if progress is not None:
+        if progress is not None and time.perf_counter() - said[0] >= PROGRESS_EVERY_S:
+            said[0] = time.perf_counter()
             rate = (time.perf_counter() - t0) / max(1, n - done0)
             eta = rate * max(more, needed)
             rh = _largest(d["rhat"]) if n_ensembles > 1 else float("nan")
