@@ -22,10 +22,22 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--until-converged",
         action=argparse.BooleanOptionalAction,
         default=None,
-        help="extend the chain until N > 50 tau and tau has settled (the config's choice by default); "
-        "--no-until-converged runs exactly --steps",
+        help="run the chain on until every parameter has --target-ess effective samples and R-hat over the "
+        "independent ensembles is at most 1.01 (the config's choice by default); --no-until-converged runs "
+        "exactly --steps",
     )
-    p.add_argument("--steps", type=int, default=None, help="chain steps before any extension (config: sampling.steps)")
+    p.add_argument(
+        "--steps",
+        type=int,
+        default=None,
+        help="chain steps before the stopping rule is looked at (config: sampling.steps)",
+    )
+    p.add_argument(
+        "--target-ess",
+        type=int,
+        default=None,
+        help="effective samples every parameter must reach before the chain stops (config: sampling.target_ess)",
+    )
     p.add_argument("--seed", type=int, default=None, help="random seed of the sampler (config: sampling.seed)")
     p.add_argument(
         "--pool",
@@ -81,6 +93,8 @@ def overrides_from(args: argparse.Namespace) -> dict:
         o["until_converged"] = bool(args.until_converged)
     if args.steps is not None:
         o["steps"] = args.steps
+    if getattr(args, "target_ess", None) is not None:
+        o["target_ess"] = args.target_ess
     if args.seed is not None:
         o["seed"] = args.seed
     if args.pool is not None:
@@ -102,6 +116,7 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
                 ("--resume", args.resume),
                 ("--until-converged/--no-until-converged", args.until_converged is not None),
                 ("--steps", args.steps is not None),
+                ("--target-ess", args.target_ess is not None),
                 ("--seed", args.seed is not None),
                 ("--pool", args.pool is not None),
             )
