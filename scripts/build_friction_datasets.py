@@ -111,7 +111,7 @@ def write_config(entries, path: Path = CONFIG, left_out=()) -> None:
         "walkers": 64,
         "ensembles": 4,
         "steps": 1000,
-        "target_ess": 4000,
+        "target_ess": 10000,
         "until_converged": True,
         "max_steps": 100000,
         "seed": 20261213,

@@ -44,7 +44,7 @@ SAMPLING_DEFAULTS = {
     "thin_target": 2000,
     #: auto: one ensemble per independent block of parameters (none linked by a dataset), unless a pool is asked for
     "blocks": "auto",
-    "target_ess": 4000,
+    "target_ess": 10000,
     #: independent ensembles, compared by R-hat (None: as many as the walkers allow, up to four)
     "ensembles": None,
 }

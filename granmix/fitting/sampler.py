@@ -293,7 +293,7 @@ def sample_posterior(
     progress: bool = True,
     thin_target: int = 2000,
     blocks: str = "auto",
-    target_ess: int = 4000,
+    target_ess: int = 10000,
     ensembles: int | None = None,
 ) -> SamplingResult:
     """Sample the posterior of ``problem`` with the sampling core, starting near ``start``.

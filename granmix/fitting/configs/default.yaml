@@ -127,14 +127,15 @@ parameters:
 # no dataset links two of the four pairs (a0, its sigma) and (C_eta, its sigma): each pair is moved
 # apart (blocks: auto, the stretch move made in each pair on its own), with tau of 30 to 60 steps;
 # moved jointly, all eight had tau of 110 to 290. Four independent ensembles of 16 walkers run
-# until every parameter has 4000 effective samples and R-hat <= 1.01 over the ensembles
+# until every parameter has 10000 effective samples (what stable 95 % HDI ends need: Kruschke 2014,
+# DBDA2 7.5.2; at 4000 the heavy upper tail of C_eta_x10 moved by 5 % between seeds) and R-hat <= 1.01
 # (granmix.stats.ensemble). tests/reports/test_report.py checks the sampled C_eta quantiles against
 # the exact marginal on a grid
 sampling:
   walkers: 64
   ensembles: 4
   steps: 1000
-  target_ess: 4000
+  target_ess: 10000
   until_converged: true
   max_steps: 100000
   seed: 20261212

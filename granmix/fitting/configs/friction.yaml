@@ -107,7 +107,7 @@ sampling:
   walkers: 64
   ensembles: 4
   steps: 1000
-  target_ess: 4000
+  target_ess: 10000
   until_converged: true
   max_steps: 100000
   seed: 20261213
