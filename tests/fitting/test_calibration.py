@@ -44,7 +44,14 @@ def config(max_rate=0.05):
             "sigma_dry": {"value": 0.05, "min": 0.001, "max": 3, "prior": "log-uniform"},
             "sigma_lub": {"value": 0.05, "min": 0.001, "max": 3, "prior": "log-uniform"},
         },
-        "sampling": {"walkers": 24, "steps": 1500, "until_converged": True, "max_steps": 12000, "seed": 5},
+        "sampling": {
+            "walkers": 24,
+            "steps": 1500,
+            "until_converged": True,
+            "max_steps": 12000,
+            "seed": 5,
+            "target_ess": 4000,
+        },
     }
 
 
