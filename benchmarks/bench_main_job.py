@@ -3,7 +3,8 @@
 Run: ``python benchmarks/bench_main_job.py [--baseline REV] [--record]``. The baseline (default
 :data:`BASELINE`, the last commit before the sampling core of ``granmix.stats.ensemble``) is checked
 out in a temporary git worktree; both trees run with this Python, each from its own source
-(``PYTHONPATH``), one after the other, on the shipped data:
+(``PYTHONPATH``), one after the other, on this tree's shipped data (copied into the baseline's
+worktree, so that the two posteriors differ by the code alone):
 
 * ``granmix calibrate`` (the default config), ``granmix compare``, ``granmix report`` of the
   calibration (each tree's default: the baseline wrote an SVG beside every PNG, this tree only with
@@ -23,6 +24,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -110,6 +112,13 @@ def main(argv=None):
             check=True,
             capture_output=True,
         )
+        # the same data for both: this tree's shipped datasets and data files replace the baseline's
+        # (the baseline's code reads the same layout), so the two posteriors differ only by the code
+        data_old, data_new = old_tree / "granmix" / "data", ROOT / "granmix" / "data"
+        shutil.rmtree(data_old / "datasets")
+        shutil.copytree(data_new / "datasets", data_old / "datasets")
+        for f in data_new.glob("*.json"):
+            shutil.copy(f, data_old / f.name)
         try:
             old = measure(old_tree, tmp / "old", svg_too=False)
             new = measure(ROOT, tmp / "new", svg_too=True)

@@ -108,9 +108,9 @@ def write_config(entries, path: Path = CONFIG, left_out=()) -> None:
         half_normal = {"prior": "normal", "prior_mean": 0.0, "prior_sd": 1.0}
         cfg["parameters"][sig] = {"value": 0.1, "min": 0.0, "max": 3.0, **half_normal}
     cfg["sampling"] = {
-        "walkers": 64,
+        "walkers": 512,
         "ensembles": 4,
-        "steps": 1000,
+        "steps": 500,
         "target_ess": 10000,
         "until_converged": True,
         "max_steps": 100000,

@@ -608,10 +608,34 @@ class CalibrationProblem:
     def log_prior(self, theta: ArrayLike) -> np.ndarray | float:
         """``ln p(theta)``, the sum of each varying parameter's prior."""
         theta = np.asarray(theta, dtype=float)
-        lp = 0.0
-        for k, n in enumerate(self.varying):
-            lp = lp + self.parameters[n].log_prior(theta[..., k])
-        return lp
+        lp = self.log_prior_each(theta).sum(axis=-1)
+        return float(lp) if np.ndim(lp) == 0 else lp
+
+    def log_prior_each(self, theta: ArrayLike) -> np.ndarray:
+        """Each varying parameter's ``ln p`` at ``theta`` (``theta.shape``), all at once.
+
+        The same as :meth:`ParameterSpec.log_prior` column by column (uniform 0, log-uniform
+        ``-ln x``, normal ``-(x - mean)^2 / 2 sd^2``; ``-inf`` outside the bounds).
+        """
+        theta = np.asarray(theta, dtype=float)
+        specs = [self.parameters[n] for n in self.varying]
+        # the priors' arrays, rebuilt only when a prior changes (prior_sensitivity changes them in copies)
+        key = tuple((p.min, p.max, p.prior, p.prior_mean, p.prior_sd) for p in specs)
+        if getattr(self, "_prior_key", None) != key:
+            self._prior_key = key
+            self._prior_arrays = (
+                np.array([p.min for p in specs], dtype=float),
+                np.array([p.max for p in specs], dtype=float),
+                np.array([p.prior == "log-uniform" for p in specs]),
+                np.array([p.prior == "normal" for p in specs]),
+                np.array([p.prior_mean if p.prior == "normal" else 0.0 for p in specs], dtype=float),
+                np.array([p.prior_sd if p.prior == "normal" else 1.0 for p in specs], dtype=float),
+            )
+        lo, hi, kind_log, kind_normal, mean, sd = self._prior_arrays
+        with np.errstate(divide="ignore", invalid="ignore"):
+            lp = np.where(kind_log, -np.log(theta), 0.0)
+            lp = np.where(kind_normal, -0.5 * ((theta - mean) / sd) ** 2, lp)
+        return np.where((theta >= lo) & (theta <= hi), lp, -np.inf)
 
     def log_probability(self, theta: ArrayLike) -> np.ndarray | float:
         """``ln p(theta) + ln L(theta)``; the likelihood is evaluated only where the prior allows."""
@@ -644,8 +668,9 @@ class CalibrationProblem:
         block_of = {names[k]: b for b, g in enumerate(groups) for k in g}
         out = np.zeros(theta.shape[:-1] + (len(groups),))
         safe = np.array(theta, copy=True)
+        each = self.log_prior_each(theta)
         for k, n in enumerate(names):
-            lp = self.parameters[n].log_prior(theta[..., k])
+            lp = each[..., k]
             out[..., block_of[n]] += lp
             safe[..., k] = np.where(np.isfinite(lp), theta[..., k], self.parameters[n].value)
         vals = self.values(safe)

@@ -148,6 +148,20 @@ class EnsembleMove(emcee.moves.Move):
             block_of[g] = b
         return len(groups), block_of, np.array([g.size for g in groups], dtype=float)
 
+    #: the vectorised log-probability, called directly when set (no pool): emcee's own call converts
+    #: its result walker by walker in Python, which cost a third of each step here
+    log_prob_fn: Callable[[np.ndarray], np.ndarray] | None = None
+
+    def _evaluate(self, model: Any, q: np.ndarray, nb: int) -> np.ndarray:
+        """Each proposal's log-probability parts ``(n, blocks)`` (one block: the total)."""
+        if self.log_prob_fn is not None:
+            res = np.asarray(self.log_prob_fn(q), dtype=float)
+            return res.reshape(q.shape[0], 1) if self.groups is None else res.reshape(q.shape[0], 1 + nb)[:, 1:]
+        lp, blobs = model.compute_log_prob_fn(q)
+        if self.groups is None:
+            return np.asarray(lp, dtype=float).reshape(q.shape[0], 1)
+        return np.asarray(blobs, dtype=float).reshape(q.shape[0], nb)
+
     def propose(self, model: Any, state: emcee.State) -> tuple[emcee.State, np.ndarray]:
         """One step of every walker: two halves of each ensemble, each block accepted on its own factor."""
         nwalkers, ndim = state.coords.shape
@@ -161,41 +175,34 @@ class EnsembleMove(emcee.moves.Move):
             parts = np.array(state.log_prob, dtype=float, copy=True).reshape(nwalkers, 1)
         else:
             parts = np.array(state.blobs, dtype=float, copy=True).reshape(nwalkers, nb)
-        ens = np.arange(nwalkers) % K
-        # each ensemble halved at random
-        half_of = np.empty(nwalkers, dtype=int)
-        for k in range(K):
-            idx = np.flatnonzero(ens == k)
-            half_of[idx[rnd.permutation(idx.size)]] = np.arange(idx.size) % 2
+        per = nwalkers // K
+        members = np.arange(nwalkers).reshape(per, K).T  # (K, per): ensemble e holds e, e + K, e + 2K, ...
+        # each ensemble halved at random: one sort of random keys for all of them
+        order = np.take_along_axis(members, np.argsort(rnd.rand(K, per), axis=1), axis=1)
+        h0 = per // 2
         moved = np.zeros(nwalkers)
-        for half in (0, 1):
-            mine = np.flatnonzero(half_of == half)
-            comp = np.flatnonzero(half_of != half)
-            comp = comp[np.argsort(ens[comp], kind="stable")]  # grouped by ensemble
-            counts = np.bincount(ens[comp], minlength=K)
-            offsets = np.cumsum(counts) - counts
-            e = ens[mine]
-            n_e, o_e = counts[e][:, None], offsets[e][:, None]
+        for mine2, comp2 in ((order[:, :h0], order[:, h0:]), (order[:, h0:], order[:, :h0])):
+            m, c = mine2.shape[1], comp2.shape[1]
+            mine = mine2.ravel()
             s = coords[mine]
-            pick = np.floor(rnd.rand(mine.size, nb) * n_e).astype(int)
-            c1 = coords[comp[o_e + pick][:, block_of], cols]
+            # per walker and block, a partner from the other half of its own ensemble
+            pick = np.floor(rnd.rand(K, m * nb) * c).astype(int)
+            partner = np.take_along_axis(comp2, pick, axis=1).reshape(K * m, nb)
+            c1 = coords[partner[:, block_of], cols]
             if kind == "stretch":
-                z = ((self.a - 1.0) * rnd.rand(mine.size, nb) + 1.0) ** 2 / self.a
+                z = ((self.a - 1.0) * rnd.rand(K * m, nb) + 1.0) ** 2 / self.a
                 q = c1 - (c1 - s) * z[:, block_of]
                 factors = (dims - 1.0) * np.log(z)
             else:
-                second = (pick + 1 + np.floor(rnd.rand(mine.size, nb) * (n_e - 1)).astype(int)) % n_e
-                c2 = coords[comp[o_e + second][:, block_of], cols]
-                gamma = np.where(rnd.rand(mine.size, nb) < 0.1, 1.0, 2.38 / np.sqrt(2.0 * dims))
+                other = (pick + 1 + np.floor(rnd.rand(K, m * nb) * (c - 1)).astype(int)) % c
+                partner2 = np.take_along_axis(comp2, other, axis=1).reshape(K * m, nb)
+                c2 = coords[partner2[:, block_of], cols]
+                gamma = np.where(rnd.rand(K * m, nb) < 0.1, 1.0, 2.38 / np.sqrt(2.0 * dims))
                 q = s + gamma[:, block_of] * (c1 - c2)
-                factors = np.zeros((mine.size, nb))
-            lp, blobs = model.compute_log_prob_fn(q)
-            if self.groups is None:
-                new_parts = np.asarray(lp, dtype=float).reshape(mine.size, 1)
-            else:
-                new_parts = np.asarray(blobs, dtype=float).reshape(mine.size, nb)
+                factors = np.zeros((K * m, nb))
+            new_parts = self._evaluate(model, q, nb)
             with np.errstate(invalid="ignore"):  # -inf - -inf: never accepted
-                accept = factors + new_parts - parts[mine] > np.log(rnd.rand(mine.size, nb))
+                accept = factors + new_parts - parts[mine] > np.log(rnd.rand(K * m, nb))
             coords[mine] = np.where(accept[:, block_of], q, s)
             parts[mine] = np.where(accept, new_parts, parts[mine])
             moved[mine] = accept.mean(axis=1)
@@ -210,16 +217,22 @@ class EnsembleMove(emcee.moves.Move):
 TAU_STEPS = 4000
 
 
-#: R-hat is computed on at most this many kept steps (thinned evenly)
-RHAT_STEPS = 1000
+#: the autocorrelation time is estimated on at most this many walkers: emcee's estimator averages
+#: their autocorrelation functions, and beyond some dozens more walkers only cost time
+TAU_WALKERS = 96
+
+#: R-hat is computed on about this many kept draws in all (steps thinned evenly): ranking every draw
+#: of a long chain of many walkers costs seconds per look
+RHAT_DRAWS = 20000
 
 
 def _tau(chain: np.ndarray) -> np.ndarray:
     """The integrated autocorrelation time (emcee's estimator) of ``chain`` (steps, walkers, dim), in steps.
 
-    A chain longer than :data:`TAU_STEPS` is thinned evenly first and the estimate scaled back; the
-    thinning is kept below a tenth of the estimate, or undone.
+    On at most :data:`TAU_WALKERS` walkers. A chain longer than :data:`TAU_STEPS` is thinned evenly
+    first and the estimate scaled back; the thinning is kept below a tenth of the estimate, or undone.
     """
+    chain = chain[:, :TAU_WALKERS]  # the first walkers: every ensemble in turn (walker w is in w mod K)
     n = chain.shape[0]
     thin = max(1, n // TAU_STEPS)
     while True:
@@ -248,8 +261,8 @@ def convergence_diagnostics(chain: np.ndarray, n_ensembles: int) -> dict:
     ens = np.arange(nw) % n_ensembles
     rhat = np.full(nd, np.nan)
     if n_ensembles > 1 and kept.shape[0] >= 4:
-        # on at most RHAT_STEPS steps, thinned evenly (ranking every draw of a long chain costs seconds)
-        sub = kept[:: max(1, kept.shape[0] // RHAT_STEPS)]
+        # on about RHAT_DRAWS draws, the steps thinned evenly
+        sub = kept[:: max(1, kept.shape[0] * nw // RHAT_DRAWS)]
         for j in range(nd):
             rhat[j] = split_rhat(np.stack([sub[:, ens == k, j].reshape(-1) for k in range(n_ensembles)]))
     return {
@@ -396,6 +409,8 @@ def sample_to_ess(
             f"2 x {widest} walkers"
         )
     move = EnsembleMove(n_ensembles, groups, kinds)
+    if vectorize and pool is None:
+        move.log_prob_fn = log_prob
     sampler = emcee.EnsembleSampler(
         nwalkers, ndim, log_prob, pool=pool, vectorize=vectorize and pool is None, backend=backend, moves=move
     )

@@ -25,3 +25,17 @@ def test_the_stacked_log_likelihood_equals_the_sum_over_terms_evaluated_one_by_o
     np.testing.assert_allclose(
         prob.log_probability_blocks(theta, groups).sum(-1), prob.log_probability(theta), rtol=1e-12
     )
+
+
+@pytest.mark.parametrize("name", ["default", "friction", "boyer-newtonian"])
+def test_the_priors_evaluated_at_once_are_each_parameters_own(name):
+    prob = problem_from_config(load_config(name)).prepare()
+    names = prob.varying
+    lo = np.array([prob.parameters[n].min for n in names])
+    hi = np.array([prob.parameters[n].max for n in names])
+    theta = lo + (hi - lo) * np.random.default_rng(1).uniform(-0.2, 1.2, (300, len(names)))  # some outside
+    each = prob.log_prior_each(theta)
+    one_by_one = np.stack([prob.parameters[n].log_prior(theta[:, k]) for k, n in enumerate(names)], axis=1)
+    np.testing.assert_array_equal(np.isinf(each), np.isinf(one_by_one))
+    ok = np.isfinite(one_by_one)
+    np.testing.assert_allclose(each[ok], one_by_one[ok], rtol=1e-14)

@@ -14,5 +14,5 @@ parameters:
   C_eta: {value: 247.0, min: 1.0, max: 20000.0, prior: log-uniform, reference: 247.0, reference_source: "Table 1, eq (40)"}
   # the discrepancy scale: half-normal, sd 1 (Gelman 2006), as in the default config
   sigma_boyer: {value: 0.2, min: 0.0, max: 3.0, prior: normal, prior_mean: 0.0, prior_sd: 1.0}
-sampling: {walkers: 64, ensembles: 4, steps: 1000, target_ess: 10000, until_converged: true, max_steps: 100000,
+sampling: {walkers: 512, ensembles: 4, steps: 500, target_ess: 10000, until_converged: true, max_steps: 100000,
            seed: 20261212}

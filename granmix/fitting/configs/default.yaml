@@ -126,15 +126,16 @@ parameters:
   sigma_paired_x20: {value: 0.1, min: 0.0, max: 3.0, prior: normal, prior_mean: 0.0, prior_sd: 1.0}
 # no dataset links two of the four pairs (a0, its sigma) and (C_eta, its sigma): each pair is moved
 # apart (blocks: auto, the stretch move made in each pair on its own), with tau of 30 to 60 steps;
-# moved jointly, all eight had tau of 110 to 290. Four independent ensembles of 16 walkers run
+# moved jointly, all eight had tau of 110 to 290. Four independent ensembles of 128 walkers (a step
+# costs about the same for 64 walkers as for 512: one vectorised call each half-step) run
 # until every parameter has 10000 effective samples (what stable 95 % HDI ends need: Kruschke 2014,
 # DBDA2 7.5.2; at 4000 the heavy upper tail of C_eta_x10 moved by 5 % between seeds) and R-hat <= 1.01
 # (granmix.stats.ensemble). tests/reports/test_report.py checks the sampled C_eta quantiles against
 # the exact marginal on a grid
 sampling:
-  walkers: 64
+  walkers: 512
   ensembles: 4
-  steps: 1000
+  steps: 500
   target_ess: 10000
   until_converged: true
   max_steps: 100000

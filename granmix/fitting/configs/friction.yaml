@@ -104,9 +104,9 @@ parameters:
     prior_mean: 0.0
     prior_sd: 1.0
 sampling:
-  walkers: 64
+  walkers: 512
   ensembles: 4
-  steps: 1000
+  steps: 500
   target_ess: 10000
   until_converged: true
   max_steps: 100000
