@@ -35,6 +35,20 @@ def _model(theta, parts):
     return a0 * A + B + E * viscosity_function_of_f_eta(fe, c)
 
 
+def _log_posterior(ln_y, parts):
+    """The flat-prior posterior of ``(a0, ln C_eta)`` given the simulated ``ln y`` (vectorised)."""
+
+    def log_prob(z):
+        z = np.atleast_2d(z)
+        inside = np.all((z >= LO) & (z <= HI), axis=1)
+        out = np.full(z.shape[0], -np.inf)
+        d = ln_y - np.log(_model(z[inside], parts))
+        out[inside] = -0.5 * np.sum(d * d, axis=1) / NOISE**2
+        return out
+
+    return log_prob
+
+
 def test_the_ranks_of_prior_draws_among_posterior_draws_are_uniform():
     parts = _design()
     rng = np.random.default_rng(2026)
@@ -43,14 +57,7 @@ def test_the_ranks_of_prior_draws_among_posterior_draws_are_uniform():
         truth = rng.uniform(LO, HI)
         ln_y = np.log(_model(truth, parts)) + NOISE * rng.standard_normal(parts[0].size)
 
-        def log_prob(z, ln_y=ln_y):
-            z = np.atleast_2d(z)
-            inside = np.all((z >= LO) & (z <= HI), axis=1)
-            out = np.full(z.shape[0], -np.inf)
-            d = ln_y - np.log(_model(z[inside], parts))
-            out[inside] = -0.5 * np.sum(d * d, axis=1) / NOISE**2
-            return out
-
+        log_prob = _log_posterior(ln_y, parts)
         start = rng.uniform(LO, HI)  # anywhere in the prior, not at the truth
         p0 = np.clip(start + 1e-3 * (HI - LO) * rng.standard_normal((32, 2)), LO, HI)
         run = sample_to_ess(log_prob, p0, n_ensembles=4, seed=r, target_ess=400, first_steps=300)
@@ -75,14 +82,7 @@ def test_sbc_sees_a_sampler_that_keeps_its_start():
         truth = rng.uniform(LO, HI)
         ln_y = np.log(_model(truth, parts)) + NOISE * rng.standard_normal(parts[0].size)
 
-        def log_prob(z, ln_y=ln_y):
-            z = np.atleast_2d(z)
-            inside = np.all((z >= LO) & (z <= HI), axis=1)
-            out = np.full(z.shape[0], -np.inf)
-            d = ln_y - np.log(_model(z[inside], parts))
-            out[inside] = -0.5 * np.sum(d * d, axis=1) / NOISE**2
-            return out
-
+        log_prob = _log_posterior(ln_y, parts)
         p0 = np.clip(LO + 1e-3 * (HI - LO) * rng.uniform(size=(32, 2)), LO, HI)  # all in one corner
         run = sample_to_ess(log_prob, p0, n_ensembles=4, seed=r, first_steps=3, stop_on_ess=False)
         draws = run.sampler.get_chain().reshape(-1, 2)  # burn-in kept: the start's corner

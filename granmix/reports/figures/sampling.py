@@ -144,7 +144,10 @@ def fig_traces(chain: np.ndarray, names: list, ax: Axes | None = None) -> Figure
         panel.plot(steps, chain[::every][:, walkers, i], lw=0.3, alpha=0.4)
         panel.set_ylabel(parameter_label(names[i]), fontsize=7)
     axes[-1].set_xlabel("step")
-    shown = "" if every == 1 and walkers.size == nw else f" ({walkers.size} of {nw} walkers, every {every} steps)"
+    parts = ([f"{walkers.size} of {nw} walkers"] if walkers.size < nw else []) + (
+        [f"every {every}th step"] if every > 1 else []
+    )
+    shown = f" ({', '.join(parts)})" if parts else ""
     fig.suptitle("walker traces" + shown)
     if ax is None:  # our own figure: the title close above the panels
         fig.tight_layout()
