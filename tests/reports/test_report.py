@@ -211,7 +211,7 @@ def test_main_job_runs_on_the_shipped_data_and_writes_the_report(tmp_path, capsy
     # the shipped calibration's chain converged by the rule it states (a headline from a chain that has
     # not settled would not be one to sign)
     (chain,) = [line for line in out["summary"] if line.startswith("chain:")]
-    assert "): True" in chain, chain
+    assert "converged: True (" in chain, chain
     _check_paired_c_eta_against_the_exact_marginal(tmp_path / "rep-results")
     # the viscous map's eta_v and alpha per nu (the compare group reads its datasets)
     for table in ("acceptance", "dem_vs_literature", "viscous_map"):
