@@ -185,7 +185,7 @@ class BufferedHDFBackend(emcee.backends.HDFBackend):
 
 
 def _ignore_sigint():
-    """Pool workers leave Ctrl-C to the parent, which stops between steps (see ``_run_steps``)."""
+    """Pool workers leave Ctrl-C to the parent, which stops between steps (see ``granmix.stats.ensemble._advance``)."""
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
