@@ -3,7 +3,7 @@
 ``python benchmarks/bench_X.py --record`` writes ``benchmarks/results/bench_X.json`` (atomically)
 with the numbers, the date, the machine's core count and its load when the run began (a DEM
 campaign running beside a benchmark slows both of the ways it compares, not always equally), and
-the command that measured them. ``scripts/benchmark_blocks.py`` turns the files into the README's
+the command that measured them. ``granmix.reports.readings.benchmarks`` turns the files into the README's
 sentences; ``tests/test_docs_readings.py`` checks that the README says what the files hold.
 """
 

@@ -152,7 +152,6 @@ def main(argv=None):
     )
     print(f"posterior agreement: worst shift {worst:.3f} posterior sd (target <= {AGREEMENT_SD})")
     if "--record" in argv:
-        sys.path.insert(0, str(Path(__file__).resolve().parent))
         from _record import write_record
 
         write_record("bench_main_job", record, argv)

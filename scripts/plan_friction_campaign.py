@@ -119,12 +119,17 @@ def drift_reruns() -> None:
         print(f"planned {q.key} (version 5)")
 
 
-def main():
-    import sys
+def main(argv: list[str] | None = None):
+    import argparse
 
-    if "--second-seeds" in sys.argv[1:]:
+    ap = argparse.ArgumentParser(description="plan the friction campaign (campaigns/friction)")
+    g = ap.add_mutually_exclusive_group()
+    g.add_argument("--second-seeds", action="store_true", help="add a second seed to the non-stationary points")
+    g.add_argument("--drift-reruns", action="store_true", help="plan the version 5 re-runs of drift-biased points")
+    args = ap.parse_args(argv)
+    if args.second_seeds:
         return second_seeds()
-    if "--drift-reruns" in sys.argv[1:]:
+    if args.drift_reruns:
         return drift_reruns()
     pts = []
     for mu in FRICTIONS:

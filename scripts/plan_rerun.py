@@ -15,7 +15,6 @@ the re-run's result (:mod:`granmix.dem.rerun`), and nothing else of the original
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 from granmix.dem.plan import load_plan
@@ -23,11 +22,11 @@ from granmix.dem.rerun import RERUN_VERSION, plan_rerun
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = sys.argv[1:] if argv is None else argv
-    if not args:
-        print("usage: python scripts/plan_rerun.py CAMPAIGN_FOLDER [...]", file=sys.stderr)
-        return 2
-    for source in map(Path, args):
+    import argparse
+
+    ap = argparse.ArgumentParser(description="plan a re-run of campaigns at the current re-run protocol version")
+    ap.add_argument("campaigns", nargs="+", type=Path, metavar="CAMPAIGN_FOLDER")
+    for source in ap.parse_args(argv).campaigns:
         path = plan_rerun(source, RERUN_VERSION)
         n = len(load_plan(path.parent)["points"])
         print(f"{path}: {n} points of {source} at protocol version {RERUN_VERSION}")

@@ -145,6 +145,8 @@ def main():
 
 
 if __name__ == "__main__":
-    import sys
+    import argparse
 
-    drift_reruns() if "--drift-reruns" in sys.argv[1:] else main()
+    ap = argparse.ArgumentParser(description="plan the suspension campaign (campaigns/suspension)")
+    ap.add_argument("--drift-reruns", action="store_true", help="plan the re-runs of drift-biased points")
+    drift_reruns() if ap.parse_args().drift_reruns else main()

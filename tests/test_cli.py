@@ -63,7 +63,7 @@ def test_eval_names_regimes_with_the_validations_words(capsys):
 
 
 def test_a_bug_keeps_its_traceback_and_a_user_error_is_one_line(monkeypatch, capsys):
-    import granmix.cli as cli
+    import granmix.cli.entry as cli
 
     def broken(args):
         raise ValueError("an internal inconsistency")  # not a GranmixError: a bug

@@ -1,24 +1,22 @@
-"""docs/dem.md's readings are the ones the shipped data give today, not copies that a rebuild left behind.
+"""docs/dem.md's and the README's generated blocks are the ones the shipped data give today, and what
+the readings say holds.
 
-Each reading states numbers (errors, ratios, z-scores) in sentences; the scripts that write them
-take every number from the shipped datasets and the campaigns' points. A reading that differs
-from what its script writes now is a stale number in the documentation.
+Each reading (:mod:`granmix.reports.readings`) takes every number from the shipped datasets, the
+campaigns' points and the stored products of the README's run (``docs/run/``). A block that differs
+from what the pipeline's ``docs`` or ``readme`` step writes now is a stale number in the
+documentation; beyond that, the tests below check claims the sentences make against the data or
+a hand computation.
 """
 
-import importlib.util
 import re
 from pathlib import Path
 
 import pytest
 
+from granmix.pipeline import steps
+from granmix.reports.readings import benchmarks, lubricated, readme
+
 ROOT = Path(__file__).resolve().parent.parent
-
-
-def _script(name):
-    spec = importlib.util.spec_from_file_location(name, ROOT / "scripts" / f"{name}.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
 
 
 def _block(name):
@@ -28,56 +26,33 @@ def _block(name):
     return m.group(1).strip()
 
 
-@pytest.mark.parametrize(
-    ("block", "script"),
-    [
-        ("viscous-reading", "viscous_tables"),
-        ("suspension-reading", "suspension_tables"),
-        ("ceta-reading", "ceta_tables"),
-        ("friction-reading", "friction_tables"),
-    ],
-    ids=["viscous-reading", "suspension-reading", "ceta-reading", "friction-reading"],
-)
-def test_each_generated_reading_of_docs_dem_md_states_the_numbers_the_shipped_data_give(block, script, monkeypatch):
-    monkeypatch.syspath_prepend(str(ROOT / "scripts"))
-    assert _block(block) == _script(script).reading_text().strip()
+def test_every_generated_block_of_docs_dem_md_is_what_the_shipped_data_give():
+    diffs = steps._docs_check(ROOT)
+    assert not diffs, "run granmix pipeline run --step docs:\n" + "\n".join(diffs)
 
 
-@pytest.mark.parametrize(
-    ("block", "function"), [("suspension-jamming", "jamming_text"), ("suspension-machine-time", "machine_time_text")]
-)
-def test_the_suspension_section_states_the_shipped_jamming_point_and_machine_time(block, function, monkeypatch):
-    monkeypatch.syspath_prepend(str(ROOT / "scripts"))
-    assert _block(block) == getattr(_script("suspension_tables"), function)().strip()
+def test_every_generated_block_of_the_readme_is_what_the_stored_run_gives():
+    """The README's run blocks render from ``docs/run/`` (no sampling here: exact), and its benchmark
+    sentences from ``benchmarks/results/``."""
+    diffs = steps.readme_differences(ROOT)
+    assert not diffs, "run granmix pipeline run --step readme:\n" + "\n".join(diffs)
 
 
-def test_the_readme_states_the_stress_by_channel_that_the_c_eta_campaign_gives(monkeypatch):
-    monkeypatch.syspath_prepend(str(ROOT / "scripts"))
-    text = (ROOT / "README.md").read_text()
-    m = re.search(r"<!-- ceta-channels[^>]*-->\n(.*?)<!-- /ceta-channels -->", text, re.S)
-    assert m, "README.md has no ceta-channels block"
-    assert m.group(1).strip() == _script("readme_blocks").channels_block().strip()
-
-
-def test_the_frictionless_paragraph_states_the_shipped_jamming_point_and_why_it_has_no_a0(monkeypatch):
+def test_the_frictionless_paragraph_states_the_shipped_jamming_point_and_why_it_has_no_a0():
     """The paragraph is the script's today, and what it says holds: a friction without a material
     has a measured nu_J at or above 0.64, where Table 2's correlation length diverges."""
     import granmix.data as gd
 
-    monkeypatch.syspath_prepend(str(ROOT / "scripts"))
-    assert _block("friction-frictionless") == _script("friction_tables").frictionless_text().strip()
     ds = gd.load("granmix-dem-dry-mu0")
     meas = ds.metadata["friction_series"]["measured"]
     assert (ds.material is None) == (meas["nu_J"] >= 0.64)
     assert f"{meas['nu_J']:.4f}" in _block("friction-frictionless")
 
 
-def test_the_near_jamming_section_states_the_shipped_lubricated_points_at_low_rate(monkeypatch):
+def test_the_near_jamming_section_states_the_shipped_lubricated_points_at_low_rate():
     """The section is the script's today, and its table holds every shipped packing at nu = 0.58 and
     1e-4, each flagged or unresolved when its chunk means span more than the factor 3 of the rule."""
-    monkeypatch.syspath_prepend(str(ROOT / "scripts"))
-    mod = _script("lubricated_tables")
-    assert _block("near-jamming") == mod.near_jamming_text().strip()
+    mod = lubricated
     high = [r for r in mod.near_jamming_rows() if r["rate"] == 1e-4]
     assert len(high) == 3 and {r["seed"] for r in high} == {1, 2, 3}
     for r in high:
@@ -85,13 +60,12 @@ def test_the_near_jamming_section_states_the_shipped_lubricated_points_at_low_ra
             assert r["unresolved"] or "tau_star non-stationary" in r["flags"]
 
 
-def test_low_rate_errors_on_few_blocks_are_said_unchecked_and_the_seeds_scatter_is_their_one_check(monkeypatch):
+def test_low_rate_errors_on_few_blocks_are_said_unchecked_and_the_seeds_scatter_is_their_one_check():
     """One seed on few blocks: its error is unchecked, singular. Two: plural. When every seed's error
     is of that kind, the seeds' scatter is the one check: reduced chi2 0.12 on 1 dof is p = 0.73
     (chi2 survival function of 0.12 on 1 dof, from tables: 0.729); 5.0 on 1 dof is p = 0.025, which
     says the errors are too small."""
-    monkeypatch.syspath_prepend(str(ROOT / "scripts"))
-    mod = _script("lubricated_tables")
+    mod = lubricated
     one = mod._few_blocks_sentence([{"seed": 1, "rerun": True}], 0.12, 1, every=False)
     assert one.startswith("The error of seed 1 (version 6 re-run) rests on") and "scatter" not in one
     two = [{"seed": 1, "rerun": True}, {"seed": 2, "rerun": False}]
@@ -109,32 +83,26 @@ def test_low_rate_errors_on_few_blocks_are_said_unchecked_and_the_seeds_scatter_
         ("bench-main-job", "bench_main_job"),
     ],
 )
-def test_the_readmes_benchmark_sentences_state_the_last_recorded_measurement(block, record, monkeypatch):
+def test_the_readmes_benchmark_sentences_state_the_last_recorded_measurement(block, record):
     """Each sentence is the script's from the recorded file, and the record is the measurement of
     the command it names (the file says which benchmark wrote it)."""
     import json
 
-    monkeypatch.syspath_prepend(str(ROOT / "scripts"))
-    text = (ROOT / "README.md").read_text()
-    m = re.search(rf"<!-- {block}[^>]*-->\n(.*?)<!-- /{block} -->", text, re.S)
-    assert m, f"README.md has no {block} block"
-    mod = _script("benchmark_blocks")
-    assert m.group(1).strip() == getattr(mod, block.split("-")[1] + "_text")().strip()  # bench-main-job: main_text
+    assert block in benchmarks.README_BLOCKS
     rec = json.loads((ROOT / "benchmarks" / "results" / f"{record}.json").read_text())
     assert rec["benchmark"] == record and rec["command"].startswith(f"python benchmarks/{record}.py")
 
 
-def test_the_readmes_run_time_sentence_gives_each_stage_in_minutes_and_the_comparisons_share(monkeypatch):
+def test_the_readmes_run_time_sentence_gives_each_stage_in_minutes_and_the_comparisons_share():
     """600 s in all, 400 calibrating of which 300 ranking the rheologies, 50 validating, 150 for
     the report: 10.0, 6.7, 5.0 (50 %) and 2.5 minutes, worked out by hand, and 50 s (under a
     minute, in seconds)."""
-    monkeypatch.syspath_prepend(str(ROOT / "scripts"))
     doc = {
         "wall_time_s": 600.0,
         "stage_times_s": {"calibration": 400.0, "rheology_comparison": 300.0, "validation": 50.0, "report": 150.0},
         "machine": {"cores": 2, "load_average_1min": 2.04},
     }
-    text = _script("readme_blocks").run_time_block(doc)
+    text = readme.run_time_block(doc)
     for part in ("took 10.0 min on 2 cores", "load average 2.0", "6.7 min calibrating", "5.0 min (50 % of the run)"):
         assert part in text, part
     assert "50 s validating and 2.5 min writing the report" in text

@@ -1,10 +1,12 @@
-"""The parts depend one way: model, stats <- data <- dem <- analysis <- fitting, validation <- reports <- cli."""
+"""The parts depend one way: model <- stats, data <- dem <- analysis <- fitting, validation <- reports
+<- pipeline, cli; nothing imports the command line, and no module imports itself through others."""
 
 import ast
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1] / "granmix"
-#: a part may import only the parts listed for it (and the package's private helpers)
+_BELOW_REPORTS = {"model", "stats", "data", "dem", "analysis", "fitting", "validation"}
+#: a part may import only the parts listed for it (and the package's private helpers ``granmix._x``)
 ALLOWED = {
     "model": set(),
     "stats": set(),
@@ -13,7 +15,9 @@ ALLOWED = {
     "analysis": {"model", "stats", "data", "dem"},
     "fitting": {"model", "stats", "data", "dem", "analysis"},
     "validation": {"model", "stats", "data", "dem", "analysis"},
-    "reports": {"model", "stats", "data", "dem", "analysis", "fitting", "validation"},
+    "reports": _BELOW_REPORTS,
+    "pipeline": _BELOW_REPORTS | {"reports"},
+    "cli": _BELOW_REPORTS | {"reports", "pipeline"},
 }
 
 
@@ -33,13 +37,14 @@ def _imports(path: Path, package: str):
 
 
 def test_no_part_imports_a_part_above_it():
-    """Each part's ``cli.py`` is the command-line layer (above ``reports``) and may read what any part
-    wrote; the library modules follow the order above, and none of them imports a ``cli`` module."""
+    """Every module of a part imports only the parts below it; the command line (``granmix.cli``) is
+    on top and nothing imports it. Every package folder is one of the parts (a new one must say where
+    it sits)."""
+    parts = {p.name for p in ROOT.iterdir() if p.is_dir() and (p / "__init__.py").exists()}
+    assert parts == set(ALLOWED), f"parts without a place in the layering: {parts ^ set(ALLOWED)}"
     bad = []
     for part, allowed in ALLOWED.items():
         for path in (ROOT / part).rglob("*.py"):
-            if path.name == "cli.py":
-                continue
             rel = path.relative_to(ROOT.parent).with_suffix("")
             package = ".".join(rel.parts[:-1])
             for name in _imports(path, package):
@@ -50,9 +55,47 @@ def test_no_part_imports_a_part_above_it():
                     continue
                 if target not in allowed:
                     bad.append(f"{rel}: imports {name}")
-            clis = [name for name in _imports(path, package) if name.endswith(".cli")]
-            bad += [f"{rel}: imports the command line {name}" for name in clis]
+    for path in (p for p in ROOT.glob("*.py") if p.name != "__main__.py"):  # presets, private helpers
+        for name in _imports(path, "granmix"):
+            if name.startswith("granmix.") and name.split(".")[1] in {"reports", "pipeline", "cli"}:
+                bad.append(f"{path.relative_to(ROOT.parent)}: imports {name}")
     assert not bad, "\n".join(bad)
+
+
+def test_the_module_imports_have_no_circle():
+    """No module reaches itself through the modules it imports (module level and inside functions alike):
+    a circle is two rooms that each need the other, like the old ``fitting/sampler.py`` and
+    ``fitting/summaries.py``. Packages' ``__init__`` re-exports are left out: they import downwards."""
+    from granmix.pipeline.closure import _direct_imports, module_file
+
+    graph = {}
+    for path in ROOT.rglob("*.py"):
+        if path.name == "__init__.py":
+            continue
+        deps = set()
+        for name in _direct_imports(path, ROOT):
+            f = module_file(name, ROOT)
+            if f is not None and f.name != "__init__.py" and f != path:
+                deps.add(f)
+        graph[path] = deps
+    circles = []
+    state = {}
+
+    def visit(node, stack):
+        state[node] = "open"
+        stack.append(node)
+        for dep in graph.get(node, ()):
+            if state.get(dep) == "open":
+                circles.append(" -> ".join(str(p.relative_to(ROOT.parent)) for p in stack[stack.index(dep) :] + [dep]))
+            elif dep not in state:
+                visit(dep, stack)
+        stack.pop()
+        state[node] = "done"
+
+    for node in sorted(graph):
+        if node not in state:
+            visit(node, [])
+    assert not circles, "\n".join(circles)
 
 
 def _public_functions(path: Path):
@@ -170,7 +213,7 @@ def test_no_file_of_the_repository_points_outside_it():
         for ln, line in enumerate(path.read_text().splitlines(), 1):
             if "../shared" in line or "shared/docs" in line or "shared/data" in line or "shared/seed" in line:
                 bad.append(f"{path.relative_to(repo)}:{ln}: {line.strip()[:100]}")
-    for path in (repo / "scripts").glob("*.py"):
+    for path in list((repo / "scripts").glob("*.py")) + list((repo / ".ci").glob("*")):
         bad += [f"{path.relative_to(repo)}: ../shared" for line in path.read_text().splitlines() if "../shared" in line]
     assert not bad, "\n".join(bad)
 
@@ -201,3 +244,16 @@ def test_every_data_file_of_the_package_is_in_its_package_data():
         if not ok:
             missing.append(name)
     assert not missing, "not in package-data (the wheel would leave them out):\n" + "\n".join(missing)
+
+
+def test_no_module_of_the_repository_loads_code_by_file_path_or_edits_the_import_path():
+    """Code is imported as the package's modules, never loaded from a file path or found through a
+    ``sys.path`` edit (the old ``scripts/`` had ten such hacks)."""
+    repo = ROOT.parent
+    bad = []
+    for folder in ("granmix", "tests", "scripts", "benchmarks", ".ci"):
+        for path in (repo / folder).rglob("*.py"):
+            for ln, line in enumerate(path.read_text().splitlines(), 1):
+                if ("sys.path.insert" in line or "spec_from_file_location" in line) and "line" not in line:
+                    bad.append(f"{path.relative_to(repo)}:{ln}")
+    assert not bad, "\n".join(bad)

@@ -63,7 +63,7 @@ __all__ = [
 ]
 
 #: the seed-to-seed factors of the granmix DEM errors, measured from the shipped datasets by the pipeline
-#: (``scripts/build_seed_scale.py``, :func:`granmix.dem.checks.seed_error_scale`)
+#: (``granmix.pipeline.build.seed_scale``, :func:`granmix.dem.checks.seed_error_scale`)
 SEED_SCALE_FILE = Path(__file__).resolve().parent / "dem_seed_scale.json"
 
 #: ``tabulated``: other authors' numbers copied from a table they published (not ours, not digitised)
@@ -565,7 +565,7 @@ def _seed_scale_table(path: str) -> dict:
     try:
         key = (path, Path(path).stat().st_mtime)
     except FileNotFoundError:
-        raise DatasetError(f"{path}: missing (the seed-to-seed factors; scripts/pipeline.py writes it)") from None
+        raise DatasetError(f"{path}: missing (the seed-to-seed factors; granmix pipeline run writes it)") from None
     if key not in _SEED_TABLES:
         try:
             data = json.loads(Path(path).read_text())

@@ -1,6 +1,6 @@
 """A material for any friction, from granmix's friction laws: ``for_friction(mu)``.
 
-The laws are fitted by ``scripts/build_friction_laws.py`` to a calibration of the shipped
+The laws are fitted by ``granmix.pipeline.build.friction_laws`` to a calibration of the shipped
 ``friction`` config (granmix's own dry DEM at ``e_n = 0.7``, one ``a0`` per friction) and
 shipped in ``friction_laws.json`` beside this module, with the frictions, values and errors
 they were fitted to. Each has the form of eq (1), ``y_inf + (y_0 - y_inf) exp(-mu / mu_s)``.
@@ -43,7 +43,7 @@ def load_friction_laws(path: str | Path = None) -> dict:
     try:
         laws = json.loads(path.read_text())
     except FileNotFoundError:
-        raise GranmixError(f"{path}: no friction laws shipped (run scripts/build_friction_laws.py)") from None
+        raise GranmixError(f"{path}: no friction laws shipped (run granmix.pipeline.build.friction_laws)") from None
     except json.JSONDecodeError as exc:
         raise GranmixError(f"{path}:{exc.lineno}: not valid JSON ({exc.msg})") from None
     if not isinstance(laws, dict) or not isinstance(laws.get("laws"), dict):
@@ -107,7 +107,7 @@ def for_friction(mu: float, e_n: float = 0.7, *, laws: dict | None = None) -> Pr
     if isinstance(e_n, (bool, np.bool_)) or not isinstance(e_n, numbers.Real) or not abs(float(e_n) - e_law) < 1e-12:
         raise GranmixError(f"e_n = {e_n!r}: the friction laws were measured at e_n = {e_law:g} only")
     vals = friction_law_values(mu, laws)
-    src = laws.get("source", "scripts/build_friction_laws.py")
+    src = laws.get("source", "granmix.pipeline.build.friction_laws")
     derived = {}
     for param, q in _QUANTITIES.items():
         fit = laws["laws"][q]

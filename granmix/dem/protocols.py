@@ -451,7 +451,7 @@ def splits_log_terms(p: Protocol) -> bool:
     sphere's radius (``h / a_i``, ``beta = a_j / a_i``). The squeeze term ``1/h`` comes out the
     same from both sides, but its log correction and the log shear term do not: for radii 0.5 and
     0.7 at a gap of 0.01 the two spheres get forces that differ by 4.6 % (squeeze) and 8.6 %
-    (shear), measured with two spheres (``tests/data/test_lubrication.py``). The pair then pushes
+    (shear), measured with two spheres (``tests/dem/test_lubrication.py``). The pair then pushes
     on the fluid it does not model, the box's momentum is not conserved and it drifts (the
     data-plan pilot). Like pairs are exact.
     """

@@ -166,7 +166,7 @@ def test_friction_laws_recover_eq_1_from_a_series_built_on_it():
 def _shipped_laws():
     from granmix.data.friction_laws import LAWS_FILE, load_friction_laws
 
-    assert LAWS_FILE.exists(), "the friction laws are shipped (scripts/build_friction_laws.py)"
+    assert LAWS_FILE.exists(), "the friction laws are shipped (granmix.pipeline.build.friction_laws)"
     return load_friction_laws()
 
 

@@ -63,7 +63,7 @@ def _block(doc: str, name: str) -> str:
 
 def test_the_docs_blocks_of_the_correction_are_rendered_from_the_stored_runs():
     """A correction point committed without its docs rebuilt fails here (run
-    ``python scripts/lubrication_fix_tables.py --docs docs/dem.md``)."""
+    ``python granmix.reports.readings.lubrication_fix (granmix pipeline run --step docs)``)."""
     from granmix.analysis.lubrication_fix import ST5_KEY, correction_markdown
     from granmix.dem.rerun import correction_comparison
 

@@ -212,7 +212,7 @@ def test_a_full_disk_or_a_busy_folder_is_one_line_exit_2_and_leaves_nothing_half
 def test_an_unexpected_os_error_is_not_passed_off_as_the_users(monkeypatch):
     import errno
 
-    from granmix import cli
+    from granmix.cli import entry as cli
 
     assert not cli._is_user_error(OSError(errno.EIO, "Input/output error"))
     assert cli._is_user_error(OSError(errno.ENAMETOOLONG, "File name too long"))

@@ -7,6 +7,7 @@ import re
 import pytest
 
 from granmix.fitting import calibrate
+from granmix.pipeline.compare import same_within_sampling_error
 from granmix.reports import make_report
 
 from ..fitting.test_calibration import config, synthetic_root  # noqa: F401
@@ -89,35 +90,6 @@ def _check_paired_c_eta_against_the_exact_marginal(results):
             assert abs(at - p) < tol, (c_eta, p, at, tol)
 
 
-_NUMBER = re.compile(r"[-+]?\d+(?:\.\d+)?(?:e[-+]?\d+)?")
-
-
-def same_within_sampling_error(a: str, b: str, rel: float = 0.05, abs_: float = 0.02, points: float = 2.5) -> bool:
-    """Whether two texts say the same with numbers equal to within ``rel`` (relative) plus ``abs_``.
-
-    The tolerance is that of a posterior's summaries from another chain of the same length: a median or
-    an HDI bound moves by a few tenths of a percent, an effective sample size or a p-value by more. A
-    number given in percent (a chain's distance from an exact value, say) is itself Monte Carlo error,
-    and is compared to within ``points`` percentage points.
-    """
-    words_a, words_b = _NUMBER.split(a), _NUMBER.split(b)
-    if words_a != words_b:
-        return False
-    # a number is in percent if "%" follows it, or if it is an item of a list "x, y and z %"
-    n = len(words_a) - 1
-    pct, listed = [False] * n, [False] * n
-    for i in range(n - 1, -1, -1):
-        after = words_a[i + 1]
-        nxt = i + 1 < n and pct[i + 1]
-        listed[i] = after in (" and ", ", and ") and nxt or (after == ", " and i + 1 < n and listed[i + 1])
-        pct[i] = after.lstrip().startswith("%") or listed[i]
-    for i, (x, y) in enumerate(zip(map(float, _NUMBER.findall(a)), map(float, _NUMBER.findall(b)))):
-        tol = points if pct[i] else rel * max(abs(x), abs(y)) + abs_
-        if abs(x - y) > tol:
-            return False
-    return True
-
-
 def test_the_readme_comparison_tells_a_changed_word_or_a_moved_number_from_sampling_noise():
     said = "a0_dry = 0.2079, 95 % HDI [0.1986, 0.2182] (posterior median; identified)"
     assert same_within_sampling_error(said, "a0_dry = 0.208, 95 % HDI [0.1986, 0.2187] (posterior median; identified)")
@@ -128,7 +100,10 @@ def test_the_readme_comparison_tells_a_changed_word_or_a_moved_number_from_sampl
     assert not same_within_sampling_error(chain, chain.replace("-3.0 %", "-9.0 %"))
 
 
-def test_main_job_runs_on_the_shipped_data_and_writes_the_report(tmp_path, capsys):
+def test_main_job_runs_on_the_shipped_data_and_reproduces_the_stored_run_within_sampling_error(tmp_path, capsys):
+    """The README's first command end to end (about 40 s): the report, the shipped calibration's
+    convergence and exact-marginal check, ``validate``, and the run against the one the README renders
+    from (``docs/run/``): words exactly, numbers within a chain's Monte Carlo error."""
     import json
 
     from granmix.cli import main
@@ -174,42 +149,35 @@ def test_main_job_runs_on_the_shipped_data_and_writes_the_report(tmp_path, capsy
     ranked = [line for line in out["summary"] if "PSIS-LOO elpd" in line]
     assert {line.split(",")[0] for line in ranked} == {"dry", "saturated"}
     assert all(line.count(" > ") >= 2 for line in ranked)  # three rheologies each
-    # the README's result block is what this run printed (written by scripts/readme_blocks.py)
+    # the README renders from the products its run stored in docs/run/ (tests/test_docs_readings.py, exact);
+    # this run says the same as that stored run, its words exactly and its numbers within the sampler's
+    # Monte Carlo error: a chain's random path depends on the libraries' versions and the machine
     from pathlib import Path
 
-    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
-    block = readme.split("<!-- run-summary")[1].split("<!-- /run-summary -->")[0]
-    printed = block.split("```")[1].strip().splitlines()
-    # the words are the run's, the numbers its within the sampler's Monte Carlo error: a chain's random
-    # path depends on the libraries' versions and the machine, so the digits are not pinned
-    assert len(printed) == len(out["summary"]), "README.md is stale: run python scripts/pipeline.py --step readme"
-    for said, ran in zip(printed, out["summary"]):
-        assert same_within_sampling_error(said, ran), f"README.md is stale ({said!r} against {ran!r})"
-    # and its reading of the run (a0 against Table 1, C_eta, Boyer's frame) is written from this run's files
-    import importlib.util
+    from granmix.pipeline import steps
+    from granmix.reports.readings import readme as rb
 
-    spec = importlib.util.spec_from_file_location(
-        "readme_blocks", Path(__file__).resolve().parents[2] / "scripts/readme_blocks.py"
+    root = Path(__file__).resolve().parents[2]
+    diffs = steps.run_differences(out, root)
+    assert not diffs, "docs/run/ is stale: run granmix pipeline run --step readme\n" + "\n".join(diffs)
+    stored = steps.readme_blocks_from_products(root / steps.RUN_PRODUCTS)
+    # its reading of the run (a0 against Table 1, C_eta, Boyer's frame) is written from this run's files
+    assert same_within_sampling_error(stored["run-reading"].strip(), rb.reading_block(out, tmp_path / "rep").strip()), (
+        "docs/run/'s reading is stale"
     )
-    rb = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(rb)
-    reading = readme.split("<!-- run-reading")[1].split("-->", 1)[1].split("<!-- /run-reading -->")[0]
     # the C_eta headline as the README states it is the run's stored one (no sampling in it: exact)
-    stored = json.loads((tmp_path / "rep-results" / "summary.json").read_text())["c_eta"]["liquid_slope"]
-    h = stored["headline"]
+    stored_ce = json.loads((tmp_path / "rep-results" / "summary.json").read_text())["c_eta"]["liquid_slope"]
+    h = stored_ce["headline"]
     if h["basis"] == "one value":
-        assert f"`C_eta = {h['value']:.0f} +- {h['err']:.0f}`" in reading, "README.md's C_eta headline is stale"
+        assert f"`C_eta = {h['value']:.0f} +- {h['err']:.0f}`" in stored["run-reading"], "C_eta headline is stale"
     else:  # a trend in nu: each concentration's value, as the run stored it
-        per_nu = ", ".join(f"{r['C_eta']:.0f} +- {r['C_eta_err']:.0f}" for r in stored["per_nu"])
-        assert f"`C_eta` = {per_nu} at `nu`" in reading, "README.md's C_eta headline is stale"
+        per_nu = ", ".join(f"{r['C_eta']:.0f} +- {r['C_eta_err']:.0f}" for r in stored_ce["per_nu"])
+        assert f"`C_eta` = {per_nu} at `nu`" in stored["run-reading"], "C_eta headline is stale"
     # the LOO margins are each named: over the runner-up, and over the paper's model where it is neither
-    for line in (x for x in printed if "PSIS-LOO elpd" in x and "ranks first by" in x):
+    for line in (x for x in out["summary"] if "PSIS-LOO elpd" in x and "ranks first by" in x):
         assert "(the runner-up)" in line
         order = [part.split(" (")[0].split()[-1] for part in line.split("elpd ")[1].split(";")[0].split(" > ")]
         assert ("over the paper's model by" in line) == ("paper" in order[2:]), line
-    assert same_within_sampling_error(reading.strip(), rb.reading_block(out, tmp_path / "rep").strip()), (
-        "README.md's reading is stale"
-    )
     # the run's stage times: the comparison is part of the calibration, and the stages add up to the run
     st = out["stage_times_s"]
     assert 0 < st["rheology_comparison"] <= st["calibration"]
@@ -217,7 +185,7 @@ def test_main_job_runs_on_the_shipped_data_and_writes_the_report(tmp_path, capsy
     assert out["machine"]["cores"] == os.cpu_count()  # the machine it ran on, this one
     assert math.isfinite(out["machine"]["load_average_1min"])
     # the README's run-time sentence has the form the script writes (its numbers are another run's)
-    said = readme.split("<!-- run-time")[1].split("-->", 1)[1].split("<!-- /run-time -->")[0].strip()
+    said = stored["run-time"].strip()
 
     def form(text):  # numbers, and a time's unit (seconds under a minute), replaced
         return re.sub(r"\d+(\.\d+)?( min\b| s\b)?", "N", text)
@@ -231,7 +199,7 @@ def test_main_job_runs_on_the_shipped_data_and_writes_the_report(tmp_path, capsy
     # the viscous map's eta_v and alpha per nu (the compare group reads its datasets)
     for table in ("acceptance", "dem_vs_literature", "viscous_map"):
         assert f"id='{table}'" in text or f'id="{table}"' in text, table
-    # `granmix validate` (granmix.validation.cli) rescores the results folder: the same scores, written
+    # `granmix validate` (granmix.cli.validation) rescores the results folder: the same scores, written
     # through a temporary file that does not stay behind
     import io
 

@@ -2,7 +2,7 @@
 # protocol of granmix-dem-dry, e_n = 0.7, 1000 spheres, diameters 1 +- 5 %), each dataset's
 # nu_c at the jamming point MEASURED on its own low-rate pressure (friction_series in its
 # metadata) and its tan_phi_ss the measured quasi-static stress ratio. Points above nu_c at
-# gammadot* < 1e-2, as in the default config. Written by scripts/build_friction_datasets.py
+# gammadot* < 1e-2, as in the default config. Written by granmix.pipeline.build.friction
 # (frictions whose nu_J is not measured yet, or lies at or above 0.64, are left out: listed
 # below). Table 1's a0 = 0.20 (mu = 0.5, monodisperse, Chialvo et al. 2012) is like for like;
 # its 0.25 at mu = 1 is for Ness & Sun's bidisperse 1 : 1.4 packing and is NOT a reference for

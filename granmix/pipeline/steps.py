@@ -1,0 +1,627 @@
+"""One road from the campaigns to every shipped number: the declared build steps (``granmix pipeline``).
+
+=============  ======================================================================================
+``tabulated``  the Chialvo & Sundaresan (2013) tables, from the copies the datasets keep in ``source/``
+``laws``       the published-law dataset (Boyer et al. 2011) and the empty digitised slots
+``boyer``      Boyer et al. (2011) Fig. 3(b), 51 points digitised by a third party, from their kept copy
+``dry``        ``granmix-dem-dry`` and ``granmix-dem-lubricated`` from their campaigns (drift flags)
+``friction``   the friction series ``granmix-dem-dry-mu*`` and the ``friction`` config
+``suspension`` the saturated reference, its paired runs and acceptance checks
+``ceta``       the ``C_eta`` campaigns: the eq (40) runs at the paper's ``eta0*``, checks, pairs, slope
+``viscous``    the viscous map (``granmix-dem-viscous-*``): ``eta_v``, ``alpha`` per ``nu``, softness test
+``seed-scale`` the seed-to-seed factors of the DEM errors, ``granmix/data/dem_seed_scale.json``
+``laws-fit``   calibrates the ``friction`` config and ships ``granmix/data/friction_laws.json``
+``docs``       the generated blocks of ``docs/dem.md`` (:mod:`granmix.reports.readings`)
+``readme``     the README's result blocks, ``docs/run/`` (the products they read) and the figures
+               ``docs/`` shows, from one ``granmix run`` on the shipped data; and the benchmark sentences
+=============  ======================================================================================
+
+Each :class:`Step` declares its data inputs and its outputs (globs under the checkout) and the
+modules it runs. Its code inputs are those modules' import closure
+(:func:`granmix.pipeline.closure.import_closure`), computed, not listed. The order is derived: a
+step runs after every step whose outputs it reads. A step runs when the content hash of its inputs
+differs from what ``.pipeline-stamps.json`` recorded when it last ran (or with ``--force``).
+``check`` rebuilds a step into a temporary place and compares it with what is committed.
+
+Why not Make, nox or doit: a clone sets every file's time to the clone's, so timestamps cannot say
+what changed, and the stamps here are content hashes of declared inputs; doit could hold the same
+declarations, but its checks would still be these functions, and it would be one more dependency
+of a package whose users never run the pipeline.
+"""
+
+from __future__ import annotations
+
+import fnmatch
+import hashlib
+import importlib
+import json
+import shutil
+import subprocess
+import sys
+import tempfile
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from granmix._atomic import write_text_atomic
+from granmix._errors import GranmixError
+from granmix._repository import ROOT, require_checkout
+from granmix.pipeline.blocks import read_block, replace_block
+from granmix.pipeline.closure import import_closure
+from granmix.pipeline.compare import compare_dataset, json_differences, same_within_sampling_error
+
+DATASETS = "granmix/data/datasets"
+STAMPS = ".pipeline-stamps.json"
+
+
+@dataclass(frozen=True)
+class Step:
+    """A build step: what it reads, what it writes, and the code that does it.
+
+    Parameters
+    ----------
+    name : str
+        The step's name (``granmix pipeline run --step NAME``).
+    doc : str
+        What it builds, in one line.
+    modules : tuple of str
+        The modules it runs; their import closure is part of its inputs.
+    inputs : tuple of str
+        Globs (under the checkout) of the data files it reads.
+    outputs : tuple of str
+        Globs of the files it writes. A step never reads its own outputs.
+    run : callable
+        ``run(root)`` writes the outputs into the checkout at ``root``.
+    check : callable
+        ``check(root)`` rebuilds the outputs somewhere temporary and returns the differences from
+        the committed ones (an empty list: the checkout is what its inputs give).
+    """
+
+    name: str
+    doc: str
+    modules: tuple[str, ...]
+    inputs: tuple[str, ...]
+    outputs: tuple[str, ...]
+    run: Callable[[Path], None] = field(repr=False)
+    check: Callable[[Path], list[str]] = field(repr=False)
+
+    def input_files(self, root: Path = ROOT) -> list[Path]:
+        """Every file the step reads: its data inputs and the source of the modules it runs."""
+        files = {p for g in self.inputs for p in root.glob(g) if p.is_file()}
+        files |= import_closure(self.modules)
+        return sorted(files)
+
+    def output_files(self, root: Path = ROOT) -> list[Path]:
+        """The files the step's outputs name that exist now."""
+        return sorted({p for g in self.outputs for p in root.glob(g) if p.is_file()})
+
+    def inputs_hash(self, root: Path = ROOT) -> str:
+        """Content hash of the step's inputs (file names relative to the package's checkout, and bytes)."""
+        h = hashlib.sha256()
+        for p in self.input_files(root):
+            try:
+                name = p.relative_to(root)
+            except ValueError:  # a module of the package installed elsewhere than ``root``
+                name = p.relative_to(ROOT)
+            h.update(str(name).encode())
+            h.update(p.read_bytes())
+        return h.hexdigest()[:16]
+
+
+# --- the data steps: each runs a module of granmix.pipeline.build ----------------------------------
+
+
+def _build(module: str) -> Callable[[list[str]], int]:
+    return importlib.import_module(f"granmix.pipeline.build.{module}").main
+
+
+#: data step -> (build module, the arguments naming where it writes its side files, given a folder)
+_SIDE_ARGS: dict[str, Callable[[Path], list[str]]] = {
+    "friction": lambda side: ["--config-out", str(side / "friction.yaml")],
+    "suspension": lambda side: ["--acceptance-out", str(side / "acceptance.json")],
+    "ceta": lambda side: ["--checks-out", str(side / "checks.json")],
+    "viscous": lambda side: ["--map-out", str(side / "map.json")],
+}
+#: data step -> its side file (rebuilt under this name in the check's side folder) and the committed one
+_SIDE_FILES = {
+    "friction": ("friction.yaml", "granmix/fitting/configs/friction.yaml"),
+    "suspension": ("acceptance.json", "campaigns/suspension/acceptance.json"),
+    "ceta": ("checks.json", "campaigns/ceta/checks.json"),
+    "viscous": ("map.json", "campaigns/viscous/map.json"),
+}
+
+
+def _data_argv(step: str, out: Path, side: Path | None) -> list[str]:
+    argv = ["--out", str(out)]
+    if side is not None and step in _SIDE_ARGS:
+        argv += _SIDE_ARGS[step](side)
+    return argv
+
+
+def _data_run(step: str, module: str) -> Callable[[Path], None]:
+    def run(root: Path) -> None:
+        _build(module)(_data_argv(step, root / DATASETS, None))
+
+    return run
+
+
+def _rebuild_all_data(root: Path, tmp: Path) -> tuple[Path, Path]:
+    """Every data step rebuilt, in order, into one folder (later steps read earlier steps' datasets)."""
+    out, side = tmp / "datasets", tmp / "side"
+    out.mkdir()
+    side.mkdir()
+    for s in ordered(root):
+        if s.name in DATA_MODULES:
+            (side / s.name).mkdir()
+            _build(DATA_MODULES[s.name])(_data_argv(s.name, out, side / s.name))
+    return out, side
+
+
+def _data_check(step: str) -> Callable[[Path], list[str]]:
+    def check(root: Path) -> list[str]:
+        with tempfile.TemporaryDirectory() as tmp:
+            out, side = _rebuild_all_data(root, Path(tmp))
+            built = _step(step).outputs
+            diffs: list[str] = []
+            for d in sorted(p for p in out.iterdir() if p.is_dir() and not p.name.startswith(".")):
+                rel = f"{DATASETS}/{d.name}/metadata.json"
+                if any(fnmatch.fnmatch(rel, g) for g in built):
+                    diffs += compare_dataset(d, root / DATASETS / d.name)
+            if step in _SIDE_FILES:
+                name, committed = _SIDE_FILES[step]
+                if (side / step / name).read_text() != (root / committed).read_text():
+                    diffs.append(f"{committed}: differs from its rebuild")
+            return diffs
+
+    return check
+
+
+def check_all_data(root: Path = ROOT) -> list[str]:
+    """Every data step rebuilt once into a temporary folder: the differences from the committed data."""
+    diffs: list[str] = []
+    with tempfile.TemporaryDirectory() as tmp:
+        out, side = _rebuild_all_data(root, Path(tmp))
+        for d in sorted(p for p in out.iterdir() if p.is_dir() and not p.name.startswith(".")):
+            diffs += compare_dataset(d, root / DATASETS / d.name)
+        for step, (name, committed) in _SIDE_FILES.items():
+            if (side / step / name).read_text() != (root / committed).read_text():
+                diffs.append(f"{committed}: differs from its rebuild")
+    return diffs
+
+
+# --- the derived steps ------------------------------------------------------------------------------
+
+
+def _seed_scale_run(root: Path) -> None:
+    if _build("seed_scale")(["--out", str(root / "granmix/data/dem_seed_scale.json")]) != 0:
+        raise GranmixError("seed-scale: the datasets disagree on the seed factor (see above)")
+
+
+def _seed_scale_check(root: Path) -> list[str]:
+    from granmix.pipeline.build.seed_scale import seed_scale_document
+
+    shipped = json.loads((root / "granmix/data/dem_seed_scale.json").read_text())
+    diffs: list[str] = []
+    json_differences(json.loads(json.dumps(seed_scale_document())), shipped, "granmix/data/dem_seed_scale.json", diffs)
+    return diffs
+
+
+def _laws_fit_document(root: Path, tmp: Path) -> dict:
+    res = tmp / "friction-results"
+    subprocess.run([sys.executable, "-m", "granmix", "--quiet", "calibrate", "friction", "--out", str(res)], check=True)
+    out = tmp / "friction_laws.json"
+    _build("friction_laws")([str(res), "--out", str(out)])
+    return json.loads(out.read_text())
+
+
+def _laws_fit_run(root: Path) -> None:
+    with tempfile.TemporaryDirectory() as tmp:
+        res = Path(tmp) / "friction-results"
+        subprocess.run([sys.executable, "-m", "granmix", "calibrate", "friction", "--out", str(res)], check=True)
+        _build("friction_laws")([str(res), "--out", str(root / "granmix/data/friction_laws.json")])
+
+
+def _numbers_within(a: object, b: object, path: str, out: list[str], rel: float) -> None:
+    """``out`` gets each place where two JSON documents differ by more than ``rel`` (relative)."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        for k in sorted(set(a) | set(b)):
+            if k not in a or k not in b:
+                out.append(f"{path}.{k}: only in {'the rebuild' if k in a else 'the committed file'}")
+            else:
+                _numbers_within(a[k], b[k], f"{path}.{k}", out, rel)
+    elif isinstance(a, list) and isinstance(b, list) and len(a) == len(b):
+        for i, (x, y) in enumerate(zip(a, b)):
+            _numbers_within(x, y, f"{path}[{i}]", out, rel)
+    elif isinstance(a, (int, float)) and isinstance(b, (int, float)) and not isinstance(a, bool):
+        if abs(a - b) > rel * max(abs(a), abs(b)) + 1e-12:
+            out.append(f"{path}: {a!r} rebuilt, {b!r} committed")
+    elif a != b:
+        out.append(f"{path}: {a!r} rebuilt, {b!r} committed")
+
+
+#: the friction laws come from a sampled posterior: another machine's chain moves them by its
+#: Monte Carlo error, a few tenths of a percent of a fitted constant
+LAWS_FIT_TOLERANCE = 0.02
+
+
+def _laws_fit_check(root: Path) -> list[str]:
+    with tempfile.TemporaryDirectory() as tmp:
+        new = _laws_fit_document(root, Path(tmp))
+    old = json.loads((root / "granmix/data/friction_laws.json").read_text())
+    diffs: list[str] = []
+    _numbers_within(new, old, "granmix/data/friction_laws.json", diffs, LAWS_FIT_TOLERANCE)
+    return diffs
+
+
+#: the reading modules that write blocks of ``docs/dem.md``, in the order they are written
+DOCS_READINGS = (
+    "friction",
+    "suspension",
+    "c_eta",
+    "viscous",
+    "reruns",
+    "priors",
+    "lubricated",
+    "lubrication_fix",
+)
+
+
+def _docs_blocks() -> dict[str, str]:
+    blocks: dict[str, str] = {}
+    for name in DOCS_READINGS:
+        module = importlib.import_module(f"granmix.reports.readings.{name}")
+        blocks |= {block: make() for block, make in module.DOCS_BLOCKS.items()}
+    return blocks
+
+
+def _docs_run(root: Path) -> None:
+    for block, text in _docs_blocks().items():
+        replace_block(root / "docs/dem.md", block, text)
+
+
+def _docs_check(root: Path) -> list[str]:
+    doc = root / "docs/dem.md"
+    return [
+        f"docs/dem.md: block {block} differs from what the shipped data give"
+        for block, text in _docs_blocks().items()
+        if read_block(doc, block) != text.strip()
+    ]
+
+
+#: where the readme step keeps the products of its run that the README's blocks read
+RUN_PRODUCTS = "docs/run"
+#: the results files of the run the README reads (beside ``run.json``, what ``granmix run --json`` printed)
+RUN_RESULT_FILES = ("summary.json", "identifiability.csv", "c_eta_eq40_decomposition.csv")
+#: the report files of the run it reads
+RUN_REPORT_FILES = ("boyer_frame_scores.csv",)
+#: report figure -> its copy in ``docs/`` that the README shows
+README_FIGURES = {
+    "flow_curves_granmix-dem-dry.png": "flow_curves_dry.png",
+    "suspension_acceptance.png": "suspension_acceptance.png",
+    "paired_differences.png": "paired_differences.png",
+    "c_eta_estimators.png": "c_eta_estimators.png",
+}
+
+
+def main_job(out: Path) -> dict:
+    """``granmix run --json`` on the shipped data into ``out``: what it printed."""
+    proc = subprocess.run(
+        [sys.executable, "-m", "granmix", "--quiet", "run", "--out", str(out), "--json"],
+        check=True,
+        capture_output=True,
+        text=True,
+    )
+    return json.loads(proc.stdout)
+
+
+def store_run_products(doc: dict, out: Path, products: Path) -> None:
+    """Copy what the README's blocks read of one run (``doc`` printed, ``out`` written) into ``products``:
+    ``run.json`` with its results folder renamed ``results``, and the files it names. Written into a
+    sibling first and swapped in, so a killed step leaves the old products or the new, whole.
+    """
+    tmp = products.with_name(products.name + ".tmp")
+    if tmp.exists():
+        shutil.rmtree(tmp)
+    (tmp / "results").mkdir(parents=True)
+    results = Path(doc["results"])
+    for name in RUN_RESULT_FILES:
+        if (results / name).exists():
+            shutil.copy(results / name, tmp / "results" / name)
+    for name in RUN_REPORT_FILES:
+        if (out / name).exists():
+            shutil.copy(out / name, tmp / name)
+    stored = dict(doc, results="results")
+    (tmp / "run.json").write_text(json.dumps(stored, indent=1, sort_keys=True) + "\n")
+    old = products.with_name(products.name + ".old")
+    if products.exists():
+        products.rename(old)
+    tmp.rename(products)
+    if old.exists():
+        shutil.rmtree(old)
+
+
+def readme_blocks_from_products(products: Path) -> dict[str, str]:
+    """The README's blocks as the stored products of its run give them (and the benchmark records)."""
+    from granmix.reports.readings.benchmarks import README_BLOCKS
+    from granmix.reports.readings.readme import readme_blocks
+
+    doc = json.loads((products / "run.json").read_text())
+    doc["results"] = str(products / doc["results"])
+    return readme_blocks(doc, products) | {block: make() for block, make in README_BLOCKS.items()}
+
+
+def _readme_run(root: Path) -> None:
+    products = root / RUN_PRODUCTS
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "rep"
+        doc = main_job(out)
+        store_run_products(doc, out, products)
+        for src, dst in README_FIGURES.items():
+            if (out / "figures" / src).exists():
+                shutil.copy(out / "figures" / src, root / "docs" / dst)
+    for block, text in readme_blocks_from_products(products).items():
+        replace_block(root / "README.md", block, text)
+    print(f"README.md: the run's blocks written from {RUN_PRODUCTS}; figures copied to docs/")
+
+
+def readme_differences(root: Path = ROOT) -> list[str]:
+    """Where the README's blocks are not what the stored products of its run give (exact: no sampling)."""
+    readme = root / "README.md"
+    return [
+        f"README.md: block {block} is not what {RUN_PRODUCTS} gives"
+        for block, text in readme_blocks_from_products(root / RUN_PRODUCTS).items()
+        if read_block(readme, block) != text.strip()
+    ]
+
+
+def run_differences(doc: dict, root: Path = ROOT) -> list[str]:
+    """Where a new run (``doc``, what ``granmix run --json`` printed) says other than the stored one,
+    beyond a chain's Monte Carlo error (:func:`granmix.pipeline.compare.same_within_sampling_error`).
+    """
+    stored = json.loads((root / RUN_PRODUCTS / "run.json").read_text())["summary"]
+    if len(stored) != len(doc["summary"]):
+        return [f"{RUN_PRODUCTS}/run.json: {len(stored)} summary lines stored, the run printed {len(doc['summary'])}"]
+    return [
+        f"{RUN_PRODUCTS}/run.json: {said!r} stored, {ran!r} run"
+        for said, ran in zip(stored, doc["summary"])
+        if not same_within_sampling_error(said, ran)
+    ]
+
+
+def _readme_check(root: Path) -> list[str]:
+    with tempfile.TemporaryDirectory() as tmp:
+        doc = main_job(Path(tmp) / "rep")
+    return readme_differences(root) + run_differences(doc, root)
+
+
+# --- the declarations --------------------------------------------------------------------------------
+
+#: data step -> its build module under granmix.pipeline.build
+DATA_MODULES = {
+    "tabulated": "tabulated",
+    "laws": "laws",
+    "boyer": "boyer",
+    "dry": "dry",
+    "friction": "friction",
+    "suspension": "suspension",
+    "ceta": "ceta",
+    "viscous": "viscous",
+}
+
+
+def _campaigns(*names: str) -> tuple[str, ...]:
+    return tuple(g for n in names for g in (f"campaigns/{n}/campaign.json", f"campaigns/{n}/points/*.json"))
+
+
+def _data(name: str, doc: str, inputs: tuple[str, ...], outputs: tuple[str, ...]) -> Step:
+    return Step(
+        name,
+        doc,
+        (f"granmix.pipeline.build.{DATA_MODULES[name]}",),
+        inputs,
+        outputs,
+        _data_run(name, DATA_MODULES[name]),
+        _data_check(name),
+    )
+
+
+def _dataset_files(*patterns: str) -> tuple[str, ...]:
+    return tuple(f"{DATASETS}/{p}/{f}" for p in patterns for f in ("metadata.json", "data.csv"))
+
+
+STEPS: tuple[Step, ...] = (
+    _data(
+        "tabulated",
+        "the Chialvo & Sundaresan (2013) tables, from their kept copies",
+        (f"{DATASETS}/chialvo-sundaresan-2013-*/source/*",),
+        _dataset_files("chialvo-sundaresan-2013-*"),
+    ),
+    _data(
+        "laws",
+        "the published-law dataset (Boyer et al. 2011) and the empty digitised slots",
+        (),
+        _dataset_files("boyer-2011-law", "chialvo-2012-*", "ness-sun-2015-*", "fall-2010-*"),
+    ),
+    _data(
+        "boyer",
+        "Boyer et al. (2011) Fig. 3(b), digitised by a third party, from its kept copy",
+        (f"{DATASETS}/boyer-2011-fig3b/source/*",),
+        _dataset_files("boyer-2011-fig3b"),
+    ),
+    _data(
+        "dry",
+        "granmix-dem-dry and granmix-dem-lubricated from their campaigns (drift flags)",
+        _campaigns("dry", "lubricated", "dry-v6", "lubricated-v6")
+        + ("campaigns/dry/kept.json", "campaigns/lubricated/kept.json"),
+        _dataset_files("granmix-dem-dry", "granmix-dem-lubricated"),
+    ),
+    _data(
+        "friction",
+        "the friction series granmix-dem-dry-mu* and the friction config",
+        _campaigns("friction", "friction-v6"),
+        _dataset_files("granmix-dem-dry-mu*") + ("granmix/fitting/configs/friction.yaml",),
+    ),
+    _data(
+        "suspension",
+        "the saturated reference, its paired runs and acceptance checks",
+        _campaigns("suspension", "suspension-v6"),
+        _dataset_files(
+            "granmix-dem-bidisperse-dry",
+            "granmix-dem-ns2015*",
+            "granmix-dem-paired-*",
+        )
+        + ("campaigns/suspension/acceptance.json",),
+    ),
+    _data(
+        "ceta",
+        "the C_eta campaigns: eq (40) runs at the paper's eta0*, checks, pairs, the slope campaign",
+        _campaigns("ceta", "ceta-slope", "suspension", "suspension-v6"),
+        _dataset_files("granmix-dem-ceta-*", "granmix-dem-eq40-*") + ("campaigns/ceta/checks.json",),
+    ),
+    _data(
+        "viscous",
+        "the viscous map: eta_v and alpha per nu, and the softness test",
+        _campaigns("viscous") + _dataset_files("granmix-dem-bidisperse-dry"),
+        _dataset_files("granmix-dem-viscous-*") + ("campaigns/viscous/map.json",),
+    ),
+    Step(
+        "seed-scale",
+        "the seed-to-seed factors of the DEM errors",
+        ("granmix.pipeline.build.seed_scale",),
+        (f"{DATASETS}/granmix-dem-*/data.csv",),
+        ("granmix/data/dem_seed_scale.json",),
+        _seed_scale_run,
+        _seed_scale_check,
+    ),
+    Step(
+        "laws-fit",
+        "calibrates the friction config and ships the friction laws",
+        ("granmix.pipeline.build.friction_laws", "granmix.cli"),
+        (
+            "granmix/data/dem_seed_scale.json",
+            f"{DATASETS}/granmix-dem-dry*/data.csv",
+            f"{DATASETS}/granmix-dem-dry*/metadata.json",
+            "granmix/fitting/configs/friction.yaml",
+        ),
+        ("granmix/data/friction_laws.json",),
+        _laws_fit_run,
+        _laws_fit_check,
+    ),
+    Step(
+        "docs",
+        "the generated blocks of docs/dem.md",
+        ("granmix.pipeline.steps",) + tuple(f"granmix.reports.readings.{m}" for m in DOCS_READINGS),
+        (
+            "granmix/data/dem_seed_scale.json",
+            "granmix/data/friction_laws.json",
+            f"{DATASETS}/*/metadata.json",
+            f"{DATASETS}/*/data.csv",
+            "granmix/fitting/configs/*.yaml",
+            "campaigns/*/campaign.json",
+            "campaigns/*/points/*.json",
+            "campaigns/*/checks.json",
+            "campaigns/checks/*.json",
+        ),
+        ("docs/dem.md",),
+        _docs_run,
+        _docs_check,
+    ),
+    Step(
+        "readme",
+        "the README's run blocks and docs/run/, from one granmix run; the benchmark sentences",
+        (
+            "granmix.cli",
+            "granmix.pipeline.steps",
+            "granmix.reports.readings.readme",
+            "granmix.reports.readings.benchmarks",
+        ),
+        (
+            "granmix/data/dem_seed_scale.json",
+            "granmix/data/friction_laws.json",
+            f"{DATASETS}/*/metadata.json",
+            f"{DATASETS}/*/data.csv",
+            "granmix/fitting/configs/*.yaml",
+            "campaigns/ceta/checks.json",
+            "benchmarks/results/*.json",
+        ),
+        ("README.md", f"{RUN_PRODUCTS}/*", f"{RUN_PRODUCTS}/results/*")
+        + tuple(f"docs/{d}" for d in README_FIGURES.values()),
+        _readme_run,
+        _readme_check,
+    ),
+)
+
+
+def _step(name: str) -> Step:
+    for s in STEPS:
+        if s.name == name:
+            return s
+    raise GranmixError(f"no pipeline step {name!r}; the steps are {', '.join(s.name for s in STEPS)}")
+
+
+def _reads(after: Step, before: Step, root: Path) -> bool:
+    """Whether ``after`` reads a file ``before`` writes (the globs matched against each other's files)."""
+    written = {str(p.relative_to(root)) for p in before.output_files(root)}
+    return any(fnmatch.fnmatch(f, g) for f in written for g in after.inputs)
+
+
+def ordered(root: Path = ROOT) -> list[Step]:
+    """The steps in an order where each comes after every step whose outputs it reads; among steps free
+    to go, the order of declaration. A cycle, or a step that reads its own outputs, is an error.
+    """
+    for s in STEPS:
+        if _reads(s, s, root):
+            raise GranmixError(f"pipeline step {s.name} reads its own outputs")
+    needs = {s.name: {t.name for t in STEPS if t is not s and _reads(s, t, root)} for s in STEPS}
+    done: list[Step] = []
+    while len(done) < len(STEPS):
+        ready = [s for s in STEPS if s not in done and needs[s.name] <= {d.name for d in done}]
+        if not ready:
+            left = [s.name for s in STEPS if s not in done]
+            raise GranmixError(f"pipeline steps {', '.join(left)} read each other's outputs (a cycle)")
+        done.append(ready[0])
+    return done
+
+
+def stamps(root: Path = ROOT) -> dict[str, str]:
+    """The inputs hash each step had when it last ran."""
+    path = root / STAMPS
+    return json.loads(path.read_text()) if path.exists() else {}
+
+
+def status(root: Path = ROOT) -> list[tuple[Step, bool]]:
+    """Each step, in order, and whether it is up to date (its inputs are what they were when it ran)."""
+    done = stamps(root)
+    return [(s, done.get(s.name) == s.inputs_hash(root)) for s in ordered(root)]
+
+
+def run(root: Path = ROOT, step: str | None = None, force: bool = False) -> list[str]:
+    """Run the steps whose inputs changed (all with ``force``; only ``step`` if named): the names run."""
+    require_checkout(root)
+    chosen = [_step(step)] if step else ordered(root)
+    ran = []
+    for s in chosen:
+        if not (force or step) and stamps(root).get(s.name) == s.inputs_hash(root):
+            print(f"[pipeline] {s.name}: up to date", flush=True)
+            continue
+        print(f"[pipeline] {s.name}", flush=True)
+        s.run(root)
+        done = stamps(root) | {s.name: s.inputs_hash(root)}  # after the step: its outputs feed later ones
+        write_text_atomic(root / STAMPS, json.dumps(done, indent=1, sort_keys=True) + "\n")
+        ran.append(s.name)
+    return ran
+
+
+def check(root: Path = ROOT, step: str | None = None) -> list[str]:
+    """Rebuild ``step`` (or every step) somewhere temporary: the differences from the committed files.
+
+    Without a step, the data steps are rebuilt once, together (each reads the earlier ones).
+    """
+    require_checkout(root)
+    if step:
+        return _step(step).check(root)
+    diffs = check_all_data(root)
+    for s in ordered(root):
+        if s.name not in DATA_MODULES:
+            diffs += s.check(root)
+    return diffs
