@@ -53,12 +53,19 @@ def test_no_part_imports_a_part_above_it():
                 target = name.split(".")[1]
                 if target.startswith("_") or target == "presets" or target == part:
                     continue
+                if target == "products" and part not in ("model", "stats"):
+                    continue  # the declared stored files: beside data, importing no part
                 if target not in allowed:
                     bad.append(f"{rel}: imports {name}")
     for path in (p for p in ROOT.glob("*.py") if p.name != "__main__.py"):  # presets, private helpers
         for name in _imports(path, "granmix"):
             if name.startswith("granmix.") and name.split(".")[1] in {"reports", "pipeline", "cli"}:
                 bad.append(f"{path.relative_to(ROOT.parent)}: imports {name}")
+    bad += [
+        f"granmix/products.py: imports {name}"
+        for name in _imports(ROOT / "products.py", "granmix")
+        if name.startswith("granmix.") and not name.split(".")[1].startswith("_")
+    ]
     assert not bad, "\n".join(bad)
 
 
@@ -256,4 +263,21 @@ def test_no_module_of_the_repository_loads_code_by_file_path_or_edits_the_import
             for ln, line in enumerate(path.read_text().splitlines(), 1):
                 if ("sys.path.insert" in line or "spec_from_file_location" in line) and "line" not in line:
                     bad.append(f"{path.relative_to(repo)}:{ln}")
+    assert not bad, "\n".join(bad)
+
+
+def test_every_stored_file_is_named_only_by_its_declaration():
+    """A results, report or campaign file is named in ``granmix/products.py`` and nowhere else in the
+    package: no module spells its file name as a literal (``"summary.json"``), so a rename or a new
+    required column is made in one place."""
+    from granmix import products
+
+    names = {p.name for p in products.ALL}
+    bad = []
+    for path in sorted(ROOT.rglob("*.py")):
+        if path == ROOT / "products.py":
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Constant) and isinstance(node.value, str) and node.value in names:
+                bad.append(f"{path.relative_to(ROOT.parent)}:{node.lineno} {node.value!r}")
     assert not bad, "\n".join(bad)

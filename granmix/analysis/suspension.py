@@ -75,14 +75,15 @@ BOYER_MIN_DISTANCE = 0.02
 
 
 def suspension_frame(datasets: list[Dataset]) -> pd.DataFrame:
-    """One row per point of the lubricated ``datasets`` (one liquid variant at several ``eta0*``).
+    """One row per point of the lubricated ``datasets`` (one liquid variant at several ``eta0*``: one
+    dataset per liquid, or datasets with an ``eta0_star`` column, each row at its own).
 
     Columns: ``dataset``, ``eta0_star``, ``nu``, ``shear_rate_star``, ``St``, ``eta_r``,
     ``eta_r_sem``, ``T_scaled``, ``T_scaled_sem``, ``steady`` (no ``tau_star`` flag), ``p_star``,
     ``delta_over_hmin`` and ``hardness_source`` (measured, or estimated as the module docstring says).
     """
     frames = []
-    for ds in datasets:
+    for ds in (part for d in datasets for part in d.by_liquid()):
         eta = ds.material.eta0_star
         if not eta > 0:
             raise GranmixError(f"dataset {ds.id!r} has no liquid (eta0* = {eta}): not a suspension reference")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from granmix import products
 from granmix._atomic import FORCE_HELP
 
 
@@ -180,14 +181,14 @@ def cmd_compare(args: argparse.Namespace) -> int:
         try:
             for name, frame in tables.items():
                 write_csv_atomic(frame, tmp / name)
-            write_json_atomic(tmp / "summary.json", summary)
+            write_json_atomic(tmp / products.SUMMARY.name, summary)
             replace_folder(tmp, out, kind="rheology comparison", force=args.force)
         except BaseException:
             import shutil
 
             shutil.rmtree(tmp, ignore_errors=True)
             raise
-    ranking = tables["rheology_comparison.csv"]
+    ranking = tables[products.RHEOLOGY_COMPARISON.name]
     if args.json:
         import json
 

@@ -8,6 +8,7 @@ import os
 import time
 from pathlib import Path
 
+from granmix import products
 from granmix._atomic import FORCE_HELP
 
 _log = logging.getLogger(__name__)
@@ -139,7 +140,12 @@ def cmd_report(args: argparse.Namespace) -> int:
         import json
 
         files = sorted(str(p) for p in Path(out).rglob("*") if p.is_file())
-        print(json.dumps({"report": str(html), "summary": str(Path(out) / "summary.md"), "files": files}, indent=1))
+        print(
+            json.dumps(
+                {"report": str(html), "summary": str(Path(out) / products.REPORT_SUMMARY.name), "files": files},
+                indent=1,
+            )
+        )
         return 0
     print(f"report: {html}")
     return 0

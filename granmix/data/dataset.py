@@ -40,6 +40,7 @@ from pathlib import Path
 
 import numpy as np
 
+from granmix import products
 from granmix._atomic import replace_folder, temporary_sibling
 from granmix._errors import GranmixError
 
@@ -63,8 +64,8 @@ __all__ = [
 ]
 
 #: the seed-to-seed factors of the granmix DEM errors, measured from the shipped datasets by the pipeline
-#: (``granmix.pipeline.build.seed_scale``, :func:`granmix.dem.checks.seed_error_scale`)
-SEED_SCALE_FILE = Path(__file__).resolve().parent / "dem_seed_scale.json"
+#: (``granmix.pipeline.build.seed_scale``, :func:`granmix.analysis.seeds.seed_error_scale`)
+SEED_SCALE_FILE = Path(__file__).resolve().parent / products.SEED_SCALE.name
 
 #: ``tabulated``: other authors' numbers copied from a table they published (not ours, not digitised)
 #: ``user``: a user's own table, imported by ``granmix data import-csv`` (its provenance is the file's hash)
@@ -89,7 +90,12 @@ KNOWN_COLUMNS = {
     "normal_viscosity": ("-", "P_p / (eta_f gammadot)", (0.0, math.inf)),
     "inertial_number": ("-", "I = gammadot d sqrt(rho_p / p)", (0.0, math.inf)),
     "p": ("Pa", "particle pressure", (0.0, math.inf)),
+    # a dataset run at several liquids: each row's eta0 / sqrt(rho_p d k_n); the material then states none
+    "eta0_star": ("-", "the row's liquid viscosity eta0 / sqrt(rho_p d k_n)", (0.0, math.inf)),
 }
+
+#: the selector of the rows at one liquid of a dataset with an ``eta0_star`` column: ``ID[eta0_star=V]``
+ETA0_SELECTOR = "{id}[eta0_star={value:g}]"
 
 #: a pressure-imposed point's rate, by the first of these columns it has (with ``p_star``, or ``p`` in Pa)
 PRESSURE_RATE_COLUMNS = ("inertial_number", "viscous_number", "shear_rate_star")
@@ -127,7 +133,7 @@ class Dataset:
 
     id: str
     metadata: dict
-    table: "object"  # pandas.DataFrame
+    table: pd.DataFrame
     path: Path
 
     @property
@@ -235,6 +241,52 @@ class Dataset:
             raise DatasetError(f"{where}: relative = {rel!r}: expected a finite number > 0 (a fraction, 0.05 for 5 %)")
         return factor * rel * np.abs(table[quantity].to_numpy(dtype=float))
 
+    @property
+    def eta0_star_values(self) -> list[float]:
+        """The liquids the rows were run at: the distinct ``eta0_star`` of the column (sorted), or the
+        material's one value (``[]`` for a dataset with neither).
+        """
+        if self.table is not None and "eta0_star" in self.table:
+            return sorted({float(v) for v in self.table["eta0_star"]})
+        m = self.material
+        return [m.eta0_star] if m is not None else []
+
+    def rows_at_eta0(self, eta0_star: float) -> Dataset:
+        """The rows run at one liquid, as a dataset of their own: its id ``ID[eta0_star=V]``, its material
+        this dataset's with ``eta0`` set. A dataset without an ``eta0_star`` column is returned whole if
+        its material's ``eta0*`` is ``eta0_star``.
+
+        Raises
+        ------
+        DatasetError
+            When no row was run at ``eta0_star`` (the message lists the values there are).
+        """
+        import numpy as np
+
+        values = self.eta0_star_values
+        hit = [v for v in values if math.isclose(v, eta0_star, rel_tol=1e-6)]
+        if not hit:
+            listed = ", ".join(f"{v:g}" for v in values) or "none"
+            raise DatasetError(f"dataset {self.id!r}: no rows at eta0_star = {eta0_star:g} (its values: {listed})")
+        if "eta0_star" not in self.table:
+            return self
+        m = self.material
+        spec = self.metadata.get("material")
+        meta = dict(self.metadata, id=ETA0_SELECTOR.format(id=self.id, value=hit[0]))
+        if m is not None:
+            eta0 = hit[0] * m.viscosity_scale
+            meta["material"] = dict(spec, eta0=eta0) if isinstance(spec, dict) else {"preset": spec, "eta0": eta0}
+        keep = np.isclose(self.table["eta0_star"].to_numpy(float), hit[0], rtol=1e-6, atol=0.0)
+        return Dataset(meta["id"], meta, self.table[keep].reset_index(drop=True), self.path)
+
+    def by_liquid(self) -> list[Dataset]:
+        """One dataset per liquid the rows were run at (:meth:`rows_at_eta0`); ``[self]`` for a dataset of
+        one liquid, or of none.
+        """
+        if self.table is None or "eta0_star" not in self.table:
+            return [self]
+        return [self.rows_at_eta0(v) for v in self.eta0_star_values]
+
     def with_dimensionless(self) -> pd.DataFrame:
         """The table with ``tau_star``/``shear_rate_star`` added from SI columns (or SI from dimensionless)."""
         df = self.table.copy()
@@ -336,6 +388,12 @@ def _check_metadata(meta: dict, path: Path) -> list:
         base = name[:-4] if name.endswith(("_sem", "_err")) else name
         if base in KNOWN_COLUMNS and spec["unit"] != KNOWN_COLUMNS[base][0]:
             problems.append(f"{mp}: column {name!r} has unit {spec['unit']!r}; expected {KNOWN_COLUMNS[base][0]!r}")
+    spec = meta.get("material")
+    if "eta0_star" in (meta.get("columns") or {}) and isinstance(spec, dict) and "eta0" in spec:
+        problems.append(
+            f"{mp}: the liquid's viscosity is given twice, by the column 'eta0_star' and by material.eta0; "
+            "a dataset run at several liquids states it per row only"
+        )
     if "material" in meta and meta["material"] is not None:
         try:
             _ = Dataset(meta.get("id", path.name), meta, None, path).material  # builds it: raises if invalid
@@ -390,7 +448,17 @@ def _read_table(folder: Path, meta: dict):
     seen = {}
     key_cols = [
         c
-        for c in ("series", "nu", "shear_rate_star", "shear_rate", "stokes_number", "seed", "dt_fraction", "replicate")
+        for c in (
+            "series",
+            "nu",
+            "shear_rate_star",
+            "shear_rate",
+            "stokes_number",
+            "eta0_star",
+            "seed",
+            "dt_fraction",
+            "replicate",
+        )
         if c in header
     ]
     for lineno, row in enumerate(rows[1:], start=2):
@@ -523,12 +591,14 @@ def write_dataset(
 
 
 def validate_dataset_folder_named(folder: Path, name: str) -> list:
-    """Validate a (temporary) folder as if it were called ``name``."""
+    """Validate a (temporary) folder as if it were called ``name``: each problem names the file by the
+    folder being written (``name``), not by the temporary one that is removed when the write fails.
+    """
     meta = _read_metadata(folder)
     fake = folder.with_name(name)
     probs = _check_metadata(meta, fake)
     _, tp = _read_table(folder, meta)
-    return [p.replace(str(fake), str(folder)) for p in probs] + tp
+    return probs + [p.replace(str(folder), str(fake)) for p in tp]
 
 
 def _json_num(o):

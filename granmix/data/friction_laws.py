@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from granmix import products
 from granmix._errors import GranmixError
 
 __all__ = [
@@ -33,7 +34,7 @@ __all__ = [
     "law_band",
 ]
 
-LAWS_FILE = Path(__file__).parent / "friction_laws.json"
+LAWS_FILE = products.FRICTION_LAWS.path(Path(__file__).parent)
 _QUANTITIES = {"nu_c": "nu_J", "tan_phi_ss": "tan_phi_ss", "a0": "a0"}
 
 

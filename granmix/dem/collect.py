@@ -392,7 +392,7 @@ def collect_dataset(
                 "kind": "standard uncertainty of what a new seed gives: the column (the standard error of the "
                 "mean of one trajectory) times the seed-to-seed factor of granmix/data/dem_seed_scale.json",
                 "source": _sem_source(df) + "; the factor is measured on every shipped condition run at two or "
-                "more seeds (granmix.dem.checks.seed_error_scale), 1 where the seeds agree with the column",
+                "more seeds (granmix.analysis.seeds.seed_error_scale), 1 where the seeds agree with the column",
             }
             for q in ("tau_star", "p_star", "stress_ratio", "T_star", "T_scaled")
         },

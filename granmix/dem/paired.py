@@ -26,7 +26,7 @@ from .plan import campaign_status, require_undamaged
 from .protocols import PROTOCOLS
 from .records import drift_flags, machine_time_s
 
-__all__ = ["pair_results", "collect_paired_dataset", "PAIR_FIELDS", "direct_C_eta"]
+__all__ = ["pair_results", "collect_paired_dataset", "PAIR_FIELDS"]
 
 #: the StatePoint fields two runs must share to be partners (all but the protocol)
 PAIR_FIELDS = (
@@ -185,7 +185,7 @@ def collect_paired_dataset(
                 "combined) times the seed-to-seed factor of granmix/data/dem_seed_scale.json",
                 "source": "the standard errors of the two runs (by the rule of their campaign, granmix.dem.reduce), "
                 "combined in quadrature; the factor is measured on every shipped condition run at two or more seeds "
-                "(granmix.dem.checks.seed_error_scale), 1 where the seeds agree with the column",
+                "(granmix.analysis.seeds.seed_error_scale), 1 where the seeds agree with the column",
             }
         },
         "licence": "CC-BY-4.0 (granmix reproduction data)",
@@ -209,34 +209,3 @@ def collect_paired_dataset(
         else:
             meta[k] = v
     return write_dataset(Path(out_root) / dataset_id, meta, df)
-
-
-def direct_C_eta(table: pd.DataFrame, eta0_star: float, nu_c: float) -> dict:
-    """``C_eta`` straight from paired differences above ``nu_c``, where eq (36) makes them
-    ``C_eta eta0* gammadot*``: the weighted least-squares slope through the origin,
-    ``sum(x D / u^2) / sum(x^2 / u^2)`` with ``x = eta0* gammadot*``, its standard error
-    ``sum(x^2 / u^2)^(-1/2)`` and the reduced chi-square of the line (a value above 1 says the
-    pairs scatter more than their errors: eq (36)'s constant ``C_eta`` does not hold point to point).
-    Flagged pairs are left out. Independent of the calibration machinery: a cross-check of it.
-    """
-    from ..data.dataset import flagged
-
-    ok = (table["nu"].to_numpy(float) > nu_c) & ~flagged(table, "tau_star")
-    x = eta0_star * table["shear_rate_star"].to_numpy(float)[ok]
-    d = table["delta_tau_star"].to_numpy(float)[ok]
-    u = table["delta_tau_star_sem"].to_numpy(float)[ok]
-    if x.size == 0:
-        return {"n": 0, "note": f"no steady pair above nu_c = {nu_c}"}
-    w = 1.0 / u**2
-    c = float(np.sum(w * x * d) / np.sum(w * x * x))
-    se = float(np.sum(w * x * x) ** -0.5)
-    chi2 = float(np.sum(w * (d - c * x) ** 2))
-    return {
-        "C_eta": c,
-        "C_eta_sem": se,
-        "n": int(x.size),
-        "reduced_chi2": chi2 / max(1, x.size - 1),
-        "nu": sorted(set(np.round(table["nu"].to_numpy(float)[ok], 4).tolist())),
-        "eta0_star": eta0_star,
-        "nu_c": nu_c,
-    }

@@ -30,6 +30,7 @@ import numpy as np
 import pandas as pd
 from numpy.typing import ArrayLike
 
+from granmix import products
 from granmix._errors import GranmixError
 from granmix.data.dataset import Dataset, flagged
 from granmix.model.kinetic_theory import J_jammed_limit
@@ -660,12 +661,12 @@ def c_eta_analysis(spec: dict) -> tuple[dict, dict]:
         pairs = get(eq["paired"]) if eq.get("paired") else None
         if lub is not None and not lub.is_empty:
             table, s = eq40_estimators(lub, pairs if pairs is not None and not pairs.is_empty else None)
-            tables["c_eta_eq40.csv"] = table
+            tables[products.C_ETA_EQ40.name] = table
             summary["eq40"] = s
             dry = get(eq["dry"]) if eq.get("dry") else None
             if dry is not None and not dry.is_empty:
                 dec = eq40_decomposition(lub, dry)
-                tables["c_eta_eq40_decomposition.csv"] = dec
+                tables[products.C_ETA_EQ40_DECOMPOSITION.name] = dec
                 summary["eq40_decomposition"] = dec.to_dict("records")
     from granmix.data.registry import expand_ids
 
@@ -675,15 +676,15 @@ def c_eta_analysis(spec: dict) -> tuple[dict, dict]:
     if liq:
         lt = liquid_slope_table(liq)
         if len(lt):
-            tables["c_eta_liquid_slope.csv"] = lt
-            dec_frame = tables.get("c_eta_eq40_decomposition.csv")
+            tables[products.C_ETA_LIQUID_SLOPE.name] = lt
+            dec_frame = tables.get(products.C_ETA_EQ40_DECOMPOSITION.name)
             summary["liquid_slope"] = liquid_slope_reading(
                 lt, reference=spec.get("reference"), decomposition=dec_frame, spread_caps=caps
             )
     sec = [d for d in (get(i) for i in expand_ids(spec.get("secant") or [])) if d is not None and not d.is_empty]
     if sec:
         table, s = secant_groups(sec)
-        tables["c_eta_secant.csv"] = table
+        tables[products.C_ETA_SECANT.name] = table
         summary["secant"] = s
     ref = spec.get("reference")
     statements = []
@@ -696,7 +697,7 @@ def c_eta_analysis(spec: dict) -> tuple[dict, dict]:
     if "paper" in eq:
         from granmix.stats import pooled_under_caps, weighted_line
 
-        t40 = tables["c_eta_eq40.csv"]
+        t40 = tables[products.C_ETA_EQ40.name]
         text = f"C_eta by eq (40), the paper's estimator, at eta0* = {eq['eta0_star']:g}"
         per = ", ".join(f"{v:.3g} +- {u:.2g}" for v, u in zip(t40["C_eta_paper"], t40["C_eta_paper_err"]))
         if len(t40) >= 2:
@@ -753,7 +754,7 @@ def c_eta_analysis(spec: dict) -> tuple[dict, dict]:
     if lad:
         cond, fits = ladder_analysis(lad)
         if len(cond):
-            tables["c_eta_ladder.csv"] = cond
+            tables[products.C_ETA_LADDER.name] = cond
             summary["ladder"] = fits
             statements += [ladder_statement(f) for f in fits]
             pooled = pooled_exponent(fits)

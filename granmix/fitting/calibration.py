@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING
 
 import pandas as pd
 
+from granmix import products
 from granmix._atomic import temporary_sibling
 from granmix.data.dataset import Dataset
 
@@ -62,7 +63,7 @@ def check_chain_parameters(chain_file: str | Path, problem: CalibrationProblem) 
 
 
 #: the friction laws of a calibration with one a0 per friction, stored with its results
-FRICTION_LAWS = "friction_laws.json"
+FRICTION_LAWS = products.RESULTS_FRICTION_LAWS.name
 
 
 def write_friction_laws(folder: Path) -> None:
@@ -119,10 +120,10 @@ def _refuse_resume_on_other_data(rpath: Path, problem: CalibrationProblem, overr
             "or start a new chain into another --out"
         )
     try:
-        recorded = json.loads((rpath / "summary.json").read_text()).get("datasets") or {}
+        recorded = json.loads((rpath / products.SUMMARY.name).read_text()).get("datasets") or {}
     except (OSError, ValueError, UnicodeDecodeError):
         raise ConfigError(
-            f"{rpath / 'summary.json'}: missing or damaged; the data of the chain cannot be checked"
+            f"{rpath / products.SUMMARY.name}: missing or damaged; the data of the chain cannot be checked"
         ) from None
     now = {t.dataset_id: t for t in problem.terms}
     for did in sorted(set(recorded) | set(now)):
@@ -172,18 +173,18 @@ def calibrate(
         import yaml
 
         rpath = Path(resume)
-        if not (rpath / "config.yaml").exists() or not (rpath / "chain.h5").exists():
+        if not (rpath / products.CONFIG.name).exists() or not (rpath / products.CHAIN.name).exists():
             raise ConfigError(f"{rpath}: not a results folder with a chain to resume (config.yaml and chain.h5)")
         try:
-            config = yaml.safe_load((rpath / "config.yaml").read_text())
+            config = yaml.safe_load((rpath / products.CONFIG.name).read_text())
         except (yaml.YAMLError, UnicodeDecodeError, RecursionError) as exc:
             raise ConfigError(
-                f"{rpath / 'config.yaml'}: damaged, it cannot be read ({type(exc).__name__}); the chain cannot be "
-                "resumed without its config"
+                f"{products.CONFIG.path(rpath)}: damaged, it cannot be read ({type(exc).__name__}); the chain "
+                "cannot be resumed without its config"
             ) from None
         if not isinstance(config, dict):
-            raise ConfigError(f"{rpath / 'config.yaml'}: damaged, not a mapping; the chain cannot be resumed")
-        resume_chain = rpath / "chain.h5"
+            raise ConfigError(f"{rpath / products.CONFIG.name}: damaged, not a mapping; the chain cannot be resumed")
+        resume_chain = rpath / products.CHAIN.name
         out = rpath if out in (None, "results/default") else out
     outp = Path(out)
     from granmix._atomic import check_output, package_folder
@@ -220,7 +221,7 @@ def calibrate(
     tmpdir = temporary_sibling(Path(out).with_name(Path(out).name + ".chain")) if sample else None
     try:
         if sample:
-            chain_tmp = tmpdir / "chain.h5"
+            chain_tmp = tmpdir / products.CHAIN.name
             if resume_chain is not None:
                 check_chain_parameters(resume_chain, problem)
                 shutil.copy(resume_chain, chain_tmp)
@@ -259,13 +260,13 @@ def calibrate(
                 frames.append(ln)
             summaries.append(s)
         lines = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
-        extra = {"prior_sensitivity.csv": sens} if sens is not None else {}
+        extra = {products.PRIOR_SENSITIVITY.name: sens} if sens is not None else {}
         if sample:  # the paired C_eta exactly (a grid, no chain), under its scale's prior and two others
             from .sensitivity import exact_marginal_table
 
             exact = exact_marginal_table(problem)
             if len(exact):
-                extra["exact_marginals.csv"] = exact
+                extra[products.EXACT_MARGINALS.name] = exact
         c_eta_summary = None
         if problem.config.get("c_eta"):
             from .c_eta import c_eta_analysis

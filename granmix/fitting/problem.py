@@ -202,6 +202,13 @@ class DatasetTerm:
             raise ConfigError(f"dataset {self.dataset_id!r}: quantity {self.quantity!r} not one of {QUANTITIES}")
         ds = load(self.dataset_id)
         ds.require_points()
+        if len(ds.eta0_star_values) > 1:
+            values = ds.eta0_star_values
+            raise ConfigError(
+                f"dataset {self.dataset_id!r} was run at {len(values)} liquids (column eta0_star, "
+                f"{values[0]:g} to {values[-1]:g}); a calibration term takes one: list "
+                f"'{self.dataset_id}[eta0_star=V]' for each eta0* to fit"
+            )
         m = presets.get(self.material_preset) if self.material_preset else ds.material
         if m is None:
             raise ConfigError(f"dataset {self.dataset_id!r} states no material; name one with 'material' in the config")

@@ -5,15 +5,17 @@ from __future__ import annotations
 import json
 import platform
 import shutil
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable
 
 import pandas as pd
 import yaml
 
+from granmix import products
 from granmix._atomic import replace_folder, temporary_sibling
 from granmix._errors import GranmixError
+from granmix.products import Product
 
 if TYPE_CHECKING:
     from .least_squares import LeastSquaresResult
@@ -41,6 +43,15 @@ class CalibrationResults:
     prior_sensitivity: pd.DataFrame | None = None
     #: ``exact_marginals.csv``: the paired parameters' exact marginals under three scale priors
     exact_marginals: pd.DataFrame | None = None
+    #: every other declared table the folder holds (the ``C_eta`` estimators, the rival rheologies'
+    #: ranking, the scores), by file name: read them with :meth:`table`
+    tables: dict = field(default_factory=dict)
+    #: ``friction_laws.json`` of a calibration with one ``a0`` per friction, else ``None``
+    friction_laws: dict | None = None
+
+    def table(self, product: Product) -> pd.DataFrame | None:
+        """The declared table ``product`` (:mod:`granmix.products`) of this folder, or ``None`` if it has none."""
+        return self.tables.get(product.name)
 
     @property
     def best(self) -> dict:
@@ -135,7 +146,7 @@ def write_results(
     tmp = temporary_sibling(out)
     try:
         theta = [lsq.best[n] for n in problem.varying]
-        problem.points_frame(theta).to_csv(tmp / "points.csv", index=False)
+        problem.points_frame(theta).to_csv(tmp / products.POINTS.name, index=False)
         summary = {
             "name": problem.name,
             "versions": _versions(),
@@ -150,26 +161,26 @@ def write_results(
         }
         if samp is not None:
             summary["sampling"] = samp.diagnostics()
-            samp.summary_frame().to_csv(tmp / "posterior_summary.csv", index=False)
-            pd.DataFrame(samp.samples, columns=samp.names).to_csv(tmp / "samples.csv.gz", index=False)
+            samp.summary_frame().to_csv(tmp / products.POSTERIOR_SUMMARY.name, index=False)
+            pd.DataFrame(samp.samples, columns=samp.names).to_csv(tmp / products.SAMPLES.name, index=False)
             if chain_tmp and Path(chain_tmp).exists():
-                shutil.copy(chain_tmp, tmp / "chain.h5")
-                summary["sampling"]["chain_file"] = "chain.h5"
+                shutil.copy(chain_tmp, tmp / products.CHAIN.name)
+                summary["sampling"]["chain_file"] = products.CHAIN.name
         if credibility is not None:
-            credibility.to_csv(tmp / "credibility.csv", index=False)
+            credibility.to_csv(tmp / products.CREDIBILITY.name, index=False)
         if identifiability is not None:
-            identifiability.to_csv(tmp / "identifiability.csv", index=False)
+            identifiability.to_csv(tmp / products.IDENTIFIABILITY.name, index=False)
         for name, table in (extra_tables or {}).items():
             table.to_csv(tmp / name, index=False)
         if ppc is not None:
-            ppc.to_csv(tmp / "ppc.csv", index=False)
+            ppc.to_csv(tmp / products.PPC.name, index=False)
         if paper_lines is not None and len(paper_lines):
-            paper_lines.to_csv(tmp / "paper_method.csv", index=False)
+            paper_lines.to_csv(tmp / products.PAPER_METHOD.name, index=False)
         summary["paper_method"] = paper_summary
         summary.update(extra_summary or {})
-        (tmp / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
-        (tmp / "config.yaml").write_text(yaml.safe_dump(problem.config, sort_keys=False))
-        (tmp / "lmfit_report.txt").write_text(lsq.lmfit_report)
+        (tmp / products.SUMMARY.name).write_text(json.dumps(summary, indent=1, default=float))
+        (tmp / products.CONFIG.name).write_text(yaml.safe_dump(problem.config, sort_keys=False))
+        (tmp / products.LMFIT_REPORT.name).write_text(lsq.lmfit_report)
         if finalize is not None:
             finalize(tmp)
         replace_folder(tmp, out, kind="calibration results", force=force)
@@ -183,33 +194,26 @@ class ResultsError(GranmixError):
     """A results folder is damaged or incomplete; the message names the file."""
 
 
-#: what a results folder's summary.json must hold, and the columns of its points.csv
+#: what a results folder's summary.json must hold (its required keys, by type), and the columns of its points
 _SUMMARY_SHAPE = {"name": str, "versions": dict, "datasets": dict, "least_squares": dict}
-_POINTS_COLUMNS = ("dataset", "nu", "shear_rate_star", "model")
+_POINTS_COLUMNS = products.POINTS.required
 #: the columns each optional table must hold (what the validation and the report read from it)
 _TABLE_COLUMNS = {
-    "posterior_summary.csv": ("parameter", "median", "hdi95_low", "hdi95_high", "N_over_tau"),
-    "credibility.csv": ("parameter", "reference", "posterior_percentile", "in_hdi68", "in_hdi95"),
-    "ppc.csv": ("dataset", "row", "in68", "in95"),
-    "identifiability.csv": ("parameter", "verdict", "headline"),
-    "paper_method.csv": ("dataset", "nu"),
-    "exact_marginals.csv": ("parameter", "scale", "scale_prior", "config_prior", "median", "hdi95_low", "hdi95_high"),
-    "prior_sensitivity.csv": (
-        "changed_prior_of",
-        "change",
-        "changed_prior",
-        "parameter",
-        "median",
-        "hdi95",
-        "median_changed",
-        "hdi95_changed",
-        "mc_error_in_sd",
-        "converged",
-        "shift_in_sd",
-    ),
+    p.name: p.required
+    for p in (
+        products.POSTERIOR_SUMMARY,
+        products.CREDIBILITY,
+        products.PPC,
+        products.IDENTIFIABILITY,
+        products.PAPER_METHOD,
+        products.EXACT_MARGINALS,
+        products.PRIOR_SENSITIVITY,
+    )
 }
 #: tables whose last required column is never empty in a whole row (an empty one is a row cut short)
-_ROW_END_REQUIRED = ("credibility.csv", "ppc.csv", "identifiability.csv", "exact_marginals.csv")
+_ROW_END_REQUIRED = tuple(
+    p.name for p in (products.CREDIBILITY, products.PPC, products.IDENTIFIABILITY, products.EXACT_MARGINALS)
+)
 
 
 def check_sources(path: str | Path, summary: dict) -> None:
@@ -253,7 +257,7 @@ def load_results(path: str | Path, *, check_data: bool = True) -> CalibrationRes
     import zlib
 
     path = Path(path)
-    if not (path / "summary.json").exists():
+    if not (path / products.SUMMARY.name).exists():
         raise FileNotFoundError(f"{path}: not a calibration results folder (no summary.json)")
 
     def read(name, fn, required=True):
@@ -272,36 +276,37 @@ def load_results(path: str | Path, *, check_data: bool = True) -> CalibrationRes
                 "again (or granmix calibrate --resume)"
             ) from None
 
-    summary = read("summary.json", lambda p: json.loads(p.read_text()))
-    config = read("config.yaml", lambda p: yaml.safe_load(p.read_text()))
+    summary = read(products.SUMMARY.name, lambda p: json.loads(p.read_text()))
+    config = read(products.CONFIG.name, lambda p: yaml.safe_load(p.read_text()))
     if not isinstance(summary, dict) or not isinstance(config, dict):
         raise ResultsError(f"{path}: summary.json or config.yaml is not a mapping")
     for key, kind in _SUMMARY_SHAPE.items():
         if not isinstance(summary.get(key), kind):
             raise ResultsError(
-                f"{path / 'summary.json'}: {key!r} must be a {kind.__name__}, found {type(summary.get(key)).__name__}"
+                f"{products.SUMMARY.path(path)}: {key!r} must be a {kind.__name__}, "
+                f"found {type(summary.get(key)).__name__}"
             )
     if not isinstance(summary["least_squares"].get("best"), dict):
-        raise ResultsError(f"{path / 'summary.json'}: least_squares.best must be a mapping of parameter values")
+        raise ResultsError(f"{path / products.SUMMARY.name}: least_squares.best must be a mapping of parameter values")
     if check_data and isinstance(summary.get("datasets"), dict):
         check_sources(path, summary)
-    points = read("points.csv", pd.read_csv)
+    points = read(products.POINTS.name, pd.read_csv)
     missing = [c for c in _POINTS_COLUMNS if points is not None and c not in points]
     if missing:
-        raise ResultsError(f"{path / 'points.csv'}: missing column(s) {missing}; run the calibration again")
+        raise ResultsError(f"{path / products.POINTS.name}: missing column(s) {missing}; run the calibration again")
     if (
         not isinstance(config.get("datasets"), list)
         or not config["datasets"]
         or not isinstance(config.get("parameters"), dict)
     ):
         raise ResultsError(
-            f"{path / 'config.yaml'}: damaged or truncated (no datasets or parameters); run the calibration again"
+            f"{products.CONFIG.path(path)}: damaged or truncated (no datasets or parameters); run the calibration again"
         )
     declared = set((config.get("parameters") or {}).keys())
     lost = sorted(declared - set(summary["least_squares"]["best"]))
     if lost:
         raise ResultsError(
-            f"{path / 'summary.json'}: least_squares.best lacks the config's parameter(s) {lost}; run the "
+            f"{path / products.SUMMARY.name}: least_squares.best lacks the config's parameter(s) {lost}; run the "
             "calibration again"
         )
 
@@ -318,26 +323,46 @@ def load_results(path: str | Path, *, check_data: bool = True) -> CalibrationRes
             raise ResultsError(f"{path / name}: a row is cut short ({need[-1]!r} empty); run the calibration again")
         return t
 
-    samples = read("samples.csv.gz", pd.read_csv, required=False)
+    samples = read(products.SAMPLES.name, pd.read_csv, required=False)
     varying = [str(v) for v in summary.get("varying") or []]
     if samples is not None and varying and any(v not in samples for v in varying):
         raise ResultsError(
-            f"{path / 'samples.csv.gz'}: missing the column(s) of {[v for v in varying if v not in samples]}; "
+            f"{path / products.SAMPLES.name}: missing the column(s) of {[v for v in varying if v not in samples]}; "
             "run the calibration again"
+        )
+    fixed = {
+        products.POSTERIOR_SUMMARY,
+        products.CREDIBILITY,
+        products.PPC,
+        products.PAPER_METHOD,
+        products.IDENTIFIABILITY,
+        products.PRIOR_SENSITIVITY,
+        products.EXACT_MARGINALS,
+        products.POINTS,
+    }
+    others = {p.name: table(p.name) for p in products.RESULTS if p.format == "csv" and p not in fixed}
+    laws = read(products.RESULTS_FRICTION_LAWS.name, lambda p: json.loads(p.read_text()), required=False)
+    if laws is not None and not (
+        isinstance(laws, dict) and all(k in laws for k in products.RESULTS_FRICTION_LAWS.required)
+    ):
+        raise ResultsError(
+            f"{products.RESULTS_FRICTION_LAWS.path(path)}: not a friction-laws document; run the calibration again"
         )
     return CalibrationResults(
         path=path,
         summary=summary,
         config=config,
         points=points,
-        posterior=table("posterior_summary.csv"),
-        credibility=table("credibility.csv"),
-        ppc=table("ppc.csv"),
+        posterior=table(products.POSTERIOR_SUMMARY.name),
+        credibility=table(products.CREDIBILITY.name),
+        ppc=table(products.PPC.name),
         samples=samples,
-        paper_method=table("paper_method.csv"),
-        identifiability=table("identifiability.csv"),
-        prior_sensitivity=table("prior_sensitivity.csv"),
-        exact_marginals=table("exact_marginals.csv"),
+        paper_method=table(products.PAPER_METHOD.name),
+        identifiability=table(products.IDENTIFIABILITY.name),
+        prior_sensitivity=table(products.PRIOR_SENSITIVITY.name),
+        exact_marginals=table(products.EXACT_MARGINALS.name),
+        tables={k: v for k, v in others.items() if v is not None},
+        friction_laws=laws,
     )
 
 

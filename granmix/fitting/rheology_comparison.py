@@ -42,6 +42,7 @@ import numpy as np
 import pandas as pd
 from numpy.typing import ArrayLike
 
+from granmix import products
 from granmix._errors import GranmixError
 from granmix.data import load
 from granmix.data.dataset import flagged
@@ -147,8 +148,8 @@ def comparison_points(dataset_ids: list[str], point_set: str = "all") -> pd.Data
     if point_set not in SETS:
         raise GranmixError(f"point set {point_set!r}: expected one of {', '.join(SETS)}")
     frames = []
-    for did in dataset_ids:
-        ds = load(did).require_points()
+    for ds in (part for did in dataset_ids for part in load(did).require_points().by_liquid()):
+        did = ds.id  # a dataset run at several liquids: one part per eta0* (ID[eta0_star=V])
         mat = ds.material
         if mat is None:
             raise GranmixError(f"dataset {did!r} names no material: the paper's model cannot be evaluated on it")
@@ -792,7 +793,7 @@ def rheology_comparison(spec: dict) -> tuple[dict, dict]:
     ``rheology_comparison_points.csv``. ``summary``: the statements the CLI and the report print.
     """
     sets = spec.get("sets") or list(SETS)
-    # patterns (granmix-dem-viscous-ns2015-*) expanded once, so every fit of a group sees the same points
+    # patterns (granmix-dem-ceta-paired-ns2015-*) expanded once, so every fit of a group sees the same points
     spec = dict(spec, groups=[dict(g, datasets=expand_ids(list(g["datasets"]))) for g in spec["groups"]])
     sampling = dict(spec.get("sampling") or {})
     n_jobs = int(sampling.pop("jobs", 0) or 0) or (os.cpu_count() or 1)
@@ -876,9 +877,9 @@ def rheology_comparison(spec: dict) -> tuple[dict, dict]:
             for d, e in zip(rg_all["elpd_minus_paper"], rg_all["se_of_difference"])
         ]
     tables = {
-        "rheology_comparison.csv": pd.concat(rankings, ignore_index=True),
-        "rheology_comparison_regimes.csv": rg_all,
-        "rheology_comparison_points.csv": pd.concat(points, ignore_index=True),
+        products.RHEOLOGY_COMPARISON.name: pd.concat(rankings, ignore_index=True),
+        products.RHEOLOGY_COMPARISON_REGIMES.name: rg_all,
+        products.RHEOLOGY_COMPARISON_POINTS.name: pd.concat(points, ignore_index=True),
     }
     summary = {
         "statements": statements,

@@ -43,6 +43,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from granmix import products
 from granmix._atomic import write_text_atomic
 from granmix._errors import GranmixError
 from granmix._repository import ROOT, require_checkout
@@ -118,16 +119,24 @@ def _build(module: str) -> Callable[[list[str]], int]:
 #: data step -> (build module, the arguments naming where it writes its side files, given a folder)
 _SIDE_ARGS: dict[str, Callable[[Path], list[str]]] = {
     "friction": lambda side: ["--config-out", str(side / "friction.yaml")],
-    "suspension": lambda side: ["--acceptance-out", str(side / "acceptance.json")],
-    "ceta": lambda side: ["--checks-out", str(side / "checks.json")],
-    "viscous": lambda side: ["--map-out", str(side / "map.json")],
+    "suspension": lambda side: ["--acceptance-out", str(side / products.SUSPENSION_ACCEPTANCE.name)],
+    "ceta": lambda side: ["--checks-out", str(side / products.C_ETA_CHECKS.name)],
+    "viscous": lambda side: [
+        "--map-out",
+        str(products.VISCOUS_MAP.path(side)),
+        "--aliases-out",
+        str(products.DATASET_ALIASES.path(side)),
+    ],
 }
-#: data step -> its side file (rebuilt under this name in the check's side folder) and the committed one
+#: data step -> its side files (each rebuilt under its name in the check's side folder, and the committed one)
 _SIDE_FILES = {
-    "friction": ("friction.yaml", "granmix/fitting/configs/friction.yaml"),
-    "suspension": ("acceptance.json", "campaigns/suspension/acceptance.json"),
-    "ceta": ("checks.json", "campaigns/ceta/checks.json"),
-    "viscous": ("map.json", "campaigns/viscous/map.json"),
+    "friction": [("friction.yaml", "granmix/fitting/configs/friction.yaml")],
+    "suspension": [(products.SUSPENSION_ACCEPTANCE.name, "campaigns/suspension/acceptance.json")],
+    "ceta": [(products.C_ETA_CHECKS.name, "campaigns/ceta/checks.json")],
+    "viscous": [
+        (products.VISCOUS_MAP.name, "campaigns/viscous/map.json"),
+        (products.DATASET_ALIASES.name, "granmix/data/aliases.json"),
+    ],
 }
 
 
@@ -167,8 +176,7 @@ def _data_check(step: str) -> Callable[[Path], list[str]]:
                 rel = f"{DATASETS}/{d.name}/metadata.json"
                 if any(fnmatch.fnmatch(rel, g) for g in built):
                     diffs += compare_dataset(d, root / DATASETS / d.name)
-            if step in _SIDE_FILES:
-                name, committed = _SIDE_FILES[step]
+            for name, committed in _SIDE_FILES.get(step, []):
                 if (side / step / name).read_text() != (root / committed).read_text():
                     diffs.append(f"{committed}: differs from its rebuild")
             return diffs
@@ -181,11 +189,18 @@ def check_all_data(root: Path = ROOT) -> list[str]:
     diffs: list[str] = []
     with tempfile.TemporaryDirectory() as tmp:
         out, side = _rebuild_all_data(root, Path(tmp))
-        for d in sorted(p for p in out.iterdir() if p.is_dir() and not p.name.startswith(".")):
+        rebuilt = sorted(p for p in out.iterdir() if p.is_dir() and not p.name.startswith("."))
+        for d in rebuilt:
             diffs += compare_dataset(d, root / DATASETS / d.name)
-        for step, (name, committed) in _SIDE_FILES.items():
-            if (side / step / name).read_text() != (root / committed).read_text():
-                diffs.append(f"{committed}: differs from its rebuild")
+        # a shipped dataset that says a step made it, which no step makes any more: left behind
+        for meta in sorted((root / DATASETS).glob("*/metadata.json")):
+            made_by = (json.loads(meta.read_text()).get("provenance") or {}).get("made_by", "")
+            if made_by.startswith("granmix pipeline run") and meta.parent.name not in {d.name for d in rebuilt}:
+                diffs.append(f"{DATASETS}/{meta.parent.name}: shipped, but no step builds it")
+        for step, files in _SIDE_FILES.items():
+            for name, committed in files:
+                if (side / step / name).read_text() != (root / committed).read_text():
+                    diffs.append(f"{committed}: differs from its rebuild")
     return diffs
 
 
@@ -209,7 +224,7 @@ def _seed_scale_check(root: Path) -> list[str]:
 def _laws_fit_document(root: Path, tmp: Path) -> dict:
     res = tmp / "friction-results"
     subprocess.run([sys.executable, "-m", "granmix", "--quiet", "calibrate", "friction", "--out", str(res)], check=True)
-    out = tmp / "friction_laws.json"
+    out = products.FRICTION_LAWS.path(tmp)
     _build("friction_laws")([str(res), "--out", str(out)])
     return json.loads(out.read_text())
 
@@ -291,9 +306,9 @@ def _docs_check(root: Path) -> list[str]:
 #: where the readme step keeps the products of its run that the README's blocks read
 RUN_PRODUCTS = "docs/run"
 #: the results files of the run the README reads (beside ``run.json``, what ``granmix run --json`` printed)
-RUN_RESULT_FILES = ("summary.json", "identifiability.csv", "c_eta_eq40_decomposition.csv")
+RUN_RESULT_FILES = (products.SUMMARY.name, products.IDENTIFIABILITY.name, products.C_ETA_EQ40_DECOMPOSITION.name)
 #: the report files of the run it reads
-RUN_REPORT_FILES = ("boyer_frame_scores.csv",)
+RUN_REPORT_FILES = (products.BOYER_FRAME_SCORES.name,)
 #: report figure -> its copy in ``docs/`` that the README shows
 README_FIGURES = {
     "flow_curves_granmix-dem-dry.png": "flow_curves_dry.png",
@@ -314,12 +329,12 @@ def main_job(out: Path) -> dict:
     return json.loads(proc.stdout)
 
 
-def store_run_products(doc: dict, out: Path, products: Path) -> None:
-    """Copy what the README's blocks read of one run (``doc`` printed, ``out`` written) into ``products``:
+def store_run_products(doc: dict, out: Path, folder: Path) -> None:
+    """Copy what the README's blocks read of one run (``doc`` printed, ``out`` written) into ``folder``:
     ``run.json`` with its results folder renamed ``results``, and the files it names. Written into a
-    sibling first and swapped in, so a killed step leaves the old products or the new, whole.
+    sibling first and swapped in, so a killed step leaves the old folder or the new, whole.
     """
-    tmp = products.with_name(products.name + ".tmp")
+    tmp = folder.with_name(folder.name + ".tmp")
     if tmp.exists():
         shutil.rmtree(tmp)
     (tmp / "results").mkdir(parents=True)
@@ -331,35 +346,35 @@ def store_run_products(doc: dict, out: Path, products: Path) -> None:
         if (out / name).exists():
             shutil.copy(out / name, tmp / name)
     stored = dict(doc, results="results")
-    (tmp / "run.json").write_text(json.dumps(stored, indent=1, sort_keys=True) + "\n")
-    old = products.with_name(products.name + ".old")
-    if products.exists():
-        products.rename(old)
-    tmp.rename(products)
+    (tmp / products.RUN_RECORD.name).write_text(json.dumps(stored, indent=1, sort_keys=True) + "\n")
+    old = folder.with_name(folder.name + ".old")
+    if folder.exists():
+        folder.rename(old)
+    tmp.rename(folder)
     if old.exists():
         shutil.rmtree(old)
 
 
-def readme_blocks_from_products(products: Path) -> dict[str, str]:
-    """The README's blocks as the stored products of its run give them (and the benchmark records)."""
+def readme_blocks_from_products(folder: Path) -> dict[str, str]:
+    """The README's blocks as the stored products of its run in ``folder`` give them (and the benchmark records)."""
     from granmix.reports.readings.benchmarks import README_BLOCKS
     from granmix.reports.readings.readme import readme_blocks
 
-    doc = json.loads((products / "run.json").read_text())
-    doc["results"] = str(products / doc["results"])
-    return readme_blocks(doc, products) | {block: make() for block, make in README_BLOCKS.items()}
+    doc = json.loads((folder / products.RUN_RECORD.name).read_text())
+    doc["results"] = str(folder / doc["results"])
+    return readme_blocks(doc, folder) | {block: make() for block, make in README_BLOCKS.items()}
 
 
 def _readme_run(root: Path) -> None:
-    products = root / RUN_PRODUCTS
+    folder = root / RUN_PRODUCTS
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "rep"
         doc = main_job(out)
-        store_run_products(doc, out, products)
+        store_run_products(doc, out, folder)
         for src, dst in README_FIGURES.items():
             if (out / "figures" / src).exists():
                 shutil.copy(out / "figures" / src, root / "docs" / dst)
-    for block, text in readme_blocks_from_products(products).items():
+    for block, text in readme_blocks_from_products(folder).items():
         replace_block(root / "README.md", block, text)
     print(f"README.md: the run's blocks written from {RUN_PRODUCTS}; figures copied to docs/")
 
@@ -378,7 +393,7 @@ def run_differences(doc: dict, root: Path = ROOT) -> list[str]:
     """Where a new run (``doc``, what ``granmix run --json`` printed) says other than the stored one,
     beyond a chain's Monte Carlo error (:func:`granmix.pipeline.compare.same_within_sampling_error`).
     """
-    stored = json.loads((root / RUN_PRODUCTS / "run.json").read_text())["summary"]
+    stored = json.loads((root / RUN_PRODUCTS / products.RUN_RECORD.name).read_text())["summary"]
     if len(stored) != len(doc["summary"]):
         return [f"{RUN_PRODUCTS}/run.json: {len(stored)} summary lines stored, the run printed {len(doc['summary'])}"]
     return [
@@ -482,7 +497,7 @@ STEPS: tuple[Step, ...] = (
         "viscous",
         "the viscous map: eta_v and alpha per nu, and the softness test",
         _campaigns("viscous") + _dataset_files("granmix-dem-bidisperse-dry"),
-        _dataset_files("granmix-dem-viscous-*") + ("campaigns/viscous/map.json",),
+        _dataset_files("granmix-dem-viscous-*") + ("campaigns/viscous/map.json", "granmix/data/aliases.json"),
     ),
     Step(
         "seed-scale",

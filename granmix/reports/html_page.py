@@ -10,6 +10,8 @@ if TYPE_CHECKING:
     import pandas as pd
 
     from granmix.fitting.results import CalibrationResults
+from granmix import products
+
 from .findings import findings
 from .sections import (
     FRICTION_COLUMNS,
@@ -257,7 +259,6 @@ def c_eta_html(res: CalibrationResults) -> str:
     c = res.summary.get("c_eta")
     if not c:
         return ""
-    import pandas as pd
 
     out = [
         "<h2 id='c_eta'>C_eta, by estimator</h2><p>The headline is the liquid's measured slope: for each nu above "
@@ -275,16 +276,16 @@ def c_eta_html(res: CalibrationResults) -> str:
         + "</ul>"
     ]
     for name, title in (
-        ("c_eta_liquid_slope.csv", "the liquid's measured slope per nu (each paired dataset, then all)"),
-        ("c_eta_eq40_decomposition.csv", "eq (40) taken apart: eq (40) = liquid's slope + granular-slope error"),
-        ("c_eta_eq40.csv", "eq (40) per nu"),
-        ("c_eta_secant.csv", "secant per condition"),
-        ("c_eta_ladder.csv", "the eta0* ladder: conditions (fits in the statements above)"),
+        (products.C_ETA_LIQUID_SLOPE, "the liquid's measured slope per nu (each paired dataset, then all)"),
+        (products.C_ETA_EQ40_DECOMPOSITION, "eq (40) taken apart: eq (40) = liquid's slope + granular-slope error"),
+        (products.C_ETA_EQ40, "eq (40) per nu"),
+        (products.C_ETA_SECANT, "secant per condition"),
+        (products.C_ETA_LADDER, "the eta0* ladder: conditions (fits in the statements above)"),
     ):
-        path = res.path / name
-        if path.exists():
+        t = res.table(name)
+        if t is not None:
             out.append(f"<h3>{esc(title)}</h3>")
-            out.append(pd.read_csv(path).to_html(index=False, float_format=lambda v: f"{v:.4g}", na_rep="-"))
+            out.append(t.to_html(index=False, float_format=lambda v: f"{v:.4g}", na_rep="-"))
     checks = c.get("numerical_checks")
     if checks:
         items = [x.get("text") or x.get("note", "") for k in ("time_step", "h_min") for x in checks.get(k, [])]
@@ -302,7 +303,6 @@ def rheology_comparison_html(res: CalibrationResults) -> str:
         return ""
     if c.get("skipped"):
         return f"<h2 id='rheology_comparison'>The model against other rheologies</h2><p>{esc(c['skipped'])}</p>"
-    import pandas as pd
 
     out = [
         "<h2 id='rheology_comparison'>The model against other rheologies</h2><p>Each rheology is calibrated on "
@@ -318,7 +318,7 @@ def rheology_comparison_html(res: CalibrationResults) -> str:
     ]
     for name, title, cols in (
         (
-            "rheology_comparison.csv",
+            products.RHEOLOGY_COMPARISON,
             "Ranking",
             [
                 "group",
@@ -341,11 +341,10 @@ def rheology_comparison_html(res: CalibrationResults) -> str:
                 "parameters",
             ],
         ),
-        ("rheology_comparison_regimes.csv", "By regime", None),
+        (products.RHEOLOGY_COMPARISON_REGIMES, "By regime", None),
     ):
-        path = res.path / name
-        if path.exists():
-            t = pd.read_csv(path)
+        t = res.table(name)
+        if t is not None:
             t = t[[k for k in cols if k in t]] if cols else t
             out.append(f"<h3>{esc(title)}</h3>")
             out.append(t.to_html(index=False, float_format=lambda v: f"{v:.4g}", na_rep="-"))

@@ -29,6 +29,8 @@ if TYPE_CHECKING:
 
     from granmix.validation.regimes import RegimeScores
 
+from granmix import products
+
 from .html_page import render_html
 from .markdown import render_markdown
 from .sections import datasets_of_results, dem_vs_literature, friction_section, parameter_value, suspension_references
@@ -179,10 +181,10 @@ def make_report(
     # before any work: never over the results it reads, never into the shipped data, never over another kind
     check_output(Path(out_dir), "report", force=force, reading=(Path(results_path),), protected=(package_folder(),))
     res = load_results(results_path)
-    if (Path(results_path) / "chain.h5").exists():  # a damaged chain is refused before any drawing
+    if (Path(results_path) / products.CHAIN.name).exists():  # a damaged chain is refused before any drawing
         from granmix.fitting.results import check_chain_file
 
-        check_chain_file(Path(results_path) / "chain.h5")
+        check_chain_file(Path(results_path) / products.CHAIN.name)
     # scored in memory: the report writes only into its own folder (scores.csv there), never into the results
     scored = scored if scored is not None else validate_results(res, None)
     scores, pts, boyer, mats = scored[:4]
@@ -332,18 +334,17 @@ def make_report(
                 partial(F.fig_boyer_frame, all_datasets["boyer-2011-fig3b"][0].table, ref, model, bscores),
             )
         c_eta = res.summary.get("c_eta") or {}
-        eq40_file, secant_file = Path(results_path) / "c_eta_eq40.csv", Path(results_path) / "c_eta_secant.csv"
-        if c_eta.get("eq40") and eq40_file.exists():
+        eq40, secant = res.table(products.C_ETA_EQ40), res.table(products.C_ETA_SECANT)
+        if c_eta.get("eq40") and eq40 is not None:
             lub_id = res.config["c_eta"]["eq40"]["lubricated"]
             add(
                 "c_eta_eq40",
                 f"The paper's eq (40) estimator on {lub_id} (granmix DEM, simulated) at the paper's eta0*: tau* "
                 "against gammadot* per nu, the fitted lines (dashed, one plateau per packing) and the slope Table 1's "
                 "C_eta gives (dotted); hollow: flagged points, left out",
-                partial(F.fig_eq40_c_eta, load(lub_id), pd.read_csv(eq40_file), c_eta.get("reference")),
+                partial(F.fig_eq40_c_eta, load(lub_id), eq40, c_eta.get("reference")),
             )
         if c_eta.get("eq40") or c_eta.get("secant"):
-            slope_file = Path(results_path) / "c_eta_liquid_slope.csv"
             add(
                 "c_eta_estimators",
                 "C_eta by estimator and condition: the liquid's measured slope (the headline: lubricated less dry on "
@@ -351,27 +352,21 @@ def make_report(
                 "colour each, standard errors); right: the one value a trend in nu allows (black edge), then the "
                 "hierarchical pooling's 95 % HDI under three caps of its spread prior, side by side; dashed: Table 1",
                 partial(
-                    F.fig_c_eta_estimators,
-                    pd.read_csv(eq40_file) if eq40_file.exists() else None,
-                    pd.read_csv(secant_file) if secant_file.exists() else None,
-                    c_eta,
-                    liquid_slope=pd.read_csv(slope_file) if slope_file.exists() else None,
+                    F.fig_c_eta_estimators, eq40, secant, c_eta, liquid_slope=res.table(products.C_ETA_LIQUID_SLOPE)
                 ),
             )
-        ladder_file = Path(results_path) / "c_eta_ladder.csv"
-        if c_eta.get("ladder") and ladder_file.exists():
+        ladder = res.table(products.C_ETA_LADDER)
+        if c_eta.get("ladder") and ladder is not None:
             add(
                 "c_eta_ladder",
                 "The eta0* ladder above nu_c (granmix DEM, simulated): the liquid's excess over the dry partner "
                 "against Sigma = eta0* gammadot*, per nu, with the fit Y + A Sigma^n (eq (36) is Y = 0, n = 1; "
                 "its line with Table 1's C_eta dotted)",
-                partial(F.fig_c_eta_ladder, pd.read_csv(ladder_file), c_eta["ladder"], c_eta.get("reference")),
+                partial(F.fig_c_eta_ladder, ladder, c_eta["ladder"], c_eta.get("reference")),
             )
-        cmp_reg, cmp_pts = (
-            Path(results_path) / f for f in ("rheology_comparison_regimes.csv", "rheology_comparison_points.csv")
-        )
-        if cmp_reg.exists() and cmp_pts.exists():
-            reg_table, pts_table = pd.read_csv(cmp_reg), pd.read_csv(cmp_pts)
+        reg_table = res.table(products.RHEOLOGY_COMPARISON_REGIMES)
+        pts_table = res.table(products.RHEOLOGY_COMPARISON_POINTS)
+        if reg_table is not None and pts_table is not None:
             for point_set in dict.fromkeys(reg_table["point_set"]):
                 add(
                     f"rheology_comparison_{point_set}",
@@ -480,7 +475,7 @@ def make_report(
                     intervals=intervals,
                 ),
             )
-            chain_file = Path(results_path) / "chain.h5"
+            chain_file = Path(results_path) / products.CHAIN.name
             if chain_file.exists():
                 import emcee
 
@@ -502,15 +497,15 @@ def make_report(
                 )
         figs = render_figures(pending, tmp / "figures", svg=svg, progress=progress, jobs=jobs)
         html_text = render_html(res, scores, figs, all_datasets, susp, literature, fric)
-        (tmp / "report.html").write_text(html_text)
-        (tmp / "summary.md").write_text(render_markdown(res, scores, all_datasets, susp, fric))
-        scores.to_csv(tmp / "scores.csv", index=False)
+        (tmp / products.REPORT_HTML.name).write_text(html_text)
+        (tmp / products.REPORT_SUMMARY.name).write_text(render_markdown(res, scores, all_datasets, susp, fric))
+        scores.to_csv(tmp / products.SCORES.name, index=False)
         if boyer_frame is not None:
-            boyer_frame.to_csv(tmp / "boyer_frame_scores.csv", index=False)
+            boyer_frame.to_csv(tmp / products.BOYER_FRAME_SCORES.name, index=False)
         if fric is not None:  # the calibration's laws, as granmix.presets.for_friction(mu, laws=...) reads them
-            (tmp / "friction_laws.json").write_text(json.dumps(fric["document"], indent=1) + "\n")
+            products.RESULTS_FRICTION_LAWS.path(tmp).write_text(json.dumps(fric["document"], indent=1) + "\n")
         replace_folder(tmp, out_dir, kind="report", force=force, reading=(Path(results_path),))
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
-    return out_dir / "report.html"
+    return out_dir / products.REPORT_HTML.name

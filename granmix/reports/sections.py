@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
 
+from granmix import products
 from granmix.data import load
 from granmix.data.registry import expand_ids
 
@@ -41,13 +41,11 @@ def friction_section(res: CalibrationResults) -> dict | None:
     """The friction series and laws the calibration stored (``friction_laws.json`` of the results);
     ``None`` where it stored none (fewer than two frictions). The report fits nothing itself.
     """
-    import json
-
-    path = Path(res.path) / "friction_laws.json"
-    if not path.exists():
+    doc = res.friction_laws
+    if doc is None:
         return None
+    path = products.RESULTS_FRICTION_LAWS.path(res.path)
     try:
-        doc = json.loads(path.read_text())
         series = pd.DataFrame(doc["series"])
         laws = dict(doc["laws"], form=doc["form"], frictions=doc["frictions"])
     except (ValueError, KeyError, TypeError) as exc:

@@ -12,6 +12,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from granmix import products
 from granmix._atomic import write_into_own_folder
 
 from .regimes import RegimeScores, score_all
@@ -54,6 +55,9 @@ def validate_results(results: Any, folder: str | Path | None = None) -> RegimeSc
         write_into_own_folder(
             Path(folder),
             "calibration results",
-            {"scores.csv": scored.scores.to_csv(index=False), "scored_points.csv": scored.points.to_csv(index=False)},
+            {
+                products.SCORES.name: scored.scores.to_csv(index=False),
+                products.SCORED_POINTS.name: scored.points.to_csv(index=False),
+            },
         )
     return scored

@@ -431,6 +431,5 @@ def test_every_simulated_dataset_cites_its_protocols_reference_and_says_it_is_ou
         reference = src.split(" of granmix.dem.protocols (", 1)[1][:-1]
         assert c["title"] == f"Reproduction DEM runs with LAMMPS: {reference}", ds.id
         titles[ds.id] = c["title"]
-    # the saturated reference at 30-odd liquids: one citation for all of them
-    liquids = {t for i, t in titles.items() if i.startswith("granmix-dem-viscous-ns2015-")}
-    assert len(liquids) == 1, liquids
+    # the saturated reference at 30-odd liquids: one dataset, one citation
+    assert "granmix-dem-viscous-ns2015" in titles

@@ -1,4 +1,4 @@
-"""The seed-to-seed check of the DEM standard errors (:func:`granmix.dem.checks.seed_scatter`).
+"""The seed-to-seed check of the DEM standard errors (:func:`granmix.analysis.seeds.seed_scatter`).
 
 With honest errors, independent seeds of one condition scatter about their weighted mean with
 ``chi2`` on ``n - 1`` degrees of freedom (the chi-square law): ``scale = sqrt(chi2 / dof)`` is 1
@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from granmix.dem.checks import seed_error_scale, seed_scatter
+from granmix.analysis.seeds import seed_error_scale, seed_scatter
 from granmix.stats.chi2 import bartlett_from_chi2
 
 

@@ -123,7 +123,7 @@ def test_the_viscous_map_legend_gives_the_flagged_points_open_grey_edged_marker_
     from granmix.analysis.suspension import suspension_frame
     from granmix.data import list_datasets
 
-    maps = [gd.load(r["id"]) for r in list_datasets() if r["id"].startswith("granmix-dem-viscous-ns2015-eta")]
+    maps = [gd.load(r["id"]) for r in list_datasets() if r["id"] == "granmix-dem-viscous-ns2015"]
     frame = suspension_frame(maps)
     fig = F.fig_viscous_map(frame, maps[0].metadata["viscous_map"])
     entries = {t.get_text(): h for h, t in zip(fig.legends[0].legend_handles, fig.legends[0].get_texts())}

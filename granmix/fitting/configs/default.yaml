@@ -76,11 +76,11 @@ compare:
     - name: dry
       datasets: [granmix-dem-dry]
       rheologies: [paper, boyer-trulsson, mu-I]
-    # the faithful saturated reference at every eta0*, and the viscous map (one dataset per eta0*,
-    # St from 0.05 to 50 at controlled softness; a pattern names them all)
+    # the faithful saturated reference at every eta0*, and the viscous map (one dataset, its eta0* per
+    # row: St from 0.05 to 50 at controlled softness)
     - name: saturated
       datasets: [granmix-dem-ns2015, granmix-dem-ns2015-eta2.15e-05, granmix-dem-ns2015-eta0.00215,
-                 granmix-dem-ns2015-eta0.0043, granmix-dem-eq40-ns2015, "granmix-dem-viscous-ns2015-*"]
+                 granmix-dem-ns2015-eta0.0043, granmix-dem-eq40-ns2015, granmix-dem-viscous-ns2015]
       rheologies: [paper, boyer-trulsson, boyer]
   # each fit: 4 independent ensembles, run until every parameter has 1000 effective samples (what
   # PSIS-LOO needs), R-hat <= 1.01 over the ensembles and the kept chain >= 20 tau (granmix.stats.ensemble)

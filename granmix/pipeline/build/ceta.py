@@ -31,9 +31,10 @@ from pathlib import Path
 
 import pandas as pd
 
+from granmix import products
 from granmix._repository import ROOT
+from granmix.analysis.seeds import compare_settings, setting_mean
 from granmix.data.dataset import read_dataset, write_dataset
-from granmix.dem.checks import compare_settings, setting_mean
 from granmix.dem.collect import collect_dataset
 from granmix.dem.paired import collect_paired_dataset, pair_results
 from granmix.dem.plan import campaign_status, load_plan, write_text_atomic
@@ -252,7 +253,7 @@ def main(argv: list[str] | None = None) -> int:
             )
     slope = slope_datasets(Path(args.slope_campaign), out)
     report = checks(folder, out)
-    checks_out = Path(args.checks_out) if args.checks_out else folder / "checks.json"
+    checks_out = Path(args.checks_out) if args.checks_out else folder / products.C_ETA_CHECKS.name
     write_text_atomic(checks_out, json.dumps(report, indent=1, default=float) + "\n")
     for kind in ("time_step", "h_min"):
         for c in report[kind]:

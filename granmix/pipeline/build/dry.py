@@ -15,6 +15,7 @@ import json
 import tempfile
 from pathlib import Path
 
+from granmix import products
 from granmix._repository import ROOT
 from granmix.data.dataset import read_dataset, write_dataset
 from granmix.dem.collect import collect_dataset
@@ -28,9 +29,9 @@ KEEP_PROVENANCE = ("machine_time_core_hours", "withdrawn_runs")
 
 def reflag(dataset_id: str, campaign: Path, out: Path = SHIPPED) -> None:
     """Collect ``campaign`` as ``out/dataset_id``, with what its ``kept.json`` knows that a campaign cannot."""
-    kept = json.loads((campaign / "kept.json").read_text())
+    kept = json.loads((campaign / products.KEPT_NOTES.name).read_text())
     with tempfile.TemporaryDirectory() as tmp:
-        new = read_dataset(collect_dataset(campaign, dataset_id=dataset_id, out_root=tmp))
+        new = read_dataset(collect_dataset(campaign, dataset_id=dataset_id, out_root=Path(tmp)))
         meta = dict(new.metadata)
         for k, v in kept["metadata"].items():  # notes added by hand
             meta.setdefault(k, v)
@@ -43,12 +44,12 @@ def reflag(dataset_id: str, campaign: Path, out: Path = SHIPPED) -> None:
             "limit_fraction_of_p_star": DRIFT_LIMIT,
             "flagged_drift_biased": [
                 {
-                    "nu": float(r.nu),
-                    "shear_rate_star": float(r.shear_rate_star),
-                    "seed": int(r.seed),
-                    "drift_stress_fraction": float(r.drift_stress_fraction),
+                    "nu": float(r["nu"]),
+                    "shear_rate_star": float(r["shear_rate_star"]),
+                    "seed": int(r["seed"]),
+                    "drift_stress_fraction": float(r["drift_stress_fraction"]),
                 }
-                for r in new.table[flagged].itertuples()
+                for r in new.table[flagged].to_dict("records")
             ],
             "points_without_a_recorded_drift": int((frac == "not recorded").sum()),
             "see": "docs/dem.md, 'The drift at segment boundaries'",

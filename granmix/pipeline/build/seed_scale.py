@@ -2,7 +2,7 @@
 
 ``python -m granmix.pipeline.build.seed_scale [--out FILE]``: reads every shipped dataset of kind ``simulated``
 whose table names its seeds (``seed``), and writes, per quantity, the pooled seed test of
-:func:`granmix.dem.checks.seed_error_scale`: the scale ``k`` by which the stated standard errors
+:func:`granmix.analysis.seeds.seed_error_scale`: the scale ``k`` by which the stated standard errors
 must grow to cover what a new seed does, its 95 % interval, Bartlett's test that the datasets share
 it, and the factor applied (``k`` where the interval lies above 1, else 1; where the datasets
 disagree, the largest factor a dataset's own seeds need, named). :meth:`granmix.data.Dataset.uncertainty`
@@ -18,8 +18,8 @@ from pathlib import Path
 
 import granmix.data as gd
 from granmix._atomic import write_text_atomic
+from granmix.analysis.seeds import seed_error_scale
 from granmix.data.dataset import SEED_SCALE_FILE
-from granmix.dem.checks import seed_error_scale
 
 
 def seed_tables() -> dict:
@@ -39,7 +39,8 @@ def seed_scale_document() -> dict:
     return {
         "what": "the factor by which each quantity's stated DEM standard errors are multiplied so that they "
         "cover the scatter of independent seeds (packings and trajectories) of one condition",
-        "made_by": "granmix.pipeline.build.seed_scale (granmix.dem.checks.seed_error_scale), from the shipped datasets",
+        "made_by": "granmix.pipeline.build.seed_scale (granmix.analysis.seeds.seed_error_scale), "
+        "from the shipped datasets",
         "rule": "k = sqrt(chi2 / dof) of the seeds about each condition's weighted mean, pooled over datasets; "
         "applied = k where its 95 % interval lies above 1, 1 where it holds 1; where Bartlett's test says the "
         "datasets disagree (p < 0.05), the largest factor one dataset's own seeds need (from_dataset), "

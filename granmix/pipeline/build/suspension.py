@@ -23,7 +23,9 @@ from pathlib import Path
 
 import numpy as np
 
+from granmix import products
 from granmix.analysis.jamming import jamming_point
+from granmix.analysis.paired import direct_C_eta
 from granmix.analysis.suspension import (
     acceptance_checks,
     agitation_finding,
@@ -33,7 +35,7 @@ from granmix.analysis.suspension import (
 )
 from granmix.data.dataset import read_dataset, write_dataset
 from granmix.dem.collect import collect_dataset
-from granmix.dem.paired import collect_paired_dataset, direct_C_eta, pair_results
+from granmix.dem.paired import collect_paired_dataset, pair_results
 from granmix.dem.plan import campaign_status, load_plan
 from granmix.dem.protocols import BASES, PROTOCOLS
 
@@ -186,7 +188,7 @@ def main(argv: list[str] | None = None) -> int:
             write_dataset(
                 path, dict(ds.metadata, provenance=dict(ds.metadata["provenance"], made_by=MADE_BY)), ds.table
             )
-    acceptance = Path(args.acceptance_out) if args.acceptance_out else folder / "acceptance.json"
+    acceptance = Path(args.acceptance_out) if args.acceptance_out else folder / products.SUSPENSION_ACCEPTANCE.name
     acceptance.write_text(
         json.dumps({"jamming_point": jam, "checks": summary, "direct_C_eta": direct}, indent=1, default=float) + "\n"
     )

@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 
 import granmix.data as gd
+from granmix import products
 from granmix._repository import ROOT
 from granmix.fitting.c_eta import secant_groups
 from granmix.reports.markdown import markdown_table
@@ -29,7 +30,7 @@ def tables() -> str:
         out.append("")
     ids = {r["id"] for r in gd.list_datasets()}
     tabs, summary = analysis()
-    ls = tabs.get("c_eta_liquid_slope.csv")
+    ls = tabs.get(products.C_ETA_LIQUID_SLOPE.name)
     if ls is not None and len(ls):
         cols = [
             "group",
@@ -58,7 +59,7 @@ def tables() -> str:
 
             out.append(f"- {pooled_caps_statement('the same, pooled instead', head['pooled_by_cap'])}")
         out.append("")
-    dec = tabs.get("c_eta_eq40_decomposition.csv")
+    dec = tabs.get(products.C_ETA_EQ40_DECOMPOSITION.name)
     if dec is not None and len(dec):
         cols = [
             "nu",
@@ -83,7 +84,7 @@ def tables() -> str:
         )
         out.append(markdown_table(dec[[c for c in cols if c in dec]]))
         out.append("")
-    t40 = tabs.get("c_eta_eq40.csv")
+    t40 = tabs.get(products.C_ETA_EQ40.name)
     if t40 is not None and len(t40):
         cols = [
             "nu",
@@ -230,7 +231,7 @@ def power_text() -> str:
     ]
     # what the slope campaign gave, against what it was designed to give
     tabs, _ = analysis()
-    ls = tabs.get("c_eta_liquid_slope.csv")
+    ls = tabs.get(products.C_ETA_LIQUID_SLOPE.name)
     if ls is not None and "granmix-dem-ceta-slope-paired-ns2015" in set(ls["group"]):
         got = ls[ls["group"] == "granmix-dem-ceta-slope-paired-ns2015"].sort_values("nu")
         both = ls[ls["group"] == "all"].sort_values("nu")
@@ -327,8 +328,8 @@ def reading_text() -> str:
         # the headline is the run's own sentence (granmix.fitting.c_eta.liquid_slope_reading), not rewritten here
         out.append("**The headline.** " + ls["statement"][0].upper() + ls["statement"][1:] + ".")
         eq = summary.get("eq40") or {}
-        t40 = tabs.get("c_eta_eq40.csv")
-        dec = tabs.get("c_eta_eq40_decomposition.csv")
+        t40 = tabs.get(products.C_ETA_EQ40.name)
+        dec = tabs.get(products.C_ETA_EQ40_DECOMPOSITION.name)
         if t40 is not None and dec is not None and eq.get("trend"):
             tr = eq["trend"]
             slopes = ", ".join(f"{v:.2f}" for v in t40["slope_lubricated"])

@@ -14,6 +14,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from granmix import products
+
 FIGURES = {
     "flow_curves_granmix-dem-dry.png": "flow_curves_dry.png",
     "suspension_acceptance.png": "suspension_acceptance.png",
@@ -45,8 +47,8 @@ def reading_block(doc: dict, report_dir: Path) -> str:
     from granmix.fitting.config import load_config
 
     results = Path(doc["results"])
-    summary = json.loads((results / "summary.json").read_text())
-    ident = pd.read_csv(results / "identifiability.csv").set_index("parameter")
+    summary = json.loads((results / products.SUMMARY.name).read_text())
+    ident = pd.read_csv(results / products.IDENTIFIABILITY.name).set_index("parameter")
     cred = {c["parameter"]: c for c in doc.get("credibility") or []}
     out = []
     c = cred.get("a0_dry")
@@ -158,7 +160,7 @@ def reading_block(doc: dict, report_dir: Path) -> str:
             )
         if text:
             out.append(text)
-    bf = report_dir / "boyer_frame_scores.csv"
+    bf = report_dir / products.BOYER_FRAME_SCORES.name
     if bf.exists():
         b = pd.read_csv(bf).set_index("what")
         dem = b.drop(index="model", errors="ignore")
@@ -227,8 +229,8 @@ def c_eta_headline(ce: dict, results: Path) -> str:
             + "."
         )
     dec = (
-        pd.read_csv(results / "c_eta_eq40_decomposition.csv")
-        if (results / "c_eta_eq40_decomposition.csv").exists()
+        pd.read_csv(results / products.C_ETA_EQ40_DECOMPOSITION.name)
+        if (results / products.C_ETA_EQ40_DECOMPOSITION.name).exists()
         else None
     )
     eq = ""

@@ -117,7 +117,7 @@ def rerun_text(campaigns: Path = CAMPAIGNS) -> str:
 
 def seed_scatter_text() -> str:
     """A table: per shipped dataset with conditions run at two or more seeds, the seed-to-seed chi2 test."""
-    from granmix.dem.checks import seed_scatter
+    from granmix.analysis.seeds import seed_scatter
 
     rows = []
     totals = {q: [0.0, 0] for q in ("tau_star", "p_star")}
@@ -155,7 +155,7 @@ def seed_scatter_text() -> str:
         + f"\n| all | | {tot[0]} | {tot[1]} |"
         + "\n\nEach condition's seeds are independent packings and trajectories; their scatter about the "
         "weighted mean, in their stated errors (`sem_method` `acf` only, flagged rows left out), gives chi2 on "
-        "seeds - 1 degrees of freedom (`granmix.dem.checks.seed_scatter`). With honest errors the scale "
+        "seeds - 1 degrees of freedom (`granmix.analysis.seeds.seed_scatter`). With honest errors the scale "
         "`sqrt(chi2 / dof)` is 1 within `sqrt(1 / (2 dof))`. A scale above 1 says the data's errors are too "
         "small for what a new seed does, not that the model fails: the error of a time average measures one "
         "trajectory, and near jamming a packing can keep its own structure for longer than the run."

@@ -13,6 +13,7 @@ from granmix.analysis.suspension import suspension_frame
 from granmix.reports.markdown import markdown_table
 from granmix.reports.sections import viscous_map_table
 
+#: the viscous map's lubricated runs, every eta0* in one dataset
 PREFIX = "granmix-dem-viscous-ns2015"
 
 
@@ -39,8 +40,8 @@ def map_text() -> str:
     )
     return "\n".join(
         [
-            f"{len(ids)} lubricated datasets (`{PREFIX}-eta*`, one per `eta0*`) and their dry partners "
-            f"(`granmix-dem-viscous-bidisperse-dry`)"
+            f"The lubricated runs (`{PREFIX}`, {f['eta0_star'].nunique()} values of `eta0*`, one per row in its "
+            "column `eta0_star`) and their dry partners (`granmix-dem-viscous-bidisperse-dry`)"
             + (f"; {pending} planned points not run yet." if pending else "."),
             "",
             markdown_table(viscous_map_table(summary)),
