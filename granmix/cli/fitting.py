@@ -107,7 +107,7 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     """``granmix calibrate``: run a config, write a results folder, print the headlines."""
     from granmix._errors import GranmixError
     from granmix.fitting import calibrate, load_results
-    from granmix.fitting.summary import summary_lines
+    from granmix.fitting.headline import summary_lines
 
     if args.no_sampling:  # the options of a posterior are refused without one, not dropped
         given = [

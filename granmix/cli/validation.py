@@ -22,7 +22,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def cmd_validate(args: argparse.Namespace) -> int:
     """``granmix validate RESULTS``: score the model regime by regime and write the scores into RESULTS."""
     from granmix.fitting import load_results
-    from granmix.validation.results import validate_results
+    from granmix.validation.scoring import validate_results
 
     scores = validate_results(load_results(args.results), args.results).scores
     if args.json:

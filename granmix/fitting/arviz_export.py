@@ -21,7 +21,7 @@ if TYPE_CHECKING:
     import arviz as az
 
     from .sampler import SamplingResult
-from .summaries import chain_in_parameters
+from .posterior import chain_in_parameters
 
 __all__ = ["to_arviz", "pointwise_log_likelihood", "to_inference_data"]
 

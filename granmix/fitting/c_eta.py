@@ -33,6 +33,7 @@ from numpy.typing import ArrayLike
 from granmix import products
 from granmix._errors import GranmixError
 from granmix.data.dataset import Dataset, flagged
+from granmix.fitting.config_schema import keys_of
 from granmix.model.kinetic_theory import J_jammed_limit
 from granmix.stats.pooling import hierarchical_normal
 
@@ -628,7 +629,7 @@ def reference_statement(value: float, pooled: dict, what: str) -> str:
 
 
 #: keys of a config's ``c_eta`` section
-CONFIG_KEYS = {"eq40", "secant", "reference", "reference_source", "checks", "ladder", "liquid_slope", "spread_caps"}
+CONFIG_KEYS = keys_of("c_eta")
 #: caps of the spread prior under which every hierarchical pooling of ``C_eta`` is shown side by side
 DEFAULT_SPREAD_CAPS = (250.0, 1000.0, 10000.0)
 

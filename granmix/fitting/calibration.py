@@ -16,10 +16,10 @@ from granmix.data.dataset import Dataset
 from .config import load_config, problem_from_config
 from .least_squares import fit_least_squares
 from .paper_method import eq40_calibration
+from .posterior import credibility_table, identifiability_table, posterior_predictive_table
 from .problem import ConfigError
 from .results import write_results
 from .sampler import sample_posterior
-from .summaries import credibility_table, identifiability_table, posterior_predictive_table
 
 if TYPE_CHECKING:
     from .problem import CalibrationProblem

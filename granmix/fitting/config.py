@@ -8,58 +8,19 @@ from pathlib import Path
 
 import yaml
 
+from granmix.fitting.config_schema import SAMPLING_DEFAULTS, keys_of
+
 from .problem import CalibrationProblem, ConfigError, DatasetTerm, ParameterSpec
 
 __all__ = ["load_config", "parameter_specs", "problem_from_config", "DEFAULT_CONFIG", "SAMPLING_DEFAULTS"]
 
 DEFAULT_CONFIG = Path(__file__).parent / "configs" / "default.yaml"
-_TOP = {"name", "datasets", "parameters", "sampling", "reference_values", "validation", "c_eta", "compare"}
+#: the keys of each section, from their declarations (:mod:`granmix.fitting.config_schema`)
+_TOP = keys_of("")
 #: keys of a ``validation`` entry: a dataset scored with the calibrated parameters, not fitted
-_VAL = {"id", "parameters", "material", "note"}
-_DS = {
-    "id",
-    "parameters",
-    "discrepancy",
-    "nu_above_nu_c",
-    "shear_rate_star_min",
-    "shear_rate_star_max",
-    "quantity",
-    "material",
-    "error_model",
-    "residual",
-    "combine_seeds",
-}
-_PAR = {
-    "value",
-    "vary",
-    "min",
-    "max",
-    "prior",
-    "prior_mean",
-    "prior_sd",
-    "reference",
-    "reference_source",
-    "also_in",
-    "meaning",
-}
-SAMPLING_DEFAULTS = {
-    #: walkers in all, split evenly between the independent ensembles
-    "walkers": 64,
-    #: the first stretch of steps before the stopping rule is looked at
-    "steps": 1000,
-    #: run on until every parameter has target_ess effective samples and R-hat <= 1.01 (granmix.stats.ensemble)
-    "until_converged": True,
-    "max_steps": 100000,
-    "seed": 1,
-    "pool": None,
-    "vectorize": True,
-    "thin_target": 2000,
-    #: auto: one ensemble per independent block of parameters (none linked by a dataset), unless a pool is asked for
-    "blocks": "auto",
-    "target_ess": 10000,
-    #: independent ensembles, compared by R-hat (None: as many as the walkers allow, up to four)
-    "ensembles": None,
-}
+_VAL = keys_of("validation[]")
+_DS = keys_of("datasets[]")
+_PAR = keys_of("parameters.NAME")
 
 
 def _check_c_eta(spec, where: str) -> None:
@@ -75,7 +36,7 @@ def _check_c_eta(spec, where: str) -> None:
     if eq is not None:
         if not isinstance(eq, dict) or not isinstance(eq.get("lubricated"), str):
             raise ConfigError(f"{where}: c_eta.eq40 needs 'lubricated' (a dataset id) and may name 'paired' and 'dry'")
-        _unknown(eq, {"lubricated", "paired", "dry"}, f"{where}: c_eta.eq40")
+        _unknown(eq, keys_of("c_eta.eq40"), f"{where}: c_eta.eq40")
     sec = spec.get("secant")
     if sec is not None and (not isinstance(sec, list) or not all(isinstance(i, str) for i in sec)):
         raise ConfigError(f"{where}: c_eta.secant must be a list of dataset ids")
@@ -397,7 +358,7 @@ def problem_from_config(cfg: dict) -> CalibrationProblem:
             if g not in declared:
                 raise ConfigError(f"{where}: validation[{i}] ({v['id']}) maps {mp} to undeclared parameter {g!r}")
     samp = dict(SAMPLING_DEFAULTS)
-    _unknown(cfg.get("sampling") or {}, set(SAMPLING_DEFAULTS), f"{where}: sampling")
+    _unknown(cfg.get("sampling") or {}, keys_of("sampling"), f"{where}: sampling")
     _check_c_eta(cfg.get("c_eta"), where)
     if cfg.get("compare") is not None:
         from granmix._errors import GranmixError

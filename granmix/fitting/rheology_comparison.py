@@ -47,6 +47,7 @@ from granmix._errors import GranmixError
 from granmix.data import load
 from granmix.data.dataset import flagged
 from granmix.data.registry import expand_ids
+from granmix.fitting.config_schema import keys_of
 from granmix.model import StressBasis
 from granmix.model.rheologies import RHEOLOGY_CITATIONS, boyer_trulsson_stresses, mu_i_stresses
 from granmix.stats.intervals import hdi
@@ -723,8 +724,8 @@ def _verdict(diff: float, se: float) -> str:
 
 
 #: keys of the config's ``compare`` section, of one of its groups, and of its sampling
-CONFIG_KEYS = {"groups", "sets", "sampling"}
-GROUP_KEYS = {"name", "datasets", "rheologies"}
+CONFIG_KEYS = keys_of("compare")
+GROUP_KEYS = keys_of("compare.groups[]")
 SAMPLING_KEYS = {
     "seed": 0,
     "walkers": 8,

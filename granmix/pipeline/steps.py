@@ -268,6 +268,24 @@ def _laws_fit_check(root: Path) -> list[str]:
     return diffs
 
 
+def _config_reference_run(root: Path) -> None:
+    from granmix.fitting.config_schema import reference_markdown
+
+    write_text_atomic(root / CONFIG_REFERENCE, reference_markdown())
+
+
+def _config_reference_check(root: Path) -> list[str]:
+    from granmix.fitting.config_schema import reference_markdown
+
+    path = root / CONFIG_REFERENCE
+    if not path.exists() or path.read_text() != reference_markdown():
+        return [f"{CONFIG_REFERENCE}: not what granmix.fitting.config_schema declares"]
+    return []
+
+
+#: the config reference, written whole from the declarations
+CONFIG_REFERENCE = "docs/config.md"
+
 #: the reading modules that write blocks of ``docs/dem.md``, in the order they are written
 DOCS_READINGS = (
     "friction",
@@ -521,6 +539,15 @@ STEPS: tuple[Step, ...] = (
         ("granmix/data/friction_laws.json",),
         _laws_fit_run,
         _laws_fit_check,
+    ),
+    Step(
+        "config-reference",
+        "docs/config.md, every config key with its type, default and unit",
+        ("granmix.fitting.config_schema",),
+        (),
+        (CONFIG_REFERENCE,),
+        _config_reference_run,
+        _config_reference_check,
     ),
     Step(
         "docs",

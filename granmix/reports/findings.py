@@ -75,7 +75,7 @@ def prior_findings(res: CalibrationResults) -> list[str]:
     Carlo error of the shift. Without one: the other discrepancy scales fitted on fewer than
     :data:`~granmix.reports.sections.FEW_CONDITIONS` conditions, whose priors the data may not override.
     """
-    from granmix.fitting.summary import exact_marginal_lines
+    from granmix.fitting.headline import exact_marginal_lines
 
     from .sections import FEW_CONDITIONS, thinly_supported_scales
 

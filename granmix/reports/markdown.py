@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pandas as pd
 
-from granmix.fitting.summary import summary_lines
+from granmix.fitting.headline import summary_lines
 
 if TYPE_CHECKING:
     import pandas as pd

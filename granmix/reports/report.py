@@ -479,7 +479,7 @@ def make_report(
             if chain_file.exists():
                 import emcee
 
-                from granmix.fitting.summaries import chain_in_parameters
+                from granmix.fitting.posterior import chain_in_parameters
 
                 chain = chain_in_parameters(
                     emcee.backends.HDFBackend(str(chain_file), read_only=True).get_chain(),

@@ -13,7 +13,7 @@ _WHERE = {
     "score_paired": "regimes",
     "score_all": "regimes",
     "compare_with_table": "literature",
-    "validate_results": "results",
+    "validate_results": "scoring",
     "RegimeScores": "regimes",
     "reference_in_boyer_frame": "boyer_frame",
     "model_in_boyer_frame": "boyer_frame",

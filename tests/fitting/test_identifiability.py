@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
+from granmix.fitting.posterior import identifiability_table
 from granmix.fitting.problem import CalibrationProblem, ParameterSpec
 from granmix.fitting.sampler import SamplingResult
-from granmix.fitting.summaries import identifiability_table
 
 
 def _verdict(samples, lo=0.001, hi=2.0, prior="uniform"):
