@@ -258,10 +258,11 @@ def test_no_module_of_the_repository_loads_code_by_file_path_or_edits_the_import
     ``sys.path`` edit (the old ``scripts/`` had ten such hacks)."""
     repo = ROOT.parent
     bad = []
+    hacks = ("sys.path" + ".insert", "spec_from" + "_file_location")  # spelled apart: this file has neither
     for folder in ("granmix", "tests", "scripts", "benchmarks", ".ci"):
         for path in (repo / folder).rglob("*.py"):
             for ln, line in enumerate(path.read_text().splitlines(), 1):
-                if ("sys.path.insert" in line or "spec_from_file_location" in line) and "line" not in line:
+                if any(h in line for h in hacks):
                     bad.append(f"{path.relative_to(repo)}:{ln}")
     assert not bad, "\n".join(bad)
 

@@ -271,8 +271,11 @@ class Dataset:
         if "eta0_star" not in self.table:
             return self
         m = self.material
+        if len(values) == 1 and m is not None and math.isclose(m.eta0_star, hit[0], rel_tol=1e-6):
+            return self  # one liquid already, and the material says it (a selector's rows)
         spec = self.metadata.get("material")
-        meta = dict(self.metadata, id=ETA0_SELECTOR.format(id=self.id, value=hit[0]))
+        new_id = self.id if "[eta0_star=" in self.id else ETA0_SELECTOR.format(id=self.id, value=hit[0])
+        meta = dict(self.metadata, id=new_id)
         if m is not None:
             eta0 = hit[0] * m.viscosity_scale
             meta["material"] = dict(spec, eta0=eta0) if isinstance(spec, dict) else {"preset": spec, "eta0": eta0}

@@ -140,8 +140,9 @@ def expand_ids(patterns: list[str]) -> list[str]:
 
     A plain id (or a selector ``ID[eta0_star=V]``) is kept as written (an unknown one fails where it
     is loaded, with the known ids); a pattern that matches no dataset on the search path raises
-    :class:`UnknownDatasetError`. A pattern that matches only old ids gives what replaced them, once
-    each (``granmix-dem-viscous-ns2015-*`` gives ``granmix-dem-viscous-ns2015``), with a warning.
+    :class:`UnknownDatasetError`. A pattern that matches old ids gives what replaced each, with a
+    warning (``granmix-dem-viscous-ns2015-*`` gives ``granmix-dem-viscous-ns2015[eta0_star=V]`` for
+    each of the 28 liquids it matched before).
     """
     import fnmatch
 
@@ -153,16 +154,16 @@ def expand_ids(patterns: list[str]) -> list[str]:
         else:
             known = known if known is not None else [d.name for d in _candidates()]
             hits = sorted(fnmatch.filter(known, pat))
-            if not hits:
-                old = sorted(fnmatch.filter(aliases(), pat))
-                new = list(dict.fromkeys(_SELECTOR.sub(r"\g<base>", aliases()[o]["id"]) for o in old))
-                if new:
-                    warnings.warn(
-                        f"dataset pattern {pat!r} matches only old ids; they are now {', '.join(new)}: use that",
-                        FutureWarning,
-                        stacklevel=2,
-                    )
-                hits = new
+            old = sorted(fnmatch.filter(aliases(), pat))
+            if old:  # ids a dataset replaced: each gives what replaced it (one liquid's rows)
+                bases = dict.fromkeys(_SELECTOR.sub(r"\g<base>", aliases()[o]["id"]) for o in old)
+                warnings.warn(
+                    f"dataset pattern {pat!r} matches {len(old)} old id(s), now the rows of {', '.join(bases)} "
+                    "at their eta0*: name those datasets instead",
+                    FutureWarning,
+                    stacklevel=2,
+                )
+                hits += [aliases()[o]["id"] for o in old]
             if not hits:
                 raise UnknownDatasetError(f"dataset pattern {pat!r} matches no dataset on the search path")
         out += [h for h in hits if h not in out]

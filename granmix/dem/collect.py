@@ -265,13 +265,15 @@ def collect_dataset(
     protocol: str | None = None,
     extra_metadata: dict | None = None,
     dt_fraction: float | None = None,
+    time_step_column: bool = False,
 ) -> Path:
     """Write the finished points of a campaign (of one ``protocol``, if the plan has several) as a dataset.
 
     ``extra_metadata`` is merged into the metadata (its ``provenance`` into the provenance): for
     example the acceptance checks of a suspension reference, or what a dataset supersedes.
     ``dt_fraction`` keeps only the points of that time step (a campaign that checks the time step
-    runs one state at several).
+    runs one state at several). The ``dt_fraction`` column is written where the time step varies,
+    or with ``time_step_column`` (a dataset to be merged with others where it does).
     """
     st = _status_of_protocol(folder, protocol, dt_fraction)
     done = st["done"]
@@ -305,7 +307,7 @@ def collect_dataset(
         rows.append(rec)
     df = pd.DataFrame(rows).sort_values(["nu", "shear_rate_star", "seed", "dt_fraction"]).reset_index(drop=True)
     df["flags"] = df["flags"].fillna("")
-    several_dt = df["dt_fraction"].nunique() > 1  # independent runs of one state with other time steps
+    several_dt = df["dt_fraction"].nunique() > 1 or time_step_column  # runs of one state at other time steps
     df["T_scaled"] = df["T_star"] / df["shear_rate_star"] ** 2
     df["T_scaled_sem"] = df["T_star_sem"] / df["shear_rate_star"] ** 2
     # a column of protocol version 6 that only some rows recorded (a re-run in progress) is left out

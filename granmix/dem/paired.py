@@ -113,8 +113,13 @@ def collect_paired_dataset(
     dataset_id: str,
     out_root: str | Path,
     extra_metadata: dict | None = None,
+    time_step_column: bool = False,
 ) -> Path:
-    """Write the finished pairs of ``lubricated`` and ``dry`` in ``folder`` as a dataset of kind ``simulated``."""
+    """Write the finished pairs of ``lubricated`` and ``dry`` in ``folder`` as a dataset of kind ``simulated``.
+
+    The ``dt_fraction`` column is written where the pairs use several time steps, or with
+    ``time_step_column`` (a dataset to be merged with others where they do).
+    """
     pairs = pair_results(folder, lubricated, dry)
     if not pairs:
         raise GranmixError(f"{folder}: no finished pairs of protocols {lubricated!r} and {dry!r}")
@@ -152,7 +157,7 @@ def collect_paired_dataset(
             )
         )
     df = pd.DataFrame(rows)
-    if df["dt_fraction"].nunique() == 1:  # one time step: the column says nothing a key needs
+    if df["dt_fraction"].nunique() == 1 and not time_step_column:  # one time step: the column adds nothing
         df = df.drop(columns="dt_fraction")
     if "overlap_over_hmin_mean" in df and df["overlap_over_hmin_mean"].isna().any():
         df = df.drop(columns="overlap_over_hmin_mean")  # recorded from protocol version 6 only

@@ -673,7 +673,12 @@ def c_eta_analysis(spec: dict) -> tuple[dict, dict]:
 
     caps = tuple(float(v) for v in spec.get("spread_caps") or DEFAULT_SPREAD_CAPS)
     slope_ids = spec.get("liquid_slope") or ([eq["paired"]] if eq and eq.get("paired") else [])
-    liq = [d for d in (get(i) for i in expand_ids(slope_ids)) if d is not None and not d.is_empty]
+
+    def parts(ids: list) -> list:
+        """The datasets ``ids`` name, one per liquid (a dataset run at several gives one part each)."""
+        return [p for d in (get(i) for i in expand_ids(ids)) if d is not None and not d.is_empty for p in d.by_liquid()]
+
+    liq = parts(slope_ids)
     if liq:
         lt = liquid_slope_table(liq)
         if len(lt):
@@ -682,7 +687,7 @@ def c_eta_analysis(spec: dict) -> tuple[dict, dict]:
             summary["liquid_slope"] = liquid_slope_reading(
                 lt, reference=spec.get("reference"), decomposition=dec_frame, spread_caps=caps
             )
-    sec = [d for d in (get(i) for i in expand_ids(spec.get("secant") or [])) if d is not None and not d.is_empty]
+    sec = parts(spec.get("secant") or [])
     if sec:
         table, s = secant_groups(sec)
         tables[products.C_ETA_SECANT.name] = table
@@ -751,7 +756,7 @@ def c_eta_analysis(spec: dict) -> tuple[dict, dict]:
             )
             + ")"
         )
-    lad = [d for d in (get(i) for i in expand_ids(spec.get("ladder") or [])) if d is not None and not d.is_empty]
+    lad = parts(spec.get("ladder") or [])
     if lad:
         cond, fits = ladder_analysis(lad)
         if len(cond):

@@ -79,6 +79,9 @@ def _check_c_eta_ids(spec: dict, where: str) -> None:
         except UnknownDatasetError as exc:
             raise ConfigError(f"{where}: c_eta.{key}: {exc}") from None
         twice = sorted({i for i in expanded if expanded.count(i) > 1})
+        if not twice:  # a dataset of several liquids and one of its liquids' rows name those rows twice
+            liquids = [part for i in expanded for part in _liquid_ids(i)]
+            twice = sorted({i for i in liquids if liquids.count(i) > 1})
         if twice:
             raise ConfigError(f"{where}: c_eta.{key} names {twice[0]!r} twice (directly or by a pattern)")
         named += [(f"c_eta.{key}", i) for i in expanded]
@@ -87,6 +90,22 @@ def _check_c_eta_ids(spec: dict, where: str) -> None:
             find(dataset_id)
         except UnknownDatasetError as exc:
             raise ConfigError(f"{where}: {key}: {exc}") from None
+
+
+def _liquid_ids(dataset_id: str) -> list[str]:
+    """The ids of ``dataset_id``'s rows one liquid at a time (``ID[eta0_star=V]``), or the id itself; an id
+    that does not load is left to the caller's check, which names it.
+    """
+    import warnings
+
+    from granmix.data import load
+
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", FutureWarning)  # an old id: its resolution is warned where it is read
+            return [part.id for part in load(dataset_id).by_liquid()]
+    except (KeyError, ValueError, OSError):
+        return [dataset_id]
 
 
 def _check_roles(params: list, terms: list, where: str) -> None:

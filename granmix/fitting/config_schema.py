@@ -9,10 +9,10 @@ the key in each refusal.
 
 from __future__ import annotations
 
-import inspect
 from dataclasses import dataclass
+from typing import Any
 
-__all__ = ["Key", "KEYS", "keys_of", "SAMPLING_DEFAULTS", "reference_markdown"]
+__all__ = ["Key", "KEYS", "keys_of", "SAMPLING_DEFAULTS", "COMPARE_SAMPLING_DEFAULTS", "reference_markdown"]
 
 
 @dataclass(frozen=True)
@@ -45,14 +45,17 @@ class Key:
     meaning: str
 
 
-def _compare_defaults() -> dict:
-    """The defaults of a rival rheology's sampling: those of :func:`calibrate_rheology`'s signature."""
-    from granmix.fitting.rheology_comparison import calibrate_rheology
-
-    sig = inspect.signature(calibrate_rheology).parameters
-    return {
-        k: sig[k].default for k in ("seed", "walkers", "ensembles", "max_steps", "target_ess", "max_draws", "chunk")
-    }
+#: a rival rheology's sampling when the config's ``compare.sampling`` says nothing
+#: (:func:`granmix.fitting.rheology_comparison.calibrate_rheology` takes its defaults from here)
+COMPARE_SAMPLING_DEFAULTS: dict[str, Any] = {
+    "seed": 1,
+    "walkers": None,
+    "ensembles": 4,
+    "max_steps": 40000,
+    "target_ess": 1000,
+    "max_draws": 4000,
+    "chunk": None,
+}
 
 
 #: a calibration's sampling when the config says nothing
@@ -287,7 +290,7 @@ def keys_of(section: str) -> set[str]:
 
 
 def _default(k: Key) -> str:
-    value = _compare_defaults().get(k.name) if k.default == "compare" else k.default
+    value = COMPARE_SAMPLING_DEFAULTS.get(k.name) if k.default == "compare" else k.default
     if value is None:
         return "-"
     if isinstance(value, bool):

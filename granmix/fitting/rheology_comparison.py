@@ -47,7 +47,7 @@ from granmix._errors import GranmixError
 from granmix.data import load
 from granmix.data.dataset import flagged
 from granmix.data.registry import expand_ids
-from granmix.fitting.config_schema import keys_of
+from granmix.fitting.config_schema import COMPARE_SAMPLING_DEFAULTS, keys_of
 from granmix.model import StressBasis
 from granmix.model.rheologies import RHEOLOGY_CITATIONS, boyer_trulsson_stresses, mu_i_stresses
 from granmix.stats.intervals import hdi
@@ -412,14 +412,14 @@ def calibrate_rheology(
     rh: Rheology,
     points: pd.DataFrame,
     *,
-    seed: int = 1,
-    walkers: int | None = None,
-    ensembles: int = 4,
-    max_steps: int = 40000,
-    target_ess: int = 1000,
+    seed: int = COMPARE_SAMPLING_DEFAULTS["seed"],
+    walkers: int | None = COMPARE_SAMPLING_DEFAULTS["walkers"],
+    ensembles: int = COMPARE_SAMPLING_DEFAULTS["ensembles"],
+    max_steps: int = COMPARE_SAMPLING_DEFAULTS["max_steps"],
+    target_ess: int = COMPARE_SAMPLING_DEFAULTS["target_ess"],
     min_tau: float = 20.0,
-    max_draws: int = 4000,
-    chunk: int | None = None,
+    max_draws: int = COMPARE_SAMPLING_DEFAULTS["max_draws"],
+    chunk: int | None = COMPARE_SAMPLING_DEFAULTS["chunk"],
 ) -> RheologyFit:
     """Sample the posterior of ``rh`` on ``points`` with the core, :func:`granmix.stats.ensemble.sample_to_ess`.
 

@@ -121,22 +121,14 @@ _SIDE_ARGS: dict[str, Callable[[Path], list[str]]] = {
     "friction": lambda side: ["--config-out", str(side / "friction.yaml")],
     "suspension": lambda side: ["--acceptance-out", str(side / products.SUSPENSION_ACCEPTANCE.name)],
     "ceta": lambda side: ["--checks-out", str(side / products.C_ETA_CHECKS.name)],
-    "viscous": lambda side: [
-        "--map-out",
-        str(products.VISCOUS_MAP.path(side)),
-        "--aliases-out",
-        str(products.DATASET_ALIASES.path(side)),
-    ],
+    "viscous": lambda side: ["--map-out", str(products.VISCOUS_MAP.path(side))],
 }
 #: data step -> its side files (each rebuilt under its name in the check's side folder, and the committed one)
 _SIDE_FILES = {
     "friction": [("friction.yaml", "granmix/fitting/configs/friction.yaml")],
     "suspension": [(products.SUSPENSION_ACCEPTANCE.name, "campaigns/suspension/acceptance.json")],
     "ceta": [(products.C_ETA_CHECKS.name, "campaigns/ceta/checks.json")],
-    "viscous": [
-        (products.VISCOUS_MAP.name, "campaigns/viscous/map.json"),
-        (products.DATASET_ALIASES.name, "granmix/data/aliases.json"),
-    ],
+    "viscous": [(products.VISCOUS_MAP.name, "campaigns/viscous/map.json")],
 }
 
 
@@ -266,6 +258,21 @@ def _laws_fit_check(root: Path) -> list[str]:
     diffs: list[str] = []
     _numbers_within(new, old, "granmix/data/friction_laws.json", diffs, LAWS_FIT_TOLERANCE)
     return diffs
+
+
+#: the old dataset ids, written whole by the aliases step
+ALIASES = "granmix/data/aliases.json"
+
+
+def _aliases_run(root: Path) -> None:
+    _build("aliases")(["--out", str(root / ALIASES)])
+
+
+def _aliases_check(root: Path) -> list[str]:
+    from granmix.pipeline.build.aliases import aliases_document
+
+    committed = json.loads((root / ALIASES).read_text()) if (root / ALIASES).exists() else None
+    return [] if committed == aliases_document(root) else [f"{ALIASES}: not what the campaigns' plans give"]
 
 
 def _config_reference_run(root: Path) -> None:
@@ -515,7 +522,16 @@ STEPS: tuple[Step, ...] = (
         "viscous",
         "the viscous map: eta_v and alpha per nu, and the softness test",
         _campaigns("viscous") + _dataset_files("granmix-dem-bidisperse-dry"),
-        _dataset_files("granmix-dem-viscous-*") + ("campaigns/viscous/map.json", "granmix/data/aliases.json"),
+        _dataset_files("granmix-dem-viscous-*") + ("campaigns/viscous/map.json",),
+    ),
+    Step(
+        "aliases",
+        "the old one-liquid dataset ids and the rows that replaced them (granmix/data/aliases.json)",
+        ("granmix.pipeline.build.aliases",),
+        ("campaigns/viscous/campaign.json", "campaigns/ceta/campaign.json"),
+        (ALIASES,),
+        _aliases_run,
+        _aliases_check,
     ),
     Step(
         "seed-scale",

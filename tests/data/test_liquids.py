@@ -36,17 +36,18 @@ def test_a_liquid_the_dataset_was_not_run_at_is_refused_naming_the_values_there_
 
 def test_each_old_one_liquid_id_resolves_to_its_rows_with_a_warning_and_the_same_points():
     old = sorted(aliases())
-    assert len(old) == 28
+    assert sum(o.startswith("granmix-dem-viscous-ns2015-eta") for o in old) == 28
     with pytest.warns(FutureWarning, match="is now 'granmix-dem-viscous-ns2015\\[eta0_star=0.0001\\]'"):
         ds = gd.load("granmix-dem-viscous-ns2015-eta0.0001")
     assert ds.material.eta0_star == pytest.approx(1e-4)
     # every old id's rows together are the merged table, each row once
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", FutureWarning)
-        n = sum(len(gd.load(i).table) for i in old)
+        n = sum(len(gd.load(i).table) for i in old if i.startswith("granmix-dem-viscous-"))
     assert n == len(gd.load(MERGED).table)
-    with pytest.warns(FutureWarning, match="matches only old ids"):
-        assert expand_ids(["granmix-dem-viscous-ns2015-*"]) == [MERGED]
+    with pytest.warns(FutureWarning, match="matches 28 old id"):
+        parts = expand_ids(["granmix-dem-viscous-ns2015-*"])
+    assert len(parts) == 28 and all(p.startswith(f"{MERGED}[eta0_star=") for p in parts)
 
 
 def test_the_suspension_frame_of_the_merged_dataset_gives_each_row_its_own_stokes_number():

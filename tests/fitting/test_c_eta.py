@@ -347,7 +347,8 @@ def _c_eta_config(c_eta):
     [
         ({"eq40": {"lubricated": "granmix-dem-eq40-ns2051"}}, "c_eta.eq40.lubricated: unknown dataset"),
         ({"secant": ["granmix-dem-paired-ns2015-eta0.00215", "granmix-dem-paired-ns2015-eta0.00215"]}, "twice"),
-        ({"ladder": ["granmix-dem-ceta-paired-ns2015-*", "granmix-dem-ceta-paired-ns2015-eta0.00215"]}, "twice"),
+        ({"ladder": ["granmix-dem-ceta-paired-ns2015", "granmix-dem-ceta-paired-ns2015[eta0_star=0.00215]"]}, "twice"),
+        ({"ladder": ["granmix-dem-ceta-paired-ns2015-*", "granmix-dem-ceta-paired-ns2015"]}, "twice"),
         ({"ladder": ["granmix-dem-nothing-*"]}, "matches no dataset"),
         ({"reference": -247}, "positive finite"),
         ({"reference": float("nan")}, "positive finite"),
@@ -366,15 +367,19 @@ def test_a_c_eta_section_naming_a_dataset_that_does_not_exist_twice_or_by_an_emp
         assert "did you mean granmix-dem-eq40-ns2015" in str(exc.value)
 
 
-def test_a_pattern_in_the_ladder_expands_to_the_datasets_it_matches():
+def test_a_pattern_in_the_ladder_expands_to_the_datasets_it_matches_old_ids_to_their_liquids_rows():
+    """The pattern that named the ladder's six one-liquid datasets before they became one dataset with an
+    eta0_star column gives the same ladder: the rows of each of its liquids, and the h_min variant."""
+    from granmix.data.registry import expand_ids
     from granmix.fitting.c_eta import c_eta_analysis
 
-    _, by_pattern = c_eta_analysis({"ladder": ["granmix-dem-ceta-paired-ns2015-*"]})
-    from granmix.data.registry import expand_ids
-
-    ids = expand_ids(["granmix-dem-ceta-paired-ns2015-*"])
-    assert len(ids) >= 2
-    _, by_list = c_eta_analysis({"ladder": ids})
+    with pytest.warns(FutureWarning, match="old id"):
+        _, by_pattern = c_eta_analysis({"ladder": ["granmix-dem-ceta-paired-ns2015-*"]})
+        ids = expand_ids(["granmix-dem-ceta-paired-ns2015-*"])
+    assert len(ids) == 6 and sum("[eta0_star=" in i for i in ids) == 5
+    _, by_list = c_eta_analysis(
+        {"ladder": ["granmix-dem-ceta-paired-ns2015-eta0.00215-hmin0.001", "granmix-dem-ceta-paired-ns2015"]}
+    )
     assert by_pattern["ladder"] == by_list["ladder"]
 
 

@@ -20,7 +20,7 @@ from granmix.model.kinetic_theory import viscosity_function  # noqa: E402
 from granmix.reports import figures as F  # noqa: E402
 
 X10, X20 = "granmix-dem-paired-ns2015-eta0.00215", "granmix-dem-paired-ns2015-eta0.0043"
-OTHER = "granmix-dem-ceta-paired-ns2015-eta0.000538"
+OTHER = "granmix-dem-ceta-paired-ns2015[eta0_star=0.0005375]"
 
 
 def _lines_through_origin(ax):

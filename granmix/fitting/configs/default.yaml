@@ -56,17 +56,15 @@ c_eta:
   # the shipped pairs and the C_eta campaign's pairs of the same liquids (more seeds of nu = 0.60;
   # halving the time step moved tau* by less than its error there, so both time steps count)
   secant: [granmix-dem-paired-ns2015-eta0.00215, granmix-dem-paired-ns2015-eta0.0043,
-           granmix-dem-ceta-paired-ns2015-eta0.00215, granmix-dem-ceta-paired-ns2015-eta0.0043]
+           "granmix-dem-ceta-paired-ns2015[eta0_star=0.00215]", "granmix-dem-ceta-paired-ns2015[eta0_star=0.0043]"]
   # the eta0* ladder above nu_c: tau*_lub - tau*_dry = Y + A Sigma^n over every pair of this liquid
   # (one minimum gap), Sigma = eta0* gammadot* varied through the rate and through eta0*
   ladder: [granmix-dem-eq40-paired-ns2015, granmix-dem-ceta-slope-paired-ns2015,
            granmix-dem-paired-ns2015-eta0.00215, granmix-dem-paired-ns2015-eta0.0043,
-           granmix-dem-ceta-paired-ns2015-eta0.00215, granmix-dem-ceta-paired-ns2015-eta0.0043,
-           granmix-dem-ceta-paired-ns2015-eta0.000538, granmix-dem-ceta-paired-ns2015-eta0.00108,
-           granmix-dem-ceta-paired-ns2015-eta0.000717]
+           granmix-dem-ceta-paired-ns2015]   # the ladder's five liquids, one row each in its eta0_star column
   reference: 247.0
   reference_source: "Table 1, eq (40) on Ness & Sun 2015 data above nu_c at eta0* = 2.15e-4"
-  checks: granmix-dem-ceta-ns2015-eta0.00215   # the time-step and h_min checks of the campaign
+  checks: granmix-dem-ceta-ns2015   # the time-step and h_min checks of the campaign
 # The paper's model against the rheologies a user would pick instead, each calibrated on the same
 # points and ranked by PSIS-LOO (granmix.fitting.rheology_comparison; needs ArviZ). "flowing":
 # the points below nu_c, where the alternatives have a branch; "all" adds the solid-like ones.

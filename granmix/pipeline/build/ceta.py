@@ -34,7 +34,7 @@ import pandas as pd
 from granmix import products
 from granmix._repository import ROOT
 from granmix.analysis.seeds import compare_settings, setting_mean
-from granmix.data.dataset import read_dataset, write_dataset
+from granmix.data.dataset import ETA0_SELECTOR, read_dataset, write_dataset
 from granmix.dem.collect import collect_dataset
 from granmix.dem.paired import collect_paired_dataset, pair_results
 from granmix.dem.plan import campaign_status, load_plan, write_text_atomic
@@ -47,6 +47,75 @@ NOTE = (
     "granmix's own LAMMPS runs after Ness & Sun (2015), protocol version 6 (the stress by channel and the "
     "contact overlaps recorded); NOT the points of Ness & Sun or of the seed paper"
 )
+
+
+#: the eta0* ladder: one dataset of its runs and one of their pairs, each row at its own liquid
+LADDER_ID, LADDER_PAIRED_ID = "granmix-dem-ceta-ns2015", "granmix-dem-ceta-paired-ns2015"
+#: the ladder's base protocol; its rungs change only eta0*
+LADDER_BASE = "ns2015"
+LADDER_NOTE = "the ladder's rungs: the same packings and rates at each eta0*"
+
+
+def ladder_protocols(protocols: set[str]) -> list[str]:
+    """The protocols that differ from :data:`LADDER_BASE` in ``eta0*`` alone (the ladder's rungs)."""
+    base = {k: v for k, v in PROTOCOLS[LADDER_BASE].as_dict().items() if k not in ("name", "eta0_star", "reference")}
+    return sorted(
+        p
+        for p in protocols
+        if PROTOCOLS[p].eta0_star > 0
+        and {k: v for k, v in PROTOCOLS[p].as_dict().items() if k not in ("name", "eta0_star", "reference")} == base
+    )
+
+
+def ladder_datasets(folder: Path, ladder: list[str], out: Path, extra: dict) -> list[Path]:
+    """The ladder's runs and their pairs, each as one dataset with an ``eta0_star`` column."""
+    import tempfile
+
+    from granmix.pipeline.build.liquids import merge_liquids
+
+    runs, pairs = [], []
+    with tempfile.TemporaryDirectory() as tmp:
+        for proto in ladder:
+            eta = PROTOCOLS[proto].eta0_star
+            one = collect_dataset(
+                folder,
+                dataset_id=f"ceta-{proto}",
+                out_root=Path(tmp),
+                protocol=proto,
+                extra_metadata=extra,
+                time_step_column=True,
+            )
+            ds = read_dataset(one)
+            runs.append((eta, ds.metadata, ds.table))
+            if pair_results(folder, proto, DRY):
+                two = collect_paired_dataset(
+                    folder,
+                    lubricated=proto,
+                    dry=DRY,
+                    dataset_id=f"pairs-{proto}",
+                    out_root=Path(tmp),
+                    extra_metadata=extra,
+                    time_step_column=True,
+                )
+                pd_ = read_dataset(two)
+                pairs.append((eta, pd_.metadata, pd_.table))
+    written = [write_dataset(out / LADDER_ID, *merge_liquids(runs, LADDER_ID, LADDER_BASE, LADDER_NOTE))]
+    if pairs:
+        written.append(
+            write_dataset(out / LADDER_PAIRED_ID, *merge_liquids(pairs, LADDER_PAIRED_ID, LADDER_BASE, LADDER_NOTE))
+        )
+    return written
+
+
+def old_ids(campaign: Path) -> dict[str, str]:
+    """The one-liquid ids of the ladder shipped before 0.1.0, each with the rows that replaced it."""
+    plan = load_plan(campaign)
+    out = {}
+    for proto in ladder_protocols({p["protocol"] for p in plan["points"]} - {PAPER, DRY}):
+        eta = PROTOCOLS[proto].eta0_star
+        out[f"granmix-dem-ceta-{proto}"] = ETA0_SELECTOR.format(id=LADDER_ID, value=eta)
+        out[f"granmix-dem-ceta-paired-{proto}"] = ETA0_SELECTOR.format(id=LADDER_PAIRED_ID, value=eta)
+    return out
 
 
 def state_rows(folder: Path, protocol: str, nu: float, rate: float, dt: float) -> pd.DataFrame:
@@ -199,7 +268,7 @@ def main(argv: list[str] | None = None) -> int:
     load_plan(folder)
     st = campaign_status(folder)
     done = {r["point"]["protocol"] for r in st["done"]}
-    written = []
+    written: list[Path] = []
     extra = {"provenance": {"note": NOTE, "made_by": MADE_BY}}
     if PAPER in done:
         written.append(
@@ -234,7 +303,8 @@ def main(argv: list[str] | None = None) -> int:
                 extra_metadata=extra,
             )
         )
-    for proto in sorted(done - {PAPER, DRY}):
+    ladder = ladder_protocols(done - {PAPER, DRY})
+    for proto in sorted(done - {PAPER, DRY} - set(ladder)):
         written.append(
             collect_dataset(
                 folder, dataset_id=f"granmix-dem-ceta-{proto}", out_root=out, protocol=proto, extra_metadata=extra
@@ -251,6 +321,8 @@ def main(argv: list[str] | None = None) -> int:
                     extra_metadata=extra,
                 )
             )
+    if ladder:
+        written += ladder_datasets(folder, ladder, out, extra)
     slope = slope_datasets(Path(args.slope_campaign), out)
     report = checks(folder, out)
     checks_out = Path(args.checks_out) if args.checks_out else folder / products.C_ETA_CHECKS.name

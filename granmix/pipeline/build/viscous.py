@@ -35,6 +35,7 @@ from granmix.data.dataset import ETA0_SELECTOR, Dataset, flagged, read_dataset, 
 from granmix.dem.collect import collect_dataset
 from granmix.dem.plan import campaign_status, load_plan
 from granmix.dem.protocols import PROTOCOLS
+from granmix.pipeline.build.liquids import merge_liquids
 
 PREFIX = "granmix-dem-viscous-"
 DRY = "bidisperse-dry"
@@ -50,15 +51,8 @@ PURPOSE = (
 LUBRICATED_ID = PREFIX + "ns2015"
 #: the base protocol of the lubricated runs (each run's protocol is it at one eta0*)
 LUBRICATED_BASE = "ns2015"
-#: what the column says
-ETA0_COLUMN = {
-    "unit": "-",
-    "description": "the liquid's viscosity eta0 / sqrt(rho_p d k_n) the row was run at (lubricate/poly; the "
-    "campaign chose it per point so that Sigma = eta0* gammadot* is fixed per nu)",
-}
-#: provenance lists that are the union of the runs' (one per eta0*)
-_LISTS = ("failed_points", "unresolved_points", "seed_consistency", "pending_points", "withdrawn_runs")
-_SUMS = ("machine_time_core_hours", "machine_time_withdrawn_core_hours")
+#: how the campaign chose each row's liquid
+ETA0_NOTE = "the campaign chose it per point so that Sigma = eta0* gammadot* is fixed per nu"
 
 
 def dataset_id(protocol: str) -> str:
@@ -66,45 +60,16 @@ def dataset_id(protocol: str) -> str:
     return LUBRICATED_ID if PROTOCOLS[protocol].eta0_star > 0 else PREFIX + protocol
 
 
-def merge_liquids(parts: list[tuple[float, dict, pd.DataFrame]]) -> tuple[dict, pd.DataFrame]:
-    """One dataset from one-liquid datasets of the same grains: the rows with an ``eta0_star`` column,
-    the metadata once (the material without ``eta0``, each run's protocol named by its ``eta0*``).
-
-    ``parts`` holds ``(eta0*, metadata, table)`` for each liquid.
+def old_ids(campaign: Path) -> dict[str, str]:
+    """The one-liquid ids this step shipped before 0.1.0 (``granmix-dem-viscous-<protocol>``), each with
+    the rows of :data:`LUBRICATED_ID` that replaced it, for every lubricated protocol of ``campaign``.
     """
-    parts = sorted(parts, key=lambda x: x[0])
-    meta = json.loads(json.dumps(parts[0][1]))  # a deep copy of the first as the template
-    meta["id"] = LUBRICATED_ID
-    meta["title"] = meta["title"].replace(
-        f"protocol '{meta['provenance']['protocol']['name']}'",
-        f"protocol '{LUBRICATED_BASE}' at {len(parts)} values of eta0* (column eta0_star)",
-    )
-    meta["material"] = {k: v for k, v in meta["material"].items() if k != "eta0"}
-    meta["columns"] = dict(meta["columns"], eta0_star=ETA0_COLUMN)
-    prov = meta["provenance"]
-    proto = dict(prov["protocol"], name=f"{LUBRICATED_BASE} at the row's eta0*", eta0_star=None)
-    prov["protocol"] = proto
-    prov["protocol_of_eta0_star"] = {f"{e:g}": m["provenance"]["protocol"]["name"] for e, m, _ in parts}
-    prov["points"] = {k: v for _, m, _ in parts for k, v in m["provenance"].get("points", {}).items()}
-    for key in _LISTS:
-        prov[key] = [x for _, m, _ in parts for x in m["provenance"].get(key, [])]
-    for key in _SUMS:
-        prov[key] = round(sum(float(m["provenance"].get(key, 0.0)) for _, m, _ in parts), 6)
-    tables = [t.assign(eta0_star=e) for e, _, t in parts]
-    return meta, pd.concat(tables, ignore_index=True)
-
-
-def aliases_document(protocols: list[str]) -> dict:
-    """The old id of each one-liquid dataset (``granmix-dem-viscous-<protocol>``, as shipped before
-    0.1.0) and the rows of :data:`LUBRICATED_ID` that replaced it.
-    """
-    why = "the viscous map's one-liquid datasets became one dataset with an eta0_star column"
+    plan = load_plan(campaign)
+    protocols = sorted({p["protocol"] for p in plan["points"]})
     return {
-        "what": "old dataset ids and what replaced them; granmix.data.registry resolves them with a FutureWarning",
-        "aliases": {
-            PREFIX + p: {"id": ETA0_SELECTOR.format(id=LUBRICATED_ID, value=PROTOCOLS[p].eta0_star), "why": why}
-            for p in sorted(protocols)
-        },
+        PREFIX + p: ETA0_SELECTOR.format(id=LUBRICATED_ID, value=PROTOCOLS[p].eta0_star)
+        for p in protocols
+        if PROTOCOLS[p].eta0_star > 0
     }
 
 
@@ -125,11 +90,6 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", default=str(root / "granmix/data/datasets"))
     ap.add_argument("--jamming-from", default=None, help="dataset folder root holding granmix-dem-bidisperse-dry")
     ap.add_argument("--map-out", default=None, help="default: CAMPAIGN/map.json")
-    ap.add_argument(
-        "--aliases-out",
-        default=str(products.DATASET_ALIASES.path(root / "granmix/data")),
-        help="where the old one-liquid ids are written, each with what replaced it",
-    )
     args = ap.parse_args(argv)
     folder, out = Path(args.campaign), Path(args.out)
     load_plan(folder)  # registers the campaign's custom protocols
@@ -151,7 +111,7 @@ def main(argv: list[str] | None = None) -> int:
                 collect_dataset(folder, dataset_id=PREFIX + p, out_root=tmp, protocol=p, extra_metadata=extra)
             )
             parts.append((PROTOCOLS[p].eta0_star, ds.metadata, ds.table))
-    meta, table = merge_liquids(parts)
+    meta, table = merge_liquids(parts, LUBRICATED_ID, LUBRICATED_BASE, ETA0_NOTE)
     frame = suspension_frame([Dataset(LUBRICATED_ID, meta, table, out / LUBRICATED_ID)])
     dry = None
     if DRY in protocols:
@@ -164,7 +124,6 @@ def main(argv: list[str] | None = None) -> int:
     for line in summary["text"]:
         print("  " + line)
     written.append(write_dataset(out / LUBRICATED_ID, dict(meta, viscous_map=summary), table))
-    write_text_atomic(Path(args.aliases_out), json.dumps(aliases_document(lub), indent=1) + "\n")
     map_out = Path(args.map_out) if args.map_out else folder / products.VISCOUS_MAP.name
     write_text_atomic(map_out, json.dumps(summary, indent=1, default=float) + "\n")  # never half-written
     print(f"wrote {len(written)} datasets ({len(st['pending'])} points pending) and {map_out}")

@@ -7,12 +7,47 @@
 from __future__ import annotations
 
 import json
+from typing import Any
 
 import granmix.data as gd
 from granmix import products
 from granmix._repository import ROOT
+from granmix.data.dataset import Dataset
 from granmix.fitting.c_eta import secant_groups
 from granmix.reports.markdown import markdown_table
+
+
+def config_parts(names: list[str]) -> list[Dataset]:
+    """The shipped datasets a config list names (ids, patterns or ``ID[eta0_star=V]``), one per liquid,
+    as :func:`granmix.fitting.c_eta.c_eta_analysis` reads them; names not shipped are left out.
+    """
+    from granmix.data.registry import UnknownDatasetError, expand_ids
+
+    out = []
+    for name in names:
+        try:
+            out += [p for i in expand_ids([name]) for p in gd.load(i).by_liquid()]
+        except UnknownDatasetError:
+            continue
+    return out
+
+
+def ladder_liquids() -> list[tuple[str, Dataset]]:
+    """The ``C_eta`` campaign's lubricated runs, one per liquid with its label: the ladder's rungs (one
+    dataset, ``eta0_star`` per row) and the run at a doubled minimum gap.
+    """
+    from granmix.data.registry import UnknownDatasetError
+
+    out: list[tuple[str, Dataset]] = []
+    for name, label in (("granmix-dem-ceta-ns2015", None), ("granmix-dem-ceta-ns2015-eta0.00215-hmin0.001", "hmin")):
+        try:
+            ds = gd.load(name)
+        except UnknownDatasetError:
+            continue
+        for part in ds.by_liquid():
+            eta = part.eta0_star_values[0]
+            out.append((f"eta0* = {eta:.4g}" + (", h_min doubled" if label else ""), part))
+    return sorted(out, key=lambda r: (r[1].eta0_star_values[0], r[0]))
 
 
 def tables() -> str:
@@ -130,7 +165,7 @@ def tables() -> str:
         out.append("")
     from granmix.fitting.config import load_config
 
-    sec = [gd.load(i) for i in load_config()["c_eta"]["secant"] if i in ids]
+    sec = config_parts(load_config()["c_eta"]["secant"])
     table, s = secant_groups(sec)
     out.append(
         "The secant per `eta0*` (paired runs at `gammadot* = 1e-3`, seeds averaged per condition, above `nu_c`):\n"
@@ -260,8 +295,8 @@ def channel_text(ids: set) -> str:
         "mean overlap / d |",
         "|---|---|---|---|---|---|---|---|",
     ]
-    rows = [("dry partners", "granmix-dem-eq40-bidisperse-dry", None)]
-    rows += [(f"eta0* = {i.split('eta')[-1]}", i, None) for i in sorted(ids) if i.startswith("granmix-dem-ceta-ns2015")]
+    rows: list[tuple[str, Any, None]] = [("dry partners", "granmix-dem-eq40-bidisperse-dry", None)]
+    rows += [(label, part, None) for label, part in ladder_liquids()]
     import json
     from pathlib import Path as _P
 
@@ -274,8 +309,7 @@ def channel_text(ids: set) -> str:
             f"{np.mean([d['contacts_per_particle'] for d in dry if 'contacts_per_particle' in d]):.3g} | "
             f"{np.mean([d['overlap_mean'] for d in dry if 'overlap_mean' in d]):.3g} |"
         )
-    for label, i, _ in rows[1:]:
-        ds = gd.load(i)
+    for label, ds, _ in rows[1:]:
         t = ds.table[(ds.table["nu"] == 0.60) & (ds.table["shear_rate_star"] == 1e-3)]
         if t.empty or "tau_star_lubrication" not in t:
             continue
@@ -294,14 +328,15 @@ def ladder_text(ids: set) -> str:
     from granmix.fitting.config import load_config
 
     wanted = load_config(None)["c_eta"].get("ladder") or []
-    paired = [gd.load(i) for i in wanted if i in ids]
+    paired = config_parts(wanted)
+    pending = [w for w in wanted if not config_parts([w])]
     cond, fits = ladder_analysis(paired) if paired else (None, [])
     if not fits:
         return "The eta0* ladder: no paired runs yet."
     lines = [
         "The `eta0*` ladder, `tau*_lub - tau*_dry = Y + A Sigma^n` with `Sigma = eta0* gammadot*` (eq (36): "
-        f"`Y = 0`, `n = 1`), over {len(paired)} paired datasets of the liquid "
-        f"({len(wanted) - len(paired)} more pending):\n"
+        f"`Y = 0`, `n = 1`), over {len(paired)} sets of paired runs of the liquid, one per `eta0*` and campaign "
+        f"({len(pending)} more pending):\n"
     ]
     lines += [f"- {ladder_statement(f)}" for f in fits]
     pooled = pooled_exponent(fits)
@@ -356,9 +391,9 @@ def reading_text() -> str:
                 + "), so no pooled eq (40) value is read."
             )
         wanted = cfg.get("ladder") or []
-    paired = [gd.load(i) for i in wanted if i in ids]
+    paired = config_parts(wanted)
     _, fits = ladder_analysis(paired) if paired else (None, [])
-    sec = [gd.load(i) for i in cfg["secant"] if i in ids]
+    sec = config_parts(cfg["secant"])
     _, sg = secant_groups(sec) if sec else (None, {"groups": {}})
     groups = list(sg["groups"].items())
     if fits:
@@ -461,12 +496,14 @@ def channel_numbers(ids: set) -> list[dict]:
     pts = sorted((ROOT / "campaigns/ceta/points").glob("bidisperse-dry_nu0.600_g1e-03_*.json"))
     dry = [json.loads(p.read_text()) for p in pts]
     rows = []
-    for i in sorted(i for i in ids if i.startswith("granmix-dem-ceta-ns2015-eta") and "hmin" not in i):
-        ds = gd.load(i)
-        t = ds.table[(ds.table["nu"] == 0.60) & (ds.table["shear_rate_star"] == 1e-3)]
-        if t.empty or "tau_star_lubrication" not in t or ds.material.eta0_star < 2e-3:
+    for label, ds in ladder_liquids():
+        if "h_min" in label:
             continue
-        rows.append((ds.material.eta0_star, t))
+        t = ds.table[(ds.table["nu"] == 0.60) & (ds.table["shear_rate_star"] == 1e-3)]
+        eta = ds.eta0_star_values[0]
+        if t.empty or "tau_star_lubrication" not in t or eta < 2e-3:
+            continue
+        rows.append((eta, t))
     if not dry or not rows:
         return []
     tau_dry = float(np.mean([d["tau_star"] for d in dry]))
