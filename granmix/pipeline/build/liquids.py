@@ -40,6 +40,14 @@ def merge_liquids(
     meta["title"] = meta["title"].replace(
         f"protocol '{first_proto.get('name')}'", f"protocol '{base}' at {len(parts)} values of eta0* (column eta0_star)"
     )
+    names = [
+        (m["provenance"].get("protocol") or m["provenance"].get("lubricated_protocol") or {}).get("name")
+        for _, m, _ in parts
+    ]
+    if isinstance(meta.get("source"), str) and first_proto.get("name"):
+        meta["source"] = meta["source"].replace(
+            f"'{first_proto['name']}'", f"'{base}' at each row's eta0* ('{names[0]}' to '{names[-1]}')"
+        )
     meta["material"] = {k: v for k, v in meta["material"].items() if k != "eta0"}
     description = ETA0_COLUMN["description"] + (f" ({note})" if note else "")
     meta["columns"] = dict(meta["columns"], eta0_star=dict(ETA0_COLUMN, description=description))
