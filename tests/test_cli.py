@@ -146,3 +146,16 @@ def test_a_reader_that_stops_early_gets_no_traceback_and_the_command_exits_0():
     proc.stdout.close()  # like `| head -1`: the rest has nowhere to go
     err = proc.stderr.read().decode()
     assert proc.wait() == 0 and "Traceback" not in err and "BrokenPipe" not in err, err
+
+
+def test_a_warning_on_the_command_line_is_one_line_naming_what_to_do(capsys):
+    """An old dataset id still works; the command line says so in one line, as it says an error."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("always")
+        assert main(["data", "show", "granmix-dem-viscous-ns2015-eta0.0001"]) == 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("granmix: warning: dataset 'granmix-dem-viscous-ns2015-eta0.0001'")
+    assert "granmix-dem-viscous-ns2015[eta0_star=0.0001]" in err[0] and "use the new one" in err[0]
+    assert warnings.showwarning.__module__ != "granmix.cli.entry"  # the library's warnings are left as they were

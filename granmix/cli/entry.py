@@ -398,19 +398,29 @@ def _log_handler(args) -> logging.Handler:
     return h
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """A warning on the command line: one line ``granmix: warning: ...`` (``--debug``: where it was raised)."""
+    print(f"granmix: warning: {' '.join(str(message).split())}", file=sys.stderr)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status (2 for a user error, one line on stderr)."""
+    import warnings
+
     ap = build_parser()
     args = ap.parse_args(argv)
     logger = logging.getLogger("granmix")
-    before = (logger.level, logger.propagate)
+    before = (logger.level, logger.propagate, warnings.showwarning)
     handler = _log_handler(args)
+    if not args.debug:  # a warning is one line, as an error is; --debug keeps Python's (file, line, source)
+        warnings.showwarning = _show_warning
     try:
         return _run(args)
-    finally:  # a library user's logging is left as it was
+    finally:  # a library user's logging and warnings are left as they were
         logger.removeHandler(handler)
         logger.setLevel(before[0])
         logger.propagate = before[1]
+        warnings.showwarning = before[2]
 
 
 def _run(args):
