@@ -4,7 +4,8 @@ Run: ``python benchmarks/bench_main_job.py [--baseline REV] [--record]``. The ba
 :data:`BASELINE`, the last commit before the sampling core of ``granmix.stats.ensemble``) is checked
 out in a temporary git worktree; both trees run with this Python, each from its own source
 (``PYTHONPATH``), one after the other, on this tree's shipped data (copied into the baseline's
-worktree, so that the two posteriors differ by the code alone):
+worktree, a dataset of several liquids also as the one-liquid datasets the baseline reads by their
+old ids, so that the two posteriors differ by the code alone):
 
 * ``granmix calibrate`` (the default config), ``granmix compare``, ``granmix report`` of the
   calibration (each tree's default: the baseline wrote an SVG beside every PNG, this tree only with
@@ -100,6 +101,25 @@ def measure(tree: Path, work: Path, *, svg_too: bool) -> dict:
     return {"seconds": t, "effective_samples_per_s": _ess_per_s(summary)}
 
 
+def one_liquid_copies(folder: Path) -> None:
+    """The baseline reads one dataset per liquid, by the ids it shipped: write each old id's rows (this
+    tree's ``granmix/data/aliases.json``) as a dataset of its own into ``folder``, the same numbers
+    without the ``eta0_star`` column, and its liquid in the material as the baseline's datasets had it."""
+    import warnings
+
+    import granmix.data as gd
+    from granmix.data.dataset import write_dataset
+    from granmix.data.registry import aliases
+
+    for old_id, alias in aliases().items():
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", FutureWarning)
+            part = gd.load(alias["id"])
+        meta = dict(part.metadata, id=old_id)
+        meta["columns"] = {k: v for k, v in meta["columns"].items() if k != "eta0_star"}
+        write_dataset(folder / old_id, meta, part.table.drop(columns="eta0_star"))
+
+
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
     base = argv[argv.index("--baseline") + 1] if "--baseline" in argv else BASELINE
@@ -119,6 +139,7 @@ def main(argv=None):
         shutil.copytree(data_new / "datasets", data_old / "datasets")
         for f in data_new.glob("*.json"):
             shutil.copy(f, data_old / f.name)
+        one_liquid_copies(data_old / "datasets")
         try:
             old = measure(old_tree, tmp / "old", svg_too=False)
             new = measure(ROOT, tmp / "new", svg_too=True)
