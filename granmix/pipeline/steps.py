@@ -23,10 +23,11 @@ step runs after every step whose outputs it reads. A step runs when the content 
 differs from what ``.pipeline-stamps.json`` recorded when it last ran (or with ``--force``).
 ``check`` rebuilds a step into a temporary place and compares it with what is committed.
 
-Why not Make, nox or doit: a clone sets every file's time to the clone's, so timestamps cannot say
-what changed, and the stamps here are content hashes of declared inputs; doit could hold the same
-declarations, but its checks would still be these functions, and it would be one more dependency
-of a package whose users never run the pipeline.
+Why not Make or doit: Make decides by timestamps, which a clone resets. doit compares checksums
+of declared file dependencies, as the stamps here do, and could hold these declarations; but a
+step's code inputs are computed (the import closure), its check is a function of its own (a
+rebuild compared to a tolerance), and doit would be one more dependency of a package whose users
+never run the pipeline, for what is here about fifty lines.
 """
 
 from __future__ import annotations
