@@ -62,7 +62,7 @@ def test_each_step_comes_after_every_step_whose_outputs_it_reads_and_none_reads_
             assert not steps._reads(by_name[name], by_name[earlier], ROOT), (name, earlier)
         assert not steps._reads(by_name[name], by_name[name], ROOT), name
     # the data the derived steps read are built first
-    assert order.index("seed-scale") > max(order.index(n) for n in steps.DATA_MODULES)
+    assert order.index("seed-scale") > max(order.index(n) for n in steps.DATA_STEPS)
     assert order.index("laws-fit") > order.index("seed-scale")
     assert order[-1] == "readme"
 
@@ -111,3 +111,18 @@ def test_changing_a_module_a_step_imports_makes_it_stale_and_an_unrelated_file_d
 def test_the_pipeline_outside_a_checkout_says_so_in_one_line(tmp_path):
     with pytest.raises(GranmixError, match="not a granmix source checkout"):
         steps.run(root=tmp_path)
+
+
+def test_the_readme_step_never_replaces_a_folder_granmix_did_not_write(tmp_path):
+    from granmix._atomic import OutputExistsError
+
+    folder = tmp_path / "run"
+    folder.mkdir()
+    (folder / "mine.txt").write_text("a user's file")
+    results = tmp_path / "results"
+    results.mkdir()
+    (results / "summary.json").write_text("{}")
+    with pytest.raises(OutputExistsError):
+        steps.store_run_products({"results": str(results), "summary": []}, tmp_path, folder)
+    assert (folder / "mine.txt").read_text() == "a user's file"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["results", "run"]  # no temporary folder left

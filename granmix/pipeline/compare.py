@@ -14,29 +14,30 @@ from pathlib import Path
 from typing import Any
 
 
-def json_differences(a: Any, b: Any, path: str, out: list) -> None:
+def json_differences(a: Any, b: Any, path: str, out: list, rel: float = 1e-9) -> None:
     """Append to ``out`` each place where two JSON documents differ: a key in one only, a list's
-    length, a number beyond a relative 1e-9 (another machine's last digit), any other value.
+    length, a number beyond a relative ``rel`` (by default 1e-9: another machine's last digit), any
+    other value.
     """
     if isinstance(a, dict) and isinstance(b, dict):
         for k in sorted(set(a) | set(b)):
             if k not in a or k not in b:
                 out.append(f"{path}.{k}: only in {'the rebuild' if k in a else 'the shipped file'}")
             else:
-                json_differences(a[k], b[k], f"{path}.{k}", out)
+                json_differences(a[k], b[k], f"{path}.{k}", out, rel)
     elif isinstance(a, list) and isinstance(b, list):
         if len(a) != len(b):
             out.append(f"{path}: {len(a)} entries rebuilt, {len(b)} shipped")
         else:
             for i, (x, y) in enumerate(zip(a, b)):
-                json_differences(x, y, f"{path}[{i}]", out)
+                json_differences(x, y, f"{path}[{i}]", out, rel)
     elif isinstance(a, float) or isinstance(b, float):
         try:
             fa, fb = float(a), float(b)
         except (TypeError, ValueError):
             out.append(f"{path}: {a!r} rebuilt, {b!r} shipped")
             return
-        if not (math.isclose(fa, fb, rel_tol=1e-9, abs_tol=1e-300) or (math.isnan(fa) and math.isnan(fb))):
+        if not (math.isclose(fa, fb, rel_tol=rel, abs_tol=1e-300) or (math.isnan(fa) and math.isnan(fb))):
             out.append(f"{path}: {a!r} rebuilt, {b!r} shipped")
     elif a != b:
         out.append(f"{path}: {a!r} rebuilt, {b!r} shipped")

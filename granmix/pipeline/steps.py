@@ -45,7 +45,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from granmix import products
-from granmix._atomic import write_text_atomic
+from granmix._atomic import replace_folder, temporary_sibling, write_text_atomic
 from granmix._errors import GranmixError
 from granmix._repository import ROOT, require_checkout
 from granmix.pipeline.blocks import read_block, replace_block
@@ -117,32 +117,36 @@ def _build(module: str) -> Callable[[list[str]], int]:
     return importlib.import_module(f"granmix.pipeline.build.{module}").main
 
 
-#: data step -> (build module, the arguments naming where it writes its side files, given a folder)
-_SIDE_ARGS: dict[str, Callable[[Path], list[str]]] = {
-    "friction": lambda side: ["--config-out", str(side / "friction.yaml")],
-    "suspension": lambda side: ["--acceptance-out", str(side / products.SUSPENSION_ACCEPTANCE.name)],
-    "ceta": lambda side: ["--checks-out", str(side / products.C_ETA_CHECKS.name)],
-    "viscous": lambda side: ["--map-out", str(products.VISCOUS_MAP.path(side))],
-}
-#: data step -> its side files (each rebuilt under its name in the check's side folder, and the committed one)
-_SIDE_FILES = {
-    "friction": [("friction.yaml", "granmix/fitting/configs/friction.yaml")],
-    "suspension": [(products.SUSPENSION_ACCEPTANCE.name, "campaigns/suspension/acceptance.json")],
-    "ceta": [(products.C_ETA_CHECKS.name, "campaigns/ceta/checks.json")],
-    "viscous": [(products.VISCOUS_MAP.name, "campaigns/viscous/map.json")],
+#: data step -> its side files: the builder's flag for each, its name in the check's side folder, and
+#: the committed file it is compared with
+_SIDE_FILES: dict[str, list[tuple[str, str, str]]] = {
+    "friction": [("--config-out", "friction.yaml", "granmix/fitting/configs/friction.yaml")],
+    "suspension": [("--acceptance-out", products.SUSPENSION_ACCEPTANCE.name, "campaigns/suspension/acceptance.json")],
+    "ceta": [("--checks-out", products.C_ETA_CHECKS.name, "campaigns/ceta/checks.json")],
+    "viscous": [("--map-out", products.VISCOUS_MAP.name, "campaigns/viscous/map.json")],
 }
 
 
 def _data_argv(step: str, out: Path, side: Path | None) -> list[str]:
     argv = ["--out", str(out)]
-    if side is not None and step in _SIDE_ARGS:
-        argv += _SIDE_ARGS[step](side)
+    if side is not None:
+        for flag, name, _ in _SIDE_FILES.get(step, []):
+            argv += [flag, str(side / name)]
     return argv
 
 
-def _data_run(step: str, module: str) -> Callable[[Path], None]:
+def _side_differences(side: Path, root: Path, steps: list[str]) -> list[str]:
+    return [
+        f"{committed}: differs from its rebuild"
+        for step in steps
+        for _, name, committed in _SIDE_FILES.get(step, [])
+        if (side / step / name).read_text() != (root / committed).read_text()
+    ]
+
+
+def _data_run(step: str) -> Callable[[Path], None]:
     def run(root: Path) -> None:
-        _build(module)(_data_argv(step, root / DATASETS, None))
+        _build(step)(_data_argv(step, root / DATASETS, None))
 
     return run
 
@@ -153,9 +157,9 @@ def _rebuild_all_data(root: Path, tmp: Path) -> tuple[Path, Path]:
     out.mkdir()
     side.mkdir()
     for s in ordered(root):
-        if s.name in DATA_MODULES:
+        if s.name in DATA_STEPS:
             (side / s.name).mkdir()
-            _build(DATA_MODULES[s.name])(_data_argv(s.name, out, side / s.name))
+            _build(s.name)(_data_argv(s.name, out, side / s.name))
     return out, side
 
 
@@ -169,10 +173,7 @@ def _data_check(step: str) -> Callable[[Path], list[str]]:
                 rel = f"{DATASETS}/{d.name}/metadata.json"
                 if any(fnmatch.fnmatch(rel, g) for g in built):
                     diffs += compare_dataset(d, root / DATASETS / d.name)
-            for name, committed in _SIDE_FILES.get(step, []):
-                if (side / step / name).read_text() != (root / committed).read_text():
-                    diffs.append(f"{committed}: differs from its rebuild")
-            return diffs
+            return diffs + _side_differences(side, root, [step])
 
     return check
 
@@ -190,10 +191,7 @@ def check_all_data(root: Path = ROOT) -> list[str]:
             made_by = (json.loads(meta.read_text()).get("provenance") or {}).get("made_by", "")
             if made_by.startswith("granmix pipeline run") and meta.parent.name not in {d.name for d in rebuilt}:
                 diffs.append(f"{DATASETS}/{meta.parent.name}: shipped, but no step builds it")
-        for step, files in _SIDE_FILES.items():
-            for name, committed in files:
-                if (side / step / name).read_text() != (root / committed).read_text():
-                    diffs.append(f"{committed}: differs from its rebuild")
+        diffs += _side_differences(side, root, list(_SIDE_FILES))
     return diffs
 
 
@@ -214,37 +212,18 @@ def _seed_scale_check(root: Path) -> list[str]:
     return diffs
 
 
-def _laws_fit_document(root: Path, tmp: Path) -> dict:
-    res = tmp / "friction-results"
-    subprocess.run([sys.executable, "-m", "granmix", "--quiet", "calibrate", "friction", "--out", str(res)], check=True)
-    out = products.FRICTION_LAWS.path(tmp)
-    _build("friction_laws")([str(res), "--out", str(out)])
-    return json.loads(out.read_text())
+def _fit_friction_laws(out: Path) -> None:
+    """Calibrate the ``friction`` config into a temporary folder and write its laws to ``out``."""
+    with tempfile.TemporaryDirectory() as tmp:
+        res = Path(tmp) / "friction-results"
+        subprocess.run(
+            [sys.executable, "-m", "granmix", "--quiet", "calibrate", "friction", "--out", str(res)], check=True
+        )
+        _build("friction_laws")([str(res), "--out", str(out)])
 
 
 def _laws_fit_run(root: Path) -> None:
-    with tempfile.TemporaryDirectory() as tmp:
-        res = Path(tmp) / "friction-results"
-        subprocess.run([sys.executable, "-m", "granmix", "calibrate", "friction", "--out", str(res)], check=True)
-        _build("friction_laws")([str(res), "--out", str(root / "granmix/data/friction_laws.json")])
-
-
-def _numbers_within(a: object, b: object, path: str, out: list[str], rel: float) -> None:
-    """``out`` gets each place where two JSON documents differ by more than ``rel`` (relative)."""
-    if isinstance(a, dict) and isinstance(b, dict):
-        for k in sorted(set(a) | set(b)):
-            if k not in a or k not in b:
-                out.append(f"{path}.{k}: only in {'the rebuild' if k in a else 'the committed file'}")
-            else:
-                _numbers_within(a[k], b[k], f"{path}.{k}", out, rel)
-    elif isinstance(a, list) and isinstance(b, list) and len(a) == len(b):
-        for i, (x, y) in enumerate(zip(a, b)):
-            _numbers_within(x, y, f"{path}[{i}]", out, rel)
-    elif isinstance(a, (int, float)) and isinstance(b, (int, float)) and not isinstance(a, bool):
-        if abs(a - b) > rel * max(abs(a), abs(b)) + 1e-12:
-            out.append(f"{path}: {a!r} rebuilt, {b!r} committed")
-    elif a != b:
-        out.append(f"{path}: {a!r} rebuilt, {b!r} committed")
+    _fit_friction_laws(products.FRICTION_LAWS.path(root / "granmix/data"))
 
 
 #: the friction laws come from a sampled posterior: another machine's chain moves them by its
@@ -254,10 +233,11 @@ LAWS_FIT_TOLERANCE = 0.02
 
 def _laws_fit_check(root: Path) -> list[str]:
     with tempfile.TemporaryDirectory() as tmp:
-        new = _laws_fit_document(root, Path(tmp))
-    old = json.loads((root / "granmix/data/friction_laws.json").read_text())
+        _fit_friction_laws(products.FRICTION_LAWS.path(Path(tmp)))
+        new = json.loads(products.FRICTION_LAWS.path(Path(tmp)).read_text())
+    old = json.loads(products.FRICTION_LAWS.path(root / "granmix/data").read_text())
     diffs: list[str] = []
-    _numbers_within(new, old, "granmix/data/friction_laws.json", diffs, LAWS_FIT_TOLERANCE)
+    json_differences(new, old, "granmix/data/friction_laws.json", diffs, rel=LAWS_FIT_TOLERANCE)
     return diffs
 
 
@@ -358,12 +338,11 @@ def main_job(out: Path) -> dict:
 def store_run_products(doc: dict, out: Path, folder: Path) -> None:
     """Copy what the README's blocks read of one run (``doc`` printed, ``out`` written) into ``folder``:
     ``run.json`` with its results folder renamed ``results``, and the files it names. Written into a
-    sibling first and swapped in, so a killed step leaves the old folder or the new, whole.
+    sibling first and swapped in (:func:`granmix._atomic.replace_folder`), so a killed step leaves the
+    old folder or the new, whole, and a folder granmix did not write there is never replaced.
     """
-    tmp = folder.with_name(folder.name + ".tmp")
-    if tmp.exists():
-        shutil.rmtree(tmp)
-    (tmp / "results").mkdir(parents=True)
+    tmp = temporary_sibling(folder)
+    (tmp / "results").mkdir()
     results = Path(doc["results"])
     for name in RUN_RESULT_FILES:
         if (results / name).exists():
@@ -373,12 +352,11 @@ def store_run_products(doc: dict, out: Path, folder: Path) -> None:
             shutil.copy(out / name, tmp / name)
     stored = dict(doc, results="results")
     (tmp / products.RUN_RECORD.name).write_text(json.dumps(stored, indent=1, sort_keys=True) + "\n")
-    old = folder.with_name(folder.name + ".old")
-    if folder.exists():
-        folder.rename(old)
-    tmp.rename(folder)
-    if old.exists():
-        shutil.rmtree(old)
+    try:
+        replace_folder(tmp, folder, kind="readme run")
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
 
 
 def readme_blocks_from_products(folder: Path) -> dict[str, str]:
@@ -437,17 +415,8 @@ def _readme_check(root: Path) -> list[str]:
 
 # --- the declarations --------------------------------------------------------------------------------
 
-#: data step -> its build module under granmix.pipeline.build
-DATA_MODULES = {
-    "tabulated": "tabulated",
-    "laws": "laws",
-    "boyer": "boyer",
-    "dry": "dry",
-    "friction": "friction",
-    "suspension": "suspension",
-    "ceta": "ceta",
-    "viscous": "viscous",
-}
+#: the data steps, each run by the module of its name under granmix.pipeline.build
+DATA_STEPS = ("tabulated", "laws", "boyer", "dry", "friction", "suspension", "ceta", "viscous")
 
 
 def _campaigns(*names: str) -> tuple[str, ...]:
@@ -458,10 +427,10 @@ def _data(name: str, doc: str, inputs: tuple[str, ...], outputs: tuple[str, ...]
     return Step(
         name,
         doc,
-        (f"granmix.pipeline.build.{DATA_MODULES[name]}",),
+        (f"granmix.pipeline.build.{name}",),
         inputs,
         outputs,
-        _data_run(name, DATA_MODULES[name]),
+        _data_run(name),
         _data_check(name),
     )
 
@@ -681,6 +650,6 @@ def check(root: Path = ROOT, step: str | None = None) -> list[str]:
         return _step(step).check(root)
     diffs = check_all_data(root)
     for s in ordered(root):
-        if s.name not in DATA_MODULES:
+        if s.name not in DATA_STEPS:
             diffs += s.check(root)
     return diffs

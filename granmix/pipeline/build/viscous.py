@@ -25,8 +25,6 @@ import json
 import tempfile
 from pathlib import Path
 
-import pandas as pd
-
 from granmix import products
 from granmix._atomic import write_text_atomic
 from granmix.analysis.suspension import suspension_frame
@@ -128,11 +126,6 @@ def main(argv: list[str] | None = None) -> int:
     write_text_atomic(map_out, json.dumps(summary, indent=1, default=float) + "\n")  # never half-written
     print(f"wrote {len(written)} datasets ({len(st['pending'])} points pending) and {map_out}")
     return 0
-
-
-def frame_of_shipped(out: Path) -> pd.DataFrame:
-    """The map's suspension frame from the shipped dataset (for the tables of ``docs/``)."""
-    return suspension_frame([read_dataset(out / LUBRICATED_ID)])
 
 
 if __name__ == "__main__":

@@ -16,13 +16,6 @@ from pathlib import Path
 
 from granmix import products
 
-FIGURES = {
-    "flow_curves_granmix-dem-dry.png": "flow_curves_dry.png",
-    "suspension_acceptance.png": "suspension_acceptance.png",
-    "paired_differences.png": "paired_differences.png",
-    "c_eta_estimators.png": "c_eta_estimators.png",
-}
-
 
 def scores_table(scores: list[dict]) -> str:
     """The README's table of the regime scores of granmix's own (simulated) datasets."""
